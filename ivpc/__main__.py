@@ -1,0 +1,3 @@
+from ivpc.cli import main
+
+raise SystemExit(main())

@@ -1,0 +1,1 @@
+"""ivpc.codegen"""

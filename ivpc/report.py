@@ -1,0 +1,90 @@
+"""Render diagnostics for people: `file:line:col: severity: message [CODE]`, a code frame with a
+caret, the hint, related locations and the nsplug include chain.
+
+Rendering is the only place diagnostics become text for a terminal; machine formats (json, sarif,
+github) live with the check command. Spans are resolved to source lines here, at render time.
+"""
+
+from __future__ import annotations
+
+import sys
+from collections.abc import Iterable
+from functools import lru_cache
+from typing import TextIO
+
+from rich.console import Console
+from rich.markup import escape
+
+from ivpc.diagnostics import Diagnostic, Severity, sort_key
+from ivpc.ir.span import Span
+
+_STYLE = {Severity.ERROR: "bold red", Severity.WARNING: "bold yellow", Severity.INFO: "bold cyan"}
+
+
+@lru_cache(maxsize=256)
+def _read_lines(path: str) -> tuple[str, ...]:
+    try:
+        with open(path, encoding="utf-8", errors="replace", newline="") as f:
+            return tuple(f.read().split("\n"))
+    except OSError:
+        return ()
+
+
+def source_line(span: Span) -> str | None:
+    lines = _read_lines(span.file)
+    if 1 <= span.line <= len(lines):
+        return lines[span.line - 1].rstrip("\r")
+    return None
+
+
+def make_console(stream: TextIO | None = None, color: bool | None = None) -> Console:
+    stream = stream or sys.stdout
+    return Console(
+        file=stream,
+        force_terminal=color,
+        no_color=color is False,
+        highlight=False,
+        soft_wrap=True,
+        width=10_000 if not stream.isatty() else None,
+    )
+
+
+def print_diagnostic(console: Console, d: Diagnostic, *, frame: bool = True) -> None:
+    where = f"{d.span}: " if d.span else ""
+    sev = d.severity.value
+    console.print(
+        f"[bold]{escape(where)}[/bold][{_STYLE[d.severity]}]{sev}[/]: {escape(d.message)} [dim]\\[{d.code}][/dim]"
+    )
+    if frame and d.span is not None:
+        text = source_line(d.span)
+        if text is not None:
+            num = str(d.span.line)
+            pad = " " * len(num)
+            shown = text.expandtabs(1)
+            start = max(d.span.col - 1, 0)
+            end = d.span.end_col - 1 if d.span.end_col and d.span.end_line in (None, d.span.line) else start + 1
+            width = max(end - start, 1)
+            console.print(f"[dim]{pad} |[/dim]")
+            console.print(f"[dim]{num} |[/dim] {escape(shown)}")
+            console.print(f"[dim]{pad} |[/dim] {' ' * start}[{_STYLE[d.severity]}]{'^' * width}[/]")
+    for site in reversed(d.span.chain if d.span else ()):
+        console.print(f"  [dim]note: included from {escape(site.file)}:{site.line}[/dim]")
+    if d.span and d.span.macros:
+        console.print(f"  [dim]note: line expanded with macros {escape(', '.join(d.span.macros))}[/dim]")
+    for rel in d.related:
+        console.print(f"  [dim]note: {escape(str(rel.span))}: {escape(rel.message)}[/dim]")
+    if d.hint:
+        console.print(f"  [green]help[/green]: {escape(d.hint)}")
+
+
+def print_diagnostics(console: Console, diagnostics: Iterable[Diagnostic], *, frame: bool = True) -> None:
+    for d in sorted(diagnostics, key=sort_key):
+        print_diagnostic(console, d, frame=frame)
+
+
+def summary_line(diagnostics: list[Diagnostic]) -> str:
+    counts = {s: sum(1 for d in diagnostics if d.severity is s) for s in Severity}
+    if not diagnostics:
+        return "no problems found"
+    parts = [f"{counts[s]} {s.value}{'s' if counts[s] != 1 else ''}" for s in Severity if counts[s]]
+    return "found " + ", ".join(parts)

@@ -1,0 +1,34 @@
+from __future__ import annotations
+
+import subprocess
+import sys
+
+from ivpc.cli import COMMANDS, main
+
+
+def test_help_lists_every_command(capsys: object) -> None:
+    assert main(["--help"]) == 0
+    out = capsys.readouterr().out  # type: ignore[attr-defined]
+    for command in COMMANDS:
+        assert command.name in out
+
+
+def test_unknown_command_suggests_and_exits_2(capsys: object) -> None:
+    assert main(["chek"]) == 2
+    err = capsys.readouterr().err  # type: ignore[attr-defined]
+    assert "did you mean 'check'" in err
+
+
+def test_no_arguments_is_a_usage_error() -> None:
+    assert main([]) == 2
+
+
+def test_python_dash_m_works() -> None:
+    p = subprocess.run([sys.executable, "-m", "ivpc", "--version"], capture_output=True, text=True)
+    assert p.returncode == 0 and p.stdout.startswith("ivpc ")
+
+
+def test_help_does_not_import_heavy_modules() -> None:
+    code = "import sys; from ivpc.cli import main; main(['--help']); print(sorted(m for m in ('z3','numpy','lark') if m in sys.modules))"
+    p = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+    assert p.stdout.strip().endswith("[]")
