@@ -11,6 +11,7 @@ One evaluator (ivpc.ir.evaluate) and one Z3 encoding (ivpc.checker) give these n
 
 from __future__ import annotations
 
+import re
 from typing import Annotated, Literal
 
 from pydantic import BaseModel, ConfigDict, Field
@@ -50,20 +51,35 @@ class VarOperand(_Node):
 
 
 class NestedRelation(_Node):
-    """A right side that is itself a relation: today's helm accepts it and it is always false."""
+    """A side of a relation that itself parses as a condition (`A = B = C`, `A = 1 || B = 2`).
+
+    Today's helm accepts it: its syntax check recurses into any side that has children instead of
+    classifying it as a variable or literal. At run time such a side has no value, so the relation
+    is always false. `inner` is what the side parsed as, for messages and the checker.
+    """
 
     kind: Literal["nested"] = "nested"
     text: str
+    inner: Node | None = None
 
 
 Operand = Annotated[StrLit | NumLit | VarOperand | NestedRelation, Field(discriminator="kind")]
 
 
 class Relation(_Node):
+    """`var op right`. The left side is always read as a variable name, even `5` in `5 < X`.
+
+    `nested_left` is set when the left side itself parsed as a condition (`(A=1) = 2`); then `var`
+    is its raw text and the relation is always false, like a nested right side.
+    """
+
     kind: Literal["rel"] = "rel"
     op: RelOp
     var: str
     right: Operand
+    var_span: Span | None = None
+    op_span: Span | None = None
+    nested_left: NestedRelation | None = None
 
 
 class And(_Node):
@@ -85,6 +101,8 @@ class Not(_Node):
 
 Node = Annotated[Relation | And | Or | Not, Field(discriminator="kind")]
 
+NestedRelation.model_rebuild()
+Relation.model_rebuild()
 And.model_rebuild()
 Or.model_rebuild()
 Not.model_rebuild()
@@ -106,7 +124,8 @@ def variables(node: Node) -> list[str]:
 
     def walk(n: Node) -> None:
         if isinstance(n, Relation):
-            seen.setdefault(n.var)
+            if n.nested_left is None:
+                seen.setdefault(n.var)
             if isinstance(n.right, VarOperand):
                 seen.setdefault(n.right.name)
         elif isinstance(n, Not):
@@ -117,3 +136,39 @@ def variables(node: Node) -> list[str]:
 
     walk(node)
     return list(seen)
+
+
+# --- How today's helm reads numbers and blanks (shared by the parser, evaluator and Z3 encoding) ---
+
+# The blank characters the helm's trim removes. Tabs are already spaces inside conditions; CR/LF
+# can reach a string value posted by another process.
+BLANKS = " \t\r\n"
+
+# `isNumber` (upstream-parsing.md §3.4): after trimming, an optional leading `+`, then any number of
+# `-`, then digits with at most one `.`, and at least one digit. No exponents.
+_NUMBER_RE = re.compile(r"\+?-*(?:[0-9]+(?:\.[0-9]*)?|\.[0-9]+)")
+
+# The prefix C `atof` converts: one optional sign, digits, an optional fraction.
+_ATOF_RE = re.compile(r"[+-]?(?:[0-9]+(?:\.[0-9]*)?|\.[0-9]+)")
+
+
+def helm_trim(text: str) -> str:
+    return text.strip(BLANKS)
+
+
+def is_number(text: str) -> bool:
+    """Whether the helm reads `text` as a number (`isNumber`, trimming first)."""
+    return _NUMBER_RE.fullmatch(helm_trim(text)) is not None
+
+
+def atof(text: str) -> float:
+    """C `atof`: the longest numeric prefix after leading blanks, else 0.0 (so `--5` reads as 0)."""
+    match = _ATOF_RE.match(text.lstrip(BLANKS + "\v\f"))
+    return float(match.group(0)) if match else 0.0
+
+
+def unquote(text: str) -> str:
+    """Strip one enclosing pair of double quotes, as the helm does before comparing strings."""
+    if len(text) >= 2 and text[0] == '"' and text[-1] == '"':
+        return text[1:-1]
+    return text
