@@ -1,0 +1,819 @@
+"""ZAIC builders: one-variable IvP functions (ZAIC_PEAK, ZAIC_HEQ, ZAIC_LEQ, ZAIC_SPD, ZAIC_HDG).
+
+Every builder takes the helm's `IvPDomain`, the name of the one variable it is about and its
+parameters, and returns an `IvPFunction` over the one-variable sub-domain, or a `BuildError`
+when the parameters cannot make a function. Behaviors call these every helm iteration, so the
+utility of every grid point is computed with numpy in one pass and only the (few) pieces are
+walked in Python.
+
+Facts implemented from shared/notes/upstream-runtime.md §3.1-§3.5 and seed-behaviors.md §9.
+Upstream quirks are reproduced by default (`Quirks.UPSTREAM`) because the runtime models what
+today's pHelmIvP decides, ties and infeasibility included; `Quirks.FIXED` gives the repaired
+behaviour. docs/builders.md lists each quirk and the choice made for it. When a quirk actually
+changes the output it is named in `IvPFunction.extra["notes"]`, as are silently clipped
+parameters, so a behavior can post them as BHV_WARNING.
+"""
+
+from __future__ import annotations
+
+import enum
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass
+from typing import Literal
+
+import numpy as np
+import numpy.typing as npt
+
+from ivpc.runtime.ivpfunction import DomainVar, IvPDomain, IvPFunction
+
+FloatArray = npt.NDArray[np.float64]
+IntArray = npt.NDArray[np.int32]
+
+# The §3.1 extraction merges grid points into one linear piece while they stay within this
+# distance of the run's trend line (ZAIC_PEAK.cpp / ZAIC_HDG.cpp use the same constant).
+EXTRACTION_TOLERANCE = 0.001
+
+# ZAIC_LEQ / ZAIC_HEQ give their flat parts a tiny slope so the solver's "zero slope -> high
+# index" rule does not push the decision away from the summit (ZAIC_LEQ.h:40, ZAIC_HEQ.h:38).
+HLEQ_TIE_BREAK = 1e-5
+
+
+class Quirks(enum.StrEnum):
+    """Whether a builder reproduces upstream accidents (the default) or repairs them."""
+
+    UPSTREAM = "upstream"
+    FIXED = "fixed"
+
+
+@dataclass(frozen=True)
+class BuildError:
+    """Parameters that cannot make an IvP function; behaviors post the messages as BHV_WARNING."""
+
+    builder: str
+    messages: tuple[str, ...]
+
+    def __str__(self) -> str:
+        return f"{self.builder}: " + "; ".join(self.messages)
+
+
+BuildResult = IvPFunction | BuildError
+
+
+@dataclass(frozen=True)
+class PeakComponent:
+    """One summit of a ZAIC_PEAK function; widths in the variable's units, deltas in utility."""
+
+    summit: float
+    peakwidth: float = 0.0
+    basewidth: float = 0.0
+    summitdelta: float = 0.0
+    minutil: float = 0.0
+    maxutil: float = 100.0
+
+
+# ---------------------------------------------------------------------------------------------
+# Shared helpers
+
+
+def grid_values(var: DomainVar) -> FloatArray:
+    """Native value of every grid point, computed as upstream does (`i*delta + low`)."""
+    return np.arange(var.points, dtype=np.float64) * var.delta + var.low
+
+
+def one_var_function(
+    var: DomainVar,
+    lo: Sequence[int] | IntArray,
+    hi: Sequence[int] | IntArray,
+    slope: Sequence[float] | FloatArray,
+    intercept: Sequence[float] | FloatArray,
+    *,
+    context: str,
+    notes: list[str],
+) -> IvPFunction:
+    """Pack 1-D pieces (inclusive index intervals, slope per index, intercept at index 0)."""
+    lo_arr = np.asarray(lo, dtype=np.int32).reshape(-1, 1)
+    hi_arr = np.asarray(hi, dtype=np.int32).reshape(-1, 1)
+    coef = np.column_stack(
+        [np.asarray(slope, dtype=np.float64).reshape(-1), np.asarray(intercept, dtype=np.float64).reshape(-1)]
+    ).reshape(-1, 2)
+    return IvPFunction(
+        domain=IvPDomain((var,)),
+        lo=lo_arr,
+        hi=hi_arr,
+        coef=coef,
+        degree=1,
+        context=context,
+        # ZAIC PDMaps keep the default gelbox = the whole domain: one grid cell.
+        grid=(var.points - 1,),
+        extra={"notes": notes},
+    )
+
+
+@dataclass
+class PieceList:
+    """1-D pieces collected in emission order (the order is the solver's tie-break order)."""
+
+    lo: list[int]
+    hi: list[int]
+    slope: list[float]
+    intercept: list[float]
+
+    @classmethod
+    def empty(cls) -> PieceList:
+        return cls([], [], [], [])
+
+    def add(self, first: int, last: int, slope: float, intercept: float) -> None:
+        self.lo.append(first)
+        self.hi.append(last)
+        self.slope.append(slope)
+        self.intercept.append(intercept)
+
+    def function(self, var: DomainVar, *, context: str, notes: list[str]) -> IvPFunction:
+        return one_var_function(var, self.lo, self.hi, self.slope, self.intercept, context=context, notes=notes)
+
+
+def _find_var(builder: str, domain: IvPDomain, var: str) -> DomainVar | BuildError:
+    if not domain.has(var):
+        return BuildError(builder, (f"variable {var!r} is not in the domain {list(domain.names)}",))
+    found = domain.vars[domain.index(var)]
+    if found.points < 1:
+        return BuildError(builder, (f"variable {var!r} has no grid points",))
+    return found
+
+
+def _non_finite(names_values: dict[str, float]) -> list[str]:
+    return [f"{name} must be a finite number, got {value!r}" for name, value in names_values.items()
+            if not math.isfinite(value)]
+
+
+def _c_int(value: float) -> int:
+    """C's `(int)` cast: truncation toward zero (upstream index arithmetic depends on it)."""
+    return int(math.trunc(value))
+
+
+# ---------------------------------------------------------------------------------------------
+# §3.1 piecewise-linear extraction from point values
+
+
+@dataclass(frozen=True)
+class LinearPieces:
+    lo: IntArray
+    hi: IntArray
+    slope: FloatArray
+    intercept: FloatArray
+    out_of_order: bool  # the upstream last-point quirk fired
+
+
+def _first_break(values: FloatArray, start: int) -> int:
+    """Index of the first break of the run starting at `start`, or len(values) if none.
+
+    The trend line goes through the run's first two points; a later point breaks the run if it
+    is off the line by more than the tolerance or steps against the trend's direction. Scanned
+    in growing windows so a long run costs a few numpy passes, not a Python loop per point.
+    """
+    n = int(values.shape[0])
+    first_val = values[start]
+    trend_slope = values[start + 1] - first_val
+    window = 32
+    begin = start + 2
+    while begin < n:
+        end = min(n, begin + window)
+        idx = np.arange(begin, end)
+        trend = first_val + trend_slope * (idx - start)
+        here = values[begin:end]
+        step = here - values[begin - 1 : end - 1]
+        off_line = np.abs(trend - here) > EXTRACTION_TOLERANCE
+        if trend_slope > 0:
+            broken = off_line | (step < 0)
+        elif trend_slope < 0:
+            broken = off_line | (step > 0)
+        else:
+            broken = off_line
+        if broken.any():
+            return begin + int(np.argmax(broken))
+        begin = end
+        window *= 4
+    return n
+
+
+def extract_pieces(values: FloatArray, quirks: Quirks = Quirks.UPSTREAM) -> LinearPieces:
+    """Merge per-index utilities into linear pieces (ZAIC_PEAK::setPDMap, §3.1).
+
+    Each piece is the chord through its end points. Upstream quirks kept in UPSTREAM mode: when
+    the very last point breaks the run, its single-point piece is emitted before the piece it
+    broke off from; a one-point domain yields no piece at all. FIXED emits pieces in index order
+    and gives a one-point domain its single piece.
+    """
+    n = int(values.shape[0])
+    los: list[int] = []
+    his: list[int] = []
+    slopes: list[float] = []
+    intercepts: list[float] = []
+
+    def chord(first: int, last: int) -> None:
+        if last == first:
+            slope = 0.0
+        else:
+            slope = float((values[last] - values[first]) / (last - first))
+        los.append(first)
+        his.append(last)
+        slopes.append(slope)
+        intercepts.append(float(values[first]) - slope * first)
+
+    out_of_order = False
+    if n == 1:
+        if quirks is Quirks.FIXED:
+            chord(0, 0)
+    elif n > 1:
+        start = 0
+        while True:
+            if start >= n - 1:
+                chord(start, n - 1)  # unreachable by construction; keeps coverage total
+                break
+            brk = _first_break(values, start)
+            if brk >= n:
+                chord(start, n - 1)
+                break
+            if brk == n - 1:
+                if quirks is Quirks.UPSTREAM:
+                    out_of_order = True
+                    chord(n - 1, n - 1)
+                    chord(start, n - 2)
+                else:
+                    chord(start, n - 2)
+                    chord(n - 1, n - 1)
+                break
+            chord(start, brk - 1)
+            start = brk
+    return LinearPieces(
+        lo=np.asarray(los, dtype=np.int32),
+        hi=np.asarray(his, dtype=np.int32),
+        slope=np.asarray(slopes, dtype=np.float64),
+        intercept=np.asarray(intercepts, dtype=np.float64),
+        out_of_order=out_of_order,
+    )
+
+
+def _function_from_values(
+    var: DomainVar, values: FloatArray, quirks: Quirks, context: str, notes: list[str]
+) -> IvPFunction:
+    pieces = extract_pieces(values, quirks)
+    if pieces.out_of_order:
+        notes.append("upstream quirk: the last grid point's piece is listed before its neighbour")
+    if var.points == 1 and quirks is Quirks.UPSTREAM:
+        notes.append("upstream quirk: a one-point domain gives a function with no pieces (infeasible)")
+    return one_var_function(
+        var, pieces.lo, pieces.hi, pieces.slope, pieces.intercept, context=context, notes=notes
+    )
+
+
+# ---------------------------------------------------------------------------------------------
+# ZAIC_PEAK (§3.2)
+
+
+def _checked_peak(component: PeakComponent, notes: list[str], k: int) -> PeakComponent | str:
+    bad = _non_finite(
+        {
+            "summit": component.summit,
+            "peakwidth": component.peakwidth,
+            "basewidth": component.basewidth,
+            "summitdelta": component.summitdelta,
+            "minutil": component.minutil,
+            "maxutil": component.maxutil,
+        }
+    )
+    if bad:
+        return f"component {k}: " + "; ".join(bad)
+    if component.minutil >= component.maxutil:
+        return f"component {k}: minutil ({component.minutil:g}) must be below maxutil ({component.maxutil:g})"
+    peakwidth, basewidth, summitdelta = component.peakwidth, component.basewidth, component.summitdelta
+    for name, value in (("peakwidth", peakwidth), ("basewidth", basewidth), ("summitdelta", summitdelta)):
+        if value < 0:
+            notes.append(f"component {k}: negative {name} {value:g} clipped to 0")
+    peakwidth, basewidth, summitdelta = max(peakwidth, 0.0), max(basewidth, 0.0), max(summitdelta, 0.0)
+    span = component.maxutil - component.minutil
+    # A width so small that utility/width overflows would turn the ramp into inf*0 = NaN.
+    if 0 < peakwidth and not math.isfinite(span / peakwidth):
+        notes.append(f"component {k}: peakwidth {peakwidth:g} is too small to use; taken as 0")
+        peakwidth = 0.0
+    if 0 < basewidth and not math.isfinite(span / basewidth):
+        notes.append(f"component {k}: basewidth {basewidth:g} is too small to use; taken as 0")
+        basewidth = 0.0
+    if summitdelta > span:
+        notes.append(f"component {k}: summitdelta {summitdelta:g} clipped to maxutil-minutil = {span:g}")
+        summitdelta = span
+    return PeakComponent(
+        summit=component.summit,
+        peakwidth=peakwidth,
+        basewidth=basewidth,
+        summitdelta=summitdelta,
+        minutil=component.minutil,
+        maxutil=component.maxutil,
+    )
+
+
+def peak_component_values(var: DomainVar, c: PeakComponent, *, wrap: bool, summit_insist: bool) -> FloatArray:
+    """Utility of every grid point for one (already validated) ZAIC_PEAK component."""
+    x = grid_values(var)
+    d = np.abs(x - c.summit)
+    if wrap:
+        around = np.where(
+            c.summit > x,
+            (x - var.low) + (var.high - c.summit) + var.delta,
+            (var.high - x) + (c.summit - var.low) + var.delta,
+        )
+        d = np.minimum(d, around)
+    pw, bw, mx, mn = c.peakwidth, c.basewidth, c.maxutil, c.minutil
+    summitdelta = 0.0 if pw <= 0 else c.summitdelta
+    u = np.full(var.points, mn, dtype=np.float64)
+    # Distances are clipped into each branch's own range before the arithmetic: identical
+    # values where a branch applies, and no overflow from tiny widths where it does not.
+    if bw > 0:
+        in_base = d <= pw + bw
+        d_base = np.clip(d, pw, pw + bw)
+        u = np.where(in_base, (mx - summitdelta) - ((mx - summitdelta - mn) / bw) * (d_base - pw), u)
+    in_peak = d <= pw
+    if pw > 0 and summitdelta != 0:
+        u = np.where(in_peak, mx - (summitdelta / pw) * np.minimum(d, pw), u)
+    else:
+        u = np.where(in_peak, mx, u)
+    u = np.minimum(u, mx)
+    if summit_insist and bool(np.all(u == mn)):
+        # A function that is flat at minutil says nothing; make the point nearest the summit
+        # the single best one (this is what makes pw=0, bw=0 usable).
+        if c.summit < var.low:
+            u[0] = mx
+        elif c.summit > var.high:
+            u[-1] = mx
+        else:
+            u[int(np.argmin(np.abs(x - c.summit)))] = mx
+    return u
+
+
+def zaic_peak_values(
+    var: DomainVar,
+    components: Sequence[PeakComponent],
+    *,
+    wrap: bool = False,
+    combine: Literal["max", "sum"] = "max",
+    summit_insist: bool = True,
+) -> FloatArray | BuildError:
+    """The utility of every grid point of a ZAIC_PEAK (what the pieces approximate)."""
+    notes: list[str] = []
+    checked = _check_components(components, notes)
+    if isinstance(checked, BuildError):
+        return checked
+    return _combine(var, checked, wrap=wrap, combine=combine, summit_insist=summit_insist)
+
+
+def _check_components(components: Sequence[PeakComponent], notes: list[str]) -> list[PeakComponent] | BuildError:
+    if not components:
+        return BuildError("ZAIC_PEAK", ("at least one summit component is needed",))
+    checked: list[PeakComponent] = []
+    errors: list[str] = []
+    for k, component in enumerate(components):
+        result = _checked_peak(component, notes, k)
+        if isinstance(result, str):
+            errors.append(result)
+        else:
+            checked.append(result)
+    if errors:
+        return BuildError("ZAIC_PEAK", tuple(errors))
+    return checked
+
+
+def _combine(
+    var: DomainVar,
+    components: Sequence[PeakComponent],
+    *,
+    wrap: bool,
+    combine: Literal["max", "sum"],
+    summit_insist: bool,
+) -> FloatArray:
+    total: FloatArray | None = None
+    for component in components:
+        u = peak_component_values(var, component, wrap=wrap, summit_insist=summit_insist)
+        if total is None:
+            total = u
+        elif combine == "max":
+            total = np.maximum(total, u)
+        else:
+            total = total + u  # component order, as upstream sums
+    assert total is not None
+    return total
+
+
+def zaic_peak(
+    domain: IvPDomain,
+    var: str,
+    components: Sequence[PeakComponent],
+    *,
+    wrap: bool = False,
+    combine: Literal["max", "sum"] = "max",
+    summit_insist: bool = True,
+    quirks: Quirks = Quirks.UPSTREAM,
+    context: str = "",
+) -> BuildResult:
+    """ZAIC_PEAK: one or more summits over `var`, combined by max (default) or sum.
+
+    `wrap` measures distance the short way round (course/heading domains). With `summit_insist`
+    (upstream's default) a component that is flat at its minutil gets maxutil at the grid point
+    nearest its summit.
+    """
+    found = _find_var("ZAIC_PEAK", domain, var)
+    if isinstance(found, BuildError):
+        return found
+    if combine not in ("max", "sum"):
+        return BuildError("ZAIC_PEAK", (f"combine must be 'max' or 'sum', got {combine!r}",))
+    notes: list[str] = []
+    checked = _check_components(components, notes)
+    if isinstance(checked, BuildError):
+        return checked
+    values = _combine(found, checked, wrap=wrap, combine=combine, summit_insist=summit_insist)
+    return _function_from_values(found, values, quirks, context, notes)
+
+
+# ---------------------------------------------------------------------------------------------
+# ZAIC_HEQ / ZAIC_LEQ (§3.3)
+
+
+@dataclass(frozen=True)
+class _HleqSetup:
+    var: DomainVar
+    one: int
+    two: int
+    ramp_points: int
+    summitdelta: float
+    minutil: float
+    maxutil: float
+    notes: list[str]
+
+
+def _hleq_setup(
+    builder: str,
+    domain: IvPDomain,
+    var: str,
+    summit: float,
+    basewidth: float,
+    summitdelta: float,
+    minutil: float,
+    maxutil: float,
+    quirks: Quirks,
+    high_side: bool,
+) -> _HleqSetup | BuildError:
+    found = _find_var(builder, domain, var)
+    if isinstance(found, BuildError):
+        return found
+    errors = _non_finite(
+        {"summit": summit, "basewidth": basewidth, "summitdelta": summitdelta, "minutil": minutil, "maxutil": maxutil}
+    )
+    if basewidth < 0:
+        errors.append(f"basewidth must not be negative, got {basewidth:g}")
+    if minutil >= maxutil:
+        errors.append(f"minutil ({minutil:g}) must be below maxutil ({maxutil:g})")
+    if errors:
+        return BuildError(builder, tuple(errors))
+    notes: list[str] = []
+    if summitdelta < 0:
+        notes.append(f"negative summitdelta {summitdelta:g} clipped to 0")
+        summitdelta = 0.0
+    n, delta = found.points, found.delta
+
+    def index(value: float) -> int:
+        if n == 1 or delta <= 0:
+            return 0
+        if quirks is Quirks.UPSTREAM:
+            # Upstream forgets to subtract the domain low (right only when low == 0).
+            raw = _c_int(value / delta + 0.5)
+        else:
+            raw = int(math.floor((value - found.low) / delta + 0.5))
+        return min(max(raw, 0), n - 1)
+
+    if quirks is Quirks.UPSTREAM and found.low != 0:
+        notes.append(f"upstream quirk: indices computed without subtracting the domain low {found.low:g}")
+    if high_side:
+        one, two = index(summit - basewidth), index(summit)
+    else:
+        one, two = index(summit), index(summit + basewidth)
+    two = max(one, two)
+    ramp_points = _c_int((basewidth + delta / 2) / delta) if delta > 0 else 0
+    if quirks is Quirks.FIXED:
+        # Upstream takes the ramp length from the rounded basewidth, not from the rounded end
+        # points, so the ramp can stop short of maxutil or dip a step below minutil.
+        ramp_points = two - one
+    elif ramp_points <= 0 and two > one:
+        # Upstream would divide by zero; a ramp over the points it actually spans is the
+        # only sensible reading.
+        notes.append("basewidth rounds to zero grid steps; the ramp spans the points between its ends")
+        ramp_points = two - one
+    return _HleqSetup(found, one, two, ramp_points, summitdelta, minutil, maxutil, notes)
+
+
+def zaic_leq(
+    domain: IvPDomain,
+    var: str,
+    summit: float,
+    basewidth: float = 0.0,
+    summitdelta: float = 0.0,
+    minutil: float = 0.0,
+    maxutil: float = 100.0,
+    *,
+    quirks: Quirks = Quirks.UPSTREAM,
+    context: str = "",
+) -> BuildResult:
+    """ZAIC_LEQ: maxutil at and below the summit, falling to minutil over basewidth above it."""
+    s = _hleq_setup("ZAIC_LEQ", domain, var, summit, basewidth, summitdelta, minutil, maxutil, quirks, False)
+    if isinstance(s, BuildError):
+        return s
+    n, one, two = s.var.points, s.one, s.two
+    pieces = PieceList.empty()
+    pieces.add(0, one, HLEQ_TIE_BREAK, s.maxutil)
+    if s.summitdelta > 0 and one > 1:
+        pieces.hi[0] = one - 1
+        pieces.add(one, one, 0.0, s.maxutil + s.summitdelta)
+    if one < two:
+        down = -(s.maxutil - s.minutil) / s.ramp_points
+        base = s.maxutil + abs(down) * one if one != 0 else s.minutil + abs(down) * two
+        pieces.add(one + 1, two, down, base)
+    if two < n - 1:
+        pieces.add(two + 1, n - 1, -HLEQ_TIE_BREAK, s.minutil)
+    return pieces.function(s.var, context=context, notes=s.notes)
+
+
+def zaic_heq(
+    domain: IvPDomain,
+    var: str,
+    summit: float,
+    basewidth: float = 0.0,
+    summitdelta: float = 0.0,
+    minutil: float = 0.0,
+    maxutil: float = 100.0,
+    *,
+    quirks: Quirks = Quirks.UPSTREAM,
+    context: str = "",
+) -> BuildResult:
+    """ZAIC_HEQ: maxutil at and above the summit, falling to minutil over basewidth below it.
+
+    UPSTREAM quirk: when the summit maps to the top grid index no piece covers that index, so
+    any IvP problem containing the function is infeasible there (golden G5). FIXED covers it.
+    """
+    s = _hleq_setup("ZAIC_HEQ", domain, var, summit, basewidth, summitdelta, minutil, maxutil, quirks, True)
+    if isinstance(s, BuildError):
+        return s
+    n, one, two = s.var.points, s.one, s.two
+    pieces = PieceList.empty()
+    if two < n - 1:
+        pieces.add(two, n - 1, -HLEQ_TIE_BREAK, s.maxutil)
+        if s.summitdelta > 0 and two < n - 2:
+            pieces.lo[0] = two + 1
+            pieces.add(two, two, 0.0, s.maxutil + s.summitdelta)
+    elif quirks is Quirks.FIXED:
+        pieces.add(n - 1, n - 1, -HLEQ_TIE_BREAK, s.maxutil)
+    else:
+        s.notes.append(f"upstream quirk: the top index {n - 1} is covered by no piece (infeasible there)")
+    if one < two:
+        up = (s.maxutil - s.minutil) / s.ramp_points
+        base = s.minutil - up * one if one != 0 else s.maxutil - up * two
+        pieces.add(one, two - 1, up, base)
+    if one > 0:
+        pieces.add(0, one - 1, HLEQ_TIE_BREAK, s.minutil)
+    return pieces.function(s.var, context=context, notes=s.notes)
+
+
+# ---------------------------------------------------------------------------------------------
+# ZAIC_SPD and the vertex-list builder (§3.4)
+
+
+def pieces_from_vertices(
+    vertices: Sequence[tuple[int, float]], quirks: Quirks = Quirks.UPSTREAM
+) -> tuple[PieceList, bool]:
+    """Pieces through consecutive (index, utility) vertices (PDMapBuilder, §3.4).
+
+    Vertices must start at index 0, end at the last index and strictly increase. Returns the pieces
+    and whether the upstream overlap quirk fired: for two adjacent vertices
+    that are not the last pair upstream makes the piece [d_i, d_i+1], which also covers d_i,
+    already in the previous piece (the values agree there). FIXED starts it at d_i+1.
+    """
+    pieces = PieceList.empty()
+    overlap = False
+
+    def line(first: int, last: int, a: tuple[int, float], b: tuple[int, float]) -> None:
+        if first == last:
+            value = a[1] if first == a[0] else b[1]
+            pieces.add(first, last, 0.0, value)
+            return
+        s = (b[1] - a[1]) / (b[0] - a[0])
+        pieces.add(first, last, s, a[1] - s * a[0])
+
+    if len(vertices) == 1:
+        index, value = vertices[0]
+        pieces.add(index, index, 0.0, value)
+        return pieces, overlap
+    line(vertices[0][0], vertices[1][0], vertices[0], vertices[1])
+    last_pair = len(vertices) - 2
+    for i in range(1, len(vertices) - 1):
+        a, b = vertices[i], vertices[i + 1]
+        if a[0] + 1 == b[0]:
+            if i == last_pair or quirks is Quirks.FIXED:
+                line(b[0], b[0], a, b)
+            else:
+                overlap = True
+                line(a[0], b[0], a, b)
+        else:
+            line(a[0] + 1, b[0], a, b)
+    return pieces, overlap
+
+
+def zaic_spd(
+    domain: IvPDomain,
+    var: str,
+    medspd: float,
+    lowspd: float | None = None,
+    hghspd: float | None = None,
+    lowspd_util: float = 0.0,
+    hghspd_util: float = 0.0,
+    minspd_util: float = 0.0,
+    maxspd_util: float = 0.0,
+    maxutil: float = 100.0,
+    *,
+    quirks: Quirks = Quirks.UPSTREAM,
+    context: str = "",
+) -> BuildResult:
+    """ZAIC_SPD: maxutil at the preferred (medium) speed, vertices at the low/high speeds.
+
+    `lowspd`/`hghspd` default to the domain's ends; utilities are kept within [0, maxutil].
+    """
+    found = _find_var("ZAIC_SPD", domain, var)
+    if isinstance(found, BuildError):
+        return found
+    low = found.low if lowspd is None else lowspd
+    high = found.high if hghspd is None else hghspd
+    errors = _non_finite(
+        {
+            "medspd": medspd, "lowspd": low, "hghspd": high, "lowspd_util": lowspd_util,
+            "hghspd_util": hghspd_util, "minspd_util": minspd_util, "maxspd_util": maxspd_util,
+            "maxutil": maxutil,
+        }
+    )
+    if not errors and maxutil < 0:
+        errors.append(f"maxutil must not be negative, got {maxutil:g}")
+    if errors:
+        return BuildError("ZAIC_SPD", tuple(errors))
+    notes: list[str] = []
+
+    def clamp(name: str, value: float, lowest: float, highest: float) -> float:
+        kept = min(max(value, lowest), highest)
+        if kept != value:
+            notes.append(f"{name} {value:g} clamped to {kept:g}")
+        return kept
+
+    med = clamp("medspd", medspd, found.low, found.high)
+    low = clamp("lowspd", low, found.low, med)
+    high = clamp("hghspd", high, med, found.high)
+    low_u = clamp("lowspd_util", lowspd_util, 0.0, maxutil)
+    high_u = clamp("hghspd_util", hghspd_util, 0.0, maxutil)
+    min_u = clamp("minspd_util", minspd_util, 0.0, maxutil)
+    max_u = clamp("maxspd_util", maxspd_util, 0.0, maxutil)
+    if low == found.low:
+        low_u = min_u
+    if high == found.high:
+        high_u = max_u
+    n, delta = found.points, found.delta
+
+    def index(value: float) -> int:
+        if n == 1 or delta <= 0:
+            return 0
+        return min(max(_c_int((value - found.low) / delta + 0.5), 0), n - 1)
+
+    one = index(low)
+    two = max(one, index(med))
+    three = max(two, index(high))
+    vertices: list[tuple[int, float]] = []
+    if two != 0:
+        vertices.append((0, min_u))
+    if one != 0 and one != two:
+        vertices.append((one, low_u))
+    vertices.append((two, maxutil))
+    if three != two:
+        vertices.append((three, high_u))
+    if n - 1 != three:
+        vertices.append((n - 1, max_u))
+    pieces, overlap = pieces_from_vertices(vertices, quirks)
+    if overlap:
+        notes.append("upstream quirk: adjacent vertices give two pieces that share a grid point")
+    return pieces.function(found, context=context, notes=notes)
+
+
+# ---------------------------------------------------------------------------------------------
+# ZAIC_HDG (§3.5)
+
+
+def zaic_hdg_values(
+    var: DomainVar,
+    summit: float,
+    ldelta: float,
+    hdelta: float,
+    ldelta_util: float,
+    hdelta_util: float,
+    lminutil: float,
+    hminutil: float,
+    maxutil: float,
+) -> FloatArray:
+    """Utility of every grid point of an (already validated) ZAIC_HDG."""
+    x = grid_values(var)
+    if summit < 180:
+        left = (x < summit) | (summit + (360 - x) < 180)
+    else:
+        left = (summit > x) & (summit - x < 180)
+    # Each branch is computed for every point and then selected; values of unselected
+    # branches (e.g. a huge slope from a tiny delta) may overflow and are discarded.
+    with np.errstate(all="ignore"):
+        # Right of the summit (clockwise).
+        d_right = x - summit
+        d_right = np.where(d_right < 0, d_right + 360, d_right)
+        brk_right = math.fmod(summit + hdelta, 360.0)
+        e_right = x - brk_right
+        e_right = np.where(e_right < 0, e_right + 360, e_right)
+        near_right = maxutil - ((maxutil - hdelta_util) / hdelta) * d_right if hdelta > 0 else d_right * 0 + maxutil
+        far_right = (
+            hdelta_util - ((hdelta_util - hminutil) / (180 - hdelta)) * e_right if hdelta < 180 else e_right * 0 + hdelta_util
+        )
+        u_right = np.where(d_right == hdelta, hdelta_util, np.where(d_right < hdelta, near_right, far_right))
+        # Left of the summit (counter-clockwise).
+        d_left = summit - x
+        d_left = np.where(d_left < 0, d_left + 360, d_left)
+        brk_left = summit - ldelta
+        if brk_left < 0:
+            brk_left += 360
+        e_left = np.mod(brk_left - x, 360.0)
+        near_left = maxutil - ((maxutil - ldelta_util) / ldelta) * d_left if ldelta > 0 else d_left * 0 + maxutil
+        far_left = (
+            ldelta_util - ((ldelta_util - lminutil) / (180 - ldelta)) * e_left if ldelta < 180 else e_left * 0 + ldelta_util
+        )
+        u_left = np.where(d_left == ldelta, ldelta_util, np.where(d_left < ldelta, near_left, far_left))
+    return np.where(left, u_left, u_right).astype(np.float64)
+
+
+def zaic_hdg(
+    domain: IvPDomain,
+    var: str,
+    summit: float,
+    ldelta: float,
+    hdelta: float,
+    ldelta_util: float = 50.0,
+    hdelta_util: float = 50.0,
+    lminutil: float = 0.0,
+    hminutil: float = 0.0,
+    maxutil: float = 100.0,
+    *,
+    quirks: Quirks = Quirks.UPSTREAM,
+    context: str = "",
+) -> BuildResult:
+    """ZAIC_HDG: a heading preference that falls off differently to the left and the right.
+
+    Utility is maxutil at the summit, falls linearly to ldelta_util / hdelta_util at ldelta /
+    hdelta degrees to the left / right, then linearly to lminutil / hminutil at the opposite
+    heading. The domain must be a full circle starting at 0 (upstream silently substitutes
+    course:0:359:360 otherwise, which would not line up with the helm; we refuse instead).
+    """
+    found = _find_var("ZAIC_HDG", domain, var)
+    if isinstance(found, BuildError):
+        return found
+    errors = _non_finite(
+        {
+            "summit": summit, "ldelta": ldelta, "hdelta": hdelta, "ldelta_util": ldelta_util,
+            "hdelta_util": hdelta_util, "lminutil": lminutil, "hminutil": hminutil, "maxutil": maxutil,
+        }
+    )
+    if errors:
+        return BuildError("ZAIC_HDG", tuple(errors))
+    full_circle = found.points >= 4 and found.low == 0 and abs(found.high + found.delta - 360.0) < 1e-6
+    if not full_circle:
+        errors.append(
+            f"the domain of {var!r} must be the circle [0, 360) with at least 4 points "
+            f"(like course:0:359:360), got {found.low:g}..{found.high:g} with {found.points} points"
+        )
+    if lminutil > maxutil or hminutil > maxutil:
+        errors.append(f"lminutil ({lminutil:g}) and hminutil ({hminutil:g}) must not exceed maxutil ({maxutil:g})")
+    elif lminutil == maxutil and hminutil == maxutil:
+        errors.append(f"lminutil and hminutil both equal maxutil ({maxutil:g}): the function would be flat")
+    if errors:
+        return BuildError("ZAIC_HDG", tuple(errors))
+    notes: list[str] = []
+
+    def clamp(name: str, value: float, lowest: float, highest: float) -> float:
+        kept = min(max(value, lowest), highest)
+        if kept != value:
+            notes.append(f"{name} {value:g} clamped to {kept:g}")
+        return kept
+
+    wrapped = summit % 360.0
+    if wrapped != summit:
+        notes.append(f"summit {summit:g} taken as {wrapped:g}")
+    ldelta = clamp("ldelta", ldelta, 0.0, 180.0)
+    hdelta = clamp("hdelta", hdelta, 0.0, 180.0)
+    ldelta_util = clamp("ldelta_util", ldelta_util, lminutil, maxutil)
+    hdelta_util = clamp("hdelta_util", hdelta_util, hminutil, maxutil)
+    values = zaic_hdg_values(found, wrapped, ldelta, hdelta, ldelta_util, hdelta_util, lminutil, hminutil, maxutil)
+    return _function_from_values(found, values, quirks, context, notes)
