@@ -25,6 +25,10 @@ class ModeEntry(BaseModel):
     prefix: str | None = None
     span: Span | None = None
     else_span: Span | None = None
+    # The `}` that closed the block; `terminated` is false when the file ended inside the block
+    # (today's helm then drops the entry silently).
+    close_span: Span | None = None
+    terminated: bool = True
 
     @property
     def full_value(self) -> str:
