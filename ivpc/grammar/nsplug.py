@@ -444,7 +444,9 @@ class _Engine:
                 out_len += ref.start - src
             value = expand_line(ref.text, self.macros).text
             if value:
-                pieces.append(Segment(out_col=out_len + 1, src_col=ref.start + 1, verbatim=False))
+                # An unknown reference left in place is verbatim text; a substituted one is not.
+                verbatim = value == ref.text
+                pieces.append(Segment(out_col=out_len + 1, src_col=ref.start + 1, verbatim=verbatim))
                 built.append(value)
                 out_len += len(value)
             src = ref.end
