@@ -1,0 +1,411 @@
+"""Schema rules: behavior parameters, app parameters and MOOS globals against the schema tables.
+
+Codes S001-S149. Each parameter value is parsed by its schema kind (ivpc.checker.schemas); a value
+that does not parse becomes a diagnostic whose code names the kind of defect. `condition` values
+are left to the logic rules. A value that still holds an unexpanded nsplug macro (the caller's
+`unknown_values`) is never a type error.
+"""
+
+from __future__ import annotations
+
+import os
+from collections.abc import Callable, Sequence
+from typing import Protocol
+
+from ivpc.checker.schemas import ParamSpec, Schema
+from ivpc.checker.schemas.apps import APP_SCHEMAS, GLOBALS
+from ivpc.checker.schemas.behaviors import BEHAVIOR_SCHEMAS, KNOWN_UNMODELLED, parse_behavior_param
+from ivpc.checker.schemas.kinds import ConditionText, FileRef
+from ivpc.diagnostics import Code, Diagnostic, Related, Severity
+from ivpc.ir.span import Span
+from ivpc.ir.values import Invalid, closest
+
+__all__ = ["ParamLike", "check_app_params", "check_behavior_params", "check_globals", "parse_behavior_param"]
+
+
+class ParamLike(Protocol):
+    """Matches ivpc.ir.models.Param: one `name = value` line with spans of the line and the value."""
+
+    @property
+    def name(self) -> str: ...
+    @property
+    def value(self) -> str: ...
+    @property
+    def span(self) -> Span: ...
+    @property
+    def value_span(self) -> Span: ...
+
+
+def _no_unknowns(_p: ParamLike) -> bool:
+    return False
+
+
+# ---------------------------------------------------------------------------------------------
+# Codes
+
+def _doc(detects: str, matters: str, example: str, fix: str) -> str:
+    return (f"## What it detects\n{detects}\n\n## Why it matters\n{matters}\n\n"
+            f"## Example\n```\n{example}\n```\n\n## Fix\n{fix}\n")
+
+
+S001 = Code("S001", Severity.ERROR, "unknown-behavior-parameter", _doc(
+    "A parameter name that the behavior type does not accept (names are case-insensitive).",
+    "The helm refuses to launch when any behavior line is rejected (seed L4090-4092); at run time an "
+    "`updates` post with it is ignored with a BHV_WARNING.",
+    "Behavior = BHV_Loiter\n{\n  aquire_dist = 25   // S001: did you mean `acquire_dist`?\n}",
+    "Use the spelling the did-you-mean suggests, or remove the line."))
+S002 = Code("S002", Severity.INFO, "behavior-type-not-modelled", _doc(
+    "A behavior type of today's MOOS-IvP that the manual does not describe, so ivpc does not check its "
+    "parameters.",
+    "Its parameters are passed through unchecked; mistakes in them are found only when the helm starts.",
+    "Behavior = BHV_AvoidObstacleV21   // S002",
+    "Nothing to fix; check the behavior's parameters against its own documentation."))
+S003 = Code("S003", Severity.ERROR, "behavior-type-case", _doc(
+    "A behavior type that matches a known type only when case is ignored.",
+    "The helm looks types up case-sensitively; `BHV_waypoint` is not found and the helm does not start.",
+    "Behavior = BHV_waypoint   // S003: did you mean `BHV_Waypoint`?",
+    "Spell the type exactly as listed."))
+S004 = Code("S004", Severity.WARNING, "unknown-behavior-type", _doc(
+    "A behavior type that is neither in the manual nor in today's helm (an error when it is close to a "
+    "known type, which suggests a typo).",
+    "The helm can only load it from a dynamic behavior library (IVP_BEHAVIOR_DIRS); otherwise it fails to start.",
+    "Behavior = BHV_Waypiont   // S004: did you mean `BHV_Waypoint`?",
+    "Fix the spelling, or make sure the behavior library is on IVP_BEHAVIOR_DIRS."))
+S005 = Code("S005", Severity.WARNING, "deprecated-parameter-name", _doc(
+    "An old or manual-only spelling of a parameter, such as `period_length` for `period_busy`.",
+    "Old names are kept for compatibility and may not be accepted by every release of the helm.",
+    "Behavior = BHV_PeriodicSpeed\n{\n  period_length = 30   // S005: use `period_busy`\n}",
+    "Use the canonical name given in the message."))
+S006 = Code("S006", Severity.WARNING, "duplicate-parameter", _doc(
+    "A single-valued parameter set more than once in one block.",
+    "Only the last line takes effect; the earlier ones are silently overwritten.",
+    "speed = 2.0\nspeed = 1.0   // S006: only 1.0 is used",
+    "Delete the line that should not apply."))
+S010 = Code("S010", Severity.ERROR, "not-a-number", _doc(
+    "A numeric parameter whose value is not a number.",
+    "The helm rejects it (it must not silently read it as 0, seed L3608-3647) and does not start.",
+    "speed = fast   // S010",
+    "Write a plain number such as 2.5."))
+S011 = Code("S011", Severity.ERROR, "not-an-integer", _doc(
+    "An integer parameter whose value is not a whole number.",
+    "The value is rejected.",
+    "repeat = 1.5   // S011",
+    "Write a whole number."))
+S012 = Code("S012", Severity.ERROR, "not-a-boolean", _doc(
+    "A boolean parameter whose value is not true/false (on/off, yes/no). For `perpetual`, which today's helm "
+    "reads as false unless it is exactly `true`, this is a warning.",
+    "The value is rejected, or read as false when the user meant something else.",
+    "center_activate = ture   // S012: did you mean `true`?",
+    "Write true or false."))
+S013 = Code("S013", Severity.ERROR, "value-not-allowed", _doc(
+    "A parameter whose value must be one of a few words and is not.",
+    "The behavior or app rejects the line.",
+    "order = backwards   // S013: allowed normal, reverse, toggle",
+    "Use one of the listed values."))
+S014 = Code("S014", Severity.ERROR, "out-of-range", _doc(
+    "A number outside the range the parameter allows (a warning when the tool clips it into range).",
+    "The value is rejected, or silently changed.",
+    "turn_range = 270   // S014: allowed [0, 180]",
+    "Use a value inside the range given in the message."))
+S015 = Code("S015", Severity.ERROR, "bad-flag", _doc(
+    "A flag (runflag, endflag, ...) or `duration_reset` that is not `VAR=value`. The manual's "
+    "`VAR, value` comma form is a warning.",
+    "The helm rejects the line, or posts nothing when the flag should fire.",
+    "endflag = RETURN   // S015: no `=value`",
+    "Write `endflag = RETURN = true`."))
+S016 = Code("S016", Severity.ERROR, "bad-variable-name", _doc(
+    "A MOOS variable name that contains whitespace, `=`, `,` or `#`.",
+    "No process can post or subscribe to it as written; for `updates` the helm silently turns spawning off.",
+    "updates = LOITER UPDATES   // S016",
+    "Use one word, e.g. LOITER_UPDATES."))
+S017 = Code("S017", Severity.ERROR, "bad-duration", _doc(
+    "A `duration` that is neither seconds >= 0 nor `no-time-limit`.",
+    "The behavior is rejected.",
+    "duration = forever   // S017",
+    "Write a number of seconds or `no-time-limit`."))
+S018 = Code("S018", Severity.ERROR, "bad-list", _doc(
+    "A list or pair value (decay `start,end`, nostarve, post_mapping, depth levels, key=value hints) that "
+    "does not have the required shape, or a pair whose first value exceeds the second.",
+    "The line is rejected, or the behavior works over an empty interval.",
+    "decay = 30,15   // S018: start is after end",
+    "Follow the shape given in the message."))
+S019 = Code("S019", Severity.ERROR, "bad-point", _doc(
+    "A point value that is not `x,y` or `x=..,y=..`.",
+    "The behavior is rejected.",
+    "station_pt = 100;250   // S019",
+    "Write `station_pt = 100,250`."))
+S020 = Code("S020", Severity.ERROR, "bad-seglist", _doc(
+    "A waypoint list (plain, `pts={...}` or `format=lawnmower`) that does not parse.",
+    "The behavior is rejected at startup; in an `updates` post the change is discarded with a warning "
+    "(seed L4280-4283).",
+    "points = 0,0:abc,0   // S020",
+    "Write vertices as `x,y` pairs separated by `:`."))
+S021 = Code("S021", Severity.ERROR, "bad-polygon", _doc(
+    "A polygon value (plain, `pts={...}`, radial or ellipse) that does not parse or has fewer than 3 vertices.",
+    "The behavior is not created and the helm does not start.",
+    "polygon = pts={0,0:100,0}   // S021: 2 vertices",
+    "Give at least three vertices, or fix the pattern's fields."))
+S022 = Code("S022", Severity.ERROR, "non-convex-polygon", _doc(
+    "A polygon whose vertices do not form a convex shape (including self-crossing vertex orders).",
+    "Loiter, OpRegion and the contact filters accept convex polygons only; a concave one fails "
+    "initialisation (seed L4501-4504).",
+    "polygon = 0,0:100,0:50,50:100,100:0,100   // S022",
+    "Reorder the vertices around the boundary, or use a convex region."))
+S023 = Code("S023", Severity.ERROR, "bad-behavior-name", _doc(
+    "A behavior `name` with characters other than letters, digits and `_-[]()#@+`.",
+    "Today's helm rejects the name and the behavior file.",
+    "name = my waypoint   // S023",
+    "Use `my_waypoint`."))
+S024 = Code("S024", Severity.WARNING, "templating-ignored", _doc(
+    "A `templating` value other than exactly clone, spawn or disallow.",
+    "Today's helm silently ignores it (the value is case-sensitive), so templating stays off and no "
+    "behavior is ever spawned.",
+    "templating = Spawn   // S024",
+    "Write `templating = spawn`."))
+S025 = Code("S025", Severity.ERROR, "bad-value", _doc(
+    "A value the parameter's kind does not accept, not covered by a more specific code (for example an "
+    "empty value).",
+    "The line is rejected.",
+    "contact =   // S025",
+    "Give a value of the kind named in the message."))
+S030 = Code("S030", Severity.ERROR, "missing-mandatory-parameter", _doc(
+    "A parameter that a behavior or app requires is not set.",
+    "The app or behavior refuses to start, or starts without doing its job.",
+    "ProcessConfig = pMarinePID\n{\n  // S030: no YAW_PID_KP\n}",
+    "Add the parameter."))
+S031 = Code("S031", Severity.WARNING, "block-does-nothing", _doc(
+    "A block that lacks a setting it needs to do anything: a Constant* behavior with no duration "
+    "(completes at once), MemoryTurnLimit without memory_time/turn_range, StationKeep without a station "
+    "point, a contact behavior without a contact that is not a spawn template.",
+    "The helm starts, but the behavior never produces a function, or completes on its first iteration.",
+    "Behavior = BHV_ConstantSpeed\n{\n  speed = 1.5   // S031: no duration\n}",
+    "Set the parameter named in the message."))
+S040 = Code("S040", Severity.ERROR, "parameter-order", _doc(
+    "Two parameters that must be ordered are not: pwt_inner_dist <= pwt_outer_dist, min_util_cpa_dist <= "
+    "max_util_cpa_dist, inner_radius <= outer_radius, radius <= nm_radius.",
+    "The weight or utility ramp is reversed or empty; the behavior does not do what its numbers suggest.",
+    "pwt_inner_dist = 300\npwt_outer_dist = 200   // S040",
+    "Swap the values or fix the one that is wrong."))
+S041 = Code("S041", Severity.WARNING, "setting-has-no-effect", _doc(
+    "A combination of parameters under which one of them has no effect: slip_radius <= capture_radius, "
+    "completed_dist < pwt_outer_dist.",
+    "The user configured behavior that never happens.",
+    "capture_radius = 10\nslip_radius = 5   // S041",
+    "Use the relation given in the hint (e.g. slip_radius about 2 x capture_radius)."))
+S100 = Code("S100", Severity.WARNING, "unknown-app-parameter", _doc(
+    "A parameter a modelled app does not know.",
+    "The app ignores it and reports `Unhandled config line` in its appcast; pHelmIvP goes MALCONFIG.",
+    "ProcessConfig = uSimMarine\n{\n  STRAT_X = 0   // S100: did you mean `START_X`?\n}",
+    "Fix the spelling or remove the line."))
+S101 = Code("S101", Severity.ERROR, "behavior-file-not-found", _doc(
+    "A pHelmIvP `Behaviors` file that does not exist next to the mission file.",
+    "The helm has no behaviors and does not start.",
+    "Behaviors = alpah.bhv   // S101",
+    "Fix the path (relative to the .moos file)."))
+S110 = Code("S110", Severity.ERROR, "missing-global", _doc(
+    "A mission file without one of the globals ServerHost, ServerPort or Community.",
+    "Processes cannot find the MOOSDB, and the helm has no ownship name.",
+    "// S110: no Community = alpha",
+    "Add the global at the top of the .moos file."))
+
+_REASON_CODES: dict[str, Code] = {
+    "number": S010, "integer": S011, "bool": S012, "enum": S013, "range": S014, "flag": S015, "var": S016,
+    "duration": S017, "list": S018, "pair": S018, "order": S018, "point": S019, "seglist": S020,
+    "lawnmower pattern": S020, "polygon": S021, "nonconvex": S022, "name": S023, "templating": S024,
+}
+_CONSTRAINT_CODES: dict[str, Code] = {"order": S040, "no-effect": S041, "missing": S031}
+
+
+# ---------------------------------------------------------------------------------------------
+# Shared machinery
+
+
+def _severity(name: str) -> Severity:
+    return Severity.ERROR if name == "error" else Severity.WARNING
+
+
+def _value_diagnostic(param: ParamLike, spec: ParamSpec, invalid: Invalid, where: str) -> Diagnostic:
+    code = _REASON_CODES.get(invalid.reason, S025)
+    severity = Severity.WARNING if invalid.warning_only else None
+    return code(f"`{param.name.strip()}` in {where}: {invalid.message}", param.value_span, hint=invalid.hint,
+                severity=severity, data={"parameter": spec.name, "value": param.value})
+
+
+def _suggest(name: str, schema: Schema) -> str | None:
+    return closest(name.lower(), schema.known_names())
+
+
+def _check_block(
+    schema: Schema,
+    params: Sequence[ParamLike],
+    *,
+    span: Span | None,
+    where: str,
+    unknown_values: Callable[[ParamLike], bool],
+    on_unknown: Callable[[ParamLike, str], Diagnostic | None],
+    base_dir: str | None = None,
+) -> list[Diagnostic]:
+    out: list[Diagnostic] = []
+    first_line: dict[str, ParamLike] = {}
+    parsed: dict[str, object] = {}
+    unknown_valued: set[str] = set()
+    for param in params:
+        raw_name = param.name.strip()
+        spec = schema.lookup(raw_name.removeprefix("_"))
+        if spec is None:
+            problem = on_unknown(param, raw_name)
+            if problem is not None:
+                out.append(problem)
+            continue
+        if raw_name.removeprefix("_").lower() in (d.lower() for d in spec.deprecated):
+            out.append(S005(f"`{raw_name}` is an old name of `{spec.name}` in {where}", param.span,
+                            hint=f"write `{spec.name}`"))
+        earlier = first_line.get(spec.name)
+        if earlier is not None and not spec.repeatable and earlier.value.strip() != param.value.strip():
+            out.append(S006(f"`{spec.name}` is set twice in {where}: only the last value (`{param.value.strip()}`) "
+                            f"is used", param.span, hint="delete the line that should not apply",
+                            related=(Related(span=earlier.span, message="first set here"),)))
+        first_line.setdefault(spec.name, param)
+        if isinstance(spec.kind, ConditionText):
+            continue
+        if unknown_values(param):
+            unknown_valued.add(spec.name)
+            parsed.pop(spec.name, None)
+            continue
+        result = spec.kind.parse(param.value)
+        if isinstance(result, Invalid):
+            out.append(_value_diagnostic(param, spec, result, where))
+            unknown_valued.add(spec.name)
+            parsed.pop(spec.name, None)
+            if result.warning_only:
+                parsed[spec.name] = param.value.strip()
+            continue
+        unknown_valued.discard(spec.name)
+        parsed[spec.name] = result.value
+        if isinstance(spec.kind, FileRef) and base_dir is not None:
+            path = os.path.join(base_dir, param.value.strip())
+            if not os.path.exists(path):
+                out.append(S101(f"`{spec.name}` file `{param.value.strip()}` does not exist (looked in {base_dir})",
+                                param.value_span, hint="fix the path; it is relative to the .moos file"))
+    configured = frozenset(first_line)
+    for spec in schema.params:
+        if spec.mandatory and spec.name not in configured:
+            why = f": {spec.missing_why}" if spec.missing_why else ""
+            out.append(S030(f"{where} has no `{spec.name}`{why}", span, hint=f"add `{spec.name} = ...`",
+                            severity=_severity(spec.mandatory)))
+    values: dict[str, object] = {}
+    for spec in schema.params:
+        if spec.default is not None and spec.name not in configured:
+            default = spec.kind.parse(spec.default)
+            if not isinstance(default, Invalid):
+                values[spec.name] = default.value
+    values.update(parsed)
+    for constraint in schema.constraints:
+        message = constraint.check(values, configured)
+        if message is None:
+            continue
+        anchor = first_line.get(constraint.anchor)
+        code = _CONSTRAINT_CODES.get(constraint.kind, S031)
+        out.append(code(f"{where}: {message}", anchor.span if anchor else span, hint=constraint.hint,
+                        severity=_severity(constraint.severity)))
+    return out
+
+
+# ---------------------------------------------------------------------------------------------
+# Behaviors
+
+
+def _other_behavior_with(name: str, this: str) -> str | None:
+    for type_name, schema in BEHAVIOR_SCHEMAS.items():
+        if type_name != this and schema.lookup(name) is not None:
+            return type_name
+    return None
+
+
+def check_behavior_params(
+    behavior_type: str,
+    params: Sequence[ParamLike],
+    *,
+    span: Span | None,
+    unknown_values: Callable[[ParamLike], bool] = _no_unknowns,
+) -> list[Diagnostic]:
+    """Check one `Behavior = <type> { ... }` block's parameters against the behavior's schema."""
+    type_name = behavior_type.strip()
+    schema = BEHAVIOR_SCHEMAS.get(type_name)
+    if schema is None:
+        return _unmodelled_type(type_name, span)
+    behavior_name = next((p.value.strip() for p in params if p.name.strip().lower() in ("name", "descriptor")), "")
+    where = f"{type_name} `{behavior_name}`" if behavior_name else type_name
+
+    def on_unknown(param: ParamLike, raw_name: str) -> Diagnostic:
+        suggestion = _suggest(raw_name.removeprefix("_"), schema)
+        elsewhere = _other_behavior_with(raw_name.removeprefix("_"), type_name)
+        hint = f"did you mean `{suggestion}`?" if suggestion else f"see the {type_name} parameters in docs/behaviors.md"
+        extra = f" (it is a parameter of {elsewhere})" if elsewhere and not suggestion else ""
+        return S001(f"unknown parameter `{raw_name}` for {type_name}{extra}", param.span, hint=hint,
+                    data={"parameter": raw_name, "suggestion": suggestion})
+
+    return _check_block(schema, params, span=span, where=where, unknown_values=unknown_values, on_unknown=on_unknown)
+
+
+def _unmodelled_type(type_name: str, span: Span | None) -> list[Diagnostic]:
+    if type_name in KNOWN_UNMODELLED:
+        return [S002(f"{type_name} is a behavior of today's MOOS-IvP that the manual does not describe: its "
+                     f"parameters are not checked", span)]
+    known = [*BEHAVIOR_SCHEMAS, *sorted(KNOWN_UNMODELLED)]
+    for candidate in known:
+        if candidate.lower() == type_name.lower():
+            return [S003(f"behavior type `{type_name}` is spelled `{candidate}`: the helm matches types "
+                         f"case-sensitively", span, hint=f"write `{candidate}`")]
+    suggestion = closest(type_name, known, case_sensitive=True)
+    if suggestion:
+        return [S004(f"unknown behavior type `{type_name}`", span, hint=f"did you mean `{suggestion}`?",
+                     severity=Severity.ERROR)]
+    return [S004(f"unknown behavior type `{type_name}`: the helm can load it only from a behavior library "
+                 f"on IVP_BEHAVIOR_DIRS", span, hint="check the spelling, or the IVP_BEHAVIOR_DIRS setting")]
+
+
+# ---------------------------------------------------------------------------------------------
+# Apps and globals
+
+
+def check_app_params(
+    app: str,
+    params: Sequence[ParamLike],
+    *,
+    span: Span | None,
+    base_dir: str | None,
+    unknown_values: Callable[[ParamLike], bool] = _no_unknowns,
+) -> list[Diagnostic]:
+    """Check one `ProcessConfig = <app>` block. Apps without a schema are accepted as they are."""
+    schema = APP_SCHEMAS.get(app.strip().lower())
+    if schema is None:
+        return []
+
+    def on_unknown(param: ParamLike, raw_name: str) -> Diagnostic:
+        suggestion = _suggest(raw_name, schema)
+        return S100(f"`{raw_name}` is not a parameter of {schema.name}: the app ignores it (\"Unhandled config line\")",
+                    param.span, hint=f"did you mean `{suggestion}`?" if suggestion else "remove the line",
+                    data={"parameter": raw_name, "suggestion": suggestion})
+
+    return _check_block(schema, params, span=span, where=f"ProcessConfig = {app.strip()}",
+                        unknown_values=unknown_values, on_unknown=on_unknown, base_dir=base_dir)
+
+
+def check_globals(
+    params: Sequence[ParamLike],
+    *,
+    span: Span | None,
+    unknown_values: Callable[[ParamLike], bool] = _no_unknowns,
+    require: bool = True,
+) -> list[Diagnostic]:
+    """Check the global `NAME = value` lines of a mission file (ServerHost, ServerPort, Community, ...).
+
+    Unknown globals are fine (apps may read their own). `require=False` skips the mandatory-globals
+    check, e.g. for included plug files that are not missions on their own.
+    """
+    out = _check_block(GLOBALS, params, span=span, where="the mission globals", unknown_values=unknown_values,
+                       on_unknown=lambda _p, _n: None)
+    if not require:
+        return [d for d in out if d.code != S030.code]
+    return [S110(d.message, d.span, hint=d.hint, severity=d.severity) if d.code == S030.code else d for d in out]

@@ -1,0 +1,85 @@
+"""Parameter schemas of behaviors and apps: data, one declaration per parameter.
+
+The tables (`behaviors.py`, `apps.py`) import only `ivpc.ir.values`, `ivpc.geometry` and this
+package, never the checker's rules, so the runtime can parse `updates` posts with the same
+schemas (`parse_behavior_param`). `ivpc.checker.params` turns them into diagnostics.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass, field
+
+from ivpc.checker.schemas.kinds import Kind
+
+
+@dataclass(frozen=True)
+class ParamSpec:
+    """One parameter: its canonical name, other accepted names, value kind, default and docs.
+
+    `aliases` are names today's tools accept as equivalent; `deprecated` names are accepted too but
+    draw a warning that names the canonical spelling. `mandatory` is None, "error" (the tool refuses
+    to run without it) or "warning" (it runs but does nothing useful); `missing_why` explains.
+    """
+
+    name: str
+    kind: Kind
+    doc: str
+    seed: str = ""
+    aliases: tuple[str, ...] = ()
+    deprecated: tuple[str, ...] = ()
+    default: str | None = None
+    mandatory: str | None = None
+    missing_why: str = ""
+    repeatable: bool = False
+
+    @property
+    def all_names(self) -> tuple[str, ...]:
+        return (self.name, *self.aliases, *self.deprecated)
+
+
+# The values a constraint sees: canonical name -> parsed value (configured or default); a name is
+# absent when it was neither configured nor has a default, or when its value was not checkable.
+Values = Mapping[str, object]
+
+
+@dataclass(frozen=True)
+class Constraint:
+    """A rule over several parameters of one block.
+
+    `check` returns None when satisfied, else the message. `kind` picks the diagnostic code
+    ("order": a min/max pair is reversed; "no-effect": a setting that does nothing;
+    "missing": a parameter whose absence makes the block useless). `anchor` is the parameter the
+    diagnostic points at when it is configured.
+    """
+
+    kind: str
+    check: Callable[[Values, frozenset[str]], str | None]
+    anchor: str
+    hint: str
+    severity: str = "warning"
+    doc: str = ""
+
+
+@dataclass(frozen=True)
+class Schema:
+    """The parameters of one behavior type or one app."""
+
+    name: str
+    params: tuple[ParamSpec, ...]
+    doc: str = ""
+    seed: str = ""
+    constraints: tuple[Constraint, ...] = ()
+    aliases: tuple[str, ...] = ()
+    _index: dict[str, ParamSpec] = field(default_factory=dict, compare=False, repr=False)
+
+    def __post_init__(self) -> None:
+        for spec in self.params:
+            for name in spec.all_names:
+                self._index[name.lower()] = spec
+
+    def lookup(self, name: str) -> ParamSpec | None:
+        return self._index.get(name.lower())
+
+    def known_names(self) -> list[str]:
+        return sorted(self._index)

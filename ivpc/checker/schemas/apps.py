@@ -1,0 +1,442 @@
+"""Parameter schemas of the manual's MOOS apps and of the mission globals.
+
+Sources: shared/notes/seed-platform.md §4 (globals, ANTLER), §9.3 (pHelmIvP), §11 (uSimMarine,
+pMarinePID, pNodeReporter), §15 (uTimerScript), §16 (pBasicContactMgr); upstream-parsing.md §2.4
+(what every AppCasting app accepts, pHelmIvP's parameter list); and the inventory of today's apps in
+shared/corpus/language-server-examples/all_apps.moos. App and parameter names are
+case-insensitive. pHelmIvP's `Domain` lines are parsed into the IR's Domain model elsewhere; here
+they are only required.
+"""
+
+from __future__ import annotations
+
+import re
+
+from ivpc.checker.schemas import Constraint, ParamSpec, Schema, Values
+from ivpc.checker.schemas.kinds import (
+    Bool,
+    ConditionText,
+    Custom,
+    Enum,
+    FileRef,
+    Integer,
+    Kind,
+    Number,
+    NumberOrToken,
+    Pair,
+    PolygonKind,
+    Text,
+    VarName,
+    between,
+    nonneg,
+    positive,
+)
+from ivpc.ir import values
+from ivpc.ir.values import Invalid, NumberRange, Parsed, ParseResult
+
+P = ParamSpec
+
+# Parameters every AppCasting app handles itself (upstream-parsing.md §2.4), plus the MOOS ones.
+COMMON: tuple[ParamSpec, ...] = (
+    P("AppTick", positive("Hz"), "Iterate rate.", "L795-797"),
+    P("CommsTick", positive("Hz"), "Mail rate.", "L795-797"),
+    P("MaxAppTick", nonneg("Hz"), "Upper limit of the iterate rate.", ""),
+    P("IterateMode", Text(), "MOOS iterate mode.", ""),
+    P("APP_LOGGING", Text(), "`true`/`file`/`off`: the app's own log.", ""),
+    P("TERM_REPORT_INTERVAL", between(0, 10, "s", clipped=True), "Console report interval.", ""),
+    P("MAX_APPCAST_EVENTS", between(0, 50, clipped=True), "Events kept in the appcast.", ""),
+    P("MAX_APPCAST_RUN_WARNINGS", nonneg(), "Run warnings kept in the appcast.", ""),
+    P("COMMS_POLICY", Enum(("open", "lean", "dire")), "Comms policy.", ""),
+    P("DEPRECATED_OK", Bool(), "Accept deprecated parameters quietly.", ""),
+)
+
+
+def _app(name: str, params: tuple[ParamSpec, ...], doc: str, seed: str, *, aliases: tuple[str, ...] = (),
+         constraints: tuple[Constraint, ...] = (), common: bool = True) -> Schema:
+    own = {p.name.lower() for p in params}
+    shared = tuple(p for p in COMMON if p.name.lower() not in own) if common else ()
+    return Schema(name, (*shared, *params), doc=doc, seed=seed, constraints=constraints, aliases=aliases)
+
+
+def _gains(prefix: str, mandatory: str | None, why: str) -> tuple[ParamSpec, ...]:
+    return (
+        P(f"{prefix}_PID_KP", Number(), f"{prefix} proportional gain.", "", mandatory=mandatory, missing_why=why),
+        P(f"{prefix}_PID_KD", Number(), f"{prefix} derivative gain.", "", mandatory=mandatory, missing_why=why),
+        P(f"{prefix}_PID_KI", Number(), f"{prefix} integral gain.", "", mandatory=mandatory, missing_why=why),
+        # Not mandatory: today's pMarinePIDV22 runs without it (corpus meta_vehicle.moos).
+        P(f"{prefix}_PID_INTEGRAL_LIMIT", nonneg(), f"{prefix} integral limit.", "", aliases=(f"{prefix}_PID_KI_LIMIT",)),
+    )
+
+
+def _time_or_range(positive_only: bool = False) -> Kind:
+    """`t` or `lo:hi` seconds (uTimerScript times and delays)."""
+    low = NumberRange(low=0.0, low_inclusive=not positive_only)
+
+    def parse(text: str) -> ParseResult[object]:
+        raw = values.strip_quotes(text)
+        parts = [p.strip() for p in raw.split(":")]
+        if len(parts) > 2:
+            return Invalid(f"`{raw}` is not `t` or `lo:hi`", "list", hint="write a number or `lo:hi`")
+        numbers: list[float] = []
+        for part in parts:
+            number = values.parse_number_in(part, low)
+            if isinstance(number, Invalid):
+                return number
+            numbers.append(number.value)
+        if len(numbers) == 2 and numbers[0] > numbers[1]:
+            return Invalid(f"`{raw}`: low {parts[0]} is above high {parts[1]}", "order", hint=f"write `{parts[1]}:{parts[0]}`")
+        return Parsed(tuple(numbers))
+
+    return Custom(parse, "seconds `t` or random range `lo:hi`")
+
+
+_EVENT_KEYS = ("var", "val", "time")
+
+
+def _parse_event(text: str) -> ParseResult[object]:
+    """uTimerScript `EVENT = var=<VAR>, val=<value>, time=<t>|<lo:hi>` (seed L9608-9633)."""
+    fields: dict[str, str] = {}
+    for part in _split_quoted(text):
+        if not part:
+            continue
+        key, eq, value = part.partition("=")
+        if not eq:
+            return Invalid(f"`{part}` in the event is not `key=value`", "list",
+                           hint="write `var=<VAR>, val=<value>, time=<t>`; quote values that contain commas")
+        fields[key.strip().lower()] = value.strip()
+    for key in ("var", "time"):
+        if key not in fields:
+            return Invalid(f"the event has no `{key}=`", "list", hint="write `var=<VAR>, val=<value>, time=<t>`")
+    name = values.parse_var_name(fields["var"])
+    if isinstance(name, Invalid):
+        return Invalid(name.message, "var", hint=name.hint)
+    when = _time_or_range().parse(fields["time"])
+    if isinstance(when, Invalid):
+        return when
+    return Parsed(fields)
+
+
+def _split_quoted(text: str) -> list[str]:
+    parts: list[str] = []
+    current: list[str] = []
+    quoted = False
+    for ch in text:
+        if ch == '"':
+            quoted = not quoted
+        if ch == "," and not quoted:
+            parts.append("".join(current).strip())
+            current = []
+        else:
+            current.append(ch)
+    parts.append("".join(current).strip())
+    return parts
+
+
+def _parse_alert(text: str) -> ParseResult[object]:
+    """pBasicContactMgr `ALERT = var=<VAR>, val=<content>` (seed L10213-10225, L10403-10408)."""
+    fields: dict[str, str] = {}
+    for part in _split_quoted(text):
+        key, eq, value = part.partition("=")
+        if eq:
+            fields[key.strip().lower()] = value.strip()
+    if "var" not in fields:
+        return Invalid(f"`{text.strip()}` has no `var=`", "list",
+                       hint='write `var=CONTACT_INFO, val="name=avd_$[VNAME] # contact=$[VNAME]"`')
+    return Parsed(fields)
+
+
+def _parse_run(text: str) -> ParseResult[object]:
+    """ANTLER `Run = procname [@ LaunchConfiguration] [~ MOOSName]` (seed L818)."""
+    body, _, alias = text.partition("~")
+    proc, _, launch = body.partition("@")
+    if not proc.strip() or re.search(r"\s", proc.strip()):
+        return Invalid(f"`{text.strip()}` does not start with one process name", "list",
+                       hint="write `Run = pHelmIvP @ NewConsole = false`")
+    if "~" in text and not alias.strip():
+        return Invalid(f"`{text.strip()}` has `~` but no MOOS name after it", "list", hint="write `~ <alias>` or drop the `~`")
+    return Parsed((proc.strip(), launch.strip(), alias.strip()))
+
+
+def _thrust_map(text: str) -> ParseResult[object]:
+    points: list[tuple[float, float]] = []
+    for part in values.split_list(text):
+        if not part:
+            continue
+        fields = part.split(":")
+        if len(fields) != 2 or not all(values.is_number(f) for f in fields):
+            return Invalid(f"`{part}` in the thrust map is not `thrust:speed`", "list", hint="write `0:0, 20:1, 40:2, ...`")
+        points.append((float(fields[0]), float(fields[1])))
+    return Parsed(tuple(points))
+
+
+def _depth_control_gains(v: Values, configured: frozenset[str]) -> str | None:
+    if v.get("DEPTH_CONTROL") is not True:
+        return None
+    missing = [n for n in ("Z_TO_PITCH_PID_KP", "PITCH_PID_KP", "MAXPITCH", "MAXELEVATOR") if n not in configured]
+    if not missing:
+        return None
+    return "DEPTH_CONTROL is on but " + ", ".join(f"`{n}`" for n in missing) + " is not set"
+
+
+def _cpa_range(v: Values, configured: frozenset[str]) -> str | None:
+    alert, cpa = v.get("ALERT_RANGE"), v.get("ALERT_CPA_RANGE")
+    if "ALERT_CPA_RANGE" not in configured or not isinstance(alert, float) or not isinstance(cpa, float) or cpa > alert:
+        return None
+    return (f"ALERT_CPA_RANGE ({cpa:g}) is not larger than ALERT_RANGE ({alert:g}): the CPA alert test never adds "
+            f"an alert")
+
+
+HELM = _app(
+    "pHelmIvP",
+    (
+        P("Behaviors", FileRef(), "A .bhv file; may be repeated (all are read as one).", "L1873-1881",
+          repeatable=True),
+        P("Domain", Text("`name:low:high:npoints[:optional]`"), "One decision variable of the IvP domain.",
+          "L1894-1904", repeatable=True, mandatory="error",
+          missing_why="the helm has no decision variables and builds no behaviors"),
+        P("Verbose", Enum(("verbose", "terse", "quiet", "true", "false")), "Console verbosity.", "L1925-1933",
+          default="terse"),
+        P("OK_SKEW", NumberOrToken(("ANY",), nonneg("s")), "Maximum clock skew of incoming mail.", "L1906-1910",
+          default="60"),
+        P("START_ENGAGED", Bool(), "Start engaged.", "L1917-1923", aliases=("ACTIVE_START",), default="false"),
+        P("ALLOW_DISENGAGE", Bool(), "If false, the helm cannot be disengaged once engaged.", "L1852, L1864-1871",
+          aliases=("ALLOW_DISENGAGED",), default="true"),
+        P("DISENGAGE_ON_ALLSTOP", Bool(), "Disengage on all-stop.", "L1855, L1889-1892",
+          aliases=("DISENGAGED_ON_ALLSTOP",), default="false"),
+        P("OTHER_OVERRIDE_VAR", VarName(), "Extra variable acting like MOOS_MANUAL_OVERIDE.", "L1858, L1911-1915"),
+        P("NODE_SKEW", Text("`vname, secs`"), "Timestamp correction for one vehicle's node reports.", ""),
+        P("SEED_RANDOM", Bool(), "Seed the random generator (today's helm).", ""),
+        P("GOALS_MANDATORY", Bool(), "Today's helm option.", ""),
+        P("START_IN_DRIVE", Bool(), "Today's helm option.", "", aliases=("START_INDRIVE",)),
+        P("HELM_ALIAS", Text(), "Today's helm option.", ""),
+        P("STANDBY", Text(), "Today's helm option.", ""),
+        P("ALLOW_PARK", Bool(), "Today's helm option.", ""),
+        P("PARK_ON_ALLSTOP", Bool(), "Today's helm option.", ""),
+        P("HELM_PREFIX", Text(), "Today's helm option.", ""),
+        P("HOLD_ON_APPS", Text(), "Apps the helm waits for (today's helm).", "", aliases=("HOLD_ON_APP",),
+          repeatable=True),
+        P("NAV_GRACE", nonneg("s"), "Today's helm option.", ""),
+        P("CONTACT_MAX_AGE", between(10, 1800, "s", clipped=True), "Age at which contacts are dropped.", ""),
+        P("BHV_DIR_NOT_FOUND_OK", Bool(), "Do not fail on a missing behavior directory.", "",
+          aliases=("BHV_DIRS_NOT_FOUND_OK",)),
+        P("IVP_BEHAVIOR_DIR", Text("directory"), "Directory of dynamic behavior libraries.", "",
+          aliases=("IVP_BEHAVIOR_DIRS",), repeatable=True),
+        P("PMGEN", Text(), "Today's helm option.", ""),
+        P("KCACHE", Text(), "Today's helm option.", ""),
+    ),
+    "The IvP helm.", "L1846-1978",
+)
+
+SIM = _app(
+    "uSimMarine",
+    (
+        *(P(f"START_{k}", Number(), f"Initial {k.lower()}.", "L1577-1607") for k in ("X", "Y", "HEADING", "SPEED")),
+        P("START_DEPTH", nonneg("m"), "Initial depth.", ""),
+        P("START_POS", Text("`x=..,y=..,heading=..,speed=..,depth=..` or `x,y,hdg,spd,dep`"), "Initial pose.", ""),
+        P("PREFIX", VarName(), "Prefix of the published navigation variables.", "L1577-1607", default="USM"),
+        P("TURN_RATE", between(0, 100, clipped=True), "Turn rate.", "", default="70"),
+        P("THRUST_FACTOR", nonneg(), "Thrust to speed factor without a thrust map.", "", default="20"),
+        P("THRUST_MAP", Custom(_thrust_map, "`thrust:speed, ...`"), "Thrust to speed map.", ""),
+        P("THRUST_REFLECT", Bool(), "Mirror the map for negative thrust.", ""),
+        P("MAX_ACCELERATION", nonneg("m/s^2"), "Acceleration limit; 0 = none.", ""),
+        P("MAX_DECELERATION", nonneg("m/s^2"), "Deceleration limit.", "L6447-6450", aliases=("DECELERATION",),
+          default="0.5"),
+        P("MAX_DEPTH_RATE", nonneg("m/s"), "Maximum depth rate.", ""),
+        P("MAX_DEPTH_RATE_SPEED", positive("m/s"), "Speed at which the maximum depth rate is reached.", ""),
+        P("BUOYANCY_RATE", Number(), "Rise rate at zero speed.", ""),
+        *(P(n, Number(), "External force component.", "") for n in ("FORCE_X", "FORCE_Y", "FORCE_THETA")),
+        P("FORCE_VECTOR", Text("`ang,mag`"), "External force as a vector.", ""),
+        P("SIM_PAUSE", Bool(), "Start paused.", ""),
+        P("DUAL_STATE", Bool(), "Also publish ground truth under PREFIX_GT.", ""),
+        P("DEFAULT_WATER_DEPTH", nonneg("m"), "Water depth for altitude.", ""),
+        *(P(n, Number(), "Legacy start pose.", "") for n in ("StartLon", "StartLat", "StartHeading", "StartDepth",
+                                                           "StartSpeed")),
+        # uSimMarineV22 parameters (inventory of today's apps).
+        *(P(n, Text(), "Parameter of uSimMarineV22.", "") for n in (
+            "DEPTH_CONTROL", "DRIFT_VECTOR", "DRIFT_X", "DRIFT_Y", "MAX_RUDDER_DEGS_PER_SEC", "MAX_SPEED",
+            "MAX_TRIM_DELAY", "MAXRUDDER", "MAXTHRUST", "POLAR_PLOT", "POST_DES_RUDDER", "POST_DES_THRUST",
+            "POST_NAVPOS_SUMMARY", "ROTATE_SPEED", "SPEED_FACTOR", "TRIM_TOLERANCE", "TURN_SPD_LOSS",
+            "TURN_SPD_MAP_FULL_RATE", "TURN_SPD_MAP_FULL_SPEED", "TURN_SPD_MAP_NULL_RATE",
+            "TURN_SPD_MAP_NULL_SPEED", "WIND_CONDITIONS", "WORMHOLE", "SPEED_PID_KP", "SPEED_PID_KD",
+            "SPEED_PID_KI", "SPEED_PID_INTEGRAL_LIMIT", "YAW_PID_KP", "YAW_PID_KD", "YAW_PID_KI",
+            "YAW_PID_INTEGRAL_LIMIT")),
+    ),
+    "The marine vehicle simulator.", "L1571-1614",
+    aliases=("uSimMarineV22",),
+)
+
+_PID_WHY = "the controller refuses to start without its gains"
+PID = _app(
+    "pMarinePID",
+    (
+        *_gains("YAW", "error", _PID_WHY),
+        P("MAXRUDDER", nonneg(), "Rudder limit.", "", mandatory="error", missing_why=_PID_WHY),
+        *_gains("SPEED", "error", _PID_WHY),
+        P("MAXTHRUST", nonneg(), "Thrust limit.", "", mandatory="error", missing_why=_PID_WHY),
+        P("SPEED_FACTOR", nonneg(), "Open-loop thrust = factor x speed; 0 = closed loop.", "", default="0"),
+        P("DEPTH_CONTROL", Bool(), "Control depth too.", "", default="false"),
+        *_gains("Z_TO_PITCH", None, ""),
+        *_gains("PITCH", None, ""),
+        P("MAXPITCH", nonneg("degrees"), "Pitch limit.", "", default="15"),
+        P("MAXELEVATOR", nonneg(), "Elevator limit.", "", default="13"),
+        P("VERBOSE", Text(), "Console output.", ""),
+        P("ACTIVE_START", Bool(), "Start with control on.", ""),
+        P("TARDY_HELM_THRESHOLD", nonneg("s"), "Stale-helm limit.", "", default="2"),
+        P("TARDY_NAV_THRESHOLD", nonneg("s"), "Stale-navigation limit.", "", default="2"),
+        P("SIM_INSTABILITY", Text(), "Injected rudder bias.", ""),
+        P("LOGPATH", Text(), "Log directory.", ""),
+        *(P(n, Text(), "Parameter of pMarinePIDV22.", "") for n in (
+            "DEPRECATED", "MAX_SAT_DEP_DEBUG", "MAX_SAT_HDG_DEBUG", "MAX_SAT_SPD_DEBUG", "OUTPUT_SUFFIX")),
+    ),
+    "The PID controller: desired heading/speed/depth to rudder/thrust/elevator.", "L1558-1569",
+    aliases=("pMarinePIDV22",),
+    constraints=(Constraint("missing", _depth_control_gains, anchor="DEPTH_CONTROL",
+                            hint="add the depth and pitch gains and limits", severity="error",
+                            doc="DEPTH_CONTROL = true needs the Z_TO_PITCH and PITCH gains."),),
+)
+
+NODE_REPORTER = _app(
+    "pNodeReporter",
+    (
+        P("PLATFORM_TYPE", Text(), "KAYAK, UUV, GLIDER, ...", "", aliases=("VESSEL_TYPE",)),
+        P("PLATFORM_LENGTH", nonneg("m"), "Vehicle length.", "", aliases=("VESSEL_LENGTH",)),
+        P("NODE_REPORT_OUTPUT", VarName(), "Output variable.", "", default="NODE_REPORT_LOCAL"),
+        P("ALT_NAV_PREFIX", VarName(), "Prefix of a second (ground-truth) navigation source.", ""),
+        P("BLACKOUT_INTERVAL", nonneg("s"), "Seconds between reports when blacked out.", ""),
+        P("BLACKOUT_VARIANCE", nonneg("s"), "Random variance of the blackout.", ""),
+        P("NOHELM_THRESHOLD", nonneg("s"), "Seconds without helm mail before MODE becomes NOHELM.", ""),
+        P("CROSSFILL_POLICY", Enum(("literal", "fill-empty", "use-latest")), "Local/global position fill policy.", "",
+          aliases=("CROSS_FILL_POLICY",)),
+        *(P(n, Text(), "Parameter of today's pNodeReporter.", "") for n in (
+            "PLATFORM_COLOR", "ALLOW_COLOR_CHANGE", "ALT_NAV_GROUP", "ALT_NAV_NAME", "COORD_POLICY_GLOBAL",
+            "EXTRAP_ENABLED", "EXTRAP_HDG_THRESH", "EXTRAP_HDG_THRES", "EXTRAP_MAX_GAP", "EXTRAP_POS_THRESH",
+            "GROUP", "HDG_ERROR", "JSON_REPORT", "NAV_GRACE_PERIOD", "PAUSED", "PLAT_REPORT_INPUT",
+            "PLAT_REPORT_OUTPUT", "PLATFORM_ASPECT", "PLATFORM_BEAM", "PLATFORM_GROUP", "PLATFORM_VSOURCE",
+            "REPORT_COG", "RIDER", "TERSE_REPORTS")),
+    ),
+    "Publishes NODE_REPORT_LOCAL from the navigation variables.", "L1615-1633",
+)
+
+TIMER_SCRIPT = _app(
+    "uTimerScript",
+    (
+        P("EVENT", Custom(_parse_event, "`var=<VAR>, val=<value>, time=<t>|<lo:hi>`"), "One scripted post.",
+          "L9608-9633", repeatable=True),
+        P("CONDITION", ConditionText(), "All must hold for script time to advance.", "L9711-9722", repeatable=True),
+        P("PAUSED", Bool(), "Start paused.", "L9689-9698", default="false"),
+        P("PAUSE_VAR", VarName(), "Pause control variable.", "L9700-9709", aliases=("PAUSE_VARIABLE",),
+          default="UTS_PAUSE"),
+        P("FORWARD_VAR", VarName(), "Fast-forward variable.", "L9730-9743", aliases=("FORWARD_VARIABLE",),
+          default="UTS_FORWARD"),
+        P("RESET_VAR", VarName(), "Reset variable.", "L9637-9643", aliases=("RESET_VARIABLE",), default="UTS_RESET"),
+        P("RESET_TIME", NumberOrToken(("none", "all-posted", "end"), positive("s")), "When the script resets itself.",
+          "L9645-9654", default="none"),
+        P("RESET_MAX", NumberOrToken(("nolimit", "unlimited", "any"), Integer(NumberRange(low=0.0))),
+          "Maximum number of resets.", "L9656-9663", default="nolimit"),
+        P("SHUFFLE", Bool(), "Re-draw random event times on each reset.", "L9422, L9668", default="true"),
+        P("UPON_AWAKE", Enum(("n/a", "reset", "restart")), "Action when the conditions turn true.", "L9670-9679",
+          default="n/a"),
+        P("SCRIPT_ATOMIC", Bool(), "Do not re-check conditions mid-script.", "L9724-9729", default="false"),
+        P("DELAY_START", _time_or_range(), "Delay added on the first pass.", "L9399-9404", aliases=("START_DELAY",)),
+        P("DELAY_RESET", _time_or_range(), "Delay added after each reset.", "L10159", aliases=("DELAY_RESTART",)),
+        P("TIME_WARP", _time_or_range(positive_only=True), "Script time multiplier, or a random range.",
+          "L9828-9843", default="1"),
+        P("RAND_VAR", Text("`varname=<M>, min=<lo>, max=<hi>, key=at_start|at_reset|at_post`"),
+          "A random macro variable.", "L9782-9797", aliases=("RANDVAR",), repeatable=True),
+        P("SCRIPT_NAME", Text(), "Name in the status.", "L9420", default="unnamed"),
+        P("STATUS_VAR", VarName(), "Status variable.", "", default="UTS_STATUS"),
+        P("VERBOSE", Bool(), "Console output.", "", default="true"),
+        P("BLOCK_ON", Text(), "Apps to wait for (today's uTimerScript).", ""),
+        P("TIME_ZERO", Text(), "Time reference (today's uTimerScript).", ""),
+    ),
+    "Posts a script of timed (optionally random) events.", "L9372-10162",
+)
+
+CONTACT_MGR = _app(
+    "pBasicContactMgr",
+    (
+        P("ALERT", Custom(_parse_alert, "`var=<VAR>, val=<content>`"), "An alert posted when a contact comes close.",
+          "L10213-10225", repeatable=True),
+        P("ALERT_RANGE", nonneg("m"), "Range inside which a contact is alerted.", "L10329-10371", default="1000"),
+        P("ALERT_CPA_RANGE", nonneg("m"), "Range inside which the CPA test applies.", "L10329-10371", default="1000"),
+        P("ALERT_CPA_TIME", nonneg("s"), "Look-ahead of the CPA test.", "L10329-10371", default="0"),
+        P("CONTACT_MAX_AGE", positive("s"), "Seconds without a report before a contact is retired.", "L10329-10371",
+          default="3600"),
+        P("DISPLAY_RADII", Bool(), "Post the two ranges as circles.", "L7463-7467", default="false"),
+        P("VERBOSE", Bool(), "Console output.", "", default="true"),
+        P("DECAY", Pair(ordered=True, allowed=NumberRange(low=0.0), what="start,end"), "Extrapolation decay.", ""),
+        P("ALERT_VERBOSE", Bool(), "Verbose alerts.", ""),
+        P("MATCH_REGION", PolygonKind(), "Only contacts inside this region.", "", repeatable=True),
+        P("IGNORE_REGION", PolygonKind(), "Ignore contacts inside this region.", "", repeatable=True),
+        *(P(n, Text(), "Parameter of today's contact manager.", "") for n in (
+            "MATCH_NAME", "IGNORE_NAME", "MATCH_GROUP", "IGNORE_GROUP", "MATCH_TYPE", "IGNORE_TYPE", "STRICT_IGNORE",
+            "CONTACT_LOCAL_COORDS", "MAX_CONTACTS", "POST_ALL_RANGES", "POST_CLOSEST_RANGE", "REJECT_RANGE",
+            "RECAP_INTERVAL", "HOLD_ALERTS_FOR_HELM", "OWNSHIP_GROUP", "OWNSHIP_TYPE")),
+    ),
+    "Keeps contact records from NODE_REPORTs and posts alerts that spawn contact behaviors.", "L10163-10573",
+    constraints=(Constraint("no-effect", _cpa_range, anchor="ALERT_CPA_RANGE",
+                            hint="make ALERT_CPA_RANGE larger than ALERT_RANGE, or drop it",
+                            doc="ALERT_CPA_RANGE <= ALERT_RANGE makes the CPA test useless (seed L10411-10464)."),),
+)
+
+LOGGER = _app(
+    "pLogger",
+    (
+        P("File", Text(), "Log file name.", ""),
+        P("PATH", Text("directory"), "Log directory.", ""),
+        P("FileTimeStamp", Bool(), "Time-stamp the log name.", ""),
+        P("SyncLog", Text("`true @ period`"), "Synchronous log.", ""),
+        P("AsyncLog", Bool(), "Asynchronous (alog) log.", ""),
+        P("WildCardLogging", Bool(), "Log every variable.", ""),
+        P("WildCardOmitPattern", Text(), "Variables not to log.", "", repeatable=True),
+        P("WildCardExclusionLog", Bool(), "Log the omitted variables separately.", ""),
+        P("Log", Text("`VAR @ period [NOSYNC]`"), "Log one variable.", "", repeatable=True),
+        P("LogAuxSrc", Bool(), "Log the auxiliary source.", ""),
+        P("CompressAlogs", Bool(), "Compress the logs.", ""),
+        P("DoublePrecision", Integer(NumberRange(low=0.0)), "Digits of doubles.", ""),
+        P("LoggingDirectorySummaryFile", Text(), "Summary file name.", ""),
+        P("MarkDataType", Bool(), "Mark the data type.", ""),
+        P("MarkExternalCommunityMessages", Bool(), "Mark messages from other communities.", ""),
+        P("UTCLogDirectories", Bool(), "Name log directories in UTC.", ""),
+    ),
+    "The MOOS logger.", "",
+)
+
+ANTLER = _app(
+    "ANTLER",
+    (
+        P("Run", Custom(_parse_run, "`procname [@ NewConsole = bool] [~ MOOSName]`"), "Launch one process.",
+          "L806-833", repeatable=True),
+        P("MSBetweenLaunches", nonneg("ms"), "Milliseconds between launches.", "L806-833"),
+        P("ExecutablePath", Text("directory"), "Where the executables are.", ""),
+        P("GentleKill", Bool(), "Stop processes gently.", ""),
+        P("NewConsole", Bool(), "Default console setting.", ""),
+    ),
+    "Launches the community's processes.", "L806-833",
+    aliases=("pAntler",),
+)
+
+APPS: tuple[Schema, ...] = (HELM, SIM, PID, NODE_REPORTER, TIMER_SCRIPT, CONTACT_MGR, LOGGER, ANTLER)
+APP_SCHEMAS: dict[str, Schema] = {}
+for _schema in APPS:
+    for _name in (_schema.name, *_schema.aliases):
+        APP_SCHEMAS[_name.lower()] = _schema
+
+_WHY_GLOBAL = "processes need it to join the community"
+GLOBALS = Schema(
+    "MOOS globals",
+    (
+        P("ServerHost", Text("host name or IP"), "Host of the MOOSDB.", "L800-805", mandatory="error",
+          missing_why=_WHY_GLOBAL),
+        P("ServerPort", Integer(NumberRange(low=1.0, high=65535.0)), "Port of the MOOSDB.", "L800-805",
+          mandatory="error", missing_why=_WHY_GLOBAL),
+        P("Community", VarName(), "Community name; the helm's ownship name.", "L800-805, L1883-1887",
+          mandatory="error", missing_why="it is the community and ownship name"),
+        P("MOOSTimeWarp", positive(), "Simulated-time multiplier.", "L6136, L8377", default="1"),
+        P("LatOrigin", between(-90, 90, "degrees"), "Latitude of the local datum.", "L9271-9274"),
+        P("LongOrigin", between(-180, 180, "degrees"), "Longitude of the local datum.", "L9271-9274"),
+        P("Simulator", Bool(), "The mission is simulated.", ""),
+    ),
+    "Global `NAME = value` lines of a .moos file.", "L778-833",
+)
+

@@ -1,0 +1,577 @@
+"""Geometry strings of MOOS-IvP: points, seglists and (convex) polygons, shared by checker and runtime.
+
+Formats (shared/notes/seed-platform.md §14, seed-behaviors.md §13; manual §12, L7917-8260):
+
+- point:   `x=60, y=-40[, z=..][, label=..]`, or `60,-40[,z]`, or `60,-40:label,home`;
+- seglist: `60,-40:60,-160:...` (plain; `label,foo` components allowed), `pts={60,-40:...},label=..`
+           (standard), `format=lawnmower, x=, y=, width=, height=, lane_width=, rows=, degs=|rads=`
+           (or the `lawnmower:` prefix);
+- polygon: the plain and standard forms above, `label=.., pts="60,-40:..."` (quoted pts),
+           `format=radial, x=, y=, radius=, pts=, snap=` (also `radial:`/`radial::` prefixes and the
+           positional `radial: x, y, radius, pts[, snap[, label]]`), `format=ellipse, x=, y=,
+           major=, minor=, pts=, degs=|rads=, snap=` (also `ellipse:`), and the legacy
+           `format,radial:60,-40:radius,60:pts,8:snap,1:label,home`.
+
+A polygon must have at least 3 distinct vertices and be convex: for every edge, all other vertices
+lie on one side of it (this also rejects self-crossing vertex orders). Every parser returns the
+object or an `Invalid` with a message; none raises. Vertex z values are accepted and dropped: the
+helm's geometry is planar.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Iterable
+
+from pydantic import BaseModel, ConfigDict
+
+from ivpc.ir.values import Invalid, Parsed, ParseResult, is_number, parse_enum, strip_quotes
+
+Vertex = tuple[float, float]
+
+# Properties every geometry object may carry (XYObject, seed-platform.md §14.1).
+PROPERTY_KEYS = frozenset({
+    "label", "label_color", "msg", "type", "source", "time", "active", "vertex_color", "vertex_size",
+    "edge_color", "edge_size", "fill_color", "fill_transparency", "transparency", "duration", "id",
+    "vertex_shape",
+})
+
+
+class XYPoint(BaseModel):
+    model_config = ConfigDict(frozen=True)
+
+    x: float
+    y: float
+    z: float = 0.0
+    properties: tuple[tuple[str, str], ...] = ()
+
+    def spec(self) -> str:
+        z_part = f",z={_num(self.z)}" if self.z else ""
+        return f"x={_num(self.x)},y={_num(self.y)}{z_part}" + _props_spec(self.properties)
+
+
+class XYSegList(BaseModel):
+    model_config = ConfigDict(frozen=True)
+
+    vertices: tuple[Vertex, ...]
+    properties: tuple[tuple[str, str], ...] = ()
+
+    def spec(self) -> str:
+        return "pts={" + ":".join(f"{_num(x)},{_num(y)}" for x, y in self.vertices) + "}" + _props_spec(self.properties)
+
+    @property
+    def label(self) -> str | None:
+        return dict(self.properties).get("label")
+
+
+class XYPolygon(BaseModel):
+    """A convex polygon (vertices in the order given; either winding)."""
+
+    model_config = ConfigDict(frozen=True)
+
+    vertices: tuple[Vertex, ...]
+    properties: tuple[tuple[str, str], ...] = ()
+
+    def spec(self) -> str:
+        return "pts={" + ":".join(f"{_num(x)},{_num(y)}" for x, y in self.vertices) + "}" + _props_spec(self.properties)
+
+    @property
+    def label(self) -> str | None:
+        return dict(self.properties).get("label")
+
+    def contains(self, x: float, y: float) -> bool:
+        """Inside or on the edge (valid for convex polygons only)."""
+        return _point_in_convex(self.vertices, x, y)
+
+    def centroid(self) -> Vertex:
+        n = len(self.vertices)
+        return (sum(v[0] for v in self.vertices) / n, sum(v[1] for v in self.vertices) / n)
+
+
+def _num(value: float) -> str:
+    if float(value).is_integer():
+        return str(int(value))
+    return f"{value:.6f}".rstrip("0").rstrip(".")
+
+
+def _props_spec(properties: Iterable[tuple[str, str]]) -> str:
+    return "".join(f",{key}={value}" for key, value in properties)
+
+
+# ---------------------------------------------------------------------------------------------
+# Convexity
+
+
+def _cross(o: Vertex, a: Vertex, b: Vertex) -> float:
+    return (a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0])
+
+
+def convexity_problem(vertices: tuple[Vertex, ...]) -> str | None:
+    """None if `vertices` form a convex polygon, else why not."""
+    if len(vertices) < 3:
+        return f"a polygon needs at least 3 distinct vertices, got {len(vertices)}"
+    scale = max(1.0, max(abs(c) for v in vertices for c in v))
+    eps = 1e-9 * scale * scale
+    n = len(vertices)
+    any_area = False
+    for i in range(n):
+        a, b = vertices[i], vertices[(i + 1) % n]
+        sides = set()
+        for j in range(n):
+            if j in (i, (i + 1) % n):
+                continue
+            c = _cross(a, b, vertices[j])
+            if c > eps:
+                sides.add(1)
+            elif c < -eps:
+                sides.add(-1)
+        if len(sides) > 1:
+            return (f"the polygon is not convex: vertices lie on both sides of the edge "
+                    f"{_num(a[0])},{_num(a[1])} -> {_num(b[0])},{_num(b[1])}")
+        any_area = any_area or bool(sides)
+    if not any_area:
+        return "the polygon has no area: all its vertices lie on one line"
+    return None
+
+
+def is_convex(vertices: tuple[Vertex, ...]) -> bool:
+    return convexity_problem(vertices) is None
+
+
+def _point_in_convex(vertices: tuple[Vertex, ...], x: float, y: float) -> bool:
+    sign = 0
+    n = len(vertices)
+    for i in range(n):
+        c = _cross(vertices[i], vertices[(i + 1) % n], (x, y))
+        if abs(c) < 1e-12:
+            continue
+        s = 1 if c > 0 else -1
+        if sign == 0:
+            sign = s
+        elif s != sign:
+            return False
+    return True
+
+
+# ---------------------------------------------------------------------------------------------
+# Tokenizing
+
+
+def _split_top_level(text: str, sep: str = ",") -> list[str]:
+    """Split on `sep` outside `{...}` and outside double quotes."""
+    parts: list[str] = []
+    depth = 0
+    quoted = False
+    current: list[str] = []
+    for ch in text:
+        if ch == '"':
+            quoted = not quoted
+        elif not quoted and ch == "{":
+            depth += 1
+        elif not quoted and ch == "}":
+            depth = max(0, depth - 1)
+        if ch == sep and depth == 0 and not quoted:
+            parts.append("".join(current).strip())
+            current = []
+        else:
+            current.append(ch)
+    parts.append("".join(current).strip())
+    return parts
+
+
+def _key_values(text: str, what: str) -> ParseResult[dict[str, str]]:
+    fields: dict[str, str] = {}
+    for part in _split_top_level(text):
+        if not part:
+            continue
+        if "=" not in part:
+            return Invalid(f"`{part}` in the {what} `{text}` is not `key=value`", what,
+                           hint="write every field as key=value, separated by commas")
+        key, _, value = part.partition("=")
+        fields[key.strip().lower()] = strip_quotes(value.strip())
+    return Parsed(fields)
+
+
+def _number_field(fields: dict[str, str], key: str, what: str, *, required: bool = True,
+                  default: float | None = None) -> ParseResult[float | None]:
+    if key not in fields:
+        if required:
+            return Invalid(f"the {what} needs `{key}=`", what, hint=f"add `{key}=<number>`")
+        return Parsed(default)
+    raw = fields[key]
+    if not is_number(raw):
+        return Invalid(f"`{key}={raw}` in the {what}: `{raw}` is not a number", what, hint=f"write `{key}=<number>`")
+    return Parsed(float(raw))
+
+
+def _vertex_list(text: str, what: str) -> ParseResult[tuple[tuple[Vertex, ...], tuple[tuple[str, str], ...]]]:
+    """`x,y[,z]:x,y:...` with optional `key,value` property components (known keys only)."""
+    vertices: list[Vertex] = []
+    properties: list[tuple[str, str]] = []
+    body = text.strip()
+    lowered = body.lower()
+    for prefix in ("pts:", "points:"):
+        if lowered.startswith(prefix):
+            body = body[len(prefix):]
+            break
+    for component in body.split(":"):
+        component = component.strip()
+        if not component:
+            continue
+        fields = [f.strip() for f in component.split(",")]
+        key = fields[0].lower()
+        if key in PROPERTY_KEYS and not is_number(key):
+            properties.append((key, ",".join(fields[1:])))
+            continue
+        if len(fields) < 2 or len(fields) > 4 or not (is_number(fields[0]) and is_number(fields[1])):
+            bad = next((f for f in fields[:2] if not is_number(f)), component)
+            detail = f"`{bad}` is not a number" if len(fields) >= 2 else "a vertex needs `x,y`"
+            return Invalid(f"`{component}` in the {what} is not a vertex `x,y`: {detail}", what,
+                           hint="write vertices as x,y pairs separated by `:`, e.g. `0,0:100,0:100,-50`")
+        if len(fields) >= 3 and not is_number(fields[2]):
+            return Invalid(f"`{component}` in the {what}: the z value `{fields[2]}` is not a number", what,
+                           hint="write vertices as x,y or x,y,z")
+        vertices.append((float(fields[0]), float(fields[1])))
+    return Parsed((tuple(vertices), tuple(properties)))
+
+
+def _properties_of(fields: dict[str, str], skip: Iterable[str]) -> tuple[tuple[str, str], ...]:
+    skipped = set(skip)
+    return tuple((k, v) for k, v in fields.items() if k in PROPERTY_KEYS and k not in skipped)
+
+
+def _unknown_field(fields: dict[str, str], allowed: Iterable[str], what: str) -> Invalid | None:
+    known = set(allowed) | PROPERTY_KEYS
+    for key in fields:
+        if key not in known:
+            return Invalid(f"`{key}` is not a field of the {what}", what,
+                           hint="allowed fields: " + ", ".join(sorted(set(allowed))))
+    return None
+
+
+def _snap(value: float, snap: float | None) -> float:
+    if not snap or snap <= 0:
+        return value
+    return math.floor(value / snap + 0.5) * snap
+
+
+def _strip_braces(text: str) -> str:
+    text = strip_quotes(text.strip())
+    if text.startswith("{") and text.endswith("}"):
+        return text[1:-1]
+    return text
+
+
+# ---------------------------------------------------------------------------------------------
+# Points
+
+
+def parse_point(text: str) -> ParseResult[XYPoint]:
+    raw = strip_quotes(text)
+    if not raw:
+        return Invalid("missing point: write `x,y`", "point", hint="e.g. `60,-40` or `x=60, y=-40`")
+    if "=" in raw:
+        fields = _key_values(raw, "point")
+        if isinstance(fields, Invalid):
+            return fields
+        values: dict[str, float] = {}
+        for key in ("x", "y", "z"):
+            got = _number_field(fields.value, key, "point", required=key != "z", default=0.0)
+            if isinstance(got, Invalid):
+                return got
+            values[key] = got.value or 0.0
+        unknown = _unknown_field(fields.value, ("x", "y", "z"), "point")
+        if unknown:
+            return unknown
+        return Parsed(XYPoint(x=values["x"], y=values["y"], z=values["z"],
+                              properties=_properties_of(fields.value, ())))
+    listing = _vertex_list(raw, "point")
+    if isinstance(listing, Invalid):
+        return listing
+    vertices, properties = listing.value
+    if len(vertices) != 1:
+        return Invalid(f"`{raw}` is not one point `x,y`", "point", hint="e.g. `60,-40`")
+    first = raw.split(":")[0].split(",")
+    z = float(first[2]) if len(first) >= 3 and is_number(first[2]) else 0.0
+    return Parsed(XYPoint(x=vertices[0][0], y=vertices[0][1], z=z, properties=properties))
+
+
+# ---------------------------------------------------------------------------------------------
+# Seglists
+
+
+def parse_seglist(text: str) -> ParseResult[XYSegList]:
+    raw = strip_quotes(text)
+    if not raw:
+        return Invalid("missing point list", "seglist", hint="write `x,y:x,y:...`")
+    lowered = raw.lower()
+    if lowered.startswith("lawnmower:"):
+        return _lawnmower(raw.split(":", 1)[1])
+    if lowered.startswith("zigzag:"):
+        return Invalid("the `zigzag:` pattern is not modelled by ivpc; its points are not checked", "seglist",
+                       warning_only=True)
+    if "=" in raw:
+        fields = _key_values(raw, "seglist")
+        if isinstance(fields, Invalid):
+            return fields
+        kind = fields.value.get("format", "").lower()
+        if kind == "lawnmower":
+            return _lawnmower(raw)
+        if kind:
+            return Invalid(f"`format={kind}` is not a seglist format", "seglist", hint="seglist formats: pts={...} or format=lawnmower")
+        if "pts" not in fields.value:
+            return Invalid(f"`{raw}` has no `pts={{...}}` field", "seglist", hint="write `pts={x,y:x,y:...}` or plain `x,y:x,y`")
+        listing = _vertex_list(_strip_braces(fields.value["pts"]), "seglist")
+        if isinstance(listing, Invalid):
+            return listing
+        unknown = _unknown_field(fields.value, ("pts",), "seglist")
+        if unknown:
+            return unknown
+        vertices = listing.value[0]
+        properties = _properties_of(fields.value, ("pts",))
+    else:
+        listing = _vertex_list(raw, "seglist")
+        if isinstance(listing, Invalid):
+            return listing
+        vertices, properties = listing.value
+    if not vertices:
+        return Invalid(f"`{raw}` has no points", "seglist", hint="write `x,y:x,y:...`")
+    return Parsed(XYSegList(vertices=vertices, properties=properties))
+
+
+def _lawnmower(text: str) -> ParseResult[XYSegList]:
+    """The boustrophedon pattern of seed-platform.md §14.3 (honouring rows and rads precedence)."""
+    fields = _key_values(text, "lawnmower pattern")
+    if isinstance(fields, Invalid):
+        return fields
+    f = dict(fields.value)
+    if "swath" in f and "lane_width" not in f:
+        f["lane_width"] = f["swath"]
+    what = "lawnmower pattern"
+    got: dict[str, float] = {}
+    for key in ("x", "y", "width", "height", "lane_width"):
+        value = _number_field(f, key, what)
+        if isinstance(value, Invalid):
+            return value
+        got[key] = value.value or 0.0
+    for key in ("startx", "starty", "degs", "rads", "snap"):
+        value = _number_field(f, key, what, required=False)
+        if isinstance(value, Invalid):
+            return value
+        if value.value is not None:
+            got[key] = value.value
+    unknown = _unknown_field(f, ("format", "x", "y", "width", "height", "lane_width", "swath", "rows", "degs", "rads",
+                                 "startx", "starty", "snap"), what)
+    if unknown:
+        return unknown
+    if got["width"] <= 0 or got["height"] <= 0 or got["lane_width"] <= 0:
+        return Invalid("the lawnmower pattern needs width, height and lane_width > 0", what, hint="use positive sizes")
+    rows = parse_enum(f.get("rows", "north-south"), ("north-south", "east-west", "ns", "ew"))
+    if isinstance(rows, Invalid):
+        return Invalid(f"lawnmower `rows={f.get('rows')}`: {rows.message}", what, hint=rows.hint)
+    angle = math.degrees(got["rads"]) if "rads" in got else got.get("degs", 0.0)
+    width, height = got["width"], got["height"]
+    if rows.value in ("east-west", "ew"):
+        width, height = height, width
+        angle += 90.0
+    vertices = lawnmower_vertices(got["x"], got["y"], width, height, got["lane_width"], angle,
+                                  start=(got.get("startx", 0.0), got.get("starty", 0.0)))
+    snap = got.get("snap")
+    if snap:
+        vertices = tuple((_snap(x, snap), _snap(y, snap)) for x, y in vertices)
+    return Parsed(XYSegList(vertices=vertices, properties=_properties_of(f, ())))
+
+
+def _project(x: float, y: float, bearing_degs: float, dist: float) -> Vertex:
+    rad = math.radians(bearing_degs)
+    return (x + dist * math.sin(rad), y + dist * math.cos(rad))
+
+
+def lawnmower_vertices(cx: float, cy: float, width: float, length: float, lane: float, angle: float,
+                       *, start: Vertex = (0.0, 0.0)) -> tuple[Vertex, ...]:
+    """Lanes of `length` along compass `angle`, spaced `lane` apart across `width`, centred on (cx, cy)."""
+    count = int(width / lane + 1 + 0.99999)
+    lanes: list[tuple[Vertex, Vertex]] = []
+    for i in range(count):
+        offset = width / 2 - i * lane
+        mx, my = _project(cx, cy, angle - 90.0, offset)
+        lanes.append((_project(mx, my, angle, length / 2), _project(mx, my, angle - 180.0, length / 2)))
+    ends = [(lanes[0][0], 0, False), (lanes[0][1], 0, True), (lanes[-1][0], 1, False), (lanes[-1][1], 1, True)]
+    _, on_last, flipped = min(ends, key=lambda e: math.hypot(e[0][0] - start[0], e[0][1] - start[1]))
+    if on_last:
+        lanes.reverse()
+    vertices: list[Vertex] = []
+    for i, (a, b) in enumerate(lanes):
+        forward = (i % 2 == 0) != flipped
+        vertices.extend((a, b) if forward else (b, a))
+    return tuple(vertices)
+
+
+# ---------------------------------------------------------------------------------------------
+# Polygons
+
+
+def parse_polygon(text: str, *, require_convex: bool = True) -> ParseResult[XYPolygon]:
+    """A polygon string in any of the module's formats; convex unless `require_convex` is False."""
+    raw = strip_quotes(text)
+    if not raw:
+        return Invalid("missing polygon", "polygon", hint="write `x,y:x,y:x,y` or `format=radial, x=0, y=0, radius=50, pts=8`")
+    shape = _polygon_shape(raw)
+    if isinstance(shape, Invalid):
+        return shape
+    vertices, properties = shape.value
+    deduped: list[Vertex] = []
+    for vertex in vertices:
+        if not deduped or deduped[-1] != vertex:
+            deduped.append(vertex)
+    if len(deduped) > 1 and deduped[0] == deduped[-1]:
+        deduped.pop()
+    final = tuple(deduped)
+    if len(final) < 3:
+        return Invalid(f"a polygon needs at least 3 distinct vertices, `{raw}` has {len(final)}", "polygon",
+                       hint="list at least three x,y vertices")
+    if require_convex:
+        problem = convexity_problem(final)
+        if problem:
+            return Invalid(f"{problem} (in `{raw}`)", "nonconvex",
+                           hint="the helm accepts convex polygons only: reorder the vertices or split the region")
+    return Parsed(XYPolygon(vertices=final, properties=properties))
+
+
+_Shape = tuple[tuple[Vertex, ...], tuple[tuple[str, str], ...]]
+
+
+def _polygon_shape(raw: str) -> ParseResult[_Shape]:
+    lowered = raw.lower()
+    if lowered.startswith("format,"):
+        return _legacy_polygon(raw)
+    for prefix, maker in (("radial::", _radial), ("radial:", _radial), ("ellipse::", _ellipse), ("ellipse:", _ellipse)):
+        if lowered.startswith(prefix):
+            body = raw[len(prefix):]
+            if "=" not in body and maker is _radial:
+                return _radial_positional(body)
+            fields = _key_values(body, "polygon")
+            return fields if isinstance(fields, Invalid) else maker(fields.value)
+    if "=" in raw:
+        fields = _key_values(raw, "polygon")
+        if isinstance(fields, Invalid):
+            return fields
+        kind = fields.value.get("format", "").lower()
+        if kind == "radial":
+            return _radial(fields.value)
+        if kind == "ellipse":
+            return _ellipse(fields.value)
+        if kind:
+            return Invalid(f"`format={kind}` is not a polygon format ivpc knows", "polygon",
+                           hint="polygon formats: pts={...}, format=radial, format=ellipse")
+        if "pts" not in fields.value:
+            return Invalid(f"`{raw}` has no `pts={{...}}` field", "polygon", hint="write `pts={x,y:x,y:x,y}` or plain `x,y:x,y:x,y`")
+        unknown = _unknown_field(fields.value, ("pts",), "polygon")
+        if unknown:
+            return unknown
+        listing = _vertex_list(_strip_braces(fields.value["pts"]), "polygon")
+        if isinstance(listing, Invalid):
+            return listing
+        return Parsed((listing.value[0], _properties_of(fields.value, ("pts",))))
+    listing = _vertex_list(raw, "polygon")
+    return listing
+
+
+def radial_vertices(cx: float, cy: float, radius: float, count: int, snap: float | None = None) -> tuple[Vertex, ...]:
+    """Vertex k at compass bearing (k + 1/2) * 360 / count from the centre, clockwise (seed L8157-8174)."""
+    out: list[Vertex] = []
+    for k in range(count):
+        x, y = _project(cx, cy, (k + 0.5) * 360.0 / count, radius)
+        out.append((_snap(x, snap), _snap(y, snap)))
+    return tuple(out)
+
+
+def _radial(fields: dict[str, str]) -> ParseResult[_Shape]:
+    what = "radial polygon"
+    got: dict[str, float | None] = {}
+    for key, required in (("x", True), ("y", True), ("radius", True), ("pts", True), ("snap", False)):
+        value = _number_field(fields, key, what, required=required)
+        if isinstance(value, Invalid):
+            return Invalid(value.message, "polygon", hint=value.hint)
+        got[key] = value.value
+    unknown = _unknown_field(fields, ("format", "x", "y", "z", "radius", "pts", "snap"), what)
+    if unknown:
+        return Invalid(unknown.message, "polygon", hint=unknown.hint)
+    return _radial_checked(got["x"] or 0.0, got["y"] or 0.0, got["radius"] or 0.0, got["pts"] or 0.0, got["snap"],
+                           _properties_of(fields, ()))
+
+
+def _radial_checked(x: float, y: float, radius: float, pts: float, snap: float | None,
+                    properties: tuple[tuple[str, str], ...]) -> ParseResult[_Shape]:
+    if radius <= 0:
+        return Invalid(f"radial polygon radius {_num(radius)} must be > 0", "polygon", hint="use a positive radius")
+    if pts < 3 or not float(pts).is_integer():
+        return Invalid(f"radial polygon `pts={_num(pts)}` must be a whole number >= 3", "polygon", hint="use pts=3 or more")
+    return Parsed((radial_vertices(x, y, radius, int(pts), snap), properties))
+
+
+def _radial_positional(body: str) -> ParseResult[_Shape]:
+    parts = [p.strip() for p in body.split(",")]
+    if len(parts) < 4 or not all(is_number(p) for p in parts[:4]) or (len(parts) >= 5 and not is_number(parts[4])):
+        return Invalid(f"`radial:{body}` is not `radial: x, y, radius, pts[, snap[, label]]`", "polygon",
+                       hint="e.g. `radial: 0, -75, 40, 6`")
+    snap = float(parts[4]) if len(parts) >= 5 else None
+    properties = (("label", parts[5]),) if len(parts) >= 6 else ()
+    return _radial_checked(float(parts[0]), float(parts[1]), float(parts[2]), float(parts[3]), snap, properties)
+
+
+def ellipse_vertices(cx: float, cy: float, major: float, minor: float, count: int, rotation_degs: float,
+                     snap: float | None = None) -> tuple[Vertex, ...]:
+    """`major`/`minor` are full axis lengths; rotation counter-clockwise from +x (seed-platform §14.4)."""
+    rot = math.radians(rotation_degs)
+    out: list[Vertex] = []
+    for i in range(count):
+        a = -math.pi + i * 2 * math.pi / count
+        x = cx + (major / 2) * math.cos(a) * math.cos(rot) - (minor / 2) * math.sin(a) * math.sin(rot)
+        y = cy + (minor / 2) * math.sin(a) * math.cos(rot) + (major / 2) * math.cos(a) * math.sin(rot)
+        out.append((_snap(x, snap), _snap(y, snap)))
+    return tuple(out)
+
+
+def _ellipse(fields: dict[str, str]) -> ParseResult[_Shape]:
+    what = "ellipse polygon"
+    f = dict(fields)
+    if "snap_value" in f and "snap" not in f:
+        f["snap"] = f["snap_value"]
+    got: dict[str, float | None] = {}
+    for key, required in (("x", True), ("y", True), ("major", True), ("minor", True), ("pts", True),
+                          ("degs", False), ("rads", False), ("snap", False)):
+        value = _number_field(f, key, what, required=required)
+        if isinstance(value, Invalid):
+            return Invalid(value.message, "polygon", hint=value.hint)
+        got[key] = value.value
+    unknown = _unknown_field(f, ("format", "x", "y", "z", "major", "minor", "pts", "degs", "rads", "snap", "snap_value"), what)
+    if unknown:
+        return Invalid(unknown.message, "polygon", hint=unknown.hint)
+    major, minor, pts = got["major"] or 0.0, got["minor"] or 0.0, got["pts"] or 0.0
+    if major <= 0 or minor <= 0:
+        return Invalid("ellipse major and minor must be > 0", "polygon", hint="use positive axis lengths")
+    if pts < 4 or not float(pts).is_integer():
+        return Invalid(f"ellipse `pts={_num(pts)}` must be a whole number >= 4", "polygon", hint="use pts=4 or more")
+    rotation = math.degrees(got["rads"]) if got["rads"] is not None else (got["degs"] or 0.0)
+    vertices = ellipse_vertices(got["x"] or 0.0, got["y"] or 0.0, major, minor, int(pts), rotation, got["snap"])
+    return Parsed((vertices, _properties_of(f, ())))
+
+
+def _legacy_polygon(raw: str) -> ParseResult[_Shape]:
+    """`format,radial:60,-40:radius,60:pts,8:snap,1:label,home` (the manual's internal form)."""
+    components = [c.strip() for c in raw.split(":") if c.strip()]
+    head = components[0].split(",", 1)
+    kind = head[1].strip().lower() if len(head) == 2 else ""
+    fields: dict[str, str] = {}
+    for component in components[1:]:
+        key, _, value = component.partition(",")
+        if is_number(key.strip()) and "x" not in fields:
+            fields["x"], fields["y"] = key.strip(), value.strip()
+        else:
+            fields[key.strip().lower()] = value.strip()
+    if kind == "radial":
+        return _radial(fields)
+    if kind == "ellipse":
+        return _ellipse(fields)
+    return Invalid(f"`{components[0]}` is not a polygon format ivpc knows", "polygon", hint="use format,radial or format,ellipse")

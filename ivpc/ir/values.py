@@ -1,0 +1,419 @@
+"""Typed parsers for the values of behavior and app parameters, shared by the checker and the runtime.
+
+Every parser takes the raw value string (already trimmed of the `name =` part) and returns
+`Parsed(value)` or `Invalid(message, hint, reason)`; none raises. The checker turns an `Invalid`
+into a diagnostic whose code depends on `reason`; the runtime's helm posts the same `message` in a
+BHV_WARNING when an `updates` post carries a bad value, so both say the same thing.
+
+Facts implemented (see shared/notes/seed-behaviors.md §2 and upstream-parsing.md §3.5):
+- numbers are plain decimal/scientific literals; a missing or non-numeric value is rejected, not
+  read as 0 (seed L3608-3647);
+- booleans are the helm's `setBooleanOnString` tokens: true/on/yes and false/off/no, any case;
+- flags are `VAR=value` pairs (runflag, endflag, ...); the value may hold helm macros such as
+  `$[CONTACT]`, which are expanded when the flag is posted, so they are never a type error here;
+- `duration` is a number >= 0, `-1` or `no-time-limit`.
+"""
+
+from __future__ import annotations
+
+import math
+import re
+from collections.abc import Sequence
+from dataclasses import dataclass
+from typing import Generic, TypeVar
+
+T = TypeVar("T")
+T_co = TypeVar("T_co", covariant=True)
+
+
+@dataclass(frozen=True)
+class Parsed(Generic[T_co]):
+    """A value that parsed and passed its checks (covariant: a `Parsed[int]` is a `Parsed[object]`)."""
+
+    value: T_co
+
+
+@dataclass(frozen=True)
+class Invalid:
+    """Why a value was rejected.
+
+    `reason` is a stable tag ("number", "range", "enum", "nonconvex", ...) that the checker maps to
+    a diagnostic code; `message` says what is wrong and what is allowed; `hint` says how to fix it.
+    `warning_only` marks values today's tools accept but read differently from what the user
+    probably meant (for example `perpetual = yes`, which the helm reads as false).
+    """
+
+    message: str
+    reason: str
+    hint: str | None = None
+    warning_only: bool = False
+
+
+ParseResult = Parsed[T] | Invalid
+
+
+# ---------------------------------------------------------------------------------------------
+# Numbers and ranges
+
+_NUMBER_RE = re.compile(r"^[+-]?(\d+\.?\d*|\.\d+)([eE][+-]?\d+)?$")
+
+
+def strip_quotes(text: str) -> str:
+    """Drop one pair of enclosing double quotes ("..."), which MOOS values may carry."""
+    text = text.strip()
+    if len(text) >= 2 and text[0] == text[-1] == '"':
+        return text[1:-1].strip()
+    return text
+
+
+def is_number(text: str) -> bool:
+    return bool(_NUMBER_RE.match(text.strip()))
+
+
+def parse_number(text: str) -> ParseResult[float]:
+    raw = strip_quotes(text)
+    if not raw:
+        return Invalid("missing value: a number is required", "number", hint="give a number, e.g. 10")
+    if not _NUMBER_RE.match(raw):
+        return Invalid(f"`{raw}` is not a number", "number", hint="write a plain number such as 2.5 or -40")
+    value = float(raw)
+    if not math.isfinite(value):
+        return Invalid(f"`{raw}` is not a finite number", "number")
+    return Parsed(value)
+
+
+def parse_integer(text: str) -> ParseResult[int]:
+    raw = strip_quotes(text)
+    number = parse_number(raw)
+    if isinstance(number, Invalid):
+        return Invalid(number.message.replace("a number", "an integer"), "integer", hint="give a whole number, e.g. 3")
+    if not float(number.value).is_integer():
+        return Invalid(f"`{raw}` is not a whole number", "integer", hint=f"use {math.floor(number.value)} or {math.ceil(number.value)}")
+    return Parsed(int(number.value))
+
+
+@dataclass(frozen=True)
+class NumberRange:
+    """An interval a number must lie in; `None` bounds are open-ended."""
+
+    low: float | None = None
+    high: float | None = None
+    low_inclusive: bool = True
+    high_inclusive: bool = True
+
+    def contains(self, value: float) -> bool:
+        if self.low is not None and (value < self.low or (value == self.low and not self.low_inclusive)):
+            return False
+        return not (self.high is not None and (value > self.high or (value == self.high and not self.high_inclusive)))
+
+    def describe(self) -> str:
+        if self.low is not None and self.high is not None:
+            left = "[" if self.low_inclusive else "("
+            right = "]" if self.high_inclusive else ")"
+            return f"{left}{_fmt(self.low)}, {_fmt(self.high)}{right}"
+        if self.low is not None:
+            return f"{'>=' if self.low_inclusive else '>'} {_fmt(self.low)}"
+        if self.high is not None:
+            return f"{'<=' if self.high_inclusive else '<'} {_fmt(self.high)}"
+        return "any number"
+
+
+def _fmt(x: float) -> str:
+    return str(int(x)) if float(x).is_integer() else repr(x)
+
+
+def check_range(value: float, allowed: NumberRange, shown: str) -> Invalid | None:
+    if allowed.contains(value):
+        return None
+    return Invalid(
+        f"{shown} is out of range: allowed {allowed.describe()}",
+        "range",
+        hint=f"use a value in {allowed.describe()}",
+    )
+
+
+def parse_number_in(text: str, allowed: NumberRange) -> ParseResult[float]:
+    number = parse_number(text)
+    if isinstance(number, Invalid):
+        return number
+    problem = check_range(number.value, allowed, strip_quotes(text))
+    return problem or number
+
+
+# ---------------------------------------------------------------------------------------------
+# Booleans and enums
+
+TRUE_TOKENS = ("true", "on", "yes")
+FALSE_TOKENS = ("false", "off", "no")
+
+
+def parse_bool(text: str) -> ParseResult[bool]:
+    """The helm's boolean tokens (`setBooleanOnString`), case-insensitive."""
+    raw = strip_quotes(text).lower()
+    if raw in TRUE_TOKENS:
+        return Parsed(True)
+    if raw in FALSE_TOKENS:
+        return Parsed(False)
+    suggestion = closest(raw, ("true", "false"))
+    return Invalid(
+        f"`{strip_quotes(text)}` is not a boolean: allowed true/false (also on/off, yes/no)",
+        "bool",
+        hint=f"did you mean `{suggestion}`?" if suggestion else "write true or false",
+    )
+
+
+def parse_strict_bool(text: str) -> ParseResult[bool]:
+    """`perpetual`-style booleans: the manual allows only true/false; today's helm reads anything
+    but `true` as false, so any other token is accepted with a warning."""
+    raw = strip_quotes(text).lower()
+    if raw == "true":
+        return Parsed(True)
+    if raw == "false":
+        return Parsed(False)
+    return Invalid(
+        f"`{strip_quotes(text)}` is not true/false: today's helm reads anything other than `true` as false",
+        "bool",
+        hint="write true or false",
+        warning_only=True,
+    )
+
+
+def parse_enum(text: str, choices: Sequence[str], *, case_sensitive: bool = False) -> ParseResult[str]:
+    raw = strip_quotes(text)
+    if case_sensitive:
+        if raw in choices:
+            return Parsed(raw)
+    else:
+        for choice in choices:
+            if raw.lower() == choice.lower():
+                return Parsed(choice)
+    allowed = ", ".join(choices)
+    suggestion = closest(raw, choices, case_sensitive=case_sensitive)
+    if case_sensitive and suggestion is None:
+        for choice in choices:
+            if choice.lower() == raw.lower():
+                suggestion = choice
+    hint = f"did you mean `{suggestion}`?" if suggestion else f"use one of: {allowed}"
+    return Invalid(f"`{raw}` is not one of: {allowed}", "enum", hint=hint)
+
+
+def closest(word: str, candidates: Sequence[str], *, case_sensitive: bool = False) -> str | None:
+    """The most similar candidate (difflib), or None when nothing is close."""
+    import difflib
+
+    if not case_sensitive:
+        lowered = {c.lower(): c for c in candidates}
+        match = difflib.get_close_matches(word.lower(), list(lowered), n=1, cutoff=0.6)
+        return lowered[match[0]] if match else None
+    match = difflib.get_close_matches(word, list(candidates), n=1, cutoff=0.6)
+    return match[0] if match else None
+
+
+# ---------------------------------------------------------------------------------------------
+# MOOS variables, flags and lists
+
+# MOOS variable names are case-sensitive and may be any run of non-blank characters; the helm
+# macros `$[NAME]` may appear in them (expanded at post time). We reject the characters that
+# would split the value elsewhere: whitespace, `=`, `,`, `#`, `"` and `//`.
+_VAR_RE = re.compile(r'^[^\s=,#"]+$')
+HELM_MACRO_RE = re.compile(r"\$\[[A-Za-z0-9_]+\]")
+
+
+def parse_var_name(text: str) -> ParseResult[str]:
+    raw = strip_quotes(text)
+    if not raw:
+        return Invalid("missing MOOS variable name", "var", hint="give a variable name, e.g. RETURN")
+    if not _VAR_RE.match(raw) or "//" in raw:
+        bad = next((c for c in raw if c.isspace() or c in '=,#"'), "/")
+        shown = "a space" if bad.isspace() else f"`{bad}`"
+        return Invalid(
+            f"`{raw}` is not a MOOS variable name: it contains {shown}",
+            "var",
+            hint="MOOS variable names are one word without spaces, `=`, `,` or `#`",
+        )
+    return Parsed(raw)
+
+
+@dataclass(frozen=True)
+class Flag:
+    """A `VAR=value` pair posted by a behavior (runflag, endflag, ...) or matched (duration_reset)."""
+
+    var: str
+    value: str
+
+
+def parse_flag(text: str) -> ParseResult[Flag]:
+    """`VAR=value`. The value is everything after the first `=`; it may be quoted and may hold
+    helm macros (`$[CONTACT]`). Comma-separated `VAR, value` is the manual's doubtful variant
+    (seed L11013): accepted with a warning because today's helm reads `VAR=value` only."""
+    raw = text.strip()
+    if "=" not in raw:
+        if "," in raw:
+            var, _, value = raw.partition(",")
+            return Invalid(
+                f"`{raw}` is not `VAR=value`: the comma form is in one manual listing, but the helm expects `=`",
+                "flag",
+                hint=f"write `{var.strip()} = {value.strip()}`",
+                warning_only=True,
+            )
+        return Invalid(
+            f"`{raw}` is not a `VAR=value` pair" if raw else "missing value: a `VAR=value` pair is required",
+            "flag",
+            hint="write the variable, `=`, then the value, e.g. `RETURN = true`",
+        )
+    var, _, value = raw.partition("=")
+    var_name = parse_var_name(var)
+    if isinstance(var_name, Invalid):
+        return Invalid(var_name.message, "flag", hint=var_name.hint)
+    if not value.strip():
+        return Invalid(f"`{raw}` has no value after `=`", "flag", hint=f"write `{var.strip()} = <value>`")
+    return Parsed(Flag(var_name.value, strip_quotes(value)))
+
+
+def parse_flag_param(text: str) -> ParseResult[Flag | None]:
+    """A flag parameter's value: a `VAR=value` pair, or `clearall` (empties the flag list)."""
+    if text.strip().lower() == "clearall":
+        return Parsed(None)
+    flag: ParseResult[Flag | None] = parse_flag(text)
+    return flag
+
+
+def parse_duration(text: str) -> ParseResult[float | None]:
+    """`duration`: seconds >= 0, or `no-time-limit` / `-1` for no limit (None)."""
+    raw = strip_quotes(text)
+    if raw.lower() == "no-time-limit":
+        return Parsed(None)
+    number = parse_number(raw)
+    if isinstance(number, Invalid):
+        return Invalid(
+            f"`{raw}` is not a duration: allowed seconds >= 0 or `no-time-limit`",
+            "duration",
+            hint="write a number of seconds, or `no-time-limit`",
+        )
+    if number.value == -1:
+        return Parsed(None)
+    if number.value < 0:
+        return Invalid(f"duration {raw} is negative: allowed seconds >= 0 or `no-time-limit`", "range",
+                       hint="write a number of seconds >= 0, or `no-time-limit`")
+    return Parsed(number.value)
+
+
+def split_list(text: str, sep: str = ",") -> list[str]:
+    return [part.strip() for part in strip_quotes(text).split(sep)]
+
+
+@dataclass(frozen=True)
+class NoStarve:
+    variables: tuple[str, ...]
+    seconds: float
+
+
+def parse_nostarve(text: str) -> ParseResult[NoStarve]:
+    """`VAR1, ..., VARn, seconds`: the last item is the staleness limit (seed L3594-3606)."""
+    parts = split_list(text)
+    if len(parts) < 2:
+        return Invalid(f"`{text.strip()}` is not `VAR, ..., seconds`", "list",
+                       hint="list the variables, then the allowed staleness in seconds, e.g. `NAV_X, NAV_Y, 5`")
+    seconds = parse_number(parts[-1])
+    if isinstance(seconds, Invalid):
+        return Invalid(f"the last item `{parts[-1]}` of `{text.strip()}` must be the staleness in seconds",
+                       "list", hint="end the list with a number of seconds, e.g. `NAV_X, 5`")
+    if seconds.value <= 0:
+        return Invalid(f"staleness {parts[-1]} must be > 0 seconds", "range", hint="use a positive number of seconds")
+    names: list[str] = []
+    for part in parts[:-1]:
+        name = parse_var_name(part)
+        if isinstance(name, Invalid):
+            return Invalid(name.message, "list", hint=name.hint)
+        names.append(name.value)
+    return Parsed(NoStarve(tuple(names), seconds.value))
+
+
+def parse_number_pair(text: str, *, ordered: bool = False, allowed: NumberRange | None = None,
+                      what: str = "min,max") -> ParseResult[tuple[float, float]]:
+    """Two comma-separated numbers, e.g. `decay = 15,30`. With `ordered`, the first must not
+    exceed the second."""
+    parts = split_list(text)
+    if len(parts) != 2:
+        return Invalid(f"`{text.strip()}` is not a pair `{what}`", "pair", hint=f"write two numbers separated by a comma: `{what}`")
+    values: list[float] = []
+    for part in parts:
+        number = parse_number(part)
+        if isinstance(number, Invalid):
+            return Invalid(f"`{part}` in `{text.strip()}` is not a number", "pair", hint=f"write `{what}` with numbers")
+        if allowed is not None:
+            problem = check_range(number.value, allowed, part)
+            if problem:
+                return problem
+        values.append(number.value)
+    first, second = values
+    if ordered and first > second:
+        return Invalid(
+            f"`{text.strip()}`: the first value ({parts[0]}) is larger than the second ({parts[1]})",
+            "order",
+            hint=f"write `{parts[1]},{parts[0]}`",
+        )
+    return Parsed((first, second))
+
+
+def parse_post_mapping(text: str) -> ParseResult[tuple[str, str]]:
+    """`VAR,NEWVAR` (or `VAR,SILENT`), with no whitespace (upstream-parsing.md §3.5)."""
+    parts = split_list(text)
+    if len(parts) != 2 or not all(parts):
+        return Invalid(f"`{text.strip()}` is not `VAR,NEWVAR`", "list", hint="write the posted variable and its new name: `WPT_STAT,WPT_STAT_A`")
+    for part in parts:
+        name = parse_var_name(part)
+        if isinstance(name, Invalid) and "=" not in part:
+            return Invalid(name.message, "list", hint=name.hint)
+    return Parsed((parts[0], parts[1]))
+
+
+def parse_key_values(text: str) -> ParseResult[tuple[tuple[str, str], ...]]:
+    """`key=value, key=value` (visual_hints and the like)."""
+    pairs: list[tuple[str, str]] = []
+    for part in split_list(text):
+        if not part:
+            continue
+        if "=" not in part:
+            return Invalid(f"`{part}` in `{text.strip()}` is not `key=value`", "list", hint="write comma-separated key=value pairs")
+        key, _, value = part.partition("=")
+        pairs.append((key.strip().lower(), value.strip()))
+    return Parsed(tuple(pairs))
+
+
+@dataclass(frozen=True)
+class DepthLevel:
+    depth: float
+    hold_seconds: float
+
+
+def parse_depth_levels(text: str) -> ParseResult[tuple[DepthLevel, ...]]:
+    """GoToDepth `depth = d,t:d,t:...`; a missing hold time t means 0 (seed L5191-5237)."""
+    levels: list[DepthLevel] = []
+    for part in split_list(text, ":"):
+        if not part:
+            return Invalid(f"`{text.strip()}` has an empty depth level", "list", hint="write `depth,seconds:depth,seconds`, e.g. `15,30:30,30`")
+        fields = [f.strip() for f in part.split(",")]
+        if len(fields) > 2:
+            return Invalid(f"`{part}` is not `depth,seconds`", "list", hint="write `depth,seconds:depth,seconds`")
+        depth = parse_number(fields[0])
+        hold = parse_number(fields[1]) if len(fields) == 2 else Parsed(0.0)
+        if isinstance(depth, Invalid) or isinstance(hold, Invalid):
+            return Invalid(f"`{part}` is not `depth,seconds` with numbers", "list", hint="write `depth,seconds:depth,seconds`")
+        if depth.value < 0 or hold.value < 0:
+            return Invalid(f"`{part}`: depth and hold time must be >= 0", "range", hint="use non-negative numbers")
+        levels.append(DepthLevel(depth.value, hold.value))
+    return Parsed(tuple(levels))
+
+
+def parse_behavior_name(text: str) -> ParseResult[str]:
+    """A behavior name: non-empty, made of letters, digits and `_-[]()#@+` (upstream-parsing.md §3.5)."""
+    raw = text.strip()
+    if not raw:
+        return Invalid("missing behavior name", "name", hint="give the behavior a unique name, e.g. waypt_survey")
+    bad = [c for c in raw if not (c.isascii() and (c.isalnum() or c in "_-[]()#@+"))]
+    if bad:
+        shown = "a space" if bad[0].isspace() else f"`{bad[0]}`"
+        return Invalid(f"behavior name `{raw}` contains {shown}", "name",
+                       hint="use letters, digits and _ - [ ] ( ) # @ + only")
+    return Parsed(raw)
