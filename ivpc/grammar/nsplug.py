@@ -145,7 +145,7 @@ def suggest_directive(word: str) -> str | None:
         if lowered == directive:
             return directive  # `#INCLUDE`: nsplug is case-sensitive
     if lowered in _UNSUPPORTED:
-        return "" if lowered != "#elseifndef" else "#elseifdef"
+        return ""
     letters = word[1:]
     if not letters.isalpha() or not letters.islower():
         return None  # `#BUTTON_FOUR = ...` is a MOOS parameter that happens to start with '#'
@@ -235,8 +235,11 @@ class _Engine:
 
     # ---- conditions -------------------------------------------------------------------------
     def check_ifdef(
-        self, entry: str, n: int, raw: str, display: str, chain: tuple[IncludeSite, ...]
+        self, entry: str, n: int, raw: str, display: str, chain: tuple[IncludeSite, ...], *, decides: bool
     ) -> bool:
+        """Evaluate an #ifdef/#elseifdef condition; `decides` is false when the result cannot
+        select a branch (inside a skipped region, or an #elseifdef after a taken branch), so
+        the quirk findings are only reported where they change the output."""
         col0 = raw.find(entry) if entry else 0
         if "||" in entry and "&&" in entry:
             sev = Severity.ERROR if self.options.strict else Severity.WARNING
@@ -274,7 +277,7 @@ class _Engine:
         table = dict(self.macros)
         if "&&" in entry:
             return self._conjunction(entry, table)
-        return self._disjunction(entry, table, n, raw, display, chain)
+        return self._disjunction(entry, table, n, raw, display, chain, decides)
 
     @staticmethod
     def _term(term: str) -> tuple[str, str]:
@@ -290,6 +293,7 @@ class _Engine:
         raw: str,
         display: str,
         chain: tuple[IncludeSite, ...],
+        decides: bool,
     ) -> bool:
         for term in entry.split("||"):
             name, value = self._term(term)
@@ -303,7 +307,7 @@ class _Engine:
             if current == value:
                 return True
             if current == table.setdefault(value, ""):
-                if current == "":
+                if current == "" and decides:
                     self.find(
                         codes.EMPTY_VALUE_MATCH(
                             f"branch taken because macro {name!r} is defined but empty; "
@@ -426,7 +430,8 @@ class _Engine:
             if expansion.unknown:
                 self.unknown_by_line[len(self.lines)] = expansion.unknown
             if text != raw:
-                macros = expansion.substituted
+                # In the order they appear on the line (nsplug substitutes in name order).
+                macros = tuple(sorted(expansion.substituted, key=lambda m: (raw.find("(" + m), m)))
                 segments = self.segments(raw, text)
         self.origins.append(LineOrigin(file=display, line=n, chain=chain, macros=macros, segments=segments))
 
@@ -465,8 +470,11 @@ class _Engine:
         for directory in (".", *self.options.paths):
             candidate = f"{directory}/{name}"
             target = self.locate(candidate)
-            if os.path.exists(target) and os.access(target, os.R_OK):
-                return candidate
+            try:
+                if os.path.exists(target) and os.access(target, os.R_OK):
+                    return candidate
+            except (OSError, ValueError):  # a NUL byte or an over-long name: fopen() fails too
+                continue
         return None
 
     def read_lines(self, fname: str) -> list[str]:
@@ -502,7 +510,7 @@ class _Engine:
                         )
                     continue
             if left == "#ifdef":
-                result = self.check_ifdef(rest, n, raw, display, chain)
+                result = self.check_ifdef(rest, n, raw, display, chain, decides=not self.skipping())
                 self.modes.append("ifdefyes" if result else "ifdefno")
                 self.openers.append((display, n, chain))
             elif left == "#elseifdef":
@@ -570,7 +578,8 @@ class _Engine:
             )
             return
         self.note_foreign_close("#elseifdef", n, raw, display, chain, depth)
-        result = self.check_ifdef(rest, n, raw, display, chain)
+        decides = mode == "ifdefno" and not any(m in _SKIPPING_MODES for m in self.modes[:-1])
+        result = self.check_ifdef(rest, n, raw, display, chain, decides=decides)
         if mode == "ifdefyes":
             self.set_mode("ifdefnomore")
         elif mode == "ifdefno" and result:
@@ -729,12 +738,12 @@ class _Engine:
             return
         try:
             lines_in = self.read_lines(resolved)
-        except OSError as exc:
+        except (OSError, ValueError) as exc:
             self.fatal(
                 fname,
                 n,
                 [f'The #include file "{file_str}" not found.'],
-                codes.UNREADABLE_FILE(f"cannot read {resolved}: {exc.strerror}", arg_span),
+                codes.UNREADABLE_FILE(f"cannot read {resolved}: {exc}", arg_span),
             )
             return
         self.active_includes.append(state)
@@ -842,14 +851,14 @@ def expand_file(
             fname = path + "x"
     target = engine.locate(fname)
     try:
-        if not os.path.exists(target):
+        if "\0" in target or not os.path.exists(target):
             raise FileNotFoundError(2, "No such file or directory")
         lines = engine.read_lines(fname)
-    except OSError as exc:
+    except (OSError, ValueError) as exc:
         engine.say(f"Aborted: {path} cannot be opened. \n")
         engine.find(
             codes.UNREADABLE_FILE(
-                f"{path} cannot be opened: {exc.strerror or exc}",
+                f"{path} cannot be opened: {getattr(exc, 'strerror', None) or exc}",
                 Span(file=engine.display(path), line=1),
                 hint="check the file name and that it is readable",
             )
