@@ -84,6 +84,16 @@ Ask = Callable[[], str]  # reads one key from the user ("" at end of input)
 Echo = Callable[[str], None]  # receives console text as it is produced
 
 
+@dataclass
+class _ActiveInclude:
+    """An include being expanded: its (file, macros, tag), the conditional stack when it started,
+    and the lowest stack index an #else/#elseifdef/#endif has changed since (for loop detection)."""
+
+    key: tuple[str, tuple[tuple[str, str], ...], str]
+    modes: tuple[str, ...]
+    lowest_touched: int
+
+
 class _Exit(Exception):
     """nsplug calls exit() here (strict mode, a "no" at the interactive prompt)."""
 
@@ -176,7 +186,7 @@ class _Engine:
         self.modes: list[str] = [_TOP]
         # Where each open conditional was opened: (display file, line, chain), parallel to modes[1:].
         self.openers: list[tuple[str, int, tuple[IncludeSite, ...]]] = []
-        self.active_includes: list[tuple[object, ...]] = []
+        self.active_includes: list[_ActiveInclude] = []
         self.reported_open: set[tuple[str, int, tuple[IncludeSite, ...]]] = set()
         self.failed = False  # a fatal error was recorded (checker mode keeps going)
         self.strict_failure = False  # strict mode would have exited (checker mode keeps going)
@@ -578,6 +588,7 @@ class _Engine:
             )
             return
         self.note_foreign_close("#elseifdef", n, raw, display, chain, depth)
+        self.touch_top()
         decides = mode == "ifdefno" and not any(m in _SKIPPING_MODES for m in self.modes[:-1])
         result = self.check_ifdef(rest, n, raw, display, chain, decides=decides)
         if mode == "ifdefyes":
@@ -602,6 +613,7 @@ class _Engine:
             )
             return
         self.note_foreign_close("#else", n, raw, display, chain, depth)
+        self.touch_top()
         if mode in ("ifdefyes", "ifndefyes"):
             self.set_mode("elseno")
         elif mode in ("ifdefno", "ifndefno"):
@@ -623,6 +635,7 @@ class _Engine:
             )
             return
         self.note_foreign_close("#endif", n, raw, display, chain, depth)
+        self.touch_top()
         self.pop_mode()
 
     def do_define(
@@ -714,20 +727,16 @@ class _Engine:
             )
             return
         inctag = _strip_chevrons(tag)
-        state = (
-            os.path.realpath(self.locate(resolved)),
-            tuple(sorted(self.macros.items())),
-            tuple(self.modes),
-            inctag,
-        )
+        key = (os.path.realpath(self.locate(resolved)), tuple(sorted(self.macros.items())), inctag)
         site = IncludeSite(file=display, line=n)
-        if state in self.active_includes or len(self.active_includes) >= MAX_INCLUDE_DEPTH:
-            looping = state in self.active_includes
+        looping = any(self.repeats(active, key) for active in self.active_includes)
+        if looping or len(self.active_includes) >= MAX_INCLUDE_DEPTH:
             code = codes.INCLUDE_LOOP if looping else codes.INCLUDE_TOO_DEEP
             message = (
                 f"#include loop: {file_str!r} is already being included (nsplug would recurse until it crashes)"
                 if looping
-                else f"#include nesting deeper than {MAX_INCLUDE_DEPTH} levels"
+                else f"#include nesting deeper than {MAX_INCLUDE_DEPTH} levels while including {file_str!r}: "
+                "almost certainly an include cycle (nsplug would recurse until it crashes)"
             )
             lines = (
                 ["A #include LOOP was detected - ", f"trying to #include file {resolved}"]
@@ -746,7 +755,7 @@ class _Engine:
                 codes.UNREADABLE_FILE(f"cannot read {resolved}: {exc}", arg_span),
             )
             return
-        self.active_includes.append(state)
+        self.active_includes.append(_ActiveInclude(key, tuple(self.modes), len(self.modes)))
         try:
             self.expand_file(lines_in, resolved, inctag, (*chain, site))
         except _Fatal:
@@ -754,6 +763,28 @@ class _Engine:
             raise
         finally:
             self.active_includes.pop()
+
+    def repeats(self, active: _ActiveInclude, key: tuple[str, tuple[tuple[str, str], ...], str]) -> bool:
+        """Whether including `key` now provably repeats the round that started at `active`, forever.
+
+        Same file, macros and tag as then, and since then the conditional stack was only changed
+        above the level it had then (so `active.modes` is still its bottom, and what was pushed
+        on top is not skipping, or we would not be including). The new round then sees exactly
+        what the old one saw and reaches this include again, with one more level: nsplug would
+        recurse without bound. A self-include guarded by `#ifndef X` / `#define X` changes the
+        macros and is not a loop.
+        """
+        if active.key != key:
+            return False
+        if tuple(self.modes) == active.modes:
+            return True  # exactly the same state: a deterministic repeat
+        return active.lowest_touched >= len(active.modes) and tuple(self.modes[: len(active.modes)]) == active.modes
+
+    def touch_top(self) -> None:
+        """Record that #else/#elseifdef/#endif changes the top of the conditional stack."""
+        index = len(self.modes) - 1
+        for active in self.active_includes:
+            active.lowest_touched = min(active.lowest_touched, index)
 
     def check_unknown_directive(
         self, left: str, n: int, raw: str, display: str, chain: tuple[IncludeSite, ...]

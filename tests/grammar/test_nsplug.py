@@ -268,11 +268,27 @@ def test_a_guarded_self_include_terminates_as_in_nsplug(tmp_path: Path) -> None:
     assert result.lines == ["first", "end", "", "end", ""]
 
 
-def test_runaway_include_with_changing_macros_hits_the_depth_limit(tmp_path: Path) -> None:
-    # Each round defines a new macro value, so the state never repeats exactly.
-    write(tmp_path, "grow.moos", "#define N $(N)x\n#include grow.moos\n")
-    result = expand_file("grow.moos", {"N": "x"}, NsplugOptions(cwd=str(tmp_path)))
-    assert not result.ok and {"N006", "N013"} & set(codes_of(result))
+@pytest.mark.parametrize(
+    "plug",
+    [
+        "#ifdef X\n#include p.moos\n#endif\n",  # the conditional stack grows on every round
+        "#endif\n#ifdef X\n#include p.moos\n",  # closes the includer's #ifdef, reopens it: same state
+    ],
+)
+def test_loops_through_conditionals_are_detected(tmp_path: Path, plug: str) -> None:
+    write(tmp_path, "p.moos", plug)
+    write(tmp_path, "meta.moos", "#ifdef X\n#include p.moos\n#endif\n")
+    result = expand_file("meta.moos", {"X": "1"}, NsplugOptions(cwd=str(tmp_path)))
+    assert not result.ok and "N006" in codes_of(result)
+
+
+def test_unbounded_include_that_is_not_provably_a_loop_hits_the_depth_limit(tmp_path: Path) -> None:
+    # Each round closes one conditional of its includer and opens two: never the same state.
+    write(tmp_path, "p.moos", "#endif\n#ifdef X\n#ifdef X\n#include p.moos\n")
+    write(tmp_path, "meta.moos", "#ifdef X\n#include p.moos\n")
+    result = expand_file("meta.moos", {"X": "1"}, NsplugOptions(cwd=str(tmp_path)))
+    assert not result.ok and codes_of(result)[-1] == "N013"
+    assert result.console.count("(Included from file ./p.moos)") == 99
 
 
 # ---- source map ------------------------------------------------------------------------------
