@@ -1,0 +1,166 @@
+"""The IvP solver from Python: packs IvP functions into flat arrays and calls the C solver.
+
+The solving is all in C (solver_c/, through the `_solver` extension built by `pip install`). This
+module only does what the helm's `Problem::addOF` does before solving (drop non-positive
+priority weights, normalize a function whose range exceeds 100 to [0, 100];
+shared/notes/upstream-runtime.md §2.1), packs the arrays once, and keeps a reusable workspace so
+repeated solves of one problem (with a new seed each helm iteration) allocate nothing in C.
+
+Answer: the grid point maximising the sum of weight * function; among equal maxima the
+lexicographically greatest index tuple (docs/solver.md, "Tie rule").
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass, replace
+from typing import Literal
+
+import numpy as np
+import numpy.typing as npt
+
+from ivpc.runtime import _solver
+from ivpc.runtime.ivpfunction import IvPDomain, IvPFunction
+
+Method = Literal["auto", "bnb", "dense"]
+_METHOD_CODES: dict[str, int] = {"auto": 0, "bnb": 1, "dense": 2}
+_METHOD_NAMES = {1: "bnb", 2: "dense"}
+NORMALIZE_RANGE = 100.0
+
+
+@dataclass(frozen=True)
+class SolveResult:
+    found: bool
+    index: tuple[int, ...]  # grid indices of the optimum
+    point: tuple[float, ...]  # their values: low + index * delta
+    value: float  # the weighted sum at the optimum
+    method: str  # "bnb" or "dense": what the solver ran
+    nodes: int
+    leaves: int
+    cells: int
+    cells_searched: int
+    times_ns: tuple[int, ...]  # one per repetition, measured in C around the solve call
+
+    def as_dict(self, domain: IvPDomain) -> dict[str, float]:
+        return {v.name: x for v, x in zip(domain.vars, self.point, strict=True)}
+
+
+def piece_extremes(function: IvPFunction) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]]:
+    """Each piece's max and min value over its box (`IvPBox::maxVal/minVal`): intercept plus,
+    per dimension in order, slope times the end the slope favours. Upstream reads the written
+    ends as if inclusive, so a function decoded with exclusive bounds uses those."""
+    lo = function.extra.get("written_lo", function.lo)
+    hi = function.extra.get("written_hi", function.hi)
+    assert isinstance(lo, np.ndarray) and isinstance(hi, np.ndarray)
+    coef = function.coef
+    dim = function.domain.size
+    high = coef[:, dim].copy()
+    low = coef[:, dim].copy()
+    for d in range(dim):
+        slope = coef[:, d]
+        high += np.where(slope < 0, slope * lo[:, d], slope * hi[:, d])
+        low += np.where(slope > 0, slope * lo[:, d], slope * hi[:, d])
+    return high, low
+
+
+def prepare_function(function: IvPFunction) -> IvPFunction | None:
+    """What `Problem::addOF` does before the weight is multiplied in (by the C solver): None for
+    a priority weight <= 0; a function whose (max - min) exceeds 100 is shifted and scaled to
+    [0, 100] (add -min to every intercept, then multiply every coefficient by 100/(max - min))."""
+    if not function.pwt > 0:
+        return None
+    if function.pieces == 0:
+        return function
+    high, low = piece_extremes(function)
+    top, bottom = float(high.max()), float(low.min())
+    if top - bottom <= NORMALIZE_RANGE:
+        return function
+    coef = function.coef.copy()
+    coef[:, -1] += 0.0 - bottom
+    coef *= NORMALIZE_RANGE / (top - bottom)
+    return replace(function, coef=coef)
+
+
+class Solver:
+    """One problem, packed for the C solver, with a workspace reused across solves."""
+
+    def __init__(self, domain: IvPDomain, functions: Sequence[IvPFunction], *, add_of: bool = True) -> None:
+        prepared = [prepare_function(f) for f in functions] if add_of else list(functions)
+        self.domain = domain
+        self.functions: list[IvPFunction] = [f for f in prepared if f is not None]
+        dim = domain.size
+        for f in self.functions:
+            if f.domain.size != dim or tuple(v.points for v in f.domain.vars) != tuple(v.points for v in domain.vars):
+                raise ValueError("every function must be defined over the problem's domain grid")
+        self._points = np.array([v.points for v in domain.vars], dtype=np.int32)
+        self._counts = np.array([f.pieces for f in self.functions], dtype=np.int32)
+        self._weights = np.array([f.pwt if add_of else f.pwt for f in self.functions], dtype=np.float64)
+        if self.functions:
+            self._lo = np.ascontiguousarray(np.concatenate([f.lo for f in self.functions]), dtype=np.int32)
+            self._hi = np.ascontiguousarray(np.concatenate([f.hi for f in self.functions]), dtype=np.int32)
+            coef = np.concatenate([self._degree_one(f) for f in self.functions])
+            self._coef = np.ascontiguousarray(coef, dtype=np.float64)
+        else:
+            self._lo = np.zeros((0, dim), dtype=np.int32)
+            self._hi = np.zeros((0, dim), dtype=np.int32)
+            self._coef = np.zeros((0, dim + 1), dtype=np.float64)
+        self._workspace = bytearray()
+
+    @staticmethod
+    def _degree_one(f: IvPFunction) -> npt.NDArray[np.float64]:
+        if f.degree == 1:
+            return f.coef
+        constant = np.zeros_like(f.coef)
+        constant[:, -1] = f.coef[:, -1]
+        return constant
+
+    @property
+    def pieces_per_function(self) -> list[int]:
+        return [f.pieces for f in self.functions]
+
+    def solve(
+        self,
+        seed: Sequence[int] | None = None,
+        *,
+        method: Method = "auto",
+        cell_width: Sequence[int] | None = None,
+        reps: int = 1,
+    ) -> SolveResult:
+        """Solve (reps times, each timed in C). `seed`: grid indices of a point believed good,
+        e.g. the previous decision; it speeds up the search and never changes the answer."""
+        code = _METHOD_CODES[method]
+        widths = None if cell_width is None else np.array(cell_width, dtype=np.int32)
+        seed_arr = None if seed is None else np.array(seed, dtype=np.int32)
+        needed = _solver.workspace_size(
+            self._points, self._counts, self._weights, self._lo, self._hi, self._coef, code, widths
+        )
+        if len(self._workspace) < needed:
+            self._workspace = bytearray(needed)
+        found, index, value, used, nodes, leaves, cells, searched, times = _solver.solve(
+            self._points, self._counts, self._weights, self._lo, self._hi, self._coef, seed_arr, code, widths,
+            self._workspace, reps,
+        )
+        point = tuple(v.value(i) for v, i in zip(self.domain.vars, index, strict=True)) if found else ()
+        return SolveResult(
+            found=bool(found),
+            index=tuple(index) if found else (),
+            point=point,
+            value=float(value) if found else float("nan"),
+            method=_METHOD_NAMES.get(used, str(used)),
+            nodes=nodes,
+            leaves=leaves,
+            cells=cells,
+            cells_searched=searched,
+            times_ns=tuple(times),
+        )
+
+
+def solve(
+    domain: IvPDomain,
+    functions: Sequence[IvPFunction],
+    seed: Sequence[int] | None = None,
+    *,
+    method: Method = "auto",
+) -> SolveResult:
+    """Solve once: the helm's problem setup (`addOF`) then the C solver."""
+    return Solver(domain, functions).solve(seed, method=method)
