@@ -224,10 +224,11 @@ def _vertex_list(text: str, what: str) -> ParseResult[tuple[tuple[Vertex, ...], 
             properties.append((key, ",".join(fields[1:])))
             continue
         if len(fields) < 2 or len(fields) > 4 or not (is_number(fields[0]) and is_number(fields[1])):
-            bad = next((f for f in fields[:2] if not is_number(f)), component)
-            detail = f"`{bad}` is not a number" if len(fields) >= 2 else "a vertex needs `x,y`"
-            return Invalid(f"`{component}` in the {what} is not a vertex `x,y`: {detail}", what,
-                           hint="write vertices as x,y pairs separated by `:`, e.g. `0,0:100,0:100,-50`")
+            bad = next((f for f in fields[:2] if not is_number(f)), None)
+            detail = f"`{bad}` is not a number" if bad is not None else "a vertex needs `x,y`"
+            hint = ("write the point as `x,y`, e.g. `60,-40`" if what == "point"
+                    else "write vertices as x,y pairs separated by `:`, e.g. `0,0:100,0:100,-50`")
+            return Invalid(f"`{component}` in the {what} is not a vertex `x,y`: {detail}", what, hint=hint)
         if len(fields) >= 3 and not is_number(fields[2]):
             return Invalid(f"`{component}` in the {what}: the z value `{fields[2]}` is not a number", what,
                            hint="write vertices as x,y or x,y,z")

@@ -264,7 +264,8 @@ def _check_block(
         if earlier is not None and not spec.repeatable and earlier.value.strip() != param.value.strip():
             out.append(S006(f"`{spec.name}` is set twice in {where}: only the last value (`{param.value.strip()}`) "
                             f"is used", param.span, hint="delete the line that should not apply",
-                            related=(Related(span=earlier.span, message="first set here"),)))
+                            related=(Related(span=earlier.span, message="first set here"),),
+                            data={"parameter": spec.name}))
         first_line.setdefault(spec.name, param)
         if isinstance(spec.kind, ConditionText):
             continue

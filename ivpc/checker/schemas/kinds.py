@@ -140,9 +140,11 @@ class NumberOrToken(Kind):
             if raw.lower() == token.lower():
                 return Parsed(token)
         parsed = self.number.parse(raw)
-        if isinstance(parsed, Invalid) and parsed.reason in ("number", "integer"):
+        if isinstance(parsed, Invalid) and not values.is_number(raw):
+            # Neither a number nor a token: name both; a number that fails (1.5 for an integer,
+            # or out of range) keeps the number kind's own message.
             words = " or ".join(f"`{t}`" for t in self.tokens)
-            return Invalid(f"`{raw}` is not a {self.number.describe()} or {words}", parsed.reason,
+            return Invalid(f"`{raw}` is not allowed: write {self.number.describe()}, or {words}", parsed.reason,
                            hint=f"write a number or {words}")
         return parsed
 
