@@ -16,7 +16,9 @@ parameters, so a behavior can post them as BHV_WARNING.
 
 from __future__ import annotations
 
+import bisect
 import enum
+import functools
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
@@ -78,7 +80,18 @@ class PeakComponent:
 
 def grid_values(var: DomainVar) -> FloatArray:
     """Native value of every grid point, computed as upstream does (`i*delta + low`)."""
-    return np.arange(var.points, dtype=np.float64) * var.delta + var.low
+    return _grid_terms(var)[0]
+
+
+@functools.lru_cache(maxsize=64)
+def _grid_terms(var: DomainVar) -> tuple[FloatArray, FloatArray, FloatArray]:
+    """x, x-low and high-x for every grid point; cached because the helm domain never changes
+    and behaviors rebuild their functions every iteration. Read-only, shared."""
+    x = np.arange(var.points, dtype=np.float64) * var.delta + var.low
+    terms = (x, x - var.low, var.high - x)
+    for t in terms:
+        t.setflags(write=False)
+    return terms
 
 
 def one_var_function(
@@ -165,8 +178,9 @@ class LinearPieces:
     out_of_order: bool  # the upstream last-point quirk fired
 
 
-def _first_break(values: FloatArray, start: int) -> int:
-    """Index of the first break of the run starting at `start`, or len(values) if none.
+def _scan_for_break(values: FloatArray, start: int, begin: int) -> int:
+    """Index of the first break at or after `begin` of the run starting at `start`, or
+    len(values) if none.
 
     The trend line goes through the run's first two points; a later point breaks the run if it
     is off the line by more than the tolerance or steps against the trend's direction. Scanned
@@ -176,7 +190,6 @@ def _first_break(values: FloatArray, start: int) -> int:
     first_val = values[start]
     trend_slope = values[start + 1] - first_val
     window = 32
-    begin = start + 2
     while begin < n:
         end = min(n, begin + window)
         idx = np.arange(begin, end)
@@ -197,6 +210,42 @@ def _first_break(values: FloatArray, start: int) -> int:
     return n
 
 
+class _BreakFinder:
+    """First break of a run, found mostly without scanning.
+
+    Point i can only break a run whose trend is fixed by earlier points if the values bend
+    somewhere before or at i, i.e. a second difference is non-zero. Points up to the first bend
+    after the run's start stay on the trend line (second differences below `bend` accumulate
+    to at most half the tolerance over the whole domain), so the first candidate is that bend,
+    checked with scalar arithmetic; only if it does not break does a numpy scan continue.
+    ZAIC values are piecewise linear, so a run usually ends exactly at its first bend.
+    """
+
+    def __init__(self, values: FloatArray) -> None:
+        n = int(values.shape[0])
+        self.values = values
+        self.plain: list[float] = values.tolist()
+        bend = EXTRACTION_TOLERANCE / (n * n)
+        self.bends: list[int] = (np.flatnonzero(np.abs(np.diff(values, 2)) > bend) + 2).tolist()
+
+    def __call__(self, start: int) -> int:
+        v = self.plain
+        n = len(v)
+        at = bisect.bisect_left(self.bends, start + 2)
+        if at == len(self.bends):
+            return n
+        k = self.bends[at]
+        first_val = v[start]
+        trend_slope = v[start + 1] - first_val
+        here = v[k]
+        step = here - v[k - 1]
+        off_line = abs(first_val + trend_slope * (k - start) - here) > EXTRACTION_TOLERANCE
+        against = (trend_slope > 0 and step < 0) or (trend_slope < 0 and step > 0)
+        if off_line or against:
+            return k
+        return _scan_for_break(self.values, start, k + 1)
+
+
 def extract_pieces(values: FloatArray, quirks: Quirks = Quirks.UPSTREAM) -> LinearPieces:
     """Merge per-index utilities into linear pieces (ZAIC_PEAK::setPDMap, §3.1).
 
@@ -211,27 +260,27 @@ def extract_pieces(values: FloatArray, quirks: Quirks = Quirks.UPSTREAM) -> Line
     slopes: list[float] = []
     intercepts: list[float] = []
 
+    plain = values.tolist()
+
     def chord(first: int, last: int) -> None:
-        if last == first:
-            slope = 0.0
-        else:
-            slope = float((values[last] - values[first]) / (last - first))
+        slope = 0.0 if last == first else (plain[last] - plain[first]) / (last - first)
         los.append(first)
         his.append(last)
         slopes.append(slope)
-        intercepts.append(float(values[first]) - slope * first)
+        intercepts.append(plain[first] - slope * first)
 
     out_of_order = False
     if n == 1:
         if quirks is Quirks.FIXED:
             chord(0, 0)
     elif n > 1:
+        first_break = _BreakFinder(values)
         start = 0
         while True:
             if start >= n - 1:
                 chord(start, n - 1)  # unreachable by construction; keeps coverage total
                 break
-            brk = _first_break(values, start)
+            brk = first_break(start)
             if brk >= n:
                 chord(start, n - 1)
                 break
@@ -315,13 +364,13 @@ def _checked_peak(component: PeakComponent, notes: list[str], k: int) -> PeakCom
 
 def peak_component_values(var: DomainVar, c: PeakComponent, *, wrap: bool, summit_insist: bool) -> FloatArray:
     """Utility of every grid point for one (already validated) ZAIC_PEAK component."""
-    x = grid_values(var)
+    x, from_low, to_high = _grid_terms(var)
     d = np.abs(x - c.summit)
     if wrap:
         around = np.where(
             c.summit > x,
-            (x - var.low) + (var.high - c.summit) + var.delta,
-            (var.high - x) + (c.summit - var.low) + var.delta,
+            (from_low + (var.high - c.summit)) + var.delta,
+            (to_high + (c.summit - var.low)) + var.delta,
         )
         d = np.minimum(d, around)
     pw, bw, mx, mn = c.peakwidth, c.basewidth, c.maxutil, c.minutil
