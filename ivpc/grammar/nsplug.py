@@ -187,6 +187,7 @@ class _Engine:
         # Where each open conditional was opened: (display file, line, chain), parallel to modes[1:].
         self.openers: list[tuple[str, int, tuple[IncludeSite, ...]]] = []
         self.active_includes: list[_ActiveInclude] = []
+        self.ref_values: dict[str, str] = {}  # expansion of one reference alone; cleared by #define
         self.reported_open: set[tuple[str, int, tuple[IncludeSite, ...]]] = set()
         self.failed = False  # a fatal error was recorded (checker mode keeps going)
         self.strict_failure = False  # strict mode would have exited (checker mode keeps going)
@@ -457,7 +458,9 @@ class _Engine:
                 pieces.append(Segment(out_col=out_len + 1, src_col=src + 1))
                 built.append(raw[src : ref.start])
                 out_len += ref.start - src
-            value = expand_line(ref.text, self.macros).text
+            value = self.ref_values.get(ref.text)
+            if value is None:
+                value = self.ref_values[ref.text] = expand_line(ref.text, self.macros).text
             if value:
                 # An unknown reference left in place is verbatim text; a substituted one is not.
                 verbatim = value == ref.text
@@ -678,6 +681,7 @@ class _Engine:
                 )
             )
         self.macros[name] = value
+        self.ref_values.clear()
 
     def do_include(
         self, rest: str, n: int, raw: str, fname: str, display: str, chain: tuple[IncludeSite, ...]

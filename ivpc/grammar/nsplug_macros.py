@@ -17,6 +17,7 @@ references stayed unknown, so the preprocessor can build its source map and find
 
 from __future__ import annotations
 
+import re
 from dataclasses import dataclass
 
 DEFINED = "<defined>"  # the value nsplug stores for a macro defined without a value
@@ -66,22 +67,15 @@ class MacroRef:
         return value or None
 
 
+# From `$(` or `%(` to the FIRST `)`: a body may contain `$(` but never `)`.
+_REF = re.compile(r"([$%])\(([^)]*)\)")
+
+
 def find_refs(line: str) -> list[MacroRef]:
-    """Every `$(...)`/`%(...)` in `line`, each running to the first `)` after its `(`."""
-    refs: list[MacroRef] = []
-    i = 0
-    n = len(line)
-    while i < n - 1:
-        ch = line[i]
-        if (ch == "$" or ch == "%") and line[i + 1] == "(":
-            close = line.find(")", i + 2)
-            if close < 0:
-                break
-            refs.append(MacroRef(ch, line[i + 2 : close], i, close + 1))
-            i = close + 1
-        else:
-            i += 1
-    return refs
+    """Every `$(...)`/`%(...)` in `line`, left to right, each running to the first `)` after its `(`."""
+    if "(" not in line:
+        return []
+    return [MacroRef(m.group(1), m.group(2), m.start(), m.end()) for m in _REF.finditer(line)]
 
 
 def has_macro_syntax(line: str) -> bool:
