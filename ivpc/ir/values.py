@@ -128,7 +128,7 @@ def check_range(value: float, allowed: NumberRange, shown: str) -> Invalid | Non
     return Invalid(
         f"{shown} is out of range: allowed {allowed.describe()}",
         "range",
-        hint=f"use a value in {allowed.describe()}",
+        hint=f"use a value {'in ' if allowed.low is not None and allowed.high is not None else ''}{allowed.describe()}",
     )
 
 

@@ -66,8 +66,14 @@ class Number(Kind):
 
     def describe(self) -> str:
         unit = f" ({self.unit})" if self.unit else ""
-        shown = f" in {self.allowed.describe()}" if self.allowed else ""
-        return f"number{shown}{unit}"
+        return f"number{_range_words(self.allowed)}{unit}"
+
+
+def _range_words(allowed: NumberRange | None) -> str:
+    if allowed is None:
+        return ""
+    both = allowed.low is not None and allowed.high is not None
+    return f" in {allowed.describe()}" if both else f" {allowed.describe()}"
 
 
 def nonneg(unit: str = "") -> Number:
@@ -93,7 +99,7 @@ class Integer(Kind):
         return values.check_range(number.value, self.allowed, values.strip_quotes(text)) or number
 
     def describe(self) -> str:
-        return f"integer in {self.allowed.describe()}" if self.allowed else "integer"
+        return f"integer{_range_words(self.allowed)}"
 
 
 @dataclass(frozen=True)
