@@ -38,7 +38,7 @@ class ParseOutput(BaseModel):
 
 def schema() -> dict[str, object]:
     """The JSON schema of `ivpc parse --json` output (and so of the whole IR)."""
-    out = ParseOutput.model_json_schema()
+    out = ParseOutput.model_json_schema(mode="serialization")
     out["$schema"] = "https://json-schema.org/draft/2020-12/schema"
     out["title"] = "ivpc parse output"
     return out
