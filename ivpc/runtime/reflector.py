@@ -170,7 +170,7 @@ def _overlaps(lo: IntArray, hi: IntArray, region: IndexBox) -> npt.NDArray[np.bo
 # Sampling and fitting
 
 
-class _Sampler:
+class GridSampler:
     """Values of the underlying function at index points, evaluated at most once per point
     when the grid is small enough to hold densely."""
 
@@ -219,7 +219,7 @@ class Fit:
 
 
 def fit_pieces(
-    lo: IntArray, hi: IntArray, sampler: _Sampler, *, strict_range: bool, error_mode: ErrorMode
+    lo: IntArray, hi: IntArray, sampler: GridSampler, *, strict_range: bool, error_mode: ErrorMode
 ) -> Fit:
     """Linear fit of every box from its corners (and centre), as the degree-1 Regressor does.
 
@@ -265,7 +265,41 @@ def fit_pieces(
     return Fit(coef=coef, error=error)
 
 
-def _exhaustive_errors(lo: IntArray, hi: IntArray, coef: FloatArray, sampler: _Sampler) -> FloatArray:
+def fit_box_scalar(lo: list[int], hi: list[int], dense: FloatArray, *, strict_range: bool) -> tuple[list[float], float]:
+    """`fit_pieces` for one box from the dense grid in plain Python floats, with the same
+    formulas: refinement fits boxes one or two at a time, where numpy's per-call overhead would
+    dominate. Returns the coefficients and the samples-mode fit error."""
+    dims = len(lo)
+    corners = list(itertools.product(*[(a, b) for a, b in zip(lo, hi, strict=True)]))
+    values = [dense.item(c) for c in corners]
+    half = len(corners) // 2
+    slopes: list[float] = []
+    for d in range(dims):
+        width = hi[d] - lo[d]
+        if width <= 0:
+            slopes.append(0.0)
+            continue
+        bit = 1 << (dims - 1 - d)
+        total = sum(values[c] - values[c ^ bit] for c in range(len(corners)) if c & bit)
+        slopes.append((total / half) / width)
+    samples = [list(c) for c in corners]
+    if any(b - a > 1 for a, b in zip(lo, hi, strict=True)):
+        center = [a + (b - a) // 2 for a, b in zip(lo, hi, strict=True)]
+        samples.append(center)
+        values.append(dense.item(tuple(center)))
+    plane = [sum(sl * p for sl, p in zip(slopes, point, strict=True)) for point in samples]
+    n = len(samples)
+    intercept = sum(v - q for v, q in zip(values, plane, strict=True)) / n
+    if strict_range:
+        if intercept + max(plane) > max(values):
+            intercept = max(values) - max(plane)
+        if intercept + min(plane) < min(values):
+            intercept = min(values) - min(plane)
+    error = math.sqrt(sum((v - q - intercept) ** 2 for v, q in zip(values, plane, strict=True))) / n
+    return [*slopes, intercept], error
+
+
+def _exhaustive_errors(lo: IntArray, hi: IntArray, coef: FloatArray, sampler: GridSampler) -> FloatArray:
     """Max |underlying - piece| over every grid point of each piece (needs the dense grid)."""
     assert sampler.dense is not None
     axes = np.indices(sampler.shape, dtype=np.float64)
@@ -376,23 +410,30 @@ class _Pieces:
 
 def _refit_pair(
     pieces: _Pieces, index: int, halves: tuple[Box, Box],
-    sampler: _Sampler, spec: ReflectorSpec,
+    sampler: GridSampler, spec: ReflectorSpec,
 ) -> int:
     """Replace piece `index` by two halves (low half in place, high half appended); returns the
     index of the high half."""
-    lo = np.asarray([h[0] for h in halves], dtype=np.int64)
-    hi = np.asarray([h[1] for h in halves], dtype=np.int64)
-    fit = fit_pieces(lo, hi, sampler, strict_range=spec.strict_range, error_mode=spec.error_mode)
+    if sampler.dense is not None and spec.error_mode == "samples":
+        fits = [fit_box_scalar(h[0], h[1], sampler.dense, strict_range=spec.strict_range) for h in halves]
+        coefs = [np.asarray(f[0], dtype=np.float64) for f in fits]
+        errors = [f[1] for f in fits]
+    else:
+        lo = np.asarray([h[0] for h in halves], dtype=np.int64)
+        hi = np.asarray([h[1] for h in halves], dtype=np.int64)
+        fit = fit_pieces(lo, hi, sampler, strict_range=spec.strict_range, error_mode=spec.error_mode)
+        coefs = [fit.coef[0], fit.coef[1]]
+        errors = [float(fit.error[0]), float(fit.error[1])]
     pieces.lo[index], pieces.hi[index] = halves[0]
-    pieces.coef[index], pieces.error[index] = fit.coef[0], float(fit.error[0])
+    pieces.coef[index], pieces.error[index] = coefs[0], errors[0]
     pieces.lo.append(halves[1][0])
     pieces.hi.append(halves[1][1])
-    pieces.coef.append(fit.coef[1])
-    pieces.error.append(float(fit.error[1]))
+    pieces.coef.append(coefs[1])
+    pieces.error.append(errors[1])
     return len(pieces.lo) - 1
 
 
-def _smart(pieces: _Pieces, budget: int, sampler: _Sampler, spec: ReflectorSpec) -> int:
+def _smart(pieces: _Pieces, budget: int, sampler: GridSampler, spec: ReflectorSpec) -> int:
     """Cut the worst-fitting piece in half until the budget is spent or every piece fits."""
     sampler.densify()  # many small sample sets: one dense evaluation is cheaper when it fits
     # Rounding noise in the fit of an exactly linear piece must not count as misfit.
@@ -417,7 +458,7 @@ def _smart(pieces: _Pieces, budget: int, sampler: _Sampler, spec: ReflectorSpec)
     return splits
 
 
-def _auto_peak(pieces: _Pieces, sampler: _Sampler, spec: ReflectorSpec) -> int:
+def _auto_peak(pieces: _Pieces, sampler: GridSampler, spec: ReflectorSpec) -> int:
     """Cut the piece holding the maximum 3:1 toward its rising side until it is one point."""
     cuts = 0
     while cuts < spec.auto_peak_max:
@@ -460,7 +501,7 @@ def reflect(domain: IvPDomain, fn: UnderlyingFunction, spec: ReflectorSpec | Non
     for refinement in spec.refinements:
         lo, hi = _directed(lo, hi, refinement)
         grid = tuple(p - 1 for p in points)
-    sampler = _Sampler(domain, fn)
+    sampler = GridSampler(domain, fn)
     if spec.error_mode == "exhaustive":
         sampler.densify()
     fit = fit_pieces(lo, hi, sampler, strict_range=spec.strict_range, error_mode=spec.error_mode)

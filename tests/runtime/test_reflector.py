@@ -13,10 +13,13 @@ from hypothesis import strategies as st
 from ivpc.runtime.coupler import evaluate_on_grid
 from ivpc.runtime.ivpfunction import DomainVar, IvPDomain, IvPFunction
 from ivpc.runtime.reflector import (
+    GridSampler,
     IndexBox,
     Refinement,
     ReflectorSpec,
     UnderlyingFunction,
+    fit_box_scalar,
+    fit_pieces,
     parse_reflector_spec,
     reflect,
     reflect_from_text,
@@ -260,3 +263,22 @@ def test_auto_peak_puts_the_maximum_on_a_single_point() -> None:
     truth = dense(HELM, bump)
     assert truth[tuple(f.lo[best])] >= 0.9 * truth.max()
     assert (evaluate_on_grid(f)[1] == 1).all()
+
+
+@settings(max_examples=60, deadline=None)
+@given(domain=small_domains(), coeffs=coeff_lists, data=st.data(), strict=st.booleans())
+def test_scalar_refit_matches_the_vectorised_fit(
+    domain: IvPDomain, coeffs: list[float], data: st.DataObject, strict: bool
+) -> None:
+    # Refinement refits single boxes in plain Python; it must agree with the batch fit.
+    fn = smooth(coeffs)
+    sampler = GridSampler(domain, fn)
+    assert sampler.densify() and sampler.dense is not None
+    points = [v.points for v in domain.vars]
+    lo = [data.draw(st.integers(0, p - 1)) for p in points]
+    hi = [data.draw(st.integers(a, p - 1)) for a, p in zip(lo, points, strict=True)]
+    batch = fit_pieces(np.asarray([lo]), np.asarray([hi]), sampler, strict_range=strict, error_mode="samples")
+    coef, error = fit_box_scalar(lo, hi, sampler.dense, strict_range=strict)
+    scale = max(1.0, float(np.abs(sampler.dense).max()))
+    np.testing.assert_allclose(coef, batch.coef[0], rtol=1e-9, atol=1e-9 * scale)
+    assert error == pytest.approx(float(batch.error[0]), rel=1e-9, abs=1e-9 * scale)
