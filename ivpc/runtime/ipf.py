@@ -103,14 +103,14 @@ IPF_EXCLUSIVE_EMPTY = Code(
     doc="""\
 ## What it detects
 A piece whose interval, after applying its `X` (exclusive) markers, contains no index, such as
-`X4,5` with a point step of one.
+`X4,X5` (the open interval (4,5)).
 
 ## Why it matters
 The piece can never be part of a solution; it usually means the bounds were written by hand with
 the marker on the wrong end.
 
 ## Example
-`...,F,X4,5,1.,0`
+`...,F,X4,X5,1.,0`
 
 ## Fix
 Remove the piece or move the `X` marker to the end it was meant for.

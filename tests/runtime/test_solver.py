@@ -1,0 +1,203 @@
+"""The C solver against a brute-force oracle (hypothesis), and the helm's problem setup (addOF)."""
+
+from __future__ import annotations
+
+import itertools
+
+import numpy as np
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+from ivpc.runtime.ivpfunction import DomainVar, IvPDomain, IvPFunction
+from ivpc.runtime.solver import Solver, piece_extremes, prepare_function, solve
+
+# ------------------------------------------------------------------ the oracle (tests only)
+
+
+def brute_force(domain: IvPDomain, functions: list[IvPFunction]) -> tuple[float, tuple[int, ...]] | None:
+    """Every grid point: a function's value is its best covering piece, the total is the weighted
+    sum; the answer is the maximum and, among equal maxima, the lexicographically greatest point."""
+    shape = tuple(v.points for v in domain.vars)
+    total = np.zeros(shape)
+    grids = np.meshgrid(*[np.arange(n) for n in shape], indexing="ij")
+    for f in functions:
+        values = np.full(shape, -np.inf)
+        for p in range(f.pieces):
+            inside = np.ones(shape, dtype=bool)
+            v = np.full(shape, f.pwt * f.coef[p, -1])
+            for d in range(domain.size):
+                inside &= (grids[d] >= f.lo[p, d]) & (grids[d] <= f.hi[p, d])
+                if f.degree == 1:
+                    v = v + (f.pwt * f.coef[p, d]) * grids[d]
+            values = np.where(inside, np.maximum(values, v), values)
+        total = total + values
+    best = total.max()
+    if best == -np.inf:
+        return None
+    flat = np.flatnonzero(total.ravel() == best)
+    return float(best), tuple(int(i) for i in np.unravel_index(flat[-1], shape))
+
+
+# ------------------------------------------------------------------ random problems
+
+
+@st.composite
+def problems(draw: st.DrawFn, *, integer: bool) -> tuple[IvPDomain, list[IvPFunction]]:
+    dim = draw(st.integers(1, 3))
+    max_points = {1: 40, 2: 14, 3: 7}[dim]
+    domain = IvPDomain(
+        tuple(
+            DomainVar(f"v{d}", 0.0, float(n - 1) if n > 1 else 0.0, n)
+            for d, n in enumerate(draw(st.lists(st.integers(1, max_points), min_size=dim, max_size=dim)))
+        )
+    )
+    k = draw(st.integers(1, 5))
+    number = st.integers(-5, 5).map(float) if integer else st.floats(-50, 50, allow_nan=False)
+    functions = []
+    for _ in range(k):
+        boxes = _partition(draw, domain, draw(st.integers(0, 6)))
+        if draw(st.booleans()) and len(boxes) > 1 and draw(st.integers(0, 4)) == 0:
+            boxes.pop(draw(st.integers(0, len(boxes) - 1)))  # leave a hole: uncovered points
+        lo = np.array([b[0] for b in boxes], dtype=np.int32).reshape(len(boxes), dim)
+        hi = np.array([b[1] for b in boxes], dtype=np.int32).reshape(len(boxes), dim)
+        slopes_zero = st.sampled_from([0.0, 0.0]) | number  # plateaus are common in helm functions
+        coef = np.array(
+            [[draw(slopes_zero) for _ in range(dim)] + [draw(number)] for _ in boxes], dtype=np.float64
+        ).reshape(len(boxes), dim + 1)
+        degree = draw(st.sampled_from([1, 1, 1, 0]))
+        if degree == 0:
+            coef[:, :-1] = 0.0
+        weight = float(draw(st.integers(1, 4))) if integer else draw(st.floats(0.5, 100))
+        functions.append(IvPFunction(domain, lo, hi, coef, degree=degree, pwt=weight))
+    return domain, functions
+
+
+def _partition(draw: st.DrawFn, domain: IvPDomain, depth: int) -> list[tuple[list[int], list[int]]]:
+    """A guillotine partition of the grid into boxes (the shape every builder produces)."""
+    boxes = [([0] * domain.size, [v.points - 1 for v in domain.vars])]
+    for _ in range(depth):
+        i = draw(st.integers(0, len(boxes) - 1))
+        lo, hi = boxes[i]
+        d = draw(st.integers(0, domain.size - 1))
+        if hi[d] == lo[d]:
+            continue
+        cut = draw(st.integers(lo[d], hi[d] - 1))
+        left = (lo, hi[:d] + [cut] + hi[d + 1 :])
+        right = (lo[:d] + [cut + 1] + lo[d + 1 :], hi)
+        boxes[i : i + 1] = [left, right]
+    return boxes
+
+
+SETTINGS = settings(max_examples=300, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+
+
+@SETTINGS
+@given(problems(integer=True), st.data())
+def test_optimum_and_tie_rule_match_brute_force(problem: tuple[IvPDomain, list[IvPFunction]], data: st.DataObject) -> None:
+    domain, functions = problem
+    expected = brute_force(domain, functions)
+    solver = Solver(domain, functions, add_of=False)
+    seed = data.draw(st.tuples(*[st.integers(0, v.points - 1) for v in domain.vars]))
+    for method, with_seed in itertools.product(("auto", "bnb", "dense"), (False, True)):
+        result = solver.solve(seed if with_seed else None, method=method)  # type: ignore[arg-type]
+        if expected is None:
+            assert not result.found
+            continue
+        # integer coefficients: arithmetic is exact, so the value and the tie rule are exact too
+        assert result.found and result.value == expected[0], (method, with_seed)
+        assert result.index == expected[1], (method, with_seed)
+
+
+@SETTINGS
+@given(problems(integer=False), st.lists(st.integers(1, 9), min_size=3, max_size=3))
+def test_float_problems_reach_the_brute_force_optimum(
+    problem: tuple[IvPDomain, list[IvPFunction]], widths: list[int]
+) -> None:
+    domain, functions = problem
+    expected = brute_force(domain, functions)
+    solver = Solver(domain, functions, add_of=False)
+    for method, cell_width in (("bnb", None), ("dense", None), ("bnb", widths[: domain.size])):
+        result = solver.solve(method=method, cell_width=cell_width)  # type: ignore[arg-type]
+        assert result.found == (expected is not None)
+        if expected is not None:
+            assert result.value == pytest.approx(expected[0], rel=1e-9, abs=1e-9)
+
+
+def test_point_values_follow_the_domain() -> None:
+    domain = IvPDomain((DomainVar("course", 0, 359, 360), DomainVar("speed", 0, 4, 21)))
+    plane = IvPFunction(
+        domain,
+        np.array([[0, 0]], dtype=np.int32),
+        np.array([[359, 20]], dtype=np.int32),
+        np.array([[-1.0, 2.0, 10.0]]),
+        pwt=1.0,
+    )
+    result = Solver(domain, [plane], add_of=False).solve()
+    assert result.index == (0, 20)
+    assert result.point == (0.0, 4.0)
+    assert result.value == 50.0
+    assert result.as_dict(domain) == {"course": 0.0, "speed": 4.0}
+
+
+def _one_piece(domain: IvPDomain, coef: list[float], pwt: float) -> IvPFunction:
+    return IvPFunction(
+        domain,
+        np.zeros((1, domain.size), dtype=np.int32),
+        np.array([[v.points - 1 for v in domain.vars]], dtype=np.int32),
+        np.array([coef]),
+        pwt=pwt,
+    )
+
+
+def test_add_of_drops_non_positive_weights_and_normalizes_wide_ranges() -> None:
+    domain = IvPDomain((DomainVar("x", 0, 10, 11),))
+    wide = _one_piece(domain, [30.0, -50.0], pwt=2.0)  # values -50..250: range 300 > 100
+    narrow = _one_piece(domain, [5.0, 0.0], pwt=2.0)  # range 50: untouched
+    assert prepare_function(_one_piece(domain, [1.0, 0.0], pwt=0.0)) is None
+    normalized = prepare_function(wide)
+    assert normalized is not None
+    high, low = piece_extremes(normalized)
+    assert (float(low.min()), float(high.max())) == pytest.approx((0.0, 100.0))
+    assert prepare_function(narrow) is narrow
+    # the weighted optimum: 2 * 100 (normalized wide) + 2 * 50 at x = 10
+    result = solve(domain, [wide, narrow, _one_piece(domain, [-100.0, 0.0], pwt=-1.0)])
+    assert result.index == (10,) and result.value == pytest.approx(300.0)
+
+
+def test_no_solution_when_functions_cover_disjoint_regions() -> None:
+    domain = IvPDomain((DomainVar("x", 0, 9, 10),))
+
+    def piece(lo: int, hi: int) -> IvPFunction:
+        return IvPFunction(domain, np.array([[lo]], dtype=np.int32), np.array([[hi]], dtype=np.int32),
+                           np.array([[1.0, 0.0]]), pwt=1.0)
+
+    result = solve(domain, [piece(0, 3), piece(6, 9)])
+    assert not result.found and result.index == ()
+
+
+def test_workspace_is_reused_across_solves() -> None:
+    domain = IvPDomain((DomainVar("x", 0, 99, 100), DomainVar("y", 0, 9, 10)))
+    rng = np.random.default_rng(5)
+    functions = []
+    for _ in range(4):
+        cuts = np.sort(rng.choice(np.arange(1, 100), 9, replace=False))
+        lo = np.concatenate([[0], cuts])
+        hi = np.concatenate([cuts - 1, [99]])
+        n = len(lo)
+        functions.append(IvPFunction(
+            domain,
+            np.stack([lo, np.zeros(n, dtype=np.int64)], axis=1).astype(np.int32),
+            np.stack([hi, np.full(n, 9)], axis=1).astype(np.int32),
+            rng.integers(-5, 6, size=(n, 3)).astype(np.float64),
+            pwt=1.0,
+        ))
+    solver = Solver(domain, functions, add_of=False)
+    first = solver.solve()
+    buffer = solver._workspace
+    again = [solver.solve(seed) for seed in ((0, 0), (50, 5), first.index)]
+    assert solver._workspace is buffer  # no new workspace
+    assert all(r.index == first.index and r.value == first.value for r in again)
+    expected = brute_force(domain, functions)
+    assert expected is not None and (first.value, first.index) == expected
+
