@@ -819,10 +819,12 @@ def _finish(engine: _Engine, ok: bool, exit_code: int) -> Expansion:
         lines, origins = engine.lines, engine.origins
     else:
         lines, origins = [], []
+    # A plug included twice from the same place reports its problems once.
+    findings = list({(d.code, d.span, d.message): d for d in engine.findings}.values())
     return Expansion(
         lines=list(lines),
         source_map=SourceMap(origins=tuple(origins)),
-        findings=list(engine.findings),
+        findings=findings,
         output=encode_lines(lines) if ok else b"",
         ok=ok,
         console="".join(engine.console),

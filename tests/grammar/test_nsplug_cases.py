@@ -92,9 +92,16 @@ def test_same_bytes_exit_and_messages_as_real_nsplug(
         assert printed.decode("latin-1") == expected_text.decode("latin-1")
 
 
-SMOKE = [c for c in CASES if c["kind"] in ("real:launch.sh", "none_strict")][:2] + [
-    c for c in CASES if c["exit"] == 1 and "include" in c["input"] + "obstacles"
-][:1]
+def _first(predicate: Any) -> list[dict[str, Any]]:
+    return [c for c in CASES if predicate(c)][:1]
+
+
+# A launch-script run, a --strict run that stops at an undefined macro, a missing include.
+SMOKE = (
+    _first(lambda c: c["kind"].startswith("real:") and c["exit"] == 0)
+    + _first(lambda c: c["kind"] == "none_strict" and c["exit"] == 1)
+    + _first(lambda c: c["kind"] == "all" and c["exit"] == 1)
+)
 
 
 @pytest.mark.parametrize("case", SMOKE, ids=[c["id"] for c in SMOKE])
