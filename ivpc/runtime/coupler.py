@@ -168,3 +168,33 @@ def evaluate_on_grid(f: IvPFunction) -> tuple[FloatArray, npt.NDArray[np.int32]]
         values[box] = plane
         counts[box] += 1
     return values, counts
+
+
+def expand_to_domain(f: IvPFunction, domain: IvPDomain) -> BuildResult:
+    """`f` re-embedded in a larger domain (IvPFunction::transDomain): its variables keep their
+    intervals and slopes, every other variable of `domain` gets its full index range and slope 0.
+    The solver needs every function over the problem's whole domain (helm `alignOFs`)."""
+    if f.domain == domain:
+        return f
+    missing = [name for name in f.domain.names if not domain.has(name)]
+    if missing:
+        return BuildError("transDomain", (f"variables {missing} are not in the domain {list(domain.names)}",))
+    mismatched = [v.name for v in f.domain.vars if domain.vars[domain.index(v.name)] != v]
+    if mismatched:
+        return BuildError("transDomain", (f"variables {mismatched} have a different grid in the target domain",))
+    placement = [domain.index(name) for name in f.domain.names]
+    lo = np.zeros((f.pieces, domain.size), dtype=np.int32)
+    hi = np.tile(np.asarray([v.points - 1 for v in domain.vars], dtype=np.int32), (f.pieces, 1))
+    coef = np.zeros((f.pieces, domain.size + 1), dtype=np.float64)
+    lo[:, placement] = f.lo
+    hi[:, placement] = f.hi
+    coef[:, placement] = f.coef[:, :-1]
+    coef[:, -1] = f.coef[:, -1]
+    grid = None
+    if f.grid is not None:
+        own = dict(zip(f.domain.names, f.grid, strict=True))
+        grid = tuple(own.get(v.name, v.points - 1) for v in domain.vars)
+    return IvPFunction(
+        domain=domain, lo=lo, hi=hi, coef=coef, degree=f.degree, pwt=f.pwt, context=f.context,
+        grid=grid, extra=dict(f.extra),
+    )

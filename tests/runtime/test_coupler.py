@@ -8,7 +8,14 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from ivpc.runtime.coupler import couple, couple_raw, evaluate_on_grid, normalize, value_range
+from ivpc.runtime.coupler import (
+    couple,
+    couple_raw,
+    evaluate_on_grid,
+    expand_to_domain,
+    normalize,
+    value_range,
+)
 from ivpc.runtime.ivpfunction import DomainVar, IvPDomain, IvPFunction
 from ivpc.runtime.zaic import BuildError, PeakComponent, Quirks, zaic_peak
 
@@ -144,3 +151,25 @@ def test_coupled_function_equals_weighted_sum_of_normalized_inputs(
         expected = (expected - expected.min()) * (100 / (expected.max() - expected.min()))
         assert values.min() == pytest.approx(0, abs=1e-9) and values.max() == pytest.approx(100)
     np.testing.assert_allclose(values, expected, atol=1e-7 * max(1.0, float(np.abs(expected).max())))
+
+
+def test_g9_with_the_c_solver() -> None:
+    solver = pytest.importorskip("ivpc.runtime.solver", reason="the C solver extension is not built")
+    coupled = built(couple(waypoint_course(45.3, 180), waypoint_speed(2.0)))
+    coupled.pwt = 100
+    slow = built(expand_to_domain(built(zaic_peak(HELM, "speed", [PeakComponent(0.5, 0, 0.2)])), HELM))
+    slow.pwt = 200
+    result = solver.solve(HELM, [coupled, slow])
+    assert result.found
+    assert result.point[0] == 45 and result.point[1] == pytest.approx(0.6)
+    assert result.value == pytest.approx(17142.857143, abs=1e-5)
+
+
+def test_expand_to_domain_keeps_values_along_the_new_variable() -> None:
+    speed = waypoint_speed(1.5)
+    wide = built(expand_to_domain(speed, HELM))
+    assert wide.domain == HELM
+    values, counts = evaluate_on_grid(wide)
+    assert (counts == 1).all()
+    np.testing.assert_allclose(values, np.broadcast_to(evaluate_on_grid(speed)[0][None, :], values.shape))
+    assert isinstance(expand_to_domain(speed, IvPDomain((COURSE,))), BuildError)
