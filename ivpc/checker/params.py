@@ -10,17 +10,21 @@ from __future__ import annotations
 
 import os
 from collections.abc import Callable, Sequence
-from typing import Protocol
+from typing import Protocol, TypeVar
 
 from ivpc.checker.schemas import ParamSpec, Schema
 from ivpc.checker.schemas.apps import APP_SCHEMAS, GLOBALS
 from ivpc.checker.schemas.behaviors import BEHAVIOR_SCHEMAS, KNOWN_UNMODELLED, parse_behavior_param
 from ivpc.checker.schemas.kinds import ConditionText, FileRef
 from ivpc.diagnostics import Code, Diagnostic, Related, Severity
+from ivpc.ir.models import BehaviorFile, MoosFile, Param
 from ivpc.ir.span import Span
 from ivpc.ir.values import Invalid, closest
 
-__all__ = ["ParamLike", "check_app_params", "check_behavior_params", "check_globals", "parse_behavior_param"]
+__all__ = [
+    "BHV_RULES", "MOOS_RULES", "ParamLike", "check_app_params", "check_behavior_params", "check_globals",
+    "parse_behavior_param",
+]
 
 
 class ParamLike(Protocol):
@@ -34,6 +38,9 @@ class ParamLike(Protocol):
     def span(self) -> Span: ...
     @property
     def value_span(self) -> Span: ...
+
+
+ParamT = TypeVar("ParamT", bound=ParamLike)
 
 
 def _no_unknowns(_p: ParamLike) -> bool:
@@ -151,11 +158,6 @@ S022 = Code("S022", Severity.ERROR, "non-convex-polygon", _doc(
     "initialisation (seed L4501-4504).",
     "polygon = 0,0:100,0:50,50:100,100:0,100   // S022",
     "Reorder the vertices around the boundary, or use a convex region."))
-S023 = Code("S023", Severity.ERROR, "bad-behavior-name", _doc(
-    "A behavior `name` with characters other than letters, digits and `_-[]()#@+`.",
-    "Today's helm rejects the name and the behavior file.",
-    "name = my waypoint   // S023",
-    "Use `my_waypoint`."))
 S024 = Code("S024", Severity.WARNING, "templating-ignored", _doc(
     "A `templating` value other than exactly clone, spawn or disallow.",
     "Today's helm silently ignores it (the value is case-sensitive), so templating stays off and no "
@@ -211,7 +213,7 @@ S110 = Code("S110", Severity.ERROR, "missing-global", _doc(
 _REASON_CODES: dict[str, Code] = {
     "number": S010, "integer": S011, "bool": S012, "enum": S013, "range": S014, "flag": S015, "var": S016,
     "duration": S017, "list": S018, "pair": S018, "order": S018, "point": S019, "seglist": S020,
-    "lawnmower pattern": S020, "polygon": S021, "nonconvex": S022, "name": S023, "templating": S024,
+    "lawnmower pattern": S020, "polygon": S021, "nonconvex": S022, "templating": S024,
 }
 _CONSTRAINT_CODES: dict[str, Code] = {"order": S040, "no-effect": S041, "missing": S031}
 
@@ -237,16 +239,16 @@ def _suggest(name: str, schema: Schema) -> str | None:
 
 def _check_block(
     schema: Schema,
-    params: Sequence[ParamLike],
+    params: Sequence[ParamT],
     *,
     span: Span | None,
     where: str,
-    unknown_values: Callable[[ParamLike], bool],
-    on_unknown: Callable[[ParamLike, str], Diagnostic | None],
+    unknown_values: Callable[[ParamT], bool],
+    on_unknown: Callable[[ParamT, str], Diagnostic | None],
     base_dir: str | None = None,
 ) -> list[Diagnostic]:
     out: list[Diagnostic] = []
-    first_line: dict[str, ParamLike] = {}
+    first_line: dict[str, ParamT] = {}
     parsed: dict[str, object] = {}
     unknown_valued: set[str] = set()
     for param in params:
@@ -325,10 +327,10 @@ def _other_behavior_with(name: str, this: str) -> str | None:
 
 def check_behavior_params(
     behavior_type: str,
-    params: Sequence[ParamLike],
+    params: Sequence[ParamT],
     *,
     span: Span | None,
-    unknown_values: Callable[[ParamLike], bool] = _no_unknowns,
+    unknown_values: Callable[[ParamT], bool] = _no_unknowns,
 ) -> list[Diagnostic]:
     """Check one `Behavior = <type> { ... }` block's parameters against the behavior's schema."""
     type_name = behavior_type.strip()
@@ -338,7 +340,7 @@ def check_behavior_params(
     behavior_name = next((p.value.strip() for p in params if p.name.strip().lower() in ("name", "descriptor")), "")
     where = f"{type_name} `{behavior_name}`" if behavior_name else type_name
 
-    def on_unknown(param: ParamLike, raw_name: str) -> Diagnostic:
+    def on_unknown(param: ParamT, raw_name: str) -> Diagnostic:
         suggestion = _suggest(raw_name.removeprefix("_"), schema)
         elsewhere = _other_behavior_with(raw_name.removeprefix("_"), type_name)
         hint = f"did you mean `{suggestion}`?" if suggestion else f"see the {type_name} parameters in docs/behaviors.md"
@@ -372,18 +374,18 @@ def _unmodelled_type(type_name: str, span: Span | None) -> list[Diagnostic]:
 
 def check_app_params(
     app: str,
-    params: Sequence[ParamLike],
+    params: Sequence[ParamT],
     *,
     span: Span | None,
     base_dir: str | None,
-    unknown_values: Callable[[ParamLike], bool] = _no_unknowns,
+    unknown_values: Callable[[ParamT], bool] = _no_unknowns,
 ) -> list[Diagnostic]:
     """Check one `ProcessConfig = <app>` block. Apps without a schema are accepted as they are."""
     schema = APP_SCHEMAS.get(app.strip().lower())
     if schema is None:
         return []
 
-    def on_unknown(param: ParamLike, raw_name: str) -> Diagnostic:
+    def on_unknown(param: ParamT, raw_name: str) -> Diagnostic:
         suggestion = _suggest(raw_name, schema)
         return S100(f"`{raw_name}` is not a parameter of {schema.name}: the app ignores it (\"Unhandled config line\")",
                     param.span, hint=f"did you mean `{suggestion}`?" if suggestion else "remove the line",
@@ -394,10 +396,10 @@ def check_app_params(
 
 
 def check_globals(
-    params: Sequence[ParamLike],
+    params: Sequence[ParamT],
     *,
     span: Span | None,
-    unknown_values: Callable[[ParamLike], bool] = _no_unknowns,
+    unknown_values: Callable[[ParamT], bool] = _no_unknowns,
     require: bool = True,
 ) -> list[Diagnostic]:
     """Check the global `NAME = value` lines of a mission file (ServerHost, ServerPort, Community, ...).
@@ -410,3 +412,42 @@ def check_globals(
     if not require:
         return [d for d in out if d.code != S030.code]
     return [S110(d.message, d.span, hint=d.hint, severity=d.severity) if d.code == S030.code else d for d in out]
+
+
+# ---------------------------------------------------------------------------------------------
+# Entry points for the check engine (ivpc.checker.engine collects BHV_RULES and MOOS_RULES)
+
+
+class _BhvRuleInput(Protocol):
+    @property
+    def bhv(self) -> BehaviorFile: ...
+    @property
+    def unknown(self) -> Callable[[Param], bool]: ...
+
+
+def check_behavior_blocks(inp: _BhvRuleInput) -> list[Diagnostic]:
+    """Every `Behavior = ...` block of a .bhv file against its schema."""
+    out: list[Diagnostic] = []
+    for behavior in inp.bhv.behaviors:
+        out += check_behavior_params(behavior.type, behavior.params, span=behavior.span, unknown_values=inp.unknown)
+    return out
+
+
+def check_moos_blocks(moos: MoosFile, _config: object, unknown: Callable[[Param], bool]) -> list[Diagnostic]:
+    """The globals and every ProcessConfig block of a .moos file.
+
+    Missing behavior files are reported by the loader (P017), so base_dir is not passed here.
+    Included plug_*.moos fragments and files without any ProcessConfig block are not missions on
+    their own, so the mandatory globals are only required of the others.
+    """
+    name = os.path.basename(moos.path).lower()
+    require = bool(moos.blocks) and not name.startswith("plug")
+    out = check_globals(moos.globals, span=moos.blocks[0].span if moos.blocks else None, unknown_values=unknown,
+                        require=require)
+    for config in moos.blocks:
+        out += check_app_params(config.app, config.params, span=config.span, base_dir=None, unknown_values=unknown)
+    return out
+
+
+BHV_RULES = (check_behavior_blocks,)
+MOOS_RULES = (check_moos_blocks,)

@@ -315,15 +315,12 @@ def test_parameter_names_are_case_insensitive_and_one_leading_underscore_is_igno
     ("BHV_Loiter", "polygon = 0,0:100,0:50,50:100,100:0,100", "S022", "not convex"),
     ("BHV_OpRegion", "polygon = pts={0,0:100,100:0,100:100,0}", "S022", "not convex"),
     ("BHV_AvoidCollision", "contact = a\nmatch_region = 0,0:120,0:60,40:120,80:0,80", "S022", "not convex"),
-    ("BHV_Timer", "name = my timer\nduration = 5", "S023", "a space"),
 ])
 def test_value_defects_fire_on_the_value(behavior: str, text: str, code: str, needle: str) -> None:
     diags = check(behavior, text)
     assert [d.code for d in diags] == [code], diags
     [diag] = diags
     bad_line = len(text.splitlines())
-    if code == "S023":
-        bad_line = 1
     assert diag.span is not None and diag.span.line == bad_line
     assert diag.span.col > 1  # the value, not the line start
     assert needle in diag.message, diag.message
@@ -588,3 +585,26 @@ def test_every_schema_code_is_documented() -> None:
         assert 1 <= int(code.code[1:]) <= 149
         for section in ("## What it detects", "## Why it matters", "## Example", "## Fix"):
             assert section in code.doc, (code.code, section)
+
+
+# ---------------------------------------------------------------------------------------------
+# Engine entry points over the real parsers
+
+
+def test_rule_tuples_check_parsed_files() -> None:
+    from types import SimpleNamespace
+
+    from ivpc.checker.params import BHV_RULES, MOOS_RULES
+    from ivpc.grammar.bhv_parser import parse_bhv
+    from ivpc.grammar.moos_parser import parse_moos
+
+    bhv, _ = parse_bhv("Behavior = BHV_Waypoint\n{\n  name = w\n  speeed = 2\n  points = $(PTS)\n}\n", path="m.bhv")
+    unknown = lambda p: "$(" in p.value  # noqa: E731
+    [rule] = BHV_RULES
+    [diag] = rule(SimpleNamespace(bhv=bhv, unknown=unknown))
+    assert (diag.code, diag.span.line if diag.span else 0) == ("S001", 4)
+    moos, _ = parse_moos("ServerHost = localhost\nServerPort = 9000\n\nProcessConfig = uSimMarine\n{\n"
+                         "  STRAT_X = 0\n}\n", path="m.moos")
+    [moos_rule] = MOOS_RULES
+    found = sorted((d.code, d.span.line if d.span else 0) for d in moos_rule(moos, None, unknown))
+    assert found == [("S100", 6), ("S110", 4)]  # unknown parameter; no Community global

@@ -54,7 +54,9 @@ def _flags(name: str, doc: str, seed: str, extra: tuple[str, ...] = ()) -> Param
 # General IvPBehavior parameters (seed-behaviors.md §2; Table 6 L4095-4129)
 
 GENERAL: tuple[ParamSpec, ...] = (
-    P("name", Custom(values.parse_behavior_name, "behavior name (letters, digits, `_-[]()#@+`)"),
+    # The characters and uniqueness of names are checked by the structural rules (S201/S202);
+    # the runtime validates spawned names with ivpc.ir.values.parse_behavior_name.
+    P("name", Text("behavior name (letters, digits, `_-[]()#@+`)"),
       "Unique instance name; keys posts, life events and spawning.", "L3399-3410", aliases=("descriptor",)),
     P("priority", nonneg(), "Priority weight of the objective function.", "L3417-3422",
       aliases=("pwt", "priwt"), default="100"),
