@@ -137,6 +137,11 @@ def _is_quoted(text: str) -> bool:
     return len(text) >= 2 and text.startswith('"') and text.endswith('"')
 
 
+def _find(raw: str, needle: str) -> int:
+    """The 0-based column of `needle` (found in the tab-normalised line) in the raw line."""
+    return raw.replace("\t", " ").find(needle.replace("\t", " "))
+
+
 def directive_of(line: str) -> tuple[str, str]:
     """(first token, trimmed rest) of a line as nsplug sees it: tabs as spaces, ends trimmed."""
     norm = _strip_ends(line.replace("\t", " "))
@@ -251,7 +256,7 @@ class _Engine:
         """Evaluate an #ifdef/#elseifdef condition; `decides` is false when the result cannot
         select a branch (inside a skipped region, or an #elseifdef after a taken branch), so
         the quirk findings are only reported where they change the output."""
-        col0 = raw.find(entry) if entry else 0
+        col0 = _find(raw, entry) if entry else 0
         if "||" in entry and "&&" in entry:
             sev = Severity.ERROR if self.options.strict else Severity.WARNING
             self.find(
@@ -280,7 +285,7 @@ class _Engine:
             self.find(
                 codes.TRAILING_COMMENT(
                     "the comment is part of the condition: nsplug compares against the text including '//'",
-                    self.span(display, n, raw, raw.find("//"), len(raw) - raw.find("//"), chain),
+                    self.span(display, n, raw, _find(raw, "//"), len(raw) - _find(raw, "//"), chain),
                     hint="put the comment on its own line",
                 )
             )
@@ -323,7 +328,7 @@ class _Engine:
                         codes.EMPTY_VALUE_MATCH(
                             f"branch taken because macro {name!r} is defined but empty; "
                             f"nsplug treats an empty macro as equal to {value!r}",
-                            self.span(display, n, raw, raw.find(term.strip(" ")), len(term.strip(" ")), chain),
+                            self.span(display, n, raw, _find(raw, term.strip(" ")), len(term.strip(" ")), chain),
                             hint=f"give {name} a value (an unset shell variable passes {name}=)",
                         )
                     )
@@ -442,7 +447,7 @@ class _Engine:
                 self.unknown_by_line[len(self.lines)] = expansion.unknown
             if text != raw:
                 # In the order they appear on the line (nsplug substitutes in name order).
-                macros = tuple(sorted(expansion.substituted, key=lambda m: (raw.find("(" + m), m)))
+                macros = tuple(sorted(expansion.substituted, key=lambda m: (_find(raw, "(" + m), m)))
                 segments = self.segments(raw, text)
         self.origins.append(LineOrigin(file=display, line=n, chain=chain, macros=macros, segments=segments))
 
@@ -517,7 +522,7 @@ class _Engine:
                         self.find(
                             codes.DIRECTIVE_IN_TAG_SECTION(
                                 f"{left} has no effect: nsplug drops lines starting with '#' in an included tag section",
-                                self.span(display, n, raw, raw.find(left), len(left), chain),
+                                self.span(display, n, raw, _find(raw, left), len(left), chain),
                                 hint="move it out of the <tag> section or include the file without a tag",
                             )
                         )
@@ -541,9 +546,11 @@ class _Engine:
             elif left == "#define":
                 if not self.skipping():
                     self.do_define(rest, n, raw, fname, display, chain)
-            elif not self.skipping():
-                if left.startswith("#"):
+            else:
+                if left.startswith("#"):  # also in skipped regions: a typo there is still a typo
                     self.check_unknown_directive(left, n, raw, display, chain)
+                if self.skipping():
+                    continue
                 text, expansion = self.expand_macros(raw, n, raw, display, chain)
                 self.emit(text, raw, display, n, chain, expansion)
         for opened_at in self.openers[max(entry_depth - 1, 0) :]:
@@ -567,7 +574,7 @@ class _Engine:
             self.find(
                 codes.UNBALANCED_CONDITIONAL(
                     f"this {directive} belongs to a conditional opened by the file that includes this one",
-                    self.span(display, n, raw, raw.find(directive), len(directive), chain),
+                    self.span(display, n, raw, _find(raw, directive), len(directive), chain),
                     hint="close every conditional in the file that opens it",
                 )
             )
@@ -585,7 +592,7 @@ class _Engine:
                     "#elseifdef without an #ifdef branch before it"
                     + (" (it follows #else)" if mode.startswith("else") else "")
                     + (" (it follows #ifndef)" if mode.startswith("ifndef") else ""),
-                    self.span(display, n, raw, raw.find("#elseifdef"), len("#elseifdef"), chain),
+                    self.span(display, n, raw, _find(raw, "#elseifdef"), len("#elseifdef"), chain),
                     hint="an #elseifdef must follow #ifdef or another #elseifdef",
                 ),
             )
@@ -610,7 +617,7 @@ class _Engine:
                 ["Dangling #else"],
                 codes.DANGLING_CONDITIONAL(
                     "#else without an open #ifdef or #ifndef",
-                    self.span(display, n, raw, raw.find("#else"), len("#else"), chain),
+                    self.span(display, n, raw, _find(raw, "#else"), len("#else"), chain),
                     hint="remove it or add the #ifdef it belongs to",
                 ),
             )
@@ -632,7 +639,7 @@ class _Engine:
                 ["#endif detected with no open #ifdef or #ifndef"],
                 codes.DANGLING_CONDITIONAL(
                     "#endif without an open #ifdef or #ifndef",
-                    self.span(display, n, raw, raw.find("#endif"), len("#endif"), chain),
+                    self.span(display, n, raw, _find(raw, "#endif"), len("#endif"), chain),
                     hint="remove it or add the #ifdef it belongs to",
                 ),
             )
@@ -655,7 +662,7 @@ class _Engine:
                 ["A #define line must have an argument"],
                 codes.DEFINE_WITHOUT_NAME(
                     "#define needs a macro name",
-                    self.span(display, n, raw, raw.find("#define"), len("#define"), chain),
+                    self.span(display, n, raw, _find(raw, "#define"), len("#define"), chain),
                     hint="write '#define NAME value'",
                 ),
             )
@@ -664,7 +671,7 @@ class _Engine:
             self.find(
                 codes.TRAILING_COMMENT(
                     "the comment becomes part of the macro's value",
-                    self.span(display, n, raw, raw.find("//"), len(raw) - raw.find("//"), chain),
+                    self.span(display, n, raw, _find(raw, "//"), len(raw) - _find(raw, "//"), chain),
                     hint="put the comment on its own line",
                 )
             )
@@ -676,7 +683,7 @@ class _Engine:
             self.find(
                 codes.MACRO_REDEFINED(
                     f"macro {name!r} redefined from {old!r} to {value!r}",
-                    self.span(display, n, raw, raw.find(name), len(name), chain),
+                    self.span(display, n, raw, _find(raw, name), len(name), chain),
                     hint="drop one of the definitions, or use a default $(NAME:=value)",
                 )
             )
@@ -686,7 +693,7 @@ class _Engine:
     def do_include(
         self, rest: str, n: int, raw: str, fname: str, display: str, chain: tuple[IncludeSite, ...]
     ) -> None:
-        rest_col0 = raw.find(rest) if rest else len(raw)
+        rest_col0 = _find(raw, rest) if rest else len(raw)
         expanded, _ = self.expand_macros(rest, n, raw, display, chain, text_col0=rest_col0)
         file_str = _strip_ends(expanded)
         tag = ""
@@ -701,7 +708,7 @@ class _Engine:
             self.find(
                 codes.TRAILING_COMMENT(
                     f"nsplug looks for a file named {file_str!r}, comment included",
-                    self.span(display, n, raw, raw.find("//"), len(raw) - raw.find("//"), chain),
+                    self.span(display, n, raw, _find(raw, "//"), len(raw) - _find(raw, "//"), chain),
                     hint="put the comment on its own line",
                 )
             )
@@ -804,7 +811,7 @@ class _Engine:
         self.find(
             codes.UNKNOWN_DIRECTIVE(
                 f"{left!r} is not an nsplug directive; the line is copied into the output as it is",
-                self.span(display, n, raw, raw.find(left), len(left), chain),
+                self.span(display, n, raw, _find(raw, left), len(left), chain),
                 hint=hint,
             )
         )

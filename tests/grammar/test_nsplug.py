@@ -535,3 +535,11 @@ def test_cli_json_findings_on_stderr(
     assert code == 0
     assert '"code": "N002"' in capfd.readouterr().err
     assert os.path.exists(tmp_path / "out.moos")
+
+
+def test_findings_columns_survive_tabs_and_skipped_typos_are_reported() -> None:
+    result = expand_text("#ifdef\tA\t1 // c\n#inlcude x.moos\n#endif", "t", {})
+    by_code = {d.code: d for d in result.findings}
+    assert by_code["N011"].span is not None and by_code["N011"].span.col == 12
+    assert by_code["N002"].span is not None and by_code["N002"].span.line == 2  # inside the skipped #ifdef
+    assert result.lines == []
