@@ -388,19 +388,21 @@ class _Engine:
                 )
             )
         for name in expansion.unknown:
-            col0 = text_col0
+            col0, length = text_col0, 2
             for ref in find_refs(text):
                 if ref.name == name:
-                    col0 = text_col0 + ref.start
+                    col0, length = text_col0 + ref.start, ref.end - ref.start
                     break
             else:
+                # The name came from a macro's value, or the reference is unclosed: point at the
+                # first reference on the line.
                 stray = min((i for i in (text.find("$("), text.find("%(")) if i >= 0), default=0)
                 col0 = text_col0 + stray
             label = f"macro {name!r} is not defined" if name else "unclosed macro reference '$(' or '%('"
             self.find(
                 codes.UNDEFINED_MACRO(
                     f"{label}; {note}",
-                    self.span(display, n, raw, col0, len(name) + 3, chain),
+                    self.span(display, n, raw, col0, length, chain),
                     hint=(f"pass {name}=VALUE on the command line, #define it, or write $({name}:=default)"
                           if name else "close the reference with ')'"),
                     severity=severity,
