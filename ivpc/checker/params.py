@@ -234,7 +234,8 @@ def _value_diagnostic(param: ParamLike, spec: ParamSpec, invalid: Invalid, where
 
 
 def _suggest(name: str, schema: Schema) -> str | None:
-    return closest(name.lower(), schema.known_names())
+    match = closest(name.lower(), schema.known_names())
+    return schema.spelled(match) if match else None
 
 
 def _check_block(

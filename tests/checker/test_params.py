@@ -384,7 +384,7 @@ def test_inner_greater_than_outer_is_an_error() -> None:
 
 def test_inner_greater_than_the_default_outer_counts_too() -> None:
     [diag] = check("BHV_AvoidCollision", "contact = a\npwt_inner_dist = 250")
-    assert diag.code == "S040" and "(200)" in diag.message  # default pwt_outer_dist, Table 42
+    assert diag.code == "S040" and "(200, the default)" in diag.message  # pwt_outer_dist, Table 42
 
 
 def test_min_util_cpa_above_max_util_cpa() -> None:
@@ -519,7 +519,7 @@ def test_helm_without_domain() -> None:
 def test_unknown_app_parameter_is_a_warning_with_did_you_mean() -> None:
     [diag] = check_app("uSimMarine", "START_X = 0\nSTRAT_Y = 0\nPREFIX = NAV")
     assert (diag.code, diag.severity, diag.span.line if diag.span else 0) == ("S100", Severity.WARNING, 2)
-    assert diag.hint == "did you mean `start_y`?"
+    assert diag.hint == "did you mean `START_Y`?"
 
 
 def test_unknown_apps_are_accepted() -> None:

@@ -72,14 +72,21 @@ class Schema:
     constraints: tuple[Constraint, ...] = ()
     aliases: tuple[str, ...] = ()
     _index: dict[str, ParamSpec] = field(default_factory=dict, compare=False, repr=False)
+    _spelling: dict[str, str] = field(default_factory=dict, compare=False, repr=False)
 
     def __post_init__(self) -> None:
         for spec in self.params:
             for name in spec.all_names:
                 self._index[name.lower()] = spec
+                self._spelling.setdefault(name.lower(), name)
 
     def lookup(self, name: str) -> ParamSpec | None:
         return self._index.get(name.lower())
 
     def known_names(self) -> list[str]:
+        """Every accepted name (canonical, aliases, old names), lower-cased."""
         return sorted(self._index)
+
+    def spelled(self, lowered: str) -> str:
+        """A known name as the tables spell it (`START_ENGAGED`, `acquire_dist`)."""
+        return self._spelling.get(lowered, lowered)

@@ -159,11 +159,13 @@ def _fmt(x: float) -> str:
 
 
 def at_most(low: str, high: str, why: str, *, severity: str = "error", kind: str = "order") -> Constraint:
-    def check(v: Values, _configured: frozenset[str]) -> str | None:
+    def check(v: Values, configured: frozenset[str]) -> str | None:
         a, b = _num(v, low), _num(v, high)
         if a is None or b is None or a <= b:
             return None
-        return f"`{low}` ({_fmt(a)}) is larger than `{high}` ({_fmt(b)}): {why}"
+        a_note = "" if low in configured else ", the default"
+        b_note = "" if high in configured else ", the default"
+        return f"`{low}` ({_fmt(a)}{a_note}) is larger than `{high}` ({_fmt(b)}{b_note}): {why}"
 
     return Constraint(kind, check, anchor=low, hint=f"make {low} <= {high}", severity=severity,
                       doc=f"`{low}` <= `{high}`: {why}")
@@ -529,7 +531,7 @@ AVOID_COLLISION = Schema(
     doc="Penalise moves whose closest point of approach to the contact is small.",
     seed="L5701-5841, L11424-11494",
     constraints=(
-        at_most("pwt_inner_dist", "pwt_outer_dist", "the weight would fall outside the inner range"),
+        at_most("pwt_inner_dist", "pwt_outer_dist", "the weight ramp from inner to outer range is reversed"),
         at_most("min_util_cpa_dist", "max_util_cpa_dist", "utility would rise over a negative CPA interval"),
         completes_before_weight(),
         contact_needed(),
