@@ -1,0 +1,163 @@
+"""`ivpc targ FLEET` / `ivpc targ --from-launch launch.sh`: targ files from a fleet file (docs/targ.md).
+
+    ivpc targ fleet.toml [--out DIR] [--only NAME]... [--check] [--force] [--dry-run]
+    ivpc targ --from-launch launch.sh [-o fleet.toml] [--set NAME=VALUE]... [--force]
+
+Exit codes: 0 ok, 1 errors in the fleet, the templates or (with --check) the generated files,
+2 usage or I/O error.
+"""
+
+from __future__ import annotations
+
+import argparse
+import io
+import os
+import sys
+
+from ivpc.cli import EXIT_INPUT_ERRORS, EXIT_OK, EXIT_USAGE
+from ivpc.diagnostics import Diagnostic, has_errors
+
+
+def _parse_set(text: str) -> tuple[str, str]:
+    name, sep, value = text.partition("=")
+    if not sep or not name:
+        raise argparse.ArgumentTypeError(f"'{text}' is not NAME=VALUE")
+    return name, value
+
+
+def build_parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(
+        prog="ivpc targ",
+        description=(
+            "Write every targ_*.moos / targ_*.bhv of a fleet file, byte-identical to what nsplug writes "
+            "with the same macros; or translate a launch script into a fleet file (--from-launch)."
+        ),
+        epilog="Exit codes: 0 ok, 1 errors found, 2 usage or I/O error. Reference: docs/targ.md.",
+    )
+    p.add_argument("fleet", nargs="?", metavar="FLEET", help="the fleet file (fleet.toml)")
+    p.add_argument("--out", metavar="DIR", help="write the targ files here (default: the fleet file's folder)")
+    p.add_argument("--only", action="append", default=[], metavar="NAME", help="only this vehicle (repeatable)")
+    p.add_argument("--check", action="store_true", help="check the fleet and run 'ivpc check' on every targ file")
+    p.add_argument("--force", action="store_true", help="overwrite files ivpc did not write (or an existing fleet file)")
+    p.add_argument("--dry-run", action="store_true", help="expand and report, write nothing")
+    p.add_argument("--from-launch", metavar="SCRIPT", help="translate this launch script into a fleet file")
+    p.add_argument("-o", "--output", metavar="FILE", help="with --from-launch: the fleet file to write "
+                   "(default: fleet.toml next to the script; '-' prints it)")
+    p.add_argument("--set", action="append", type=_parse_set, default=[], metavar="NAME=VALUE",
+                   help="with --from-launch: fix a shell variable to VALUE (wins over the script's assignments)")
+    p.add_argument("--color", choices=("auto", "always", "never"), default="auto")
+    return p
+
+
+def _print(diagnostics: list[Diagnostic], color_choice: str, stream: io.TextIOBase | None = None) -> None:
+    from ivpc.report import make_console, print_diagnostics
+
+    out = stream or sys.stderr
+    color = {"always": True, "never": False}.get(color_choice)
+    if color is None and not out.isatty():
+        color = False
+    console = make_console(out, color=color)  # type: ignore[arg-type]
+    print_diagnostics(console, diagnostics)
+
+
+def run(argv: list[str]) -> int:
+    parser = build_parser()
+    try:
+        args = parser.parse_args(argv)
+    except SystemExit as exc:
+        return EXIT_OK if exc.code == 0 else EXIT_USAGE
+    if args.from_launch:
+        if args.fleet:
+            print("ivpc targ: give either FLEET or --from-launch SCRIPT, not both", file=sys.stderr)
+            return EXIT_USAGE
+        return _from_launch(args)
+    if not args.fleet:
+        parser.print_usage(sys.stderr)
+        print("ivpc targ: a fleet file (or --from-launch SCRIPT) is required", file=sys.stderr)
+        return EXIT_USAGE
+    return _generate(args)
+
+
+def _from_launch(args: argparse.Namespace) -> int:
+    from ivpc.fleet.launch import translate
+    from ivpc.ioutil import write_atomic
+
+    script = args.from_launch
+    if not os.path.isfile(script):
+        print(f"ivpc targ: {script}: no such file", file=sys.stderr)
+        return EXIT_USAGE
+    target = args.output or os.path.join(os.path.dirname(script) or ".", "fleet.toml")
+    translation = translate(script, dict(args.set), None if target == "-" else target)
+    _print(translation.diagnostics, args.color)
+    if translation.fleet is None:
+        return EXIT_INPUT_ERRORS
+    if translation.mismatches:
+        print(
+            "ivpc targ: internal error: the fleet does not reproduce these runs: " + "; ".join(translation.mismatches),
+            file=sys.stderr,
+        )
+        return 3
+    if target == "-":
+        sys.stdout.write(translation.toml)
+        return EXIT_OK
+    if os.path.exists(target) and not args.force:
+        print(f"ivpc targ: {target} exists; not overwritten (use --force, or -o another file)", file=sys.stderr)
+        return EXIT_USAGE
+    try:
+        write_atomic(target, translation.toml)
+    except OSError as exc:
+        print(f"ivpc targ: cannot write {target}: {exc.strerror or exc}", file=sys.stderr)
+        return EXIT_USAGE
+    runs = len(translation.invocations)
+    print(f"wrote {target}: {runs} nsplug run{'s' if runs != 1 else ''} translated")
+    return EXIT_OK
+
+
+def _generate(args: argparse.Namespace) -> int:
+    from ivpc.fleet.checks import check_fleet
+    from ivpc.fleet.generate import generate
+    from ivpc.fleet.model import load_fleet
+
+    if not os.path.isfile(args.fleet):
+        print(f"ivpc targ: {args.fleet}: no such file", file=sys.stderr)
+        return EXIT_USAGE
+    loaded, diagnostics = load_fleet(args.fleet)
+    if loaded is None:
+        _print(diagnostics, args.color)
+        return EXIT_INPUT_ERRORS
+    if args.check:
+        diagnostics += check_fleet(loaded)
+    result = generate(loaded, out_dir=args.out, only=args.only, force=args.force, dry_run=args.dry_run)
+    diagnostics += result.diagnostics
+    if args.check and result.written:
+        diagnostics += _check_generated([f.path for f in result.files if f.status in ("written", "unchanged")])
+    _print(_unique(diagnostics), args.color)
+    for item in result.files:
+        if item.status in ("written", "unchanged") or args.dry_run:
+            state = "would write" if args.dry_run else item.status
+            print(f"{state:>11}  {os.path.relpath(item.path)}")
+    if any(d.code == "F022" for d in diagnostics):
+        return EXIT_USAGE
+    return EXIT_INPUT_ERRORS if has_errors(diagnostics) else EXIT_OK
+
+
+def _check_generated(paths: list[str]) -> list[Diagnostic]:
+    """`ivpc check` on the targ files (only .moos/.bhv; the checker owns what it checks)."""
+    targets = [p for p in paths if p.endswith((".moos", ".bhv")) and os.path.isfile(p)]
+    if not targets:
+        return []
+    from ivpc.checker.engine import CheckOptions, check_paths
+
+    return check_paths(targets, CheckOptions()).diagnostics
+
+
+def _unique(diagnostics: list[Diagnostic]) -> list[Diagnostic]:
+    seen: set[tuple[str, str, str]] = set()
+    out = []
+    for d in diagnostics:
+        key = (d.code, str(d.span), d.message)
+        if key not in seen:
+            seen.add(key)
+            out.append(d)
+    return out
+
