@@ -8,6 +8,8 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from ivpc.checker.params import (
     check_app_params,
@@ -608,3 +610,45 @@ def test_rule_tuples_check_parsed_files() -> None:
     [moos_rule] = MOOS_RULES
     found = sorted((d.code, d.span.line if d.span else 0) for d in moos_rule(moos, None, unknown))
     assert found == [("S100", 6), ("S110", 4)]  # unknown parameter; no Community global
+
+
+# ---------------------------------------------------------------------------------------------
+# The tables themselves, and robustness on any input
+
+
+def _all_schemas() -> list[object]:
+    from ivpc.checker.schemas.apps import APPS, GLOBALS
+
+    return [*BEHAVIOR_SCHEMAS.values(), *APPS, GLOBALS]
+
+
+def test_every_default_parses_and_no_name_is_claimed_twice() -> None:
+    from ivpc.checker.schemas import Schema
+    from ivpc.ir.values import Invalid
+
+    for schema in _all_schemas():
+        assert isinstance(schema, Schema)
+        names = [n.lower() for spec in schema.params for n in spec.all_names]
+        assert len(names) == len(set(names)), (schema.name, sorted(n for n in names if names.count(n) > 1))
+        for spec in schema.params:
+            if spec.default is not None:
+                assert not isinstance(spec.kind.parse(spec.default), Invalid), (schema.name, spec.name)
+
+
+_NAMES = sorted({n for s in BEHAVIOR_SCHEMAS.values() for n in s.known_names()})
+
+
+@settings(max_examples=300, deadline=None)
+@given(
+    st.sampled_from([*BEHAVIOR_SCHEMAS, "BHV_AvoidObstacleV21", "BHV_Nope"]),
+    st.lists(st.tuples(st.one_of(st.sampled_from(_NAMES), st.text(min_size=1, max_size=8)),
+                       st.text(max_size=25)), max_size=8),
+)
+def test_checking_never_raises(behavior: str, pairs: list[tuple[str, str]]) -> None:
+    span = Span(file="t.bhv", line=1)
+    params = [FakeParam(name=n, value=v, span=span, value_span=span) for n, v in pairs]
+    for diag in check_behavior_params(behavior, params, span=span):
+        assert diag.code in CODES and diag.message
+    for name, value in pairs:
+        typed, error = parse_behavior_param(behavior, name, value)
+        assert typed is None or error is None
