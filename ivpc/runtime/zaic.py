@@ -211,14 +211,14 @@ def _scan_for_break(values: FloatArray, start: int, begin: int) -> int:
 
 
 class _BreakFinder:
-    """First break of a run, found mostly without scanning.
+    """First break of a run, found mostly without scanning; same answer as a full scan.
 
-    Point i can only break a run whose trend is fixed by earlier points if the values bend
-    somewhere before or at i, i.e. a second difference is non-zero. Points up to the first bend
-    after the run's start stay on the trend line (second differences below `bend` accumulate
-    to at most half the tolerance over the whole domain), so the first candidate is that bend,
-    checked with scalar arithmetic; only if it does not break does a numpy scan continue.
-    ZAIC values are piecewise linear, so a run usually ends exactly at its first bend.
+    Point i can break a run only if the values bend at or before i (a second difference is
+    not negligible: tiny ones add up to at most half the tolerance over the whole domain) or a
+    step changes sign (the step-against-trend test). Up to the first such candidate after the
+    run's start every point stays on the trend line and steps with it, so the candidate is
+    checked with scalar arithmetic, and only if it does not break does a numpy scan continue.
+    ZAIC values are piecewise linear, so a run usually ends exactly at its first candidate.
     """
 
     def __init__(self, values: FloatArray) -> None:
@@ -226,7 +226,11 @@ class _BreakFinder:
         self.values = values
         self.plain: list[float] = values.tolist()
         bend = EXTRACTION_TOLERANCE / (n * n)
-        self.bends: list[int] = (np.flatnonzero(np.abs(np.diff(values, 2)) > bend) + 2).tolist()
+        steps = np.diff(values)
+        signs = np.sign(steps)
+        # candidate point i (2 <= i < n): bend at i-1, or step i-1->i differs in sign from i-2->i-1
+        candidate = (np.abs(np.diff(steps)) > bend) | (signs[1:] != signs[:-1])
+        self.bends: list[int] = (np.flatnonzero(candidate) + 2).tolist()
 
     def __call__(self, start: int) -> int:
         v = self.plain

@@ -16,6 +16,7 @@ from ivpc.runtime.zaic import (
     BuildError,
     PeakComponent,
     Quirks,
+    extract_pieces,
     zaic_hdg,
     zaic_hdg_values,
     zaic_heq,
@@ -363,3 +364,60 @@ def test_hdg_pieces_track_point_values_within_range(
     )
     assert values.min() >= min(lmin, hmin) - 1e-9 and values.max() <= 100 + 1e-9
     assert np.abs(piece_values(f) - values).max() <= 0.0031
+
+
+def naive_extraction(values: list[float]) -> list[tuple[int, int, float, float]]:
+    """§3.1 read literally, one point at a time (the oracle for the vectorised extraction)."""
+    n = len(values)
+    pieces: list[tuple[int, int, float, float]] = []
+
+    def chord(first: int, last: int) -> None:
+        slope = 0.0 if last == first else (values[last] - values[first]) / (last - first)
+        pieces.append((first, last, slope, values[first] - slope * first))
+
+    if n < 2:
+        return pieces
+    first = 0
+    trend: float | None = None
+    for i in range(1, n):
+        if trend is None:
+            trend = values[i] - values[first]
+            if i == n - 1:
+                chord(first, i)
+            continue
+        step = values[i] - values[i - 1]
+        off = abs(values[first] + trend * (i - first) - values[i]) > 0.001
+        against = (trend > 0 and step < 0) or (trend < 0 and step > 0)
+        if off or against:
+            if i == n - 1:
+                chord(i, i)
+                chord(first, i - 1)
+            else:
+                chord(first, i - 1)
+                first, trend = i, None
+        elif i == n - 1:
+            chord(first, i)
+    return pieces
+
+
+@st.composite
+def wobbly_values(draw: st.DrawFn) -> list[float]:
+    """Piecewise-linear runs plus optional noise at and around the tolerance."""
+    values: list[float] = [draw(st.floats(-100, 100))]
+    n = draw(st.integers(1, 120))
+    while len(values) < n:
+        slope = draw(st.sampled_from([0.0, 1.0, -1.0, 0.25, -2.5, 1e-5, -1e-5])) + draw(
+            st.sampled_from([0.0, 0.0, 1e-12, -1e-9, 3e-4, -0.0011])
+        )
+        for _ in range(draw(st.integers(1, 30))):
+            noise = draw(st.sampled_from([0.0, 0.0, 0.0, 1e-13, -1e-13, 0.0009, -0.0012]))
+            values.append(values[-1] + slope + noise)
+    return values[:n]
+
+
+@settings(max_examples=400, deadline=None)
+@given(values=wobbly_values())
+def test_vectorised_extraction_equals_the_point_by_point_rule(values: list[float]) -> None:
+    got = extract_pieces(np.asarray(values, dtype=np.float64))
+    pieces = list(zip(got.lo.tolist(), got.hi.tolist(), got.slope.tolist(), got.intercept.tolist(), strict=True))
+    assert pieces == naive_extraction(values)
