@@ -63,6 +63,17 @@ class XYSegList(BaseModel):
     def label(self) -> str | None:
         return dict(self.properties).get("label")
 
+    def length(self) -> float:
+        return sum(math.dist(a, b) for a, b in zip(self.vertices, self.vertices[1:], strict=False))
+
+
+def dist_to_segment(x: float, y: float, a: Vertex, b: Vertex) -> float:
+    """Distance from (x, y) to the segment a-b."""
+    dx, dy = b[0] - a[0], b[1] - a[1]
+    length2 = dx * dx + dy * dy
+    t = 0.0 if length2 == 0 else max(0.0, min(1.0, ((x - a[0]) * dx + (y - a[1]) * dy) / length2))
+    return math.hypot(x - (a[0] + t * dx), y - (a[1] + t * dy))
+
 
 class XYPolygon(BaseModel):
     """A convex polygon (vertices in the order given; either winding)."""
@@ -86,6 +97,17 @@ class XYPolygon(BaseModel):
     def centroid(self) -> Vertex:
         n = len(self.vertices)
         return (sum(v[0] for v in self.vertices) / n, sum(v[1] for v in self.vertices) / n)
+
+    def area(self) -> float:
+        """Signed area (shoelace): positive when the vertices run counter-clockwise."""
+        n = len(self.vertices)
+        return sum(self.vertices[i][0] * self.vertices[(i + 1) % n][1] - self.vertices[(i + 1) % n][0] * self.vertices[i][1]
+                   for i in range(n)) / 2.0
+
+    def dist_to_boundary(self, x: float, y: float) -> float:
+        """Distance from (x, y) to the nearest edge, inside or outside."""
+        n = len(self.vertices)
+        return min(dist_to_segment(x, y, self.vertices[i], self.vertices[(i + 1) % n]) for i in range(n))
 
 
 def _num(value: float) -> str:

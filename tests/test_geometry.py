@@ -258,3 +258,30 @@ def test_parsers_never_raise(text: str) -> None:
     for parse in (parse_point, parse_seglist, parse_polygon):
         result = parse(text)
         assert isinstance(result, Parsed | Invalid)
+
+
+def test_polygon_measures() -> None:
+    square = _ok(parse_polygon("0,0:10,0:10,10:0,10"))
+    assert isinstance(square, XYPolygon)
+    assert square.area() == 100 and square.centroid() == (5, 5)
+    assert square.contains(5, 5) and square.contains(10, 5) and not square.contains(11, 5)
+    assert square.dist_to_boundary(5, 5) == 5 and square.dist_to_boundary(13, 14) == 5
+    clockwise = _ok(parse_polygon("format=radial, x=0, y=0, radius=10, pts=6"))
+    assert isinstance(clockwise, XYPolygon) and clockwise.area() < 0  # radial vertices run clockwise
+    path = _ok(parse_seglist("0,0:3,4:3,10"))
+    assert path.length() == 11  # type: ignore[attr-defined]
+
+
+@settings(max_examples=200, deadline=None)
+@given(st.floats(-100, 100), st.floats(-100, 100), st.floats(1, 50), st.integers(3, 12))
+def test_containment_agrees_with_boundary_distance(px: float, py: float, radius: float, pts: int) -> None:
+    poly = _ok(parse_polygon(f"format=radial, x=0, y=0, radius={radius!r}, pts={pts}"))
+    assert isinstance(poly, XYPolygon)
+    inscribed = radius * math.cos(math.pi / pts)  # distance from centre to each edge
+    centre_dist = math.hypot(px, py)
+    if centre_dist < inscribed - 1e-6:
+        assert poly.contains(px, py)
+        assert poly.dist_to_boundary(px, py) >= inscribed - centre_dist - 1e-6
+    if centre_dist > radius + 1e-6:
+        assert not poly.contains(px, py)
+        assert poly.dist_to_boundary(px, py) >= centre_dist - radius - 1e-6

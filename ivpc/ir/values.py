@@ -417,3 +417,33 @@ def parse_behavior_name(text: str) -> ParseResult[str]:
         return Invalid(f"behavior name `{raw}` contains {shown}", "name",
                        hint="use letters, digits and _ - [ ] ( ) # @ + only")
     return Parsed(raw)
+
+
+def split_updates(text: str) -> ParseResult[tuple[tuple[str, str], ...]]:
+    """An `updates` post `param = value # param = value ...` as (name, value) pairs (seed L3495-3545).
+
+    `#` separates pairs (outside double quotes); whitespace around names and values is ignored.
+    A component without `=` is an error, since the helm cannot apply it.
+    """
+    pairs: list[tuple[str, str]] = []
+    current: list[str] = []
+    quoted = False
+    parts: list[str] = []
+    for ch in text:
+        if ch == '"':
+            quoted = not quoted
+        if ch == "#" and not quoted:
+            parts.append("".join(current))
+            current = []
+        else:
+            current.append(ch)
+    parts.append("".join(current))
+    for part in parts:
+        if not part.strip():
+            continue
+        name, eq, value = part.partition("=")
+        if not eq or not name.strip():
+            return Invalid(f"`{part.strip()}` in the update `{text.strip()}` is not `param = value`", "list",
+                           hint="separate `param = value` pairs with `#`")
+        pairs.append((name.strip(), value.strip()))
+    return Parsed(tuple(pairs))

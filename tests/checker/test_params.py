@@ -652,3 +652,14 @@ def test_checking_never_raises(behavior: str, pairs: list[tuple[str, str]]) -> N
     for name, value in pairs:
         typed, error = parse_behavior_param(behavior, name, value)
         assert typed is None or error is None
+
+
+def test_updates_posts_apply_good_pairs_and_name_the_bad_ones() -> None:
+    from ivpc.checker.schemas.behaviors import parse_behavior_update
+
+    good, bad = parse_behavior_update("BHV_Waypoint", "points = 50,50:60,60 # speed = 1.5 # speed = fast # foo = 1")
+    assert [name for name, _ in good] == ["points", "speed"] and good[1][1] == 1.5
+    assert len(bad) == 2 and "fast" in bad[0] and "`foo`" in bad[1]
+    good, bad = parse_behavior_update("BHV_AvoidCollision", "name=avd_henry#contact=henry")
+    assert good == [("name", "avd_henry"), ("contact", "henry")] and bad == []
+    assert parse_behavior_update("BHV_Waypoint", "speed 1.5")[1]

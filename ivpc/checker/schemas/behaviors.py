@@ -661,3 +661,21 @@ def parse_behavior_param(behavior_type: str, name: str, value: str) -> tuple[obj
             return value.strip(), None
         return None, f"{spec.name}: {parsed.message}"
     return parsed.value, None
+
+
+def parse_behavior_update(behavior_type: str, text: str) -> tuple[list[tuple[str, object]], list[str]]:
+    """An `updates` post for one behavior: the (name, typed value) pairs that apply and the
+    messages of those that do not, in order. The helm applies the good pairs and reports the bad
+    ones in one BHV_WARNING (seed L3541)."""
+    split = values.split_updates(text)
+    if isinstance(split, Invalid):
+        return [], [split.message]
+    good: list[tuple[str, object]] = []
+    bad: list[str] = []
+    for name, value in split.value:
+        typed, error = parse_behavior_param(behavior_type, name, value)
+        if error is not None:
+            bad.append(error)
+        else:
+            good.append((name, typed))
+    return good, bad
