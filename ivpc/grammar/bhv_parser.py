@@ -345,7 +345,6 @@ class _Piece:
     item: LineItem
     start: int
     end: int
-    kind: str | None
     # The piece as split, before the comment was removed (for the `{ // c` check).
     raw: str
 
@@ -371,9 +370,6 @@ class _OpenSet:
     modevar: list[int] = field(default_factory=list)
     prefix: str | None = None
     close_span: Span | None = None
-
-
-_NUMBER = re.compile(r"^\+?-*(?:\d+\.?\d*|\.\d+)$")
 
 
 def is_number(text: str) -> bool:
@@ -452,10 +448,10 @@ class _BhvReader:
         lead = len(text) - len(text.lstrip())
         tail = len(text.rstrip())
         if lead >= tail:
-            return [_Piece(item, lead, lead, None, "")]
+            return [_Piece(item, lead, lead, "")]
         comment = item.comment_start if item.comment_start is not None else tail
 
-        def piece(a: int, b: int, kind: str | None) -> _Piece:
+        def piece(a: int, b: int) -> _Piece:
             raw = text[a:b]
             cut = min(b, comment)
             seg = text[a:cut] if cut > a else ""
@@ -463,27 +459,27 @@ class _BhvReader:
             e = a + len(seg.rstrip())
             if e < s:
                 e = s
-            return _Piece(item, s, e, kind, raw)
+            return _Piece(item, s, e, raw)
 
         trimmed = text[lead:tail]
         if trimmed.startswith("//") or trimmed.startswith("#"):
-            return [piece(lead, tail, item.kind)]
+            return [piece(lead, tail)]
         pieces: list[_Piece] = []
         a, b = lead, tail
         if b - a > 1 and text[a] in "{}":
-            pieces.append(piece(a, a + 1, "open_line" if text[a] == "{" else "close_line"))
+            pieces.append(piece(a, a + 1))
             a += 1
             a += len(text[a:b]) - len(text[a:b].lstrip())
             last_brace = a < b and text[b - 1] == "{" and b - a > 1
             mid_end = b - 1 if last_brace else b
             if a < mid_end:
-                pieces.append(piece(a, mid_end, None))
+                pieces.append(piece(a, mid_end))
             if last_brace:
-                pieces.append(piece(b - 1, b, "open_line"))
+                pieces.append(piece(b - 1, b))
             return pieces
         if b - a > 1 and text[b - 1] == "{":
-            return [piece(a, b - 1, item.kind), piece(b - 1, b, "open_line")]
-        return [piece(a, b, item.kind)]
+            return [piece(a, b - 1), piece(b - 1, b)]
+        return [piece(a, b)]
 
     def _handle(self, p: _Piece) -> None:
         line = p.text
@@ -563,11 +559,14 @@ class _BhvReader:
                     )
                 )
             else:
+                keyword = re.match(r"(initialize_?|set)[\t\f\v]", line, re.IGNORECASE)
                 self.diags.append(
                     P050(
                         f"the helm cannot read this line outside a block: {line!r}",
                         self.span(p),
-                        hint="move it into a Behavior block, or make it a `//` comment",
+                        hint=f"the helm needs a space, not a tab, after `{keyword.group(1)}`"
+                        if keyword
+                        else "move it into a Behavior block, or make it a `//` comment",
                     )
                 )
             return
@@ -590,8 +589,16 @@ class _BhvReader:
                 related=(),
             )
         )
-        # Recover as if the `{` were there.
-        self.mode = "bhv-defining" if self.mode == "bhv-declared" else "set-defining"
+        if is_init or is_behavior or is_set:
+            # The next declaration: the declared block never opened. Keep it (unterminated) and go on.
+            if self.bhv is not None:
+                self._store_behavior(None)
+            else:
+                self._finish_set(None, None, terminated=False)
+            self.mode = "top"
+        else:
+            # Recover as if the `{` were there.
+            self.mode = "bhv-defining" if self.mode == "bhv-declared" else "set-defining"
         self._handle(p)
 
     def _open_brace(self, p: _Piece) -> None:

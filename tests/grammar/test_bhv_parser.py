@@ -222,3 +222,45 @@ def test_every_bhv_code_is_documented() -> None:
 def test_grammar_is_lalr_without_conflicts(caplog: pytest.LogCaptureFixture) -> None:
     text = (Path(bhv_parser.__file__).parent / "bhv.lark").read_text()
     assert lalr_conflicts(text, caplog) == []
+
+
+def test_declaration_followed_by_another_declaration_is_reported_once() -> None:
+    bhv, diags = parse("Behavior = BHV_A\nBehavior = BHV_B\n{\n  name = b\n}\n")
+    assert diags == [("P054", 1)]
+    assert [(b.type, b.terminated) for b in bhv.behaviors] == [("BHV_A", False), ("BHV_B", True)]
+
+
+def test_tab_after_a_keyword_is_fatal_with_a_hint() -> None:
+    _, diags = parse_bhv("initialize\tDEPLOY = true\n", path="t.bhv")
+    (d,) = diags
+    assert d.code == "P050" and d.hint is not None and "tab" in d.hint
+
+
+def test_grammar_classifies_corpus_lines_as_the_helm_does() -> None:
+    # The grammar's line kinds must agree with the helm's own prefix rules on every real line.
+    from conftest import shared_path
+
+    from ivpc.grammar.bhv_parser import bhv_grammar
+    from ivpc.grammar.moos_parser import scan_lines
+
+    checked = 0
+    for path in sorted(shared_path("corpus").rglob("*.bhv")):
+        for item in scan_lines(bhv_grammar(), path.read_text(encoding="utf-8", errors="replace")):
+            code = item.code
+            low = code.lower()
+            if item.kind is None:
+                assert code == ""
+                continue
+            expected = (
+                "init_line" if low.startswith(("initialize ", "initialize_ "))
+                else "behavior_line" if low.startswith("behavior")
+                else "set_line" if low.startswith("set ")
+                else "open_line" if code.startswith("{")
+                else "close_line" if code.startswith("}")
+                else "hash_line" if code.startswith("#")
+                else "assignment" if "=" in code
+                else "bare"
+            )
+            assert item.kind == expected, (path, item.number, code)
+            checked += 1
+    assert checked > 1000
