@@ -43,6 +43,8 @@ UnderlyingFunction = Callable[[FloatArray], FloatArray]
 # Above this many grid points the underlying function is sampled on demand instead of being
 # evaluated once over the whole grid.
 DENSE_GRID_LIMIT = 1_000_000
+# Grids this small are always evaluated densely for refinement (cheap either way).
+DENSE_SMALL_GRID = 50_000
 
 ErrorMode = Literal["samples", "exhaustive"]
 
@@ -435,7 +437,11 @@ def _refit_pair(
 
 def _smart(pieces: _Pieces, budget: int, sampler: GridSampler, spec: ReflectorSpec) -> int:
     """Cut the worst-fitting piece in half until the budget is spent or every piece fits."""
-    sampler.densify()  # many small sample sets: one dense evaluation is cheaper when it fits
+    # Many small sample sets: one dense evaluation is cheaper, unless the grid is much larger
+    # than what the refinement could sample.
+    samples_needed = 2 * budget * (2 ** len(sampler.shape) + 1)
+    if math.prod(sampler.shape) <= max(DENSE_SMALL_GRID, 20 * samples_needed):
+        sampler.densify()
     # Rounding noise in the fit of an exactly linear piece must not count as misfit.
     magnitude = float(np.abs(sampler.dense).max()) if sampler.dense is not None and sampler.dense.size else 1.0
     good_enough = spec.smart_thresh + FIT_NOISE * max(1.0, magnitude)

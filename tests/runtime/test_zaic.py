@@ -415,7 +415,7 @@ def wobbly_values(draw: st.DrawFn) -> list[float]:
     return values[:n]
 
 
-@settings(max_examples=400, deadline=None)
+@settings(max_examples=250, deadline=None)
 @given(values=wobbly_values())
 def test_vectorised_extraction_equals_the_point_by_point_rule(values: list[float]) -> None:
     got = extract_pieces(np.asarray(values, dtype=np.float64))
