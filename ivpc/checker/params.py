@@ -261,8 +261,9 @@ def _check_block(
                 out.append(problem)
             continue
         if raw_name.removeprefix("_").lower() in (d.lower() for d in spec.deprecated):
-            out.append(S005(f"`{raw_name}` is an old name of `{spec.name}` in {where}", param.span,
-                            hint=f"write `{spec.name}`"))
+            out.append(S005(f"`{raw_name}` is an old or manual-only name of `{spec.name}` in {where}: today's "
+                            f"tools may not accept it", param.span, hint=f"write `{spec.name}`",
+                            data={"parameter": spec.name}))
         earlier = first_line.get(spec.name)
         if earlier is not None and not spec.repeatable and earlier.value.strip() != param.value.strip():
             out.append(S006(f"`{spec.name}` is set twice in {where}: only the last value (`{param.value.strip()}`) "

@@ -256,9 +256,16 @@ def test_every_modelled_behavior_has_a_seed_listing() -> None:
     assert set(SEED_LISTINGS) == set(BEHAVIOR_SCHEMAS)
 
 
+# Names the manual uses where today's helm documents another (seed-behaviors.md §14.17, §10.1).
+MANUAL_ONLY_NAMES = {"BHV_StationKeep": ["passive_station_radius"]}
+
+
 @pytest.mark.parametrize("behavior", sorted(SEED_LISTINGS))
 def test_seed_listing_checks_clean(behavior: str) -> None:
-    assert check(behavior, SEED_LISTINGS[behavior]) == []
+    found = check(behavior, SEED_LISTINGS[behavior])
+    assert [d.code for d in found] == ["S005"] * len(MANUAL_ONLY_NAMES.get(behavior, []))
+    text = SEED_LISTINGS[behavior]
+    assert [d.span.line for d in found if d.span] == [line_of(text, n) for n in MANUAL_ONLY_NAMES.get(behavior, [])]
 
 
 def test_seed_listing_defects_are_found() -> None:

@@ -276,7 +276,7 @@ WAYPOINT = Schema(
         P("lead_damper", Number(unit="m"), "Cross-track distance inside which the lead is stretched.", "L4308-4336",
           default="-1"),
         P("lead_to_start", Bool(), "Track-line following on the first leg too.", "L4308-4336",
-          aliases=("lead_on_start",), default="false"),
+          deprecated=("lead_on_start",), default="false"),
         P("lead_condition", ConditionText(), "Condition under which the lead applies (today's helm).", ""),
         _flags("cycleflag", "Posted at the end of every pass through the list.", "L4186-4221"),
         _flags("wptflag", "Posted at every waypoint arrival (today's helm).", ""),
@@ -473,7 +473,7 @@ STATION_KEEP = Schema(
         P("swing_time", between(0, 60, "s", clipped=True), "Seconds the station point follows the vehicle after "
           "centre-activation.", "L5323-5341", default="0"),
         P("hibernation_radius", Number(unit="m"), "Drift radius of the passive (hibernation) mode.", "L5341",
-          aliases=("passive_station_radius",)),
+          deprecated=("passive_station_radius",)),
         P("passive_station_variable", VarName(), "Variable receiving the passive-mode state.", "L11342",
           default="PSKEEP_MODE"),
         _visual_hints(),
