@@ -23,7 +23,7 @@ from dataclasses import dataclass
 from lark import Lark, Token, Tree
 from lark.exceptions import LarkError
 
-from ivpc.diagnostics import Code, Diagnostic, Severity
+from ivpc.diagnostics import Code, Diagnostic, Related, Severity
 from ivpc.ir.models import (
     Antler,
     Domain,
@@ -537,7 +537,7 @@ def parse_moos(text: str, source_map: SourceMap | None = None, *, path: str = "<
                     f"second block for {blk.app}: MOOS reads only the first one",
                     blk.span,
                     hint="merge the two blocks",
-                    related=(),
+                    related=(Related(span=seen[key].span, message=f"the block {seen[key].app} that MOOS reads"),),
                 )
             )
         else:

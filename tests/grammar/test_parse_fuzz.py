@@ -5,6 +5,7 @@ plus diagnostics whose spans point at real lines of the input."""
 from __future__ import annotations
 
 import functools
+import tempfile
 from pathlib import Path
 
 from conftest import shared_path
@@ -13,6 +14,7 @@ from hypothesis import strategies as st
 
 from ivpc.diagnostics import Diagnostic
 from ivpc.grammar.bhv_parser import parse_bhv
+from ivpc.grammar.load import load_file
 from ivpc.grammar.moos_parser import parse_moos
 from ivpc.ir.models import BehaviorFile, MoosFile
 
@@ -99,3 +101,24 @@ def test_corpus_mutation_helper_reads_real_files() -> None:
     texts = _corpus("bhv")
     assert texts and any("Behavior" in t for t in texts)
     assert Path(shared_path("corpus")).is_dir()
+
+
+_DIRECTIVE_LINES = ["#ifdef VNAME henry", "#else", "#endif", "#elseifdef VNAME x", "#include plug_missing.moos",
+                    "#define X 3", "<tag><a>", "$(VNAME)", "%(VNAME)", "$(X:=1)", "#ifndef Y"]
+
+
+@settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(data=st.data(), ext=st.sampled_from(["moos", "bhv"]), macros=st.dictionaries(
+    st.sampled_from(["VNAME", "X", "START_POS", "WARP"]), st.text(alphabet="abc12 ,:=", max_size=5), max_size=3))
+def test_mutated_templates_through_nsplug_never_raise(data: st.DataObject, ext: str, macros: dict[str, str]) -> None:
+    text = data.draw(mutated(ext))
+    lines = text.split("\n")
+    for _ in range(data.draw(st.integers(0, 4))):
+        lines.insert(data.draw(st.integers(0, len(lines))), data.draw(st.sampled_from(_DIRECTIVE_LINES)))
+    with tempfile.TemporaryDirectory() as folder:
+        path = Path(folder) / f"meta_fuzz.{ext}"
+        path.write_text("\n".join(lines), encoding="utf-8", errors="surrogatepass")
+        ir, diags = load_file(str(path), macros)
+    assert isinstance(ir, MoosFile | BehaviorFile)
+    for d in diags:
+        assert d.span is not None and d.span.line >= 1 and d.span.col >= 1
