@@ -347,7 +347,7 @@ def parse_seglist(text: str) -> ParseResult[XYSegList]:
         listing = _vertex_list(_strip_braces(fields.value["pts"]), "seglist")
         if isinstance(listing, Invalid):
             return listing
-        unknown = _unknown_field(fields.value, ("pts",), "seglist")
+        unknown = _unknown_field(fields.value, ("pts", "snap"), "seglist")
         if unknown:
             return unknown
         vertices = listing.value[0]
@@ -463,6 +463,9 @@ def parse_polygon(text: str, *, require_convex: bool = True) -> ParseResult[XYPo
 
 _Shape = tuple[tuple[Vertex, ...], tuple[tuple[str, str], ...]]
 
+# Formats today's tools accept that ivpc does not generate (seed-platform.md §14.4, [SRC]).
+_UNMODELLED_POLYGON_FORMATS = frozenset({"wedge", "rangewedge", "pylon"})
+
 
 def _polygon_shape(raw: str) -> ParseResult[_Shape]:
     lowered = raw.lower()
@@ -484,12 +487,15 @@ def _polygon_shape(raw: str) -> ParseResult[_Shape]:
             return _radial(fields.value)
         if kind == "ellipse":
             return _ellipse(fields.value)
+        if kind in _UNMODELLED_POLYGON_FORMATS:
+            return Invalid(f"`format={kind}` polygons are not modelled by ivpc; the vertices are not checked",
+                           "polygon", warning_only=True)
         if kind:
             return Invalid(f"`format={kind}` is not a polygon format ivpc knows", "polygon",
                            hint="polygon formats: pts={...}, format=radial, format=ellipse")
         if "pts" not in fields.value:
             return Invalid(f"`{raw}` has no `pts={{...}}` field", "polygon", hint="write `pts={x,y:x,y:x,y}` or plain `x,y:x,y:x,y`")
-        unknown = _unknown_field(fields.value, ("pts",), "polygon")
+        unknown = _unknown_field(fields.value, ("pts", "snap"), "polygon")
         if unknown:
             return unknown
         listing = _vertex_list(_strip_braces(fields.value["pts"]), "polygon")

@@ -285,3 +285,10 @@ def test_containment_agrees_with_boundary_distance(px: float, py: float, radius:
     if centre_dist > radius + 1e-6:
         assert not poly.contains(px, py)
         assert poly.dist_to_boundary(px, py) >= centre_dist - radius - 1e-6
+
+
+def test_formats_of_today_that_ivpc_does_not_generate_are_warnings_not_errors() -> None:
+    wedge = parse_polygon("format=wedge, x=0, y=0, lang=0, rang=90, range=50")
+    assert isinstance(wedge, Invalid) and wedge.warning_only
+    zigzag = parse_seglist("zigzag: 0, 0, 90, 100, 20, 5")
+    assert isinstance(zigzag, Invalid) and zigzag.warning_only
