@@ -24,7 +24,7 @@ import heapq
 import itertools
 import math
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import Literal
 
 import numpy as np
@@ -77,7 +77,10 @@ class ReflectorSpec:
     smart refinement adds up to max(smart_amount, pieces*smart_percent/100) pieces while the
     worst piece's fit error exceeds smart_thresh. error_mode "samples" (upstream) measures a
     piece's error at its fit samples; "exhaustive" at every grid point of the piece, so the
-    reported error bounds the true deviation.
+    reported error bounds the true deviation. plateaus/basins are regions where the caller
+    knows the function is at its max/min: each becomes one piece, constant at known_max /
+    known_min when given (otherwise fitted like any piece). notes (e.g. from parsing) are
+    copied into the function's notes.
     """
 
     uniform_amount: int = 1
@@ -92,7 +95,11 @@ class ReflectorSpec:
     auto_peak_max: int = 1000
     normalize: bool = True
     error_mode: ErrorMode = "samples"
-    notes: tuple[str, ...] = field(default=())
+    plateaus: tuple[IndexBox, ...] = ()
+    basins: tuple[IndexBox, ...] = ()
+    known_max: float | None = None
+    known_min: float | None = None
+    notes: tuple[str, ...] = ()
 
 
 # ---------------------------------------------------------------------------------------------
@@ -350,6 +357,21 @@ def _validate(domain: IvPDomain, spec: ReflectorSpec) -> list[str]:
                     f"refine_region {k}: {var.name} interval [{region.lo[d]}, {region.hi[d]}] "
                     f"is not within [0, {var.points - 1}]"
                 )
+    flats = [*spec.plateaus, *spec.basins]
+    for k, box in enumerate(flats):
+        if len(box.lo) != dims or len(box.hi) != dims or not all(
+            0 <= a <= b < v.points for a, b, v in zip(box.lo, box.hi, domain.vars, strict=True)
+        ):
+            errors.append(f"plateau/basin region {k} is not a box within the domain grid")
+    for i, j in itertools.combinations(range(len(flats)), 2):
+        a, b = flats[i], flats[j]
+        if len(a.lo) == len(b.lo) == dims and all(
+            x_lo <= y_hi and y_lo <= x_hi for x_lo, x_hi, y_lo, y_hi in zip(a.lo, a.hi, b.lo, b.hi, strict=True)
+        ):
+            errors.append(f"plateau/basin regions {i} and {j} overlap")
+    for name, known in (("known_max", spec.known_max), ("known_min", spec.known_min)):
+        if known is not None and not math.isfinite(known):
+            errors.append(f"{name} must be a finite number, got {known!r}")
     if spec.smart_amount < 0 or spec.smart_percent < 0 or not math.isfinite(spec.smart_percent):
         errors.append("smart_amount and smart_percent must not be negative")
     if not math.isfinite(spec.smart_thresh) or spec.smart_thresh < 0:
@@ -361,23 +383,40 @@ def _validate(domain: IvPDomain, spec: ReflectorSpec) -> list[str]:
     return errors
 
 
-def _directed(lo: IntArray, hi: IntArray, refinement: Refinement) -> tuple[IntArray, IntArray]:
-    touching = _overlaps(lo, hi, refinement.region)
+def _carve(lo: IntArray, hi: IntArray, region: IndexBox) -> tuple[list[IntArray], list[IntArray]]:
+    """The pieces with `region` cut out: untouched pieces first, then the outside parts of the
+    pieces it touches, in piece order."""
+    touching = _overlaps(lo, hi, region)
     keep_lo: list[IntArray] = [lo[~touching]] if (~touching).any() else []
     keep_hi: list[IntArray] = [hi[~touching]] if (~touching).any() else []
-    # Parts outside the region of the pieces it touches, in piece order, after the untouched.
     parts = [
         part
         for k in np.flatnonzero(touching)
-        for part in subtract(tuple(int(v) for v in lo[k]), tuple(int(v) for v in hi[k]), refinement.region)
+        for part in subtract(tuple(int(v) for v in lo[k]), tuple(int(v) for v in hi[k]), region)
     ]
     if parts:
         keep_lo.append(np.asarray([p[0] for p in parts], dtype=np.int64))
         keep_hi.append(np.asarray([p[1] for p in parts], dtype=np.int64))
+    return keep_lo, keep_hi
+
+
+def _directed(lo: IntArray, hi: IntArray, refinement: Refinement) -> tuple[IntArray, IntArray]:
+    keep_lo, keep_hi = _carve(lo, hi, refinement.region)
     tiles_lo, tiles_hi = tile(refinement.region, refinement.piece)
     keep_lo.append(tiles_lo)
     keep_hi.append(tiles_hi)
     return np.concatenate(keep_lo), np.concatenate(keep_hi)
+
+
+def _with_flats(lo: IntArray, hi: IntArray, flats: list[IndexBox]) -> tuple[IntArray, IntArray]:
+    """Cut every plateau/basin region out of the pieces and append each as one piece."""
+    for region in flats:
+        keep_lo, keep_hi = _carve(lo, hi, region)
+        lo = np.concatenate(keep_lo) if keep_lo else np.zeros((0, lo.shape[1]), dtype=np.int64)
+        hi = np.concatenate(keep_hi) if keep_hi else np.zeros((0, hi.shape[1]), dtype=np.int64)
+    flat_lo = np.asarray([r.lo for r in flats], dtype=np.int64).reshape(-1, lo.shape[1])
+    flat_hi = np.asarray([r.hi for r in flats], dtype=np.int64).reshape(-1, hi.shape[1])
+    return np.concatenate([lo, flat_lo]), np.concatenate([hi, flat_hi])
 
 
 def _split(lo: list[int], hi: list[int], low_share: Callable[[int], int], dim: int) -> tuple[Box, Box]:
@@ -507,10 +546,24 @@ def reflect(domain: IvPDomain, fn: UnderlyingFunction, spec: ReflectorSpec | Non
     for refinement in spec.refinements:
         lo, hi = _directed(lo, hi, refinement)
         grid = tuple(p - 1 for p in points)
+    flats = [*spec.plateaus, *spec.basins]
+    if flats:
+        lo, hi = _with_flats(lo, hi, flats)
     sampler = GridSampler(domain, fn)
     if spec.error_mode == "exhaustive":
         sampler.densify()
     fit = fit_pieces(lo, hi, sampler, strict_range=spec.strict_range, error_mode=spec.error_mode)
+    first_flat = lo.shape[0] - len(flats)
+    for k, known in enumerate([spec.known_max] * len(spec.plateaus) + [spec.known_min] * len(spec.basins)):
+        if known is not None:
+            # A region the caller knows is flat at the function's max (min): constant, exact.
+            fit.coef[first_flat + k] = 0.0
+            fit.coef[first_flat + k, -1] = known
+            fit.error[first_flat + k] = 0.0
+            if spec.error_mode == "exhaustive":
+                # The promise of this mode is a true bound, even if the caller's value is off.
+                at = slice(first_flat + k, first_flat + k + 1)
+                fit.error[at] = _exhaustive_errors(lo[at], hi[at], fit.coef[at], sampler)
     budget = max(spec.smart_amount, int(lo.shape[0] * spec.smart_percent / 100))
     splits = cuts = 0
     if budget > 0 or spec.auto_peak:
@@ -588,13 +641,15 @@ def parse_reflector_spec(domain: IvPDomain, text: str) -> ReflectorSpec | BuildE
     Sizes name variables (`course:3,speed:3`); a variable left out gets one piece (or cell)
     over its whole range. Regions are `discrete @ var:lo:hi` (indices) or `native @ var:lo:hi`
     (values, snapped to the nearest grid point); each `refine_region` pairs with the next
-    `refine_piece`.
+    `refine_piece`; `plateau_region` / `basin_region` give flat regions.
     """
     errors: list[str] = []
     notes: list[str] = []
     values: dict[str, object] = {}
     regions: list[IndexBox] = []
     refinements: list[Refinement] = []
+    plateaus: list[IndexBox] = []
+    basins: list[IndexBox] = []
     points = tuple(v.points for v in domain.vars)
 
     def sizes(value: str) -> tuple[int, ...] | None:
@@ -663,6 +718,10 @@ def parse_reflector_spec(domain: IvPDomain, text: str) -> ReflectorSpec | BuildE
                     errors.append("refine_piece must follow a refine_region")
                 else:
                     refinements.append(Refinement(regions.pop(), piece))
+        elif param in ("plateau_region", "basin_region"):
+            box = region(value)
+            if box is not None:
+                (plateaus if param == "plateau_region" else basins).append(box)
         elif param in ("smart_amount",):
             number(param, value, int)
         elif param in ("smart_percent", "smart_thresh"):
@@ -682,6 +741,8 @@ def parse_reflector_spec(domain: IvPDomain, text: str) -> ReflectorSpec | BuildE
         uniform_piece=_sizes(values.get("uniform_piece")),
         uniform_grid=_sizes(values.get("uniform_grid")),
         refinements=tuple(refinements),
+        plateaus=tuple(plateaus),
+        basins=tuple(basins),
         smart_amount=_int(values.get("smart_amount"), 0),
         smart_percent=_float(values.get("smart_percent"), 0.0),
         smart_thresh=_float(values.get("smart_thresh"), 0.0),

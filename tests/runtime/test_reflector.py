@@ -282,3 +282,40 @@ def test_scalar_refit_matches_the_vectorised_fit(
     scale = max(1.0, float(np.abs(sampler.dense).max()))
     np.testing.assert_allclose(coef, batch.coef[0], rtol=1e-9, atol=1e-9 * scale)
     assert error == pytest.approx(float(batch.error[0]), rel=1e-9, abs=1e-9 * scale)
+
+
+def test_plateau_and_basin_regions_become_single_constant_pieces() -> None:
+    plateau, basin = IndexBox((100, 5), (140, 15)), IndexBox((300, 0), (359, 3))
+    spec = ReflectorSpec(uniform_piece=(10, 4), plateaus=(plateau,), basins=(basin,),
+                         known_max=100.0, known_min=0.0, normalize=False)
+    f = built(reflect(HELM, bump, spec))
+    assert (evaluate_on_grid(f)[1] == 1).all()
+    assert f.lo[-2].tolist() == [100, 5] and f.hi[-2].tolist() == [140, 15]
+    assert f.coef[-2].tolist() == [0.0, 0.0, 100.0] and f.coef[-1].tolist() == [0.0, 0.0, 0.0]
+    parsed = parse_reflector_spec(HELM, "uniform_piece = discrete @ course:10,speed:4 # "
+                                  "plateau_region = discrete @ course:100:140,speed:5:15")
+    assert isinstance(parsed, ReflectorSpec) and parsed.plateaus == (plateau,)
+    overlapping = ReflectorSpec(plateaus=(plateau,), basins=(IndexBox((120, 0), (130, 20)),))
+    assert isinstance(reflect(HELM, bump, overlapping), BuildError)
+
+
+@settings(max_examples=40, deadline=None)
+@given(domain=small_domains(), data=st.data(), amount=st.integers(1, 200), mode=st.sampled_from(["samples", "exhaustive"]))
+def test_plateau_regions_keep_the_partition_and_the_stated_error(
+    domain: IvPDomain, data: st.DataObject, amount: int, mode: str
+) -> None:
+    points = [v.points for v in domain.vars]
+    lo = tuple(data.draw(st.integers(0, p - 1)) for p in points)
+    hi = tuple(data.draw(st.integers(a, p - 1)) for a, p in zip(lo, points, strict=True))
+    fn = smooth([1, 2, 3, 4, 0.3, 0.2, 0.1])
+    known = data.draw(st.none() | st.floats(-10, 10))
+    spec = ReflectorSpec(uniform_amount=amount, plateaus=(IndexBox(lo, hi),), known_max=known,
+                         smart_amount=data.draw(st.integers(0, 50)), normalize=False,
+                         error_mode="exhaustive" if mode == "exhaustive" else "samples")
+    f = built(reflect(domain, fn, spec))
+    values, counts = evaluate_on_grid(f)
+    assert (counts == 1).all()
+    if mode == "exhaustive":
+        stated = f.extra["max_fit_error"]
+        assert isinstance(stated, float)
+        assert np.abs(values - dense(domain, fn)).max() <= stated + 1e-9
