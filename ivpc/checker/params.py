@@ -195,7 +195,7 @@ S041 = Code("S041", Severity.WARNING, "setting-has-no-effect", _doc(
     "capture_radius = 10\nslip_radius = 5   // S041",
     "Use the relation given in the hint (e.g. slip_radius about 2 x capture_radius)."))
 S100 = Code("S100", Severity.WARNING, "unknown-app-parameter", _doc(
-    "A parameter a modelled app does not know.",
+    "A parameter a modelled app does not know (an error for pHelmIvP, which refuses to run with it).",
     "The app ignores it and reports `Unhandled config line` in its appcast; pHelmIvP goes MALCONFIG.",
     "ProcessConfig = uSimMarine\n{\n  STRAT_X = 0   // S100: did you mean `START_X`?\n}",
     "Fix the spelling or remove the line."))
@@ -389,8 +389,10 @@ def check_app_params(
 
     def on_unknown(param: ParamT, raw_name: str) -> Diagnostic:
         suggestion = _suggest(raw_name, schema)
-        return S100(f"`{raw_name}` is not a parameter of {schema.name}: the app ignores it (\"Unhandled config line\")",
-                    param.span, hint=f"did you mean `{suggestion}`?" if suggestion else "remove the line",
+        effect = schema.unknown_is_fatal or "the app ignores it (\"Unhandled config line\")"
+        return S100(f"`{raw_name}` is not a parameter of {schema.name}: {effect}", param.span,
+                    hint=f"did you mean `{suggestion}`?" if suggestion else "remove the line",
+                    severity=Severity.ERROR if schema.unknown_is_fatal else None,
                     data={"parameter": raw_name, "suggestion": suggestion})
 
     return _check_block(schema, params, span=span, where=f"ProcessConfig = {app.strip()}",

@@ -670,3 +670,9 @@ def test_updates_posts_apply_good_pairs_and_name_the_bad_ones() -> None:
     good, bad = parse_behavior_update("BHV_AvoidCollision", "name=avd_henry#contact=henry")
     assert good == [("name", "avd_henry"), ("contact", "henry")] and bad == []
     assert parse_behavior_update("BHV_Waypoint", "speed 1.5")[1]
+
+
+def test_unknown_helm_parameter_is_an_error_because_the_helm_goes_malconfig() -> None:
+    [diag] = check_app("pHelmIvP", "Domain = course:0:359:360\nSTART_ENAGED = true")
+    assert (diag.code, diag.severity) == ("S100", Severity.ERROR)
+    assert "MALCONFIG" in diag.message and diag.hint == "did you mean `START_ENGAGED`?"

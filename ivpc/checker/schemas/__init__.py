@@ -71,6 +71,8 @@ class Schema:
     seed: str = ""
     constraints: tuple[Constraint, ...] = ()
     aliases: tuple[str, ...] = ()
+    # Why an unknown parameter stops this app (None: the app ignores it with a warning).
+    unknown_is_fatal: str | None = None
     _index: dict[str, ParamSpec] = field(default_factory=dict, compare=False, repr=False)
     _spelling: dict[str, str] = field(default_factory=dict, compare=False, repr=False)
 

@@ -52,10 +52,11 @@ COMMON: tuple[ParamSpec, ...] = (
 
 
 def _app(name: str, params: tuple[ParamSpec, ...], doc: str, seed: str, *, aliases: tuple[str, ...] = (),
-         constraints: tuple[Constraint, ...] = (), common: bool = True) -> Schema:
+         constraints: tuple[Constraint, ...] = (), common: bool = True, unknown_is_fatal: str | None = None) -> Schema:
     own = {p.name.lower() for p in params}
     shared = tuple(p for p in COMMON if p.name.lower() not in own) if common else ()
-    return Schema(name, (*shared, *params), doc=doc, seed=seed, constraints=constraints, aliases=aliases)
+    return Schema(name, (*shared, *params), doc=doc, seed=seed, constraints=constraints, aliases=aliases,
+                  unknown_is_fatal=unknown_is_fatal)
 
 
 def _gains(prefix: str, mandatory: str | None, why: str) -> tuple[ParamSpec, ...]:
@@ -225,6 +226,8 @@ HELM = _app(
         P("KCACHE", Text(), "Today's helm option.", ""),
     ),
     "The IvP helm.", "L1846-1978",
+    # upstream-parsing.md §2.4 (HelmIvP.cpp:1338-1342).
+    unknown_is_fatal="pHelmIvP turns any config warning into MALCONFIG and builds no behaviors",
 )
 
 SIM = _app(
