@@ -247,6 +247,8 @@ def check_outputs(ctx: FleetContext) -> list[Diagnostic]:
         key = os.path.normpath(run.output)
         if key in first:
             other = first[key]
+            if other.community == run.community and run.community:
+                continue  # two communities with one name: F010 says it once
             diags.append(
                 DUPLICATE_OUTPUT(
                     f"{run.output} is written by {_who(run)} and by {_who(other)}",
@@ -359,8 +361,9 @@ def _undefined_uses(ctx: FleetContext, run: TargetRun) -> dict[tuple[str, int, s
     )
     expansion = expand_file(run.template, run.macros, options)
     found: dict[tuple[str, int, str], int] = {}
-    for index, names in expansion.unknown_by_line.items():
-        if index >= len(expansion.lines) or index >= len(expansion.source_map.origins):
+    for number, names in expansion.unknown_by_line.items():
+        index = number - 1  # keys are 1-based output line numbers
+        if not 0 <= index < min(len(expansion.lines), len(expansion.source_map.origins)):
             continue
         if expansion.lines[index].lstrip(" \t").startswith("//"):
             continue  # nsplug does not complain about comment lines

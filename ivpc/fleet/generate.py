@@ -4,8 +4,8 @@ The targ files carry no marker (they must be the bytes nsplug writes), so ivpc r
 wrote in `.ivpc-targ.json` next to them: for each file name, the SHA-256 of every version ivpc
 wrote. A file is overwritten only when it is absent, already holds exactly the new bytes, or its
 current hash is in the manifest; anything else is someone's file and is left alone unless
-`force`. All runs are expanded first and nothing is written when any run fails or is refused, so
-a fleet is never half updated.
+`force`. As with a launch script's nsplug lines, each file stands alone: a run that fails (or a
+file that is refused) is reported and not written, and the other files are still written.
 """
 
 from __future__ import annotations
@@ -233,11 +233,13 @@ def generate(
                     hint="move hand edits into the templates or the fleet file, then use --force",
                 )
             )
-    if dry_run or any(f.status in ("failed", "refused") for f in result.files):
+    if dry_run:
         return result
     try:
         os.makedirs(target_dir, exist_ok=True)
         for item in result.files:
+            if item.status in ("failed", "refused"):
+                continue
             digest = _sha(item.expansion.output)
             history = [h for h in manifest.get(item.run.output, []) if h != digest]
             manifest[item.run.output] = (history + [digest])[-MANIFEST_HISTORY:]
