@@ -882,6 +882,8 @@ class Interpreter:
     def do_assignment(self, name: str, token: Token) -> None:
         append = name.endswith("+")
         name = name.rstrip("+")
+        if name in self.pinned:
+            return  # pinned with --set: the script's value (evaluable or not) does not matter
         raw = token.text.split("=", 1)[1]
         if raw.startswith("("):  # an array: never a macro value in the corpus; keep it opaque
             self.assign(name, Unknown(f"the array {name}=(...)"), token.line)

@@ -8,9 +8,9 @@ import shutil
 from pathlib import Path
 
 import pytest
+from conftest import SHARED, shared_path
 
 from ivpc.commands.targ import run as targ
-from conftest import SHARED, shared_path
 
 
 def _groups() -> list[tuple[str, str, str]]:
