@@ -7,7 +7,7 @@ from pathlib import Path
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from ivpc.fleet.model import Fleet, PortAllocation, Vehicle, allocate_ports, load_fleet, resolve
+from ivpc.fleet.model import Fleet, PortAllocation, Shoreside, Vehicle, allocate_ports, load_fleet, resolve
 
 
 def _load(tmp_path: Path, text: str) -> tuple[object, list[tuple[str, int]]]:
@@ -97,7 +97,7 @@ def test_allocated_ports_are_distinct_and_avoid_given_ports(
     fleet = Fleet(
         vehicles=vehicles,
         ports={"VPORT": PortAllocation(start=start, step=step)},
-        shoreside=None if shore is None else {"macros": {"VPORT": str(shore)}},  # type: ignore[arg-type]
+        shoreside=None if shore is None else Shoreside(macros={"VPORT": str(shore)}),
     )
     allocated = allocate_ports(fleet)
     given_ports = {explicit[i] for i in explicit if i < count} | ({shore} if shore is not None else set())
