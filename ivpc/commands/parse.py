@@ -29,7 +29,7 @@ class ParseOutput(BaseModel):
     model_config = ConfigDict(frozen=True)
 
     ir_version: int = IR_VERSION
-    kind: Literal["moos", "bhv", "mission"]
+    kind: Literal["moos", "bhv", "mission", "none"]
     moos: MoosFile | None = None
     bhv: BehaviorFile | None = None
     mission: Mission | None = None
@@ -87,7 +87,11 @@ def run(argv: list[str]) -> int:
         print(f"ivpc parse: {path}: {reason}", file=sys.stderr)
         return EXIT_USAGE
 
-    from ivpc.grammar.load import LoadOptions, load_file, load_mission
+    from ivpc.grammar.load import LoadOptions, file_kind, load_file, load_mission
+
+    if args.mission and file_kind(path) == "bhv":
+        print(f"ivpc parse: --mission needs a .moos file, {path} is a behavior file", file=sys.stderr)
+        return EXIT_USAGE
 
     options = LoadOptions(expand=False if args.no_expand else None)
     output: ParseOutput
@@ -102,7 +106,7 @@ def run(argv: list[str]) -> int:
         elif isinstance(ir, BehaviorFile):
             output = ParseOutput(kind="bhv", bhv=ir, diagnostics=tuple(diags))
         else:
-            output = ParseOutput(kind="bhv", diagnostics=tuple(diags))
+            output = ParseOutput(kind="none", diagnostics=tuple(diags))
     if args.json:
         sys.stdout.write(output.model_dump_json(indent=2) + "\n")
     else:

@@ -112,7 +112,8 @@ def load_file(
             diags.extend(findings)
             ends_with_newline = True  # nsplug ends every output line with a newline
     if source_map is None:
-        source_map = SourceMap.identity(path, text.count("\n") + 1)
+        # Spans name files the way nsplug's source map does (normalised), expanded or not.
+        source_map = SourceMap.identity(os.path.normpath(path), text.count("\n") + 1)
     if kind == "moos":
         moos, parse_diags = parse_moos(text, source_map, path=path)
         return moos, diags + parse_diags
