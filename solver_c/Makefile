@@ -10,7 +10,7 @@ SRC = src/ivp_solver.c
 HDR = include/ivp_solver.h
 TESTS = tests/test_solver.c
 
-.PHONY: all test test-plain test-asan valgrind lib clean
+.PHONY: all test test-plain test-asan test-problems valgrind lib clean
 
 all: lib
 
@@ -28,6 +28,12 @@ $(BUILD)/test_solver: $(TESTS) $(SRC) $(HDR) | $(BUILD)
 $(BUILD)/test_solver_asan: $(TESTS) $(SRC) $(HDR) | $(BUILD)
 	$(CC) $(CSTD) $(SAN) -Iinclude $(TESTS) $(SRC) -lm -o $@
 
+$(BUILD)/run_problems: tests/run_problems.c $(SRC) $(HDR) | $(BUILD)
+	$(CC) $(CSTD) $(OPT) -D_POSIX_C_SOURCE=199309L -Iinclude tests/run_problems.c $(SRC) -lm -o $@
+
+$(BUILD)/run_problems_asan: tests/run_problems.c $(SRC) $(HDR) | $(BUILD)
+	$(CC) $(CSTD) $(SAN) -D_POSIX_C_SOURCE=199309L -Iinclude tests/run_problems.c $(SRC) -lm -o $@
+
 $(BUILD):
 	mkdir -p $(BUILD)
 
@@ -38,6 +44,14 @@ test-plain: $(BUILD)/test_solver
 
 test-asan: $(BUILD)/test_solver_asan
 	ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1 ./$(BUILD)/test_solver_asan
+
+# Problems dumped by `python benchmarks/solver.py --dump DIR` (e.g. the shared problem set):
+# every method and several seeds, optimised and under ASan/UBSan (and valgrind with VALGRIND=1).
+DUMP ?= build/problems
+test-problems: $(BUILD)/run_problems $(BUILD)/run_problems_asan
+	./$(BUILD)/run_problems $(DUMP)/*.txt
+	ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 ./$(BUILD)/run_problems_asan $(DUMP)/*.txt
+	if [ -n "$(VALGRIND)" ]; then valgrind --error-exitcode=1 --leak-check=full -q ./$(BUILD)/run_problems $(DUMP)/*.txt; fi
 
 valgrind: $(BUILD)/test_solver
 	valgrind --error-exitcode=1 --leak-check=full -q ./$(BUILD)/test_solver

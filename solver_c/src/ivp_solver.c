@@ -37,6 +37,12 @@
 #define DENSE_BASE 4096
 #define MAX_DENSE_POINTS (1 << 22)
 
+/* A child of a branch-and-bound node: its bound and the candidate it came from. */
+typedef struct {
+    double bound;
+    int32_t cand;
+} scored_t;
+
 typedef struct {
     int32_t dim;
     int32_t k;
@@ -53,7 +59,8 @@ typedef struct {
     int64_t overlaps;
     /* workspace layout: byte offsets */
     size_t off_scoef, off_pbase, off_ub, off_coff, off_cursor, off_cand, off_total;
-    size_t off_box, off_cf, off_order, off_sub, off_pick;
+    size_t off_box, off_cf, off_order, off_sub, off_scored;
+    int32_t max_pieces; /* the most pieces of any function: the widest branching */
     size_t off_acc, off_scratch;
     size_t bytes;
 } plan_t;
@@ -81,12 +88,14 @@ double ivp_var_value(const ivp_var *var, int32_t index) {
     return var->low + (double)index * ((var->high - var->low) / (double)(var->points - 1));
 }
 
-int ivp_validate(const ivp_problem *p) {
+/* The O(k) part of validation: shape, pointers, degrees, weights. Piece bounds are checked
+ * by the planning pass over the pieces and coefficients by the weighting pass, so a solve
+ * reads every piece as few times as possible. */
+static int check_shape(const ivp_problem *p) {
     if (p == NULL) return IVP_ERR_ARGUMENT;
     if (p->dim < 1 || p->dim > IVP_MAX_DIM) return IVP_ERR_DIM;
     if (p->vars == NULL || p->nfuncs < 0 || (p->nfuncs > 0 && p->funcs == NULL)) return IVP_ERR_ARGUMENT;
-    const int32_t dim = p->dim;
-    for (int32_t d = 0; d < dim; d++)
+    for (int32_t d = 0; d < p->dim; d++)
         if (p->vars[d].points < 1) return IVP_ERR_POINTS;
     int64_t total = 0;
     for (int32_t f = 0; f < p->nfuncs; f++) {
@@ -95,17 +104,33 @@ int ivp_validate(const ivp_problem *p) {
         if (fn->degree != 0 && fn->degree != 1) return IVP_ERR_DEGREE;
         if (!isfinite(fn->weight)) return IVP_ERR_NUMBER;
         if (fn->npieces > 0 && (fn->lo == NULL || fn->hi == NULL || fn->coef == NULL)) return IVP_ERR_ARGUMENT;
-        const int32_t wtc = fn->degree * dim + 1;
-        for (int32_t i = 0; i < fn->npieces; i++) {
-            for (int32_t d = 0; d < dim; d++) {
-                const int32_t lo = fn->lo[(int64_t)i * dim + d], hi = fn->hi[(int64_t)i * dim + d];
-                if (lo < 0 || lo > hi || hi >= p->vars[d].points) return IVP_ERR_PIECE_BOUNDS;
-            }
-            for (int32_t c = 0; c < wtc; c++)
-                if (!isfinite(fn->coef[(int64_t)i * wtc + c])) return IVP_ERR_NUMBER;
-        }
         total += fn->npieces;
         if (total > INT32_MAX / (IVP_MAX_DIM + 1)) return IVP_ERR_TOO_LARGE;
+    }
+    return IVP_OK;
+}
+
+static int check_bounds(const ivp_problem *p) {
+    const int32_t dim = p->dim;
+    for (int32_t f = 0; f < p->nfuncs; f++) {
+        const ivp_function *fn = &p->funcs[f];
+        const int32_t *lo = fn->lo, *hi = fn->hi;
+        for (int32_t i = 0; i < fn->npieces; i++, lo += dim, hi += dim)
+            for (int32_t d = 0; d < dim; d++)
+                if (lo[d] < 0 || lo[d] > hi[d] || hi[d] >= p->vars[d].points) return IVP_ERR_PIECE_BOUNDS;
+    }
+    return IVP_OK;
+}
+
+int ivp_validate(const ivp_problem *p) {
+    int rc = check_shape(p);
+    if (rc == IVP_OK) rc = check_bounds(p);
+    if (rc != IVP_OK) return rc;
+    for (int32_t f = 0; f < p->nfuncs; f++) {
+        const ivp_function *fn = &p->funcs[f];
+        const int64_t n = (int64_t)fn->npieces * (fn->degree * p->dim + 1);
+        for (int64_t c = 0; c < n; c++)
+            if (!isfinite(fn->coef[c])) return IVP_ERR_NUMBER;
     }
     return IVP_OK;
 }
@@ -156,7 +181,8 @@ static int64_t count_cells(plan_t *pl) {
 }
 
 static int plan_layout(const ivp_problem *p, const ivp_options *opt, plan_t *pl) {
-    int rc = ivp_validate(p);
+    int rc = check_shape(p);
+    if (rc == IVP_OK) rc = check_bounds(p);
     if (rc != IVP_OK) return rc;
     memset(pl, 0, sizeof *pl);
     const int32_t dim = p->dim;
@@ -174,7 +200,7 @@ static int plan_layout(const ivp_problem *p, const ivp_options *opt, plan_t *pl)
     if (method == IVP_AUTO) {
         double dense_work = (double)pl->k * (double)pl->npoints;
         double limit = (double)DENSE_PER_PIECE * (double)pl->total_pieces + DENSE_BASE;
-        method = (pl->npoints <= MAX_DENSE_POINTS && dense_work <= limit) ? IVP_DENSE : IVP_BNB;
+        method = (pl->k > 1 && pl->npoints <= MAX_DENSE_POINTS && dense_work <= limit) ? IVP_DENSE : IVP_BNB;
     }
     if (method == IVP_DENSE && pl->npoints > MAX_DENSE_POINTS) return IVP_ERR_TOO_LARGE;
     if (method != IVP_DENSE && method != IVP_BNB) return IVP_ERR_ARGUMENT;
@@ -231,8 +257,8 @@ static int plan_layout(const ivp_problem *p, const ivp_options *opt, plan_t *pl)
     pl->cstride[dim - 1] = 1;
     for (int32_t d = dim - 2; d >= 0; d--) pl->cstride[d] = pl->cstride[d + 1] * pl->ncell[d + 1];
 
-    int64_t overlaps = 0;
-    for (int32_t f = 0; f < p->nfuncs; f++) {
+    int64_t overlaps = ncells == 1 ? pl->total_pieces : 0;
+    for (int32_t f = 0; f < p->nfuncs && ncells > 1; f++) {
         const ivp_function *fn = &p->funcs[f];
         for (int32_t i = 0; i < fn->npieces; i++) {
             int64_t n = 1;
@@ -256,7 +282,9 @@ static int plan_layout(const ivp_problem *p, const ivp_options *opt, plan_t *pl)
     pl->off_cf = take(&cur, ((size_t)pl->k + 1) * stride * sizeof(double));
     pl->off_order = take(&cur, ((size_t)pl->k + 1) * sizeof(int32_t));
     pl->off_sub = take(&cur, ((size_t)pl->k + 1) * sizeof(double));
-    pl->off_pick = take(&cur, ((size_t)pl->k + 1) * sizeof(int32_t));
+    for (int32_t f = 0; f < p->nfuncs; f++)
+        if (p->funcs[f].npieces > pl->max_pieces) pl->max_pieces = p->funcs[f].npieces;
+    pl->off_scored = take(&cur, ((size_t)pl->k + 1) * (size_t)pl->max_pieces * sizeof(scored_t));
     pl->bytes = cur + ALIGNMENT;
     return IVP_OK;
 }
@@ -277,16 +305,22 @@ static int lex_greater(const int32_t *a, const int32_t *b, int32_t dim) {
     return 0;
 }
 
-/* Weighted coefficients in one layout (dim slopes + intercept) whatever the degree. */
-static void scale_coefficients(const ivp_problem *p, const plan_t *pl, double *scoef, int32_t *pbase) {
+/* Weighted coefficients in one layout (dim slopes + intercept) whatever the degree; also
+ * each function's global maximum (the bound of a single-cell plan, in fmax[f]) and the value
+ * scale used for the pruning slack. IVP_ERR_NUMBER if a product is not finite. */
+static int scale_coefficients(const ivp_problem *p, const plan_t *pl, double *scoef, int32_t *pbase,
+                              double *fmax, double *scale_out) {
     const int32_t dim = pl->dim;
     const int64_t stride = dim + 1;
     int32_t base = 0;
+    double scale = 0.0;
     for (int32_t f = 0; f < p->nfuncs; f++) {
         const ivp_function *fn = &p->funcs[f];
         pbase[f] = base;
+        double best = -INFINITY, magnitude = 0.0;
         for (int32_t i = 0; i < fn->npieces; i++) {
             double *out = scoef + (int64_t)(base + i) * stride;
+            const int32_t *lo = fn->lo + (int64_t)i * dim, *hi = fn->hi + (int64_t)i * dim;
             if (fn->degree == 1) {
                 const double *in = fn->coef + (int64_t)i * stride;
                 for (int32_t c = 0; c <= dim; c++) out[c] = fn->weight * in[c];
@@ -294,10 +328,22 @@ static void scale_coefficients(const ivp_problem *p, const plan_t *pl, double *s
                 for (int32_t d = 0; d < dim; d++) out[d] = 0.0;
                 out[dim] = fn->weight * fn->coef[i];
             }
+            double top = out[dim], size = fabs(out[dim]);
+            for (int32_t d = 0; d < dim; d++) {
+                top += out[d] * (double)(out[d] < 0.0 ? lo[d] : hi[d]);
+                size += fabs(out[d]) * (double)(pl->pts[d] - 1);
+            }
+            if (!isfinite(size)) return IVP_ERR_NUMBER; /* NaN or inf in, or overflow */
+            if (top > best) best = top;
+            if (size > magnitude) magnitude = size;
         }
+        if (fmax) fmax[f] = best;
+        scale += magnitude;
         base += fn->npieces;
     }
     pbase[p->nfuncs] = base;
+    if (scale_out) *scale_out = scale;
+    return IVP_OK;
 }
 
 /* Maximum of c + sum s_d x_d over the box, and the lexicographically greatest point
@@ -338,22 +384,6 @@ static void offer(incumbent_t *inc, double v, const int32_t *pt, int32_t dim) {
     }
 }
 
-static double value_scale(const plan_t *pl, const double *scoef, const int32_t *pbase) {
-    const int32_t dim = pl->dim;
-    double scale = 0.0;
-    for (int32_t f = 0; f < pl->k; f++) {
-        double fmax = 0.0;
-        for (int32_t i = pbase[f]; i < pbase[f + 1]; i++) {
-            const double *cf = scoef + (int64_t)i * (dim + 1);
-            double m = fabs(cf[dim]);
-            for (int32_t d = 0; d < dim; d++) m += fabs(cf[d]) * (double)(pl->pts[d] - 1);
-            if (m > fmax) fmax = m;
-        }
-        scale += fmax;
-    }
-    return scale;
-}
-
 /* ------------------------------------------------------------------------------------ */
 /* Dense evaluation                                                                       */
 
@@ -388,14 +418,15 @@ static void paint_max(double *grid, const plan_t *pl, const int32_t *lo, const i
     }
 }
 
-static void solve_dense(const ivp_problem *p, const plan_t *pl, unsigned char *ws, ivp_result *out) {
+static int solve_dense(const ivp_problem *p, const plan_t *pl, unsigned char *ws, ivp_result *out) {
     double *scoef = (double *)(ws + pl->off_scoef);
     int32_t *pbase = (int32_t *)(ws + pl->off_pbase);
     double *acc = (double *)(ws + pl->off_acc);
     double *scratch = (double *)(ws + pl->off_scratch);
     const int32_t dim = pl->dim;
     const int64_t n = pl->npoints;
-    scale_coefficients(p, pl, scoef, pbase);
+    int rc = scale_coefficients(p, pl, scoef, pbase, NULL, NULL);
+    if (rc != IVP_OK) return rc;
     for (int32_t f = 0; f < pl->k; f++) {
         double *target = f == 0 ? acc : scratch;
         for (int64_t i = 0; i < n; i++) target[i] = -INFINITY;
@@ -424,6 +455,7 @@ static void solve_dense(const ivp_problem *p, const plan_t *pl, unsigned char *w
             at /= pl->pts[d];
         }
     }
+    return IVP_OK;
 }
 
 /* ------------------------------------------------------------------------------------ */
@@ -440,48 +472,87 @@ typedef struct {
     int32_t *box;         /* (k+1) levels of lo[dim], hi[dim] */
     double *cf;           /* (k+1) levels of dim+1 summed coefficients */
     int32_t *order;       /* functions branched on, by level */
+    scored_t *scored;     /* (k+1) levels of max_pieces children */
     double *sub;          /* sub[L] = sum of cell bounds of order[L..] */
     int64_t cell;
     int32_t nlev;
     incumbent_t inc;
 } bnb_t;
 
+/* Intersects the node box with piece i of function f into nbox and sums the coefficients
+ * into ncf; 0 when they do not meet. */
+static int child(const bnb_t *s, const int32_t *box, const double *cf, int32_t f, int32_t i, int32_t *nbox,
+                 double *ncf) {
+    const int32_t dim = s->pl->dim;
+    const ivp_function *fn = &s->p->funcs[f];
+    const int32_t *plo = fn->lo + (int64_t)i * dim, *phi = fn->hi + (int64_t)i * dim;
+    for (int32_t d = 0; d < dim; d++) {
+        const int32_t lo = box[d] > plo[d] ? box[d] : plo[d];
+        const int32_t hi = box[dim + d] < phi[d] ? box[dim + d] : phi[d];
+        if (lo > hi) return 0;
+        nbox[d] = lo;
+        nbox[dim + d] = hi;
+    }
+    const double *pc = s->scoef + (int64_t)(s->pbase[f] + i) * (dim + 1);
+    for (int32_t d = 0; d <= dim; d++) ncf[d] = cf[d] + pc[d];
+    return 1;
+}
+
+/* Descending bound, then ascending candidate: a deterministic best-first order (the answer
+ * never depends on it, only the amount of pruning does). Shell sort: no recursion, no
+ * allocation, fast on the short lists cells produce. */
+static void sort_children(scored_t *a, int32_t n) {
+    static const int32_t gaps[] = {701, 301, 132, 57, 23, 10, 4, 1};
+    for (size_t g = 0; g < sizeof gaps / sizeof gaps[0]; g++) {
+        const int32_t gap = gaps[g];
+        for (int32_t i = gap; i < n; i++) {
+            scored_t x = a[i];
+            int32_t j = i;
+            while (j >= gap && (a[j - gap].bound < x.bound || (a[j - gap].bound == x.bound && a[j - gap].cand > x.cand))) {
+                a[j] = a[j - gap];
+                j -= gap;
+            }
+            a[j] = x;
+        }
+    }
+}
+
 static void dfs(bnb_t *s, int32_t level) {
     const int32_t dim = s->pl->dim;
     const int32_t stride = dim + 1;
     int32_t *box = s->box + (int64_t)level * 2 * dim;
     double *cf = s->cf + (int64_t)level * stride;
+    int32_t pt[IVP_MAX_DIM];
     if (level == s->nlev) {
-        int32_t pt[IVP_MAX_DIM];
-        const double v = box_max(cf, box, box + dim, dim, pt);
-        offer(&s->inc, v, pt, dim);
+        offer(&s->inc, box_max(cf, box, box + dim, dim, pt), pt, dim);
         return;
     }
     s->inc.nodes++;
     const int32_t f = s->order[level];
     const int64_t slot = (int64_t)f * s->pl->ncells + s->cell;
-    const ivp_function *fn = &s->p->funcs[f];
     int32_t *nbox = box + 2 * dim;
     double *ncf = cf + stride;
+    if (level == s->nlev - 1) {
+        /* the children are leaves: their bound is their value */
+        for (int32_t c = s->coff[slot]; c < s->coff[slot + 1]; c++)
+            if (child(s, box, cf, f, s->cand[c], nbox, ncf)) offer(&s->inc, box_max(ncf, nbox, nbox + dim, dim, pt), pt, dim);
+        return;
+    }
+    /* Best first: bound every child, then visit in descending bound order, so a strong
+     * incumbent appears early and the rest of the list is cut at the first hopeless bound. */
+    scored_t *kids = s->scored + (int64_t)level * s->pl->max_pieces;
+    int32_t n = 0;
     for (int32_t c = s->coff[slot]; c < s->coff[slot + 1]; c++) {
-        const int32_t i = s->cand[c];
-        const int32_t *plo = fn->lo + (int64_t)i * dim, *phi = fn->hi + (int64_t)i * dim;
-        int empty = 0;
-        for (int32_t d = 0; d < dim; d++) {
-            const int32_t lo = box[d] > plo[d] ? box[d] : plo[d];
-            const int32_t hi = box[dim + d] < phi[d] ? box[dim + d] : phi[d];
-            if (lo > hi) {
-                empty = 1;
-                break;
-            }
-            nbox[d] = lo;
-            nbox[dim + d] = hi;
-        }
-        if (empty) continue;
-        const double *pc = s->scoef + (int64_t)(s->pbase[f] + i) * stride;
-        for (int32_t d = 0; d <= dim; d++) ncf[d] = cf[d] + pc[d];
-        const double bound = box_max(ncf, nbox, nbox + dim, dim, NULL) + s->sub[level + 1];
-        if (worth_exploring(&s->inc, bound, nbox + dim, dim)) dfs(s, level + 1);
+        if (!child(s, box, cf, f, s->cand[c], nbox, ncf)) continue;
+        kids[n].bound = box_max(ncf, nbox, nbox + dim, dim, NULL) + s->sub[level + 1];
+        kids[n].cand = c;
+        n++;
+    }
+    sort_children(kids, n);
+    for (int32_t j = 0; j < n; j++) {
+        if (s->inc.have && kids[j].bound < s->inc.best - s->inc.slack) break;
+        child(s, box, cf, f, s->cand[kids[j].cand], nbox, ncf);
+        if (worth_exploring(&s->inc, kids[j].bound, nbox + dim, dim)) dfs(s, level + 1);
     }
 }
 
@@ -581,6 +652,17 @@ static void build_cell_tables(const ivp_problem *p, const plan_t *pl, unsigned c
     double *total = (double *)(ws + pl->off_total);
     const int64_t kc = (int64_t)pl->k * C;
 
+    if (C == 1) {
+        /* One cell: every piece is a candidate and ub already holds the global maxima. */
+        total[0] = 0.0;
+        for (int32_t f = 0; f < pl->k; f++) {
+            coff[f] = pbase[f];
+            for (int32_t i = 0; i < p->funcs[f].npieces; i++) cand[pbase[f] + i] = i;
+            total[0] += ub[f];
+        }
+        coff[pl->k] = pbase[pl->k];
+        return;
+    }
     memset(coff, 0, (size_t)(kc + 1) * sizeof(int32_t));
     for (int64_t i = 0; i < kc; i++) ub[i] = -INFINITY;
     /* pass 1: counts */
@@ -659,7 +741,7 @@ static void build_cell_tables(const ivp_problem *p, const plan_t *pl, unsigned c
 
 /* One function: the optimum is the best piece maximum; no tables, no workspace. The weighted
  * coefficients are formed exactly as scale_coefficients() forms them. */
-static void solve_single(const ivp_function *fn, const plan_t *pl, ivp_result *out) {
+static int solve_single(const ivp_function *fn, const plan_t *pl, ivp_result *out) {
     const int32_t dim = pl->dim;
     const int32_t wtc = fn->degree * dim + 1;
     incumbent_t inc;
@@ -668,12 +750,14 @@ static void solve_single(const ivp_function *fn, const plan_t *pl, ivp_result *o
         const int32_t *lo = fn->lo + (int64_t)i * dim, *hi = fn->hi + (int64_t)i * dim;
         const double *in = fn->coef + (int64_t)i * wtc;
         int32_t pt[IVP_MAX_DIM];
-        double v = fn->weight * in[wtc - 1];
+        double v = fn->weight * in[wtc - 1], size = fabs(v);
         for (int32_t d = 0; d < dim; d++) {
             const double slope = fn->degree == 1 ? fn->weight * in[d] : 0.0;
             pt[d] = slope < 0.0 ? lo[d] : hi[d];
             v += slope * (double)pt[d];
+            size += fabs(slope);
         }
+        if (!isfinite(size)) return IVP_ERR_NUMBER;
         offer(&inc, v, pt, dim);
     }
     out->method = IVP_BNB;
@@ -685,18 +769,18 @@ static void solve_single(const ivp_function *fn, const plan_t *pl, ivp_result *o
         out->value = inc.best;
         memcpy(out->index, inc.inc, (size_t)dim * sizeof(int32_t));
     }
+    return IVP_OK;
 }
 
-static void solve_bnb(const ivp_problem *p, const plan_t *pl, unsigned char *ws, const int32_t *seed,
-                      ivp_result *out) {
+static int solve_bnb(const ivp_problem *p, const plan_t *pl, unsigned char *ws, const int32_t *seed,
+                     ivp_result *out) {
     const int32_t dim = pl->dim;
-    if (pl->k == 1) {
-        solve_single(&p->funcs[0], pl, out);
-        return;
-    }
+    if (pl->k == 1) return solve_single(&p->funcs[0], pl, out);
     double *scoef = (double *)(ws + pl->off_scoef);
     int32_t *pbase = (int32_t *)(ws + pl->off_pbase);
-    scale_coefficients(p, pl, scoef, pbase);
+    double scale;
+    int rc = scale_coefficients(p, pl, scoef, pbase, pl->ncells == 1 ? (double *)(ws + pl->off_ub) : NULL, &scale);
+    if (rc != IVP_OK) return rc;
     build_cell_tables(p, pl, ws);
 
     bnb_t s;
@@ -712,7 +796,8 @@ static void solve_bnb(const ivp_problem *p, const plan_t *pl, unsigned char *ws,
     s.cf = (double *)(ws + pl->off_cf);
     s.order = (int32_t *)(ws + pl->off_order);
     s.sub = (double *)(ws + pl->off_sub);
-    s.inc.slack = SLACK_RELATIVE * value_scale(pl, scoef, pbase);
+    s.scored = (scored_t *)(ws + pl->off_scored);
+    s.inc.slack = SLACK_RELATIVE * scale;
     const double *total = (const double *)(ws + pl->off_total);
     const int64_t C = pl->ncells;
 
@@ -740,6 +825,7 @@ static void solve_bnb(const ivp_problem *p, const plan_t *pl, unsigned char *ws,
         out->value = s.inc.best;
         memcpy(out->index, s.inc.inc, (size_t)dim * sizeof(int32_t));
     }
+    return IVP_OK;
 }
 
 int ivp_solve(const ivp_problem *problem, const int32_t *seed, const ivp_options *options, void *workspace,
@@ -757,9 +843,10 @@ int ivp_solve(const ivp_problem *problem, const int32_t *seed, const ivp_options
     ws += (ALIGNMENT - ((uintptr_t)ws % ALIGNMENT)) % ALIGNMENT;
     result->method = pl.method;
     if (pl.k == 0 || pl.total_pieces == 0) return IVP_OK; /* nothing covers any point */
-    if (pl.method == IVP_DENSE)
-        solve_dense(problem, &pl, ws, result);
-    else
-        solve_bnb(problem, &pl, ws, seed, result);
-    return IVP_OK;
+    rc = pl.method == IVP_DENSE ? solve_dense(problem, &pl, ws, result) : solve_bnb(problem, &pl, ws, seed, result);
+    if (rc != IVP_OK) {
+        memset(result, 0, sizeof *result);
+        result->method = pl.method;
+    }
+    return rc;
 }

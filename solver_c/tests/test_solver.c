@@ -129,6 +129,21 @@ static void test_argument_errors(void) {
     CHECK(ivp_solve(&p, seed, NULL, ws, n, &r) == IVP_ERR_SEED, "seed outside");
     seed[0] = 3;
     CHECK(ivp_solve(&p, seed, NULL, ws, n, &r) == IVP_OK && r.index[0] == 9, "seed inside");
+    /* a NaN coefficient is refused by every method, not silently solved around */
+    ivp_function two[2] = {f[0], f[0]};
+    ivp_problem p2 = {1, vars, 2, two};
+    c[1] = NAN;
+    for (int m = 0; m < 3; m++) {
+        ivp_options opt;
+        memset(&opt, 0, sizeof opt);
+        opt.method = (ivp_method)m;
+        CHECK(ivp_solve(&p, NULL, &opt, ws, n, &r) == IVP_ERR_NUMBER && r.found == 0, "NaN, k=1, method %d", m);
+        size_t n2 = ivp_workspace_size(&p2, &opt);
+        void *ws2 = malloc(n2);
+        CHECK(ivp_solve(&p2, NULL, &opt, ws2, n2, &r) == IVP_ERR_NUMBER, "NaN, k=2, method %d", m);
+        free(ws2);
+    }
+    c[1] = 0;
     free(ws);
     CHECK(ivp_validate(NULL) == IVP_ERR_ARGUMENT, "NULL problem");
     CHECK(strlen(ivp_strerror(IVP_ERR_SEED)) > 0, "message");
