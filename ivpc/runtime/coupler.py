@@ -28,15 +28,21 @@ def _notes_of(f: IvPFunction) -> list[str]:
     return [str(n) for n in notes] if isinstance(notes, list) else []
 
 
+def _extremes(lo: npt.NDArray[np.int32], hi: npt.NDArray[np.int32], coef: FloatArray) -> tuple[FloatArray, FloatArray]:
+    """Per-piece min and max: intercept plus, per variable, the slope times the end it favours."""
+    slopes = coef[:, :-1]
+    negative = slopes < 0
+    at_lo = slopes * lo
+    at_hi = slopes * hi
+    intercept = coef[:, -1]
+    highest: FloatArray = np.where(negative, at_lo, at_hi).sum(axis=1) + intercept
+    lowest: FloatArray = np.where(negative, at_hi, at_lo).sum(axis=1) + intercept
+    return lowest, highest
+
+
 def piece_extremes(f: IvPFunction) -> tuple[FloatArray, FloatArray]:
     """Each piece's minimum and maximum over its own box (IvPBox::minVal / maxVal, degree 1)."""
-    slopes = f.coef[:, :-1]
-    intercept = f.coef[:, -1]
-    at_lo = slopes * f.lo
-    at_hi = slopes * f.hi
-    highest = np.where(slopes < 0, at_lo, at_hi).sum(axis=1) + intercept
-    lowest = np.where(slopes < 0, at_hi, at_lo).sum(axis=1) + intercept
-    return lowest.astype(np.float64), highest.astype(np.float64)
+    return _extremes(f.lo, f.hi, f.coef)
 
 
 def value_range(f: IvPFunction) -> tuple[float, float] | None:
@@ -45,6 +51,27 @@ def value_range(f: IvPFunction) -> tuple[float, float] | None:
         return None
     lowest, highest = piece_extremes(f)
     return float(lowest.min()), float(highest.max())
+
+
+def _normalized_coef(
+    lo: npt.NDArray[np.int32], hi: npt.NDArray[np.int32], coef: FloatArray, base: float, span: float,
+    quirks: Quirks, notes: list[str],
+) -> FloatArray:
+    """PDMap::normalize on the coefficient array (a new array; the input is left alone)."""
+    out = coef.copy()
+    if coef.shape[0] == 0:
+        return out
+    lowest, highest = _extremes(lo, hi, coef)
+    low, high = float(lowest.min()), float(highest.max())
+    if high - low > 0:
+        out[:, -1] += base - low
+        out *= span / (high - low)
+    elif quirks is Quirks.FIXED:
+        out[:, :-1] = 0.0
+        out[:, -1] = base + span
+    else:
+        notes.append(f"upstream quirk: a constant function is not normalized (kept at {high:g})")
+    return out
 
 
 def normalize(
@@ -57,24 +84,14 @@ def normalize(
     span/(max-min), so for base != 0 the range is really [base*k, base*k + span]; kept as is.
     A constant function is returned unchanged upstream (quirk 2: it keeps its raw utility);
     FIXED sets it to the constant base+span, i.e. "every point is as good as the best".
+    The copy shares the interval arrays with `f` (builders never modify arrays in place).
     """
-    extent = value_range(f)
-    coef = f.coef.copy()
     notes = _notes_of(f)
-    if extent is not None:
-        low, high = extent
-        if high - low > 0:
-            coef[:, -1] += base - low
-            coef *= span / (high - low)
-        elif quirks is Quirks.FIXED:
-            coef[:, :-1] = 0.0
-            coef[:, -1] = base + span
-        else:
-            notes.append(f"upstream quirk: a constant function is not normalized (kept at {high:g})")
+    coef = _normalized_coef(f.lo, f.hi, f.coef, base, span, quirks, notes)
     return IvPFunction(
         domain=f.domain,
-        lo=f.lo.copy(),
-        hi=f.hi.copy(),
+        lo=f.lo,
+        hi=f.hi,
         coef=coef,
         degree=f.degree,
         pwt=f.pwt,
@@ -84,40 +101,67 @@ def normalize(
     )
 
 
-def couple_raw(first: IvPFunction, second: IvPFunction, *, context: str = "") -> BuildResult:
-    """The product function without any normalization (OF_Coupler::coupleRaw)."""
+def _coupling_errors(first: IvPFunction, second: IvPFunction) -> BuildError | None:
     errors: list[str] = []
     if first.degree != second.degree:
         errors.append(f"the functions have different degrees ({first.degree} and {second.degree})")
     shared = sorted(set(first.domain.names) & set(second.domain.names))
     if shared:
         errors.append(f"the functions share domain variables {shared}; coupling needs disjoint ones")
-    if errors:
-        return BuildError("OF_Coupler", tuple(errors))
+    return BuildError("OF_Coupler", tuple(errors)) if errors else None
+
+
+def _product(
+    first: IvPFunction, first_coef: FloatArray, second: IvPFunction, second_coef: FloatArray
+) -> tuple[npt.NDArray[np.int32], npt.NDArray[np.int32], FloatArray]:
+    """Pair (i, j) = piece i of the first function with piece j of the second, j fastest: the
+    intervals side by side and the linear functions summed (what intersecting them gives)."""
     count_first, count_second = first.pieces, second.pieces
     dims_first = first.domain.size
-    # Pair (i, j) is piece i of the first function with piece j of the second, j fastest.
-    lo = np.hstack([np.repeat(first.lo, count_second, axis=0), np.tile(second.lo, (count_first, 1))])
-    hi = np.hstack([np.repeat(first.hi, count_second, axis=0), np.tile(second.hi, (count_first, 1))])
-    slopes = np.hstack(
-        [np.repeat(first.coef[:, :dims_first], count_second, axis=0), np.tile(second.coef[:, :-1], (count_first, 1))]
-    )
-    intercept = np.repeat(first.coef[:, -1], count_second) + np.tile(second.coef[:, -1], count_first)
+    pairs = count_first * count_second
+    dims = dims_first + second.domain.size
+    lo = np.empty((pairs, dims), dtype=np.int32)
+    hi = np.empty((pairs, dims), dtype=np.int32)
+    coef = np.empty((pairs, dims + 1), dtype=np.float64)
+    # Filled through (first, second, ...) views by broadcasting: no temporaries.
+    for out, a, b in ((lo, first.lo, second.lo), (hi, first.hi, second.hi)):
+        grid = out.reshape(count_first, count_second, dims)
+        grid[:, :, :dims_first] = a[:, None, :]
+        grid[:, :, dims_first:] = b[None, :, :]
+    grid_coef = coef.reshape(count_first, count_second, dims + 1)
+    grid_coef[:, :, :dims_first] = first_coef[:, None, :-1]
+    grid_coef[:, :, dims_first:dims] = second_coef[None, :, :-1]
+    grid_coef[:, :, dims] = first_coef[:, None, -1] + second_coef[None, :, -1]
+    return lo, hi, coef
+
+
+def _coupled_function(
+    first: IvPFunction, second: IvPFunction, lo: npt.NDArray[np.int32], hi: npt.NDArray[np.int32],
+    coef: FloatArray, notes: list[str], context: str,
+) -> IvPFunction:
     domain = IvPDomain(first.domain.vars + second.domain.vars)
-    notes = _notes_of(first) + _notes_of(second)
     if first.pieces == 0 or second.pieces == 0:
         notes.append("an input function has no pieces, so the coupled function has none (infeasible)")
     return IvPFunction(
         domain=domain,
-        lo=lo.astype(np.int32),
-        hi=hi.astype(np.int32),
-        coef=np.column_stack([slopes, intercept]).astype(np.float64),
+        lo=lo,
+        hi=hi,
+        coef=coef,
         degree=first.degree,
         context=context or first.context,
         # The coupled PDMap keeps the default gelbox (whole domain): a single grid cell.
         grid=tuple(v.points - 1 for v in domain.vars),
         extra={"notes": notes},
     )
+
+
+def couple_raw(first: IvPFunction, second: IvPFunction, *, context: str = "") -> BuildResult:
+    """The product function without any normalization (OF_Coupler::coupleRaw)."""
+    problem = _coupling_errors(first, second)
+    if problem is not None:
+        return problem
+    lo, hi, coef = _product(first, first.coef, second, second.coef)
+    return _coupled_function(first, second, lo, hi, coef, _notes_of(first) + _notes_of(second), context)
 
 
 def couple(
@@ -141,14 +185,16 @@ def couple(
             errors.append(f"{name} must be a positive number, got {weight!r}")
     if errors:
         return BuildError("OF_Coupler", tuple(errors))
-    coupled = couple_raw(
-        normalize(first, 0.0, first_weight, quirks=quirks),
-        normalize(second, 0.0, second_weight, quirks=quirks),
-        context=context,
-    )
-    if isinstance(coupled, BuildError) or not normalize_result:
-        return coupled
-    return normalize(coupled, 0.0, 100.0, quirks=quirks)
+    problem = _coupling_errors(first, second)
+    if problem is not None:
+        return problem
+    notes = _notes_of(first) + _notes_of(second)
+    first_coef = _normalized_coef(first.lo, first.hi, first.coef, 0.0, first_weight, quirks, notes)
+    second_coef = _normalized_coef(second.lo, second.hi, second.coef, 0.0, second_weight, quirks, notes)
+    lo, hi, coef = _product(first, first_coef, second, second_coef)
+    if normalize_result:
+        coef = _normalized_coef(lo, hi, coef, 0.0, 100.0, quirks, notes)
+    return _coupled_function(first, second, lo, hi, coef, notes, context)
 
 
 def evaluate_on_grid(f: IvPFunction) -> tuple[FloatArray, npt.NDArray[np.int32]]:
