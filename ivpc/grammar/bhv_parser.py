@@ -602,12 +602,7 @@ class _BhvReader:
         self._handle(p)
 
     def _open_brace(self, p: _Piece) -> None:
-        if self.mode == "top" or self.mode == "misc-defined-ish":
-            self.mode = "misc-defining"
-            self.misc_start = self.span(p)
-        elif self.mode == "set-defined-ish":
-            # A `{` after a closed set block closes the set (blank-like) and opens a misc block.
-            self._finish_set(None, None)
+        if self.mode == "top":
             self.mode = "misc-defining"
             self.misc_start = self.span(p)
         elif self.mode == "bhv-declared":

@@ -264,3 +264,12 @@ def test_grammar_classifies_corpus_lines_as_the_helm_does() -> None:
             assert item.kind == expected, (path, item.number, code)
             checked += 1
     assert checked > 1000
+
+
+def test_open_brace_right_after_a_closed_block_is_unexpected() -> None:
+    # Only the top level opens a misc block; right after `}` of a set block the helm is still in
+    # its "defined-ish" state, where `{` is an error.
+    _, diags = parse("set MODE = A {\n  X = 1\n}\n{\n}\n")
+    assert diags[0] == ("P052", 4)
+    _, diags = parse("set MODE = A {\n  X = 1\n}\n\n{\n}\n")
+    assert diags == []
