@@ -638,6 +638,7 @@ class Interpreter:
         self.depth = 0
         self.reported: set[tuple[str, int, str]] = set()
         self.environment_reads: dict[str, int] = {}
+        self.unknown_assignments: list[tuple[str, Diagnostic]] = []
 
     # ---- reporting ----------------------------------------------------------------------
     def report(self, code: Code, line: int, message: str, hint: str) -> None:
@@ -799,6 +800,22 @@ class Interpreter:
                 self.do_assignment(name, token)
             return 0
         command = words[0].text
+        leading: list[str] = []  # words the command word itself expanded to, after the first
+        if "$" in command or "`" in command or "'" in command or '"' in command:
+            expanded_command = self.expand_fields(words[0])
+            if isinstance(expanded_command, Unknown) or not expanded_command:
+                self.report(
+                    VALUE_NOT_EVALUATED,
+                    node.line,
+                    f"the command {command} cannot be evaluated; the line is not translated",
+                    "pin the variable with --set NAME=VALUE",
+                )
+                return None
+            command, leading = expanded_command[0], expanded_command[1:]
+        if command == "ivpc" and leading[:1] == ["nsplug"]:
+            command, leading = "nsplug", leading[1:]
+        elif command == "ivpc" and len(words) > 1 and words[1].text == "nsplug":
+            command, words = "nsplug", words[1:]
         if command in ("export", "local", "declare", "readonly", "typeset"):
             for token in words[1:]:
                 m = re.match(r"([A-Za-z_][A-Za-z0-9_]*)=", token.text)
@@ -837,8 +854,12 @@ class Interpreter:
                 return None
             self.cwd = os.path.normpath(os.path.join(self.cwd, target))
             return 0
+        if command in ("command", "which", "type", "hash") and len(words) > 1:
+            # "is nsplug installed?": the translation is what the script does when it is
+            asked = words[-1].text
+            return 0 if asked in ("nsplug", "ivpc") else None
         if command == "nsplug" or command.endswith("/nsplug"):
-            fields: list[str | Unknown] = []
+            fields: list[str | Unknown] = list(leading)
             for token in words[1:]:
                 expanded = self.expand_fields(token)
                 if isinstance(expanded, Unknown):
@@ -890,11 +911,13 @@ class Interpreter:
             return
         value = self.expand_word(Token("word", raw, token.line), split=False)
         if isinstance(value, Unknown):
-            self.report(
-                VALUE_NOT_EVALUATED,
-                token.line,
-                f"{name}={raw} cannot be evaluated ({value.reason})",
-                f"pin it: --set {name}=VALUE",
+            # reported at the end, and only when an nsplug command reads the variable
+            self.unknown_assignments.append(
+                (name, VALUE_NOT_EVALUATED(
+                    f"{name}={raw} cannot be evaluated ({value.reason})",
+                    Span(file=self.display(self.file), line=token.line),
+                    hint=f"pin it: --set {name}=VALUE",
+                ))
             )
         if append:
             old = self.vars.get(name, "")
@@ -1137,6 +1160,8 @@ class Interpreter:
             return self.variable(m.group(0), line), m.end()
         if i + 1 < len(raw):
             special = raw[i + 1]
+            if special == "0":
+                return self.script, i + 2
             if special.isdigit():
                 k = int(special)
                 return (self.positional[k - 1] if 0 < k <= len(self.positional) else ""), i + 2
@@ -1335,6 +1360,7 @@ def run_script(script: str, pinned: dict[str, str] | None = None) -> ScriptResul
     used_in_nsplug = set()
     for call in result.calls:
         used_in_nsplug.update(re.findall(r"\$\{?([A-Za-z_][A-Za-z0-9_]*)", call.text))
+    result.diagnostics += [d for name, d in interpreter.unknown_assignments if name in used_in_nsplug]
     for name, line in sorted(interpreter.environment_reads.items()):
         if name in used_in_nsplug and name not in interpreter.assigned:
             result.diagnostics.append(
