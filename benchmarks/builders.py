@@ -4,7 +4,7 @@
 
 Domain course:0:359:360, speed:0:4:21 (the upstream benchmark's, upstream-runtime.md §8.2).
 Each case is timed `runs` times over `iterations` builds with varying summits; min and median
-per build are printed. For reference, upstream's C++ toolbox built 5 coupled course x speed
+per build are printed, as wall and CPU (process) time. For reference, upstream's C++ toolbox built 5 coupled course x speed
 functions in ~100 us (-Os) on the same kind of machine, i.e. ~20 us per coupled function.
 """
 
@@ -29,16 +29,20 @@ UPSTREAM_COUPLED_US = 100.2 / 5
 
 
 def timed(label: str, build: Callable[[int], object], runs: int, iterations: int) -> float:
-    per_build: list[float] = []
+    """Wall and CPU time per build (CPU time is less disturbed by other load on the machine)."""
+    wall: list[float] = []
+    cpu: list[float] = []
     for _ in range(runs):
-        start = time.perf_counter()
+        start, start_cpu = time.perf_counter(), time.process_time()
         for i in range(iterations):
             result = build(i)
             if isinstance(result, BuildError):
                 raise SystemExit(f"{label}: {result}")
-        per_build.append((time.perf_counter() - start) / iterations * 1e6)
-    median = statistics.median(per_build)
-    print(f"{label:58s} min {min(per_build):9.1f} us   median {median:9.1f} us")
+        wall.append((time.perf_counter() - start) / iterations * 1e6)
+        cpu.append((time.process_time() - start_cpu) / iterations * 1e6)
+    median = statistics.median(cpu)
+    print(f"{label:56s} wall min {min(wall):8.1f} med {statistics.median(wall):8.1f} us"
+          f" | cpu min {min(cpu):8.1f} med {median:8.1f} us")
     return median
 
 
@@ -74,7 +78,7 @@ def main() -> None:
           lambda i: zaic_peak(HELM, "course", [PeakComponent(i % 360, 10, 170, 25)], wrap=True), runs, n)
     timed("ZAIC_PEAK course, 2 summits summed (Waypoint)", waypoint_course, runs, n)
     median = timed("coupled course x speed (2 ZAIC_PEAK + couple)", coupled, runs, n)
-    print(f"{'':58s} = {median / UPSTREAM_COUPLED_US:.1f}x upstream C++ (~{UPSTREAM_COUPLED_US:.0f} us)")
+    print(f"{'':56s} cpu median = {median / UPSTREAM_COUPLED_US:.1f}x upstream C++ (~{UPSTREAM_COUPLED_US:.0f} us)")
 
     uniform = ReflectorSpec(uniform_piece=(8, 1))  # 45 x 21 = 945 pieces
     smart = ReflectorSpec(uniform_amount=500, smart_amount=1000 - 450)  # 450 uniform + 550 splits
