@@ -152,7 +152,7 @@ static int32_t shift_for(int64_t width) {
 }
 
 /* Initial cell width per dimension: the harmonic-mean piece width (it follows the small
- * pieces, which are the ones that make branching wide), rounded down to a power of two. */
+ * pieces, which are the ones that make branching wide), rounded up to a power of two. */
 static void auto_shifts(const ivp_problem *p, plan_t *pl) {
     const int32_t dim = pl->dim;
     double inv_sum[IVP_MAX_DIM] = {0};
@@ -165,6 +165,7 @@ static void auto_shifts(const ivp_problem *p, plan_t *pl) {
     for (int32_t d = 0; d < dim; d++) {
         double mean_width = inv_sum[d] > 0.0 ? (double)pl->total_pieces / inv_sum[d] : (double)pl->pts[d];
         pl->shift[d] = shift_for((int64_t)mean_width);
+        if (((int64_t)1 << pl->shift[d]) < (int64_t)mean_width) pl->shift[d]++;
     }
 }
 
