@@ -795,15 +795,15 @@ class Interpreter:
         assignments: list[tuple[str, Token]] = []
         while words and (m := re.match(r"([A-Za-z_][A-Za-z0-9_]*)(\+?)=", words[0].text)):
             assignments.append((m.group(1) + m.group(2), words.pop(0)))
-        if not words:
-            for name, token in assignments:
-                self.do_assignment(name, token)
-            return 0
-        command = words[0].text
         leading: list[str] = []  # words the command word itself expanded to, after the first
-        if "$" in command or "`" in command or "'" in command or '"' in command:
+        command = ""
+        # bash: a command word that expands to nothing is dropped; the next word is the command
+        while words:
+            command = words[0].text
+            if not any(c in command for c in "$`'\""):
+                break
             expanded_command = self.expand_fields(words[0])
-            if isinstance(expanded_command, Unknown) or not expanded_command:
+            if isinstance(expanded_command, Unknown):
                 self.report(
                     VALUE_NOT_EVALUATED,
                     node.line,
@@ -811,7 +811,14 @@ class Interpreter:
                     "pin the variable with --set NAME=VALUE",
                 )
                 return None
-            command, leading = expanded_command[0], expanded_command[1:]
+            if expanded_command:
+                command, leading = expanded_command[0], expanded_command[1:]
+                break
+            words.pop(0)
+        if not words:  # only assignments (or words that expanded to nothing): they set variables
+            for name, token in assignments:
+                self.do_assignment(name, token)
+            return 0
         if command == "ivpc" and leading[:1] == ["nsplug"]:
             command, leading = "nsplug", leading[1:]
         elif command == "ivpc" and len(words) > 1 and words[1].text == "nsplug":

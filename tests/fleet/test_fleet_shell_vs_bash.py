@@ -1,0 +1,83 @@
+"""The launch-script reader expands words as bash does: random scripts, bash as the oracle.
+
+Each generated script assigns variables (literals, references, defaults, arithmetic, quoting)
+and ends with an nsplug command; bash runs it with `nsplug` defined as a function that prints its
+arguments, and the reader must find exactly those arguments.
+"""
+
+from __future__ import annotations
+
+import shutil
+import subprocess
+from pathlib import Path
+
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+from ivpc.fleet.shell import run_script
+
+pytestmark = pytest.mark.skipif(shutil.which("bash") is None, reason="needs bash as the oracle")
+
+LITERAL = st.text(alphabet="abcXYZ019,.:=-_/", min_size=0, max_size=6)
+NAMES = ["A", "B", "C"]
+
+
+@st.composite
+def word(draw: st.DrawFn, defined: list[str]) -> str:
+    parts = []
+    for _ in range(draw(st.integers(min_value=1, max_value=3))):
+        kind = draw(st.sampled_from(["lit", "ref", "brace", "default", "alt", "arith", "space"]))
+        name = draw(st.sampled_from(NAMES))
+        if kind == "lit":
+            parts.append(draw(LITERAL))
+        elif kind == "ref" and name in defined:
+            parts.append(f"${name}")
+        elif kind == "brace":
+            parts.append(f"${{{name}}}")
+        elif kind == "default":
+            parts.append(f"${{{name}:-{draw(LITERAL).replace('}', '')}}}")
+        elif kind == "alt":
+            parts.append(f"${{{name}:+{draw(LITERAL)}}}")
+        elif kind == "arith":
+            parts.append(f"$((N*{draw(st.integers(min_value=-5, max_value=5))}+7/2))")
+        elif kind == "space":
+            parts.append(" ")
+    text = "".join(parts)
+    quoting = draw(st.sampled_from(["none", "double", "single-literal"]))
+    if quoting == "double":
+        return f'"{text}"'
+    if quoting == "single-literal":
+        return "'" + text.replace("'", "") + "'"
+    return text.replace(" ", "\\ ") if draw(st.booleans()) else text
+
+
+@st.composite
+def script(draw: st.DrawFn) -> str:
+    lines = [f"N={draw(st.integers(min_value=-3, max_value=9))}"]
+    defined: list[str] = []
+    for _ in range(draw(st.integers(min_value=1, max_value=4))):
+        name = draw(st.sampled_from(NAMES))
+        lines.append(f"{name}={draw(word(defined))}")
+        defined.append(name)
+    args = " ".join(f"M{i}={draw(word(defined))}" for i in range(draw(st.integers(min_value=1, max_value=3))))
+    unquoted = draw(st.sampled_from(NAMES))
+    lines.append(f"nsplug in.moos out.moos -f {args} ${unquoted}")
+    return "\n".join(lines) + "\n"
+
+
+def _bash_args(text: str, folder: Path) -> list[str]:
+    prelude = "nsplug() { for a in \"$@\"; do printf '%s\\0' \"$a\"; done; }\n"
+    done = subprocess.run(["bash", "-c", prelude + text], cwd=folder, capture_output=True, timeout=30, env={})
+    assert done.returncode == 0, done.stderr
+    return done.stdout.decode().split("\0")[:-1]
+
+
+@settings(max_examples=150, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+@given(text=script())
+def test_reader_expands_words_as_bash_does(tmp_path: Path, text: str) -> None:
+    path = tmp_path / "launch.sh"
+    path.write_text(text)
+    calls = run_script(str(path)).calls
+    assert len(calls) == 1
+    assert list(calls[0].words) == _bash_args(text, tmp_path), text
