@@ -402,7 +402,8 @@ def _carve(lo: IntArray, hi: IntArray, region: IndexBox) -> tuple[list[IntArray]
 
 def _directed(lo: IntArray, hi: IntArray, refinement: Refinement) -> tuple[IntArray, IntArray]:
     keep_lo, keep_hi = _carve(lo, hi, refinement.region)
-    tiles_lo, tiles_hi = tile(refinement.region, refinement.piece)
+    extent = tuple(b - a + 1 for a, b in zip(refinement.region.lo, refinement.region.hi, strict=True))
+    tiles_lo, tiles_hi = tile(refinement.region, tuple(min(e, x) for e, x in zip(refinement.piece, extent, strict=True)))
     keep_lo.append(tiles_lo)
     keep_hi.append(tiles_hi)
     return np.concatenate(keep_lo), np.concatenate(keep_hi)
@@ -539,7 +540,8 @@ def reflect(domain: IvPDomain, fn: UnderlyingFunction, spec: ReflectorSpec | Non
         return BuildError("OF_Reflector", tuple(errors))
     points = tuple(v.points for v in domain.vars)
     universe = IndexBox(tuple(0 for _ in points), tuple(p - 1 for p in points))
-    edges = spec.uniform_piece or uniform_edges(points, spec.uniform_amount)
+    edges = tuple(min(e, p) for e, p in zip(spec.uniform_piece or uniform_edges(points, spec.uniform_amount), points,
+                                            strict=True))
     lo, hi = tile(universe, edges)
     gel = spec.uniform_grid or edges
     grid = tuple(min(g, p) - 1 for g, p in zip(gel, points, strict=True))
@@ -658,7 +660,8 @@ def parse_reflector_spec(domain: IvPDomain, text: str) -> ReflectorSpec | BuildE
             errors.append(parsed)
             return None
         by_name, _ = parsed
-        return tuple(int(by_name[v.name][0]) if v.name in by_name else v.points for v in domain.vars)
+        # A size beyond the variable's extent means one piece along it.
+        return tuple(min(int(by_name[v.name][0]), v.points) if v.name in by_name else v.points for v in domain.vars)
 
     def region(value: str) -> IndexBox | None:
         parsed = _parse_box_spec(domain, value, interval=True)
@@ -685,7 +688,7 @@ def parse_reflector_spec(domain: IvPDomain, text: str) -> ReflectorSpec | BuildE
     def number(name: str, value: str, kind: type[int] | type[float]) -> None:
         try:
             values[name] = kind(float(value)) if kind is int else float(value)
-        except ValueError:
+        except (ValueError, OverflowError):
             errors.append(f"{name} must be a number, got {value!r}")
 
     def flag(name: str, value: str) -> None:

@@ -160,6 +160,12 @@ def _non_finite(names_values: dict[str, float]) -> list[str]:
             if not math.isfinite(value)]
 
 
+def _bounded(index: float, points: int) -> float:
+    """An index computed in floats, kept just outside [0, points) so a huge (even infinite)
+    parameter can be converted to int; the callers clip to the domain anyway."""
+    return min(max(index, -1.0), float(points + 1))
+
+
 def _c_int(value: float) -> int:
     """C's `(int)` cast: truncation toward zero (upstream index arithmetic depends on it)."""
     return int(math.trunc(value))
@@ -308,16 +314,27 @@ def extract_pieces(values: FloatArray, quirks: Quirks = Quirks.UPSTREAM) -> Line
     )
 
 
+def _finite_or_error(builder: str, f: IvPFunction) -> BuildResult:
+    """Extreme parameters (utilities near the float limit, sub-normal widths) can overflow;
+    such a function is useless to the solver, so it is reported instead of returned."""
+    if np.all(np.isfinite(f.coef)):
+        return f
+    return BuildError(builder, ("the parameters are too extreme to compute utilities (numeric overflow)",))
+
+
 def _function_from_values(
-    var: DomainVar, values: FloatArray, quirks: Quirks, context: str, notes: list[str]
-) -> IvPFunction:
+    builder: str, var: DomainVar, values: FloatArray, quirks: Quirks, context: str, notes: list[str]
+) -> BuildResult:
+    if not np.all(np.isfinite(values)):
+        return BuildError(builder, ("the parameters are too extreme to compute utilities (numeric overflow)",))
     pieces = extract_pieces(values, quirks)
     if pieces.out_of_order:
         notes.append("upstream quirk: the last grid point's piece is listed before its neighbour")
     if var.points == 1 and quirks is Quirks.UPSTREAM:
         notes.append("upstream quirk: a one-point domain gives a function with no pieces (infeasible)")
-    return one_var_function(
-        var, pieces.lo, pieces.hi, pieces.slope, pieces.intercept, context=context, notes=notes
+    return _finite_or_error(
+        builder,
+        one_var_function(var, pieces.lo, pieces.hi, pieces.slope, pieces.intercept, context=context, notes=notes),
     )
 
 
@@ -445,14 +462,17 @@ def _combine(
     summit_insist: bool,
 ) -> FloatArray:
     total: FloatArray | None = None
-    for component in components:
-        u = peak_component_values(var, component, wrap=wrap, summit_insist=summit_insist)
-        if total is None:
-            total = u
-        elif combine == "max":
-            total = np.maximum(total, u)
-        else:
-            total = total + u  # component order, as upstream sums
+    # Extreme parameters may overflow to inf/NaN; the caller checks the result, so numpy's
+    # warnings would only be noise on the user's terminal.
+    with np.errstate(all="ignore"):
+        for component in components:
+            u = peak_component_values(var, component, wrap=wrap, summit_insist=summit_insist)
+            if total is None:
+                total = u
+            elif combine == "max":
+                total = np.maximum(total, u)
+            else:
+                total = total + u  # component order, as upstream sums
     assert total is not None
     return total
 
@@ -484,7 +504,7 @@ def zaic_peak(
     if isinstance(checked, BuildError):
         return checked
     values = _combine(found, checked, wrap=wrap, combine=combine, summit_insist=summit_insist)
-    return _function_from_values(found, values, quirks, context, notes)
+    return _function_from_values("ZAIC_PEAK", found, values, quirks, context, notes)
 
 
 # ---------------------------------------------------------------------------------------------
@@ -538,9 +558,9 @@ def _hleq_setup(
             return 0
         if quirks is Quirks.UPSTREAM:
             # Upstream forgets to subtract the domain low (right only when low == 0).
-            raw = _c_int(value / delta + 0.5)
+            raw = _c_int(_bounded(value / delta + 0.5, n))
         else:
-            raw = int(math.floor((value - found.low) / delta + 0.5))
+            raw = int(math.floor(_bounded((value - found.low) / delta + 0.5, n)))
         return min(max(raw, 0), n - 1)
 
     if quirks is Quirks.UPSTREAM and found.low != 0:
@@ -550,7 +570,8 @@ def _hleq_setup(
     else:
         one, two = index(summit), index(summit + basewidth)
     two = max(one, two)
-    ramp_points = _c_int((basewidth + delta / 2) / delta) if delta > 0 else 0
+    # The ramp length may exceed the domain (a gentle slope); only infinity needs a bound.
+    ramp_points = _c_int(min((basewidth + delta / 2) / delta, 1e15)) if delta > 0 else 0
     if quirks is Quirks.FIXED:
         # Upstream takes the ramp length from the rounded basewidth, not from the rounded end
         # points, so the ramp can stop short of maxutil or dip a step below minutil.
@@ -591,7 +612,7 @@ def zaic_leq(
         pieces.add(one + 1, two, down, base)
     if two < n - 1:
         pieces.add(two + 1, n - 1, -HLEQ_TIE_BREAK, s.minutil)
-    return pieces.function(s.var, context=context, notes=s.notes)
+    return _finite_or_error("ZAIC_LEQ", pieces.function(s.var, context=context, notes=s.notes))
 
 
 def zaic_heq(
@@ -631,7 +652,7 @@ def zaic_heq(
         pieces.add(one, two - 1, up, base)
     if one > 0:
         pieces.add(0, one - 1, HLEQ_TIE_BREAK, s.minutil)
-    return pieces.function(s.var, context=context, notes=s.notes)
+    return _finite_or_error("ZAIC_HEQ", pieces.function(s.var, context=context, notes=s.notes))
 
 
 # ---------------------------------------------------------------------------------------------
@@ -755,7 +776,7 @@ def zaic_spd(
     pieces, overlap = pieces_from_vertices(vertices, quirks)
     if overlap:
         notes.append("upstream quirk: adjacent vertices give two pieces that share a grid point")
-    return pieces.function(found, context=context, notes=notes)
+    return _finite_or_error("ZAIC_SPD", pieces.function(found, context=context, notes=notes))
 
 
 # ---------------------------------------------------------------------------------------------
@@ -869,4 +890,4 @@ def zaic_hdg(
     ldelta_util = clamp("ldelta_util", ldelta_util, lminutil, maxutil)
     hdelta_util = clamp("hdelta_util", hdelta_util, hminutil, maxutil)
     values = zaic_hdg_values(found, wrapped, ldelta, hdelta, ldelta_util, hdelta_util, lminutil, hminutil, maxutil)
-    return _function_from_values(found, values, quirks, context, notes)
+    return _function_from_values("ZAIC_HDG", found, values, quirks, context, notes)

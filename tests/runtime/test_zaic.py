@@ -421,3 +421,9 @@ def test_vectorised_extraction_equals_the_point_by_point_rule(values: list[float
     got = extract_pieces(np.asarray(values, dtype=np.float64))
     pieces = list(zip(got.lo.tolist(), got.hi.tolist(), got.slope.tolist(), got.intercept.tolist(), strict=True))
     assert pieces == naive_extraction(values)
+
+
+def test_leq_ramp_longer_than_the_domain_keeps_its_slope() -> None:
+    # basewidth 100 m/s is 500 grid steps: the ramp leaves the domain at a gentle slope.
+    f = built(zaic_leq(HELM, "speed", 1, 100))
+    assert f.coef[-1, 0] == pytest.approx(-100 / 500)
