@@ -891,3 +891,68 @@ def zaic_hdg(
     hdelta_util = clamp("hdelta_util", hdelta_util, hminutil, maxutil)
     values = zaic_hdg_values(found, wrapped, ldelta, hdelta, ldelta_util, hdelta_util, lminutil, hminutil, maxutil)
     return _function_from_values("ZAIC_HDG", found, values, quirks, context, notes)
+
+
+# ---------------------------------------------------------------------------------------------
+# ZAIC_Vector (§3.6)
+
+
+def nearest_index(var: DomainVar, value: float) -> int:
+    """IvPDomain::getDiscreteVal with snap 2: the nearest grid index, exact halves rounding down
+    (computed as the ceiling of ((value - delta/2) - low)/delta), clipped to the domain."""
+    if value <= var.low or var.points <= 1:
+        return 0
+    if value >= var.high:
+        return var.points - 1
+    return min(max(math.ceil(((value - var.delta / 2) - var.low) / var.delta), 0), var.points - 1)
+
+
+def zaic_vector(
+    domain: IvPDomain,
+    var: str,
+    values: Sequence[float],
+    utilities: Sequence[float],
+    *,
+    context: str = "",
+) -> BuildResult:
+    """ZAIC_Vector: a piecewise-linear preference through (value, utility) points.
+
+    Each value snaps to its nearest grid index; utilities landing on one index are averaged;
+    the first and last utilities extend to the ends of the domain; consecutive vertices are
+    joined by pieces (each but the first starting one past its left vertex). Points are taken
+    in order of their grid index.
+    """
+    found = _find_var("ZAIC_Vector", domain, var)
+    if isinstance(found, BuildError):
+        return found
+    errors: list[str] = []
+    if len(values) != len(utilities):
+        errors.append(f"{len(values)} domain values but {len(utilities)} utilities")
+    if not values:
+        errors.append("at least one (value, utility) point is needed")
+    if any(not math.isfinite(v) for v in [*values, *utilities]):
+        errors.append("values and utilities must be finite numbers")
+    if errors:
+        return BuildError("ZAIC_Vector", tuple(errors))
+    sums: dict[int, float] = {}
+    counts: dict[int, int] = {}
+    for value, utility in zip(values, utilities, strict=True):
+        index = nearest_index(found, value)
+        sums[index] = sums.get(index, 0.0) + utility
+        counts[index] = counts.get(index, 0) + 1
+    vertices = [(index, sums[index] / counts[index]) for index in sorted(sums)]
+    notes: list[str] = []
+    if len(vertices) < len(values):
+        notes.append("several points snap to one grid index; their utilities are averaged")
+    if vertices[0][0] != 0:
+        vertices.insert(0, (0, vertices[0][1]))
+    if vertices[-1][0] != found.points - 1:
+        vertices.append((found.points - 1, vertices[-1][1]))
+    pieces = PieceList.empty()
+    if len(vertices) == 1:
+        pieces.add(0, 0, 0.0, vertices[0][1])
+    for k in range(len(vertices) - 1):
+        (a, ua), (b, ub) = vertices[k], vertices[k + 1]
+        slope = (ub - ua) / (b - a)
+        pieces.add(a if k == 0 else a + 1, b, slope, ua - slope * a)
+    return _finite_or_error("ZAIC_Vector", pieces.function(found, context=context, notes=notes))

@@ -17,6 +17,7 @@ from ivpc.runtime.zaic import (
     PeakComponent,
     Quirks,
     extract_pieces,
+    nearest_index,
     zaic_hdg,
     zaic_hdg_values,
     zaic_heq,
@@ -24,6 +25,7 @@ from ivpc.runtime.zaic import (
     zaic_peak,
     zaic_peak_values,
     zaic_spd,
+    zaic_vector,
 )
 
 COURSE = DomainVar("course", 0, 359, 360)
@@ -427,3 +429,30 @@ def test_leq_ramp_longer_than_the_domain_keeps_its_slope() -> None:
     # basewidth 100 m/s is 500 grid steps: the ramp leaves the domain at a gentle slope.
     f = built(zaic_leq(HELM, "speed", 1, 100))
     assert f.coef[-1, 0] == pytest.approx(-100 / 500)
+
+
+def test_zaic_vector_joins_snapped_points_and_extends_the_ends() -> None:
+    f = built(zaic_vector(HELM, "speed", [1.0, 2.0, 2.05, 3.0], [20, 100, 60, 40]))
+    # 1.0 -> 5, 2.0 and 2.05 -> 10 (averaged to 80), 3.0 -> 15; ends extended flat.
+    assert_pieces(f, [(0, 5, 0, 20), (6, 10, 12, -40), (11, 15, -8, 160), (16, 20, 0, 40)])
+    assert (coverage(f) == 1).all()
+    # Exact halves snap down, as IvPDomain::getDiscreteVal does.
+    assert nearest_index(SPEED, 0.3) == 1 and nearest_index(SPEED, 0.31) == 2
+    assert isinstance(zaic_vector(HELM, "speed", [1.0], []), BuildError)
+
+
+@settings(max_examples=150, deadline=None)
+@given(data=st.data())
+def test_zaic_vector_passes_through_its_points(data: st.DataObject) -> None:
+    var = data.draw(domains())
+    xs = data.draw(st.lists(st.floats(var.low, var.high), min_size=1, max_size=12, unique=True))
+    us = data.draw(st.lists(st.floats(-100, 100), min_size=len(xs), max_size=len(xs)))
+    f = built(zaic_vector(IvPDomain((var,)), "x", xs, us))
+    assert (coverage(f) == 1).all()
+    values = piece_values(f)
+    by_index: dict[int, list[float]] = {}
+    for x, u in zip(xs, us, strict=True):
+        by_index.setdefault(nearest_index(var, x), []).append(u)
+    for index, group in by_index.items():
+        assert values[index] == pytest.approx(sum(group) / len(group), abs=1e-6)
+    assert values.min() >= min(us) - 1e-6 and values.max() <= max(us) + 1e-6

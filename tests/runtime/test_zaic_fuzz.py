@@ -18,6 +18,7 @@ from ivpc.runtime.zaic import (
     zaic_leq,
     zaic_peak,
     zaic_spd,
+    zaic_vector,
 )
 
 HELM = IvPDomain((DomainVar("course", 0, 359, 360), DomainVar("speed", 0, 4, 21)))
@@ -44,3 +45,4 @@ def test_no_exception_and_no_warning_for_any_parameters(
         check(zaic_leq(HELM, "speed", *args[:5], quirks=quirks))
         check(zaic_spd(HELM, "speed", *args, quirks=quirks))
         check(zaic_hdg(HELM, "course", *args, quirks=quirks))
+        check(zaic_vector(HELM, var, args[:4], args[4:]))
