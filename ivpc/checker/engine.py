@@ -1,0 +1,367 @@
+"""The check pipeline: targets -> (per vehicle) expansion + parse -> rules -> filtering.
+
+Rules are plain functions over the IR, grouped in tuples by what they read (`BHV_RULES` of
+ivpc.checker.structural, the parameter and semantic rules). The engine is the only place that
+knows the list, runs them, and applies configuration (enable/disable, severity overrides) and
+suppression comments. A rule that crashes becomes one internal-error diagnostic (so one bug does
+not hide every other finding); with IVPC_DEBUG=1 (set in the test suite) it raises instead.
+"""
+
+from __future__ import annotations
+
+import os
+import re
+from collections.abc import Callable, Iterable, Mapping, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from ivpc.checker.config import CheckConfig
+from ivpc.checker.suppress import apply_suppressions
+from ivpc.checker.targets import collect_targets
+from ivpc.diagnostics import Code, Diagnostic, Severity, sort_key
+from ivpc.ir.models import BehaviorFile, MoosFile, Param
+from ivpc.ir.span import Span
+
+RULE_CRASHED = Code(
+    "C900",
+    Severity.ERROR,
+    "internal error in a rule",
+    doc="""\
+## What it detects
+A rule of ivpc itself failed on this input.
+
+## Why it matters
+It is a bug in ivpc, not in your mission; the other rules still ran.
+
+## Example
+(none: please report the input.)
+
+## Fix
+Report it with the file that triggered it. `IVPC_DEBUG=1 ivpc check ...` shows the traceback.
+""",
+)
+
+FILE_UNREADABLE = Code(
+    "C003",
+    Severity.ERROR,
+    "file cannot be read",
+    doc="""\
+## What it detects
+A file named on the command line (or by a pHelmIvP `behaviors` line) that does not exist or
+cannot be read.
+
+## Why it matters
+Nothing in it can be checked; a pHelmIvP pointing at a missing behavior file leaves the helm
+without behaviors.
+
+## Example
+```
+behaviors = alpah.bhv
+```
+
+## Fix
+Correct the path.
+""",
+)
+
+
+@dataclass(frozen=True)
+class MissionContext:
+    """What a .bhv is checked against when a .moos file names it: the helm and the other apps."""
+
+    moos: MoosFile
+
+
+@dataclass
+class RuleInput:
+    bhv: BehaviorFile
+    context: MissionContext | None
+    config: CheckConfig
+    unknown: Callable[[Param], bool]
+
+
+BhvRule = Callable[[RuleInput], Iterable[Diagnostic]]
+MoosRule = Callable[[MoosFile, CheckConfig, Callable[[Param], bool]], Iterable[Diagnostic]]
+
+
+@dataclass
+class CheckOptions:
+    defines: dict[str, str] = field(default_factory=dict)
+    vehicle: str | None = None
+    expand: bool = True
+    semantic: bool = True
+    select: tuple[str, ...] = ()
+    ignore: tuple[str, ...] = ()
+    config: CheckConfig = field(default_factory=CheckConfig)
+
+
+@dataclass
+class CheckResult:
+    diagnostics: list[Diagnostic]
+    files: list[str]
+
+
+def _has_macro(value: str) -> bool:
+    return "$(" in value or "%(" in value
+
+
+def _unknown_param(p: Param) -> bool:
+    return _has_macro(p.value) or _has_macro(p.raw_value)
+
+
+def behavior_params_rule(inp: RuleInput) -> list[Diagnostic]:
+    from ivpc.checker.params import check_behavior_params
+
+    out: list[Diagnostic] = []
+    for b in inp.bhv.behaviors:
+        out += check_behavior_params(b.type, b.params, span=b.span, unknown_values=inp.unknown)
+    return out
+
+
+def app_params_rule(moos: MoosFile, config: CheckConfig, unknown: Callable[[Param], bool]) -> list[Diagnostic]:
+    from ivpc.checker.params import check_app_params, check_globals
+
+    out: list[Diagnostic] = []
+    base_dir = os.path.dirname(os.path.abspath(moos.path))
+    for block in moos.blocks:
+        found = check_app_params(block.app, block.params, span=block.span, base_dir=base_dir, unknown_values=unknown)
+        if block.app.lower() == "phelmivp":
+            # A generated targ_*.bhv that is not there yet is fine when its meta_*.bhv template is.
+            resolvable = {
+                p.value_span for p in block.get("behaviors") if os.path.isfile(_resolve_behavior_file(moos.path, p.value))
+            }
+            found = [d for d in found if not (d.code == "S101" and d.span in resolvable)]
+        out += found
+    # A file with no ProcessConfig block is an include fragment, not a mission of its own.
+    out += check_globals(moos.globals, span=None, unknown_values=unknown, require=bool(moos.blocks))
+    return out
+
+
+def _bhv_rules(semantic: bool) -> list[BhvRule]:
+    from ivpc.checker import structural
+
+    rules: list[BhvRule] = [behavior_params_rule, *(_wrap_plain(r) for r in structural.BHV_RULES)]
+    if semantic:
+        rules += _optional_rules("ivpc.checker.semantic", "BHV_RULES")
+        rules += _optional_rules("ivpc.checker.mission_rules", "BHV_RULES")
+    return rules
+
+
+def _moos_rules() -> list[MoosRule]:
+    return [app_params_rule, *_optional_rules("ivpc.checker.mission_rules", "MOOS_RULES")]
+
+
+def _optional_rules(module: str, attr: str) -> list[Any]:
+    import importlib
+
+    try:
+        mod = importlib.import_module(module)
+    except ModuleNotFoundError as exc:
+        if exc.name == module:
+            return []
+        raise
+    return list(getattr(mod, attr, ()))
+
+
+def _wrap_plain(rule: Callable[[BehaviorFile], list[Diagnostic]]) -> BhvRule:
+    def run(inp: RuleInput) -> Iterable[Diagnostic]:
+        return rule(inp.bhv)
+
+    run.__name__ = rule.__name__
+    return run
+
+
+def _guarded(name: str, span: Span | None, thunk: Callable[[], Iterable[Diagnostic]]) -> list[Diagnostic]:
+    try:
+        return list(thunk())
+    except Exception as exc:
+        if os.environ.get("IVPC_DEBUG"):
+            raise
+        return [RULE_CRASHED(f"rule {name} failed: {type(exc).__name__}: {exc}", span)]
+
+
+_DIRECTIVE = re.compile(r"^\s*#(include|define|ifdef|ifndef|elseifdef|else|endif)\b", re.MULTILINE)
+UNDEFINED_MACRO = "N001"
+
+
+def is_template(path: str) -> bool:
+    """Whether a launch script would run nsplug on this file before MOOS reads it.
+
+    `$(X)` alone does not make a template: pMarineViewer expands its own `$(XPOS)` in
+    left_context lines and conditions compare with `$(VAR)` at run time. A file is a template
+    when it has nsplug directives, is named like one (`meta_*`, `plug_*`), or a shell script next
+    to it runs nsplug on it.
+    """
+    name = os.path.basename(path)
+    if name.startswith(("meta_", "plug_")):
+        return True
+    try:
+        with open(path, encoding="utf-8", errors="replace") as f:
+            if _DIRECTIVE.search(f.read()):
+                return True
+    except OSError:
+        return False
+    folder = os.path.dirname(path) or "."
+    for script in Path(folder).glob("*.sh"):
+        try:
+            text = script.read_text(encoding="utf-8", errors="replace")
+        except OSError:
+            continue
+        if re.search(r"nsplug\s+(\S*/)?" + re.escape(name) + r"\b", text):
+            return True
+    return False
+
+
+def _load(path: str, defines: Mapping[str, str], options: CheckOptions, unknown_macros: bool) -> tuple[
+    MoosFile | BehaviorFile | None, list[Diagnostic]
+]:
+    from ivpc.grammar.load import LoadOptions, load_file
+
+    expand = options.expand and (bool(defines) and not unknown_macros or is_template(path))
+    ir, diags = load_file(path, defines, LoadOptions(unknown_macros=unknown_macros, expand=None if expand else False))
+    if unknown_macros:
+        # No defines were given: every macro is unknown on purpose, not a mistake to report.
+        diags = [d for d in diags if d.code != UNDEFINED_MACRO]
+    return ir, diags
+
+
+def _resolve_behavior_file(moos_path: str, name: str) -> str:
+    """The .bhv file a pHelmIvP `behaviors` line names, relative to the .moos file.
+
+    A template .moos names the *generated* file (`targ_$(VNAME).bhv`, or `targ_henry.bhv` once
+    expanded); when that is absent, the folder's `meta_*.bhv` template is what it will be made from.
+    """
+    folder = os.path.dirname(moos_path)
+    candidate = name if os.path.isabs(name) else os.path.join(folder, name)
+    if os.path.exists(candidate) or not os.path.basename(name).startswith("targ_"):
+        return candidate
+    metas = sorted(p for p in os.listdir(folder or ".") if p.startswith("meta_") and p.endswith(".bhv"))
+    return os.path.join(folder, metas[0]) if len(metas) == 1 else candidate
+
+
+def _find_context_moos(bhv_path: str) -> str | None:
+    """A .moos file in the same folder whose pHelmIvP block names this .bhv (to check it in context)."""
+    from ivpc.checker.targets import behavior_files_of
+
+    folder = Path(bhv_path).resolve().parent
+    name = Path(bhv_path).name
+    for moos in sorted(folder.glob("*.moos")):
+        names = behavior_files_of(moos)
+        if name in names or (name.startswith("meta_") and any(n.startswith("targ_") for n in names)):
+            return str(moos)
+    return None
+
+
+def _check_bhv(
+    bhv: BehaviorFile, context: MissionContext | None, options: CheckOptions
+) -> list[Diagnostic]:
+    inp = RuleInput(bhv=bhv, context=context, config=options.config, unknown=_unknown_param)
+    out: list[Diagnostic] = []
+    for rule in _bhv_rules(options.semantic):
+        out += _guarded(rule.__name__, None, lambda rule=rule: rule(inp))  # type: ignore[misc]
+    return out
+
+
+def check_one(path: str, defines: Mapping[str, str], options: CheckOptions, unknown_macros: bool) -> tuple[
+    list[Diagnostic], list[str]
+]:
+    """Check one file (a .moos with its behavior files, or a .bhv) with one set of defines."""
+    if not os.path.isfile(path):
+        return [FILE_UNREADABLE(f"{path}: no such file", None, hint="check the path")], []
+    ir, diags = _load(path, defines, options, unknown_macros)
+    files = [path]
+    if isinstance(ir, MoosFile):
+        for rule in _moos_rules():
+            diags += _guarded(
+                rule.__name__,
+                None,
+                lambda rule=rule: rule(ir, options.config, _unknown_param),  # type: ignore[misc]
+            )
+        context = MissionContext(moos=ir)
+        for name in ir.behavior_files:
+            if _has_macro(name):
+                continue
+            bhv_path = _resolve_behavior_file(path, name)
+            if not os.path.isfile(bhv_path):
+                continue  # reported by the pHelmIvP parameter check (S101)
+            bhv, bdiags = _load(bhv_path, defines, options, unknown_macros)
+            diags += bdiags
+            files.append(bhv_path)
+            if isinstance(bhv, BehaviorFile):
+                diags += _check_bhv(bhv, context, options)
+    elif isinstance(ir, BehaviorFile):
+        context_path = _find_context_moos(path)
+        ctx: MissionContext | None = None
+        if context_path is not None:
+            moos, _ = _load(context_path, defines, options, unknown_macros)
+            if isinstance(moos, MoosFile):
+                ctx = MissionContext(moos=moos)
+        diags += _check_bhv(ir, ctx, options)
+    return diags, files
+
+
+def _define_sets(options: CheckOptions) -> list[tuple[str | None, dict[str, str], bool]]:
+    """(vehicle name, defines, unknown_macros) for each expansion to check."""
+    base = dict(options.config.defines)
+    if options.defines:
+        return [(None, {**base, **options.defines}, False)]
+    vehicles = options.config.vehicles
+    if options.vehicle is not None:
+        return [(options.vehicle, {**base, **vehicles.get(options.vehicle, {})}, False)]
+    if vehicles:
+        return [(name, {**base, **defs}, False) for name, defs in vehicles.items()]
+    return [(None, base, True)]
+
+
+def _filtered(diags: Iterable[Diagnostic], options: CheckOptions) -> list[Diagnostic]:
+    out = []
+    for d in diags:
+        if not options.config.is_enabled(d.code):
+            continue
+        if options.select and not any(d.code.startswith(s) for s in options.select):
+            continue
+        if any(d.code.startswith(s) for s in options.ignore):
+            continue
+        severity = options.config.severity_of(d.code, d.severity)
+        out.append(d if severity is d.severity else d.model_copy(update={"severity": severity}))
+    return out
+
+
+def _merge_vehicles(per_vehicle: list[tuple[str | None, list[Diagnostic]]]) -> list[Diagnostic]:
+    """One diagnostic per (code, span, message); a finding not common to all vehicles names them."""
+    seen: dict[tuple[str, str, str], tuple[Diagnostic, list[str]]] = {}
+    vehicles = [v for v, _ in per_vehicle if v is not None]
+    for vehicle, diags in per_vehicle:
+        for d in diags:
+            key = (d.code, repr(d.span), d.message)
+            if key not in seen:
+                seen[key] = (d, [])
+            if vehicle is not None and vehicle not in seen[key][1]:
+                seen[key][1].append(vehicle)
+    out = []
+    for d, names in seen.values():
+        if vehicles and names and len(names) < len(vehicles):
+            d = d.model_copy(
+                update={"message": f"{d.message} (vehicle {', '.join(names)})", "data": {**d.data, "vehicles": names}}
+            )
+        out.append(d)
+    return out
+
+
+def check_paths(paths: Sequence[str], options: CheckOptions) -> CheckResult:
+    all_diags: list[Diagnostic] = []
+    all_files: list[str] = []
+    for target in collect_targets(list(paths)):
+        path = str(target)
+        per_vehicle = []
+        files: list[str] = []
+        for vehicle, defines, unknown in _define_sets(options):
+            diags, used = check_one(path, defines, options, unknown)
+            per_vehicle.append((vehicle, diags))
+            files += [f for f in used if f not in files]
+        all_diags += _merge_vehicles(per_vehicle)
+        all_files += [f for f in files if f not in all_files]
+    source_files = sorted({*all_files, *(d.span.file for d in all_diags if d.span)})
+    kept = apply_suppressions(_filtered(all_diags, options), [f for f in source_files if os.path.isfile(f)])
+    return CheckResult(diagnostics=sorted(kept, key=sort_key), files=all_files)

@@ -1,0 +1,127 @@
+"""`ivpc check PATH... [options]`: lint missions (see docs/check.md)."""
+
+from __future__ import annotations
+
+import argparse
+import os
+import sys
+from pathlib import Path
+
+from ivpc.cli import EXIT_INPUT_ERRORS, EXIT_OK, EXIT_USAGE
+from ivpc.diagnostics import Diagnostic, Severity
+
+
+def _parse_define(text: str) -> tuple[str, str]:
+    if "=" not in text:
+        raise argparse.ArgumentTypeError(f"'{text}' is not NAME=VALUE")
+    name, value = text.split("=", 1)
+    if not name:
+        raise argparse.ArgumentTypeError(f"'{text}' has an empty macro name")
+    return name, value
+
+
+def _codes(text: str) -> tuple[str, ...]:
+    return tuple(c.strip().upper() for c in text.split(",") if c.strip())
+
+
+def build_parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(
+        prog="ivpc check",
+        description="Check MOOS-IvP mission files (.moos, .bhv, nsplug templates, folders).",
+        epilog="Exit codes: 0 clean, 1 errors (or warnings with --fail-on warning), 2 usage or I/O error.",
+    )
+    p.add_argument("paths", nargs="+", metavar="PATH", help="a .moos or .bhv file, a template, or a folder")
+    p.add_argument("-D", "--define", action="append", type=_parse_define, default=[], metavar="NAME=VALUE",
+                   help="define an nsplug macro (repeatable)")
+    p.add_argument("--vehicle", help="check only this vehicle of the configuration")
+    p.add_argument("--no-expand", action="store_true", help="do not expand templates; macros are unknown values")
+    p.add_argument("--format", choices=("text", "json", "sarif", "github"), default="text")
+    p.add_argument("--color", choices=("auto", "always", "never"), default="auto")
+    p.add_argument("--fail-on", choices=("error", "warning"), default=None)
+    p.add_argument("--select", type=_codes, default=(), metavar="CODES", help="only these codes or prefixes")
+    p.add_argument("--ignore", type=_codes, default=(), metavar="CODES", help="never these codes or prefixes")
+    p.add_argument("--config", metavar="FILE", help="an ivpc.toml to use instead of searching for one")
+    p.add_argument("--z3-timeout-ms", type=int, default=None, metavar="N", help="per-query Z3 limit")
+    p.add_argument("--no-semantic", action="store_true", help="skip the Z3 checks (faster)")
+    p.add_argument("-o", "--output", metavar="FILE", help="write the report to FILE (atomically)")
+    return p
+
+
+def run(argv: list[str]) -> int:
+    parser = build_parser()
+    try:
+        args = parser.parse_args(argv)
+    except SystemExit as exc:
+        return EXIT_OK if exc.code == 0 else EXIT_USAGE
+
+    from ivpc.checker.config import find_config, load_config_file
+    from ivpc.checker.engine import CheckOptions, check_paths
+
+    missing = [p for p in args.paths if not os.path.exists(p)]
+    if missing:
+        print(f"ivpc check: {missing[0]}: no such file or folder", file=sys.stderr)
+        return EXIT_USAGE
+    if args.config:
+        config, config_diags = load_config_file(Path(args.config))
+        if config is None and not config_diags:
+            print(f"ivpc check: {args.config} has no [tool.ivpc] table", file=sys.stderr)
+            return EXIT_USAGE
+    else:
+        config, config_diags = find_config(args.paths[0])
+    if config is None:
+        from ivpc.checker.config import CheckConfig
+
+        config = CheckConfig()
+    if args.z3_timeout_ms is not None:
+        config = config.model_copy(update={"z3_timeout_ms": args.z3_timeout_ms})
+    if args.vehicle and args.vehicle not in config.vehicles:
+        known = ", ".join(config.vehicles) or "none configured"
+        print(f"ivpc check: unknown vehicle '{args.vehicle}' (vehicles: {known})", file=sys.stderr)
+        return EXIT_USAGE
+    options = CheckOptions(
+        defines=dict(args.define),
+        vehicle=args.vehicle,
+        expand=not args.no_expand,
+        semantic=not args.no_semantic,
+        select=args.select,
+        ignore=args.ignore,
+        config=config,
+    )
+    result = check_paths(args.paths, options)
+    diagnostics = config_diags + result.diagnostics
+    report = _render(diagnostics, result.files, args)
+    if report is not None:
+        if args.output:
+            from ivpc.ioutil import write_atomic
+
+            write_atomic(args.output, report)
+        else:
+            sys.stdout.write(report)
+    fail_on = Severity(args.fail_on) if args.fail_on else config.fail_on
+    failing = any(d.severity.rank >= fail_on.rank for d in diagnostics)
+    return EXIT_INPUT_ERRORS if failing else EXIT_OK
+
+
+def _render(diagnostics: list[Diagnostic], files: list[str], args: argparse.Namespace) -> str | None:
+    from ivpc.checker import formats
+
+    if args.format == "json":
+        return formats.to_json(diagnostics, files) + "\n"
+    if args.format == "sarif":
+        return formats.to_sarif(diagnostics) + "\n"
+    if args.format == "github":
+        return formats.to_github(diagnostics)
+    import io
+
+    from ivpc.report import make_console, print_diagnostics, summary_line
+
+    color = {"always": True, "never": False}.get(args.color)
+    buffer = io.StringIO() if args.output else None
+    stream = buffer or sys.stdout
+    if color is None and not stream.isatty():
+        color = False
+    console = make_console(stream, color=color)
+    print_diagnostics(console, diagnostics)
+    n = len(files)
+    console.print(f"[bold]{summary_line(diagnostics)}[/bold] in {n} file{'s' if n != 1 else ''}")
+    return buffer.getvalue() if buffer else None

@@ -1,0 +1,300 @@
+"""The variable cross-reference of a mission: who writes and who reads each MOOS variable.
+
+Built from the IR only. It serves the checker's "condition on a variable nothing writes" rule and
+`ivpc graph`. Writers are: `initialize` lines, behavior flags and `post_mapping`, the variables each
+modelled behavior type publishes, mode variables (the helm writes them), the helm's own outputs,
+and the apps of the community (uSimMarine's NAV_*, pMarineViewer buttons and actions,
+uTimerScript events, pBasicContactMgr alerts, uFldNodeBroker bridges, ...). Readers are
+conditions (behaviors and set blocks), `updates` variables and the apps' known inputs.
+
+The publication tables come from shared/notes/seed-behaviors.md (per behavior "Published"
+sections) and shared/notes/seed-platform.md §9.5, §11, §15, §16.
+"""
+
+from __future__ import annotations
+
+import re
+from collections.abc import Iterable
+from dataclasses import dataclass
+from typing import Literal
+
+from ivpc.ir.condition import Node, Not, Relation, VarOperand
+from ivpc.ir.models import Behavior, BehaviorFile, MoosFile, ProcessConfig
+from ivpc.ir.span import Span
+
+AccessKind = Literal["write", "read"]
+
+
+@dataclass(frozen=True)
+class Access:
+    var: str
+    kind: AccessKind
+    source: str  # who: "initialize", "behavior waypt_survey (endflag)", "app uSimMarine", ...
+    category: str  # initialize | flag | behavior | mode | helm | app | condition | updates | moosdb
+    span: Span | None = None
+
+
+# Variables a behavior type publishes by itself (besides flags), by type name without "BHV_".
+BEHAVIOR_PUBLISHES: dict[str, tuple[str, ...]] = {
+    "Waypoint": ("WPT_STAT", "WPT_INDEX", "CYCLE_INDEX", "VIEW_POINT", "VIEW_SEGLIST"),
+    "OpRegion": (
+        "OPREG_TRAJECTORY_PERIM_DIST",
+        "OPREG_TRAJECTORY_PERIM_ETA",
+        "OPREG_ABSOLUTE_PERIM_DIST",
+        "OPREG_ABSOLUTE_PERIM_ETA",
+        "OPREG_TIME_REMAINING",
+        "VIEW_POLYGON",
+    ),
+    "Loiter": (
+        "LOITER_ACQUIRE",
+        "LOITER_DIST_TO_POLY",
+        "LOITER_ETA_TO_POLY",
+        "LOITER_INDEX",
+        "LOITER_MODE",
+        "LOITER_REPORT",
+        "VIEW_POINT",
+        "VIEW_POLYGON",
+    ),
+    "PeriodicSpeed": ("PS_PENDING_BUSY", "PS_PENDING_LAZY", "PS_BUSY_COUNT"),
+    "PeriodicSurface": ("PSURFACE_PENDING", "PSURFACE_STATE"),
+    "MemoryTurnLimit": ("MEM_HDG_AVG",),
+    "StationKeep": ("PSKEEP_MODE", "VIEW_POLYGON", "VIEW_POINT"),
+    "Timer": ("TIMER_IDLE", "TIMER_RUNNING"),
+    "BearingLine": ("VIEW_POINT", "VIEW_SEGLIST"),
+    "AvoidCollision": ("RANGE_AVD", "CLOSING_SPD_AVD", "CONTACT_RESOLVED", "VIEW_SEGLIST"),
+    "CutRange": ("VIEW_SEGLIST",),
+    "Trail": ("VIEW_SEGLIST",),
+}
+
+# Variables the helm itself publishes (seed-platform.md §9.5), plus the info-buffer entries it
+# derives from node reports (`<NAME>_NAV_X` ... for every contact).
+HELM_PUBLISHES = (
+    "IVPHELM_SUMMARY",
+    "IVPHELM_POSTINGS",
+    "IVPHELM_MODESET",
+    "IVPHELM_STATEVARS",
+    "IVPHELM_DOMAIN",
+    "IVPHELM_ENGAGED",
+    "IVPHELM_ALLSTOP",
+    "IVPHELM_LIFE_EVENT",
+    "IVPHELM_STATE",
+    "IVPHELM_IPF_CNT",
+    "HELM_IPF_COUNT",
+    "CREATE_CPU",
+    "LOOP_CPU",
+    "PLOGGER_CMD",
+    "BHV_IPF",
+    "BHV_WARNING",
+    "BHV_ERROR",
+    "BCOUNT",
+    "TBCOUNT",
+    "HITER",
+)
+
+MOOSDB_PUBLISHES = ("DB_TIME", "DB_UPTIME", "DB_CLIENTS", "DB_RWSUMMARY", "DB_QOS", "DB_EVENT")
+
+_NAV_SUFFIXES = (
+    "X",
+    "Y",
+    "LAT",
+    "LONG",
+    "HEADING",
+    "SPEED",
+    "DEPTH",
+    "HEADING_OVER_GROUND",
+    "SPEED_OVER_GROUND",
+    "ALTITUDE",
+    "PITCH",
+    "YAW",
+    "Z",
+)
+
+_PAIR = re.compile(r"([A-Za-z_][A-Za-z0-9_\-]*)\s*=")
+
+
+def relation_vars(node: Node) -> Iterable[tuple[str, Relation]]:
+    if isinstance(node, Relation):
+        yield node.var, node
+        if isinstance(node.right, VarOperand):
+            yield node.right.name, node
+    elif isinstance(node, Not):
+        yield from relation_vars(node.child)
+    else:
+        yield from relation_vars(node.left)
+        yield from relation_vars(node.right)
+
+
+def behavior_kind(behavior_type: str) -> str:
+    """`BHV_Waypoint` -> `Waypoint` (the helm's factory names are case-sensitive)."""
+    return behavior_type[4:] if behavior_type.startswith("BHV_") else behavior_type
+
+
+def _behavior_label(b: Behavior) -> str:
+    return f"behavior {b.name or b.type}"
+
+
+def behavior_accesses(bhv: BehaviorFile) -> list[Access]:
+    out: list[Access] = []
+    for init in bhv.initializations:
+        out.append(Access(init.var, "write", f"{init.keyword} {init.var} = {init.value}", "initialize", init.span))
+    for entry in bhv.modes:
+        out.append(Access(entry.var, "write", f"set {entry.var} = {entry.full_value}", "mode", entry.span))
+        for cond in entry.conditions:
+            if cond.root is not None:
+                for var, rel in relation_vars(cond.root):
+                    out.append(Access(var, "read", f"set {entry.var} = {entry.full_value}", "condition", rel.span or cond.span))
+    for b in bhv.behaviors:
+        label = _behavior_label(b)
+        for flag in b.flags:
+            if flag.var:
+                out.append(Access(flag.var, "write", f"{label} ({flag.kind})", "flag", flag.span))
+        for cond in b.conditions:
+            if cond.root is not None:
+                for var, rel in relation_vars(cond.root):
+                    out.append(Access(var, "read", f"{label} (condition)", "condition", rel.span or cond.span))
+        if b.updates and " " not in b.updates:
+            out.append(Access(b.updates, "read", f"{label} (updates)", "updates", _param_span(b, "updates")))
+        published = list(BEHAVIOR_PUBLISHES.get(behavior_kind(b.type), ()))
+        if b.name:
+            published += [f"PWT_BHV_{b.name.upper()}", f"STATE_BHV_{b.name.upper()}"]
+        for p in b.get("duration_status"):
+            published.append(p.value)
+        for mapping in b.post_mapping:
+            if "," in mapping:
+                src, dst = (s.strip() for s in mapping.split(",", 1))
+                if dst != "SILENT":
+                    published.append(dst)
+        for var in published:
+            out.append(Access(var, "write", label, "behavior", b.span))
+    return out
+
+
+def _param_span(b: Behavior, key: str) -> Span | None:
+    params = b.get(key)
+    return params[-1].value_span if params else None
+
+
+def _pairs_after_hash(value: str) -> list[str]:
+    """`DEPLOY # DEPLOY=true # RETURN=false` -> [DEPLOY, RETURN] (the components with `=`)."""
+    names = []
+    for part in value.split("#"):
+        if "=" in part:
+            name = part.split("=", 1)[0].strip()
+            if name and name.upper() != "MENU_KEY":
+                names.append(name)
+    return names
+
+
+def _kv(value: str, key: str) -> str | None:
+    """The value of `key=` in a comma-separated `key=value,...` string (case-insensitive key)."""
+    for part in value.split(","):
+        if "=" in part:
+            k, v = part.split("=", 1)
+            if k.strip().lower() == key:
+                return v.strip().strip('"')
+    return None
+
+
+def app_accesses(block: ProcessConfig) -> list[Access]:
+    app = block.app.lower()
+    label = f"app {block.app}"
+    out: list[Access] = []
+
+    def write(var: str, span: Span | None = None) -> None:
+        if var:
+            out.append(Access(var, "write", label, "app", span or block.span))
+
+    def read(var: str, span: Span | None = None) -> None:
+        if var:
+            out.append(Access(var, "read", label, "app", span or block.span))
+
+    write(f"{block.app.upper()}_STATUS")
+    if app.startswith("usimmarine"):
+        prefix = next((p.value for p in reversed(block.get("prefix"))), "USM")
+        for suffix in _NAV_SUFFIXES:
+            write(f"{prefix}_{suffix}")
+            write(f"{prefix}_GT_{suffix}")
+        for var in ("DESIRED_RUDDER", "DESIRED_THRUST", "DESIRED_ELEVATOR"):
+            read(var)
+    elif app.startswith("pmarinepid"):
+        for var in ("DESIRED_RUDDER", "DESIRED_THRUST", "DESIRED_ELEVATOR"):
+            write(var)
+        for var in ("DESIRED_HEADING", "DESIRED_SPEED", "DESIRED_DEPTH", "NAV_HEADING", "NAV_SPEED", "NAV_DEPTH"):
+            read(var)
+    elif app.startswith("pnodereporter"):
+        write("NODE_REPORT_LOCAL")
+        write("PLATFORM_REPORT_LOCAL")
+    elif app.startswith("pmarineviewer"):
+        write("HELM_MAP_CLEAR")
+        write("MVIEWER_LCLICK")
+        write("MVIEWER_RCLICK")
+        for p in block.params:
+            key = p.key
+            if key.startswith("button_") or key in ("action", "action+") or key.startswith(
+                ("left_context", "right_context")
+            ):
+                for var in _pairs_after_hash(p.raw_value):
+                    write(var, p.value_span)
+    elif app.startswith("utimerscript"):
+        for p in block.params:
+            if p.key == "event":
+                event_var = _kv(p.raw_value, "var")
+                if event_var:
+                    write(event_var, p.value_span)
+        write("UTS_STATUS")
+    elif app.startswith("pbasiccontactmgr") or app.startswith("pcontactmgr"):
+        write("CONTACTS_LIST")
+        write("CONTACT_MGR_WARNING")
+        write("CONTACTS_RECAP")
+        for p in block.params:
+            if p.key == "alert":
+                alert_var = _kv(p.raw_value, "var")
+                if alert_var:
+                    write(alert_var, p.value_span)
+        read("NODE_REPORT")
+        read("NAV_X")
+        read("NAV_Y")
+    elif app.startswith("ufldnodebroker"):
+        for p in block.params:
+            if p.key == "bridge":
+                alias = _kv(p.raw_value, "alias")
+                src = _kv(p.raw_value, "src")
+                if alias or src:
+                    out.append(Access(alias or src or "", "write", f"{label} (bridge from shoreside)", "app", p.value_span))
+    elif app.startswith("uprocesswatch"):
+        write("PROC_WATCH_SUMMARY")
+        write("PROC_WATCH_EVENT")
+    return out
+
+
+def mission_accesses(bhv: BehaviorFile | None, moos: MoosFile | None) -> list[Access]:
+    out = behavior_accesses(bhv) if bhv is not None else []
+    if moos is not None:
+        for block in moos.blocks:
+            out += app_accesses(block)
+        for domain in moos.helm_domain:
+            var = "DESIRED_HEADING" if domain.name == "course" else f"DESIRED_{domain.name.upper()}"
+            out.append(Access(var, "write", "helm decision", "helm", domain.span))
+    for var in HELM_PUBLISHES:
+        out.append(Access(var, "write", "helm", "helm"))
+    for var in MOOSDB_PUBLISHES:
+        out.append(Access(var, "write", "MOOSDB", "moosdb"))
+    return out
+
+
+def written_by(accesses: Iterable[Access]) -> dict[str, list[Access]]:
+    table: dict[str, list[Access]] = {}
+    for a in accesses:
+        if a.kind == "write":
+            table.setdefault(a.var, []).append(a)
+    return table
+
+
+def is_written(var: str, writers: dict[str, list[Access]]) -> bool:
+    """Whether something writes `var`; `X_DELTA` is derived by the helm from X, and the helm stores
+    node reports of every contact as `<NAME>_NAV_*`."""
+    if var in writers:
+        return True
+    if var.endswith("_DELTA") and var[: -len("_DELTA")] in writers:
+        return True
+    return bool(re.search(r"_NAV_(X|Y|SPEED|HEADING|DEPTH|LAT|LONG|UTC)$", var))
