@@ -587,6 +587,9 @@ def _inline(value: Any) -> str:
         return "true" if value else "false"
     if isinstance(value, int):
         return str(value)
+    if isinstance(value, float):
+        text = repr(value)
+        return text if any(c in text for c in ".en") else text + ".0"
     if isinstance(value, str):
         return _string(value)
     if isinstance(value, list):
@@ -613,10 +616,14 @@ def _table(lines: list[str], header: str, table: dict[str, Any], array: bool = F
         _table(lines, f"{header}.{_key(key)}" if header else _key(key), value)
 
 
+def _is_table_array(value: Any) -> bool:
+    return isinstance(value, list) and bool(value) and all(isinstance(v, dict) for v in value)
+
+
 def dump_toml(data: dict[str, Any]) -> str:
     """Write `data` as TOML: scalars first, then tables, arrays of tables as [[...]] sections."""
     lines: list[str] = []
-    top = {k: v for k, v in data.items() if not isinstance(v, dict) and not (isinstance(v, list) and v and isinstance(v[0], dict))}
+    top = {k: v for k, v in data.items() if not isinstance(v, dict) and not _is_table_array(v)}
     for key, value in top.items():
         lines.append(f"{_key(key)} = {_inline(value)}")
     if top:
@@ -624,7 +631,7 @@ def dump_toml(data: dict[str, Any]) -> str:
     for key, value in data.items():
         if isinstance(value, dict):
             _table(lines, _key(key), value)
-        elif isinstance(value, list) and value and isinstance(value[0], dict):
+        elif _is_table_array(value):
             for item in value:
                 _table(lines, _key(key), item, array=True)
     while lines and lines[-1] == "":
