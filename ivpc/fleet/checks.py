@@ -507,3 +507,36 @@ def fleet_vehicle_defines(fleet_path: str) -> tuple[dict[str, dict[str, str]], l
         if path not in templates:
             templates.append(path)
     return defines, templates, diags
+
+
+@dataclass(frozen=True)
+class FleetCheckRun:
+    """One template run of a fleet, for checking that template exactly as `ivpc targ` expands it."""
+
+    template: str  # a path the current directory can open
+    community: str  # vehicle or shoreside name ("" for an extra file)
+    output: str
+    macros: dict[str, str]
+    include_paths: tuple[str, ...]  # the fleet folder, then [nsplug].paths (as nsplug searches)
+
+
+def fleet_check_runs(fleet_path: str) -> tuple[list[FleetCheckRun], list[Diagnostic]]:
+    """Every run of a fleet file (per template, per community) and the fleet's diagnostics: the
+    precise form of `fleet_vehicle_defines`, when a template must be checked with the macros of
+    its own run (the shoreside template with the shoreside's macros, not a vehicle's)."""
+    loaded, diags = load_fleet(fleet_path)
+    if loaded is None:
+        return [], diags
+    diags = diags + check_fleet(loaded)
+    runs = []
+    for run in resolve(loaded.fleet, loaded.base):
+        runs.append(
+            FleetCheckRun(
+                template=os.path.relpath(os.path.join(loaded.base, run.template)),
+                community=run.community,
+                output=run.output,
+                macros=dict(run.macros),
+                include_paths=tuple(os.path.relpath(os.path.join(loaded.base, p)) for p in (".", *run.paths)),
+            )
+        )
+    return runs, diags

@@ -179,3 +179,14 @@ def test_fleet_vehicle_defines_gives_each_community_its_macros(tmp_path: Path) -
     assert defines["henry"]["VPORT"] == "9001" and defines["gilda"]["VPORT"] == "9002"
     assert defines["gilda"]["VNAME"] == "gilda" and defines["shoreside"]["WARP"] == "10"
     assert [Path(t).name for t in templates] == ["meta_vehicle.moos", "meta_vehicle.bhv", "meta_shoreside.moos"]
+
+
+def test_fleet_check_runs_pairs_each_template_with_its_own_macros(tmp_path: Path) -> None:
+    from ivpc.fleet.checks import fleet_check_runs
+
+    runs, diags = fleet_check_runs(str(_mission(tmp_path, CLEAN)))
+    assert diags == []
+    shore = [r for r in runs if r.community == "shoreside"]
+    assert [Path(r.template).name for r in shore] == ["meta_shoreside.moos"]
+    assert shore[0].macros["VPORT"] == "9000" and "LOITER_POS" not in shore[0].macros
+    assert {r.output for r in runs} == {"targ_henry.moos", "targ_henry.bhv", "targ_gilda.moos", "targ_gilda.bhv", "targ_shoreside.moos"}

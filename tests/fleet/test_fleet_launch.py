@@ -201,3 +201,19 @@ def test_script_without_nsplug(tmp_path: Path) -> None:
     launch = _mission(tmp_path, "echo hello\n")
     assert targ(["--from-launch", str(launch)]) == 1
     assert not (tmp_path / "fleet.toml").exists()
+
+
+def test_sourced_file_missing_env_variable_and_duplicate_output(tmp_path: Path) -> None:
+    script = _mission(
+        tmp_path,
+        "source ./nope.sh\n"  # 1: F030
+        "nsplug meta_vehicle.bhv targ_a.bhv -f VNAME=a START_POS=$FROM_ENV LOITER_POS=1\n"  # 2: F035
+        "nsplug meta_vehicle.bhv targ_a.bhv -f VNAME=b START_POS=0 LOITER_POS=1\n",  # 3: F039
+    )
+    translation = translate(str(script))
+    found = {(d.code, d.span.line) for d in translation.diagnostics if d.span}
+    assert {("F030", 1), ("F035", 2), ("F039", 3)} <= found, found
+    (tmp_path / "fleet.toml").write_text(translation.toml)
+    assert targ([str(tmp_path / "fleet.toml")]) == 0
+    # the last command writing targ_a.bhv wins, as in the script
+    assert "label=b" in (tmp_path / "targ_a.bhv").read_text()
