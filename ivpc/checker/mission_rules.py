@@ -14,7 +14,15 @@ from ivpc.diagnostics import Code, Diagnostic, Related, Severity
 from ivpc.ir.condition import Node, NumLit, Relation, StrLit
 from ivpc.ir.models import Behavior, MoosFile
 from ivpc.ir.span import Span
-from ivpc.ir.xref import Access, behavior_kind, is_written, mission_accesses, relation_vars, written_by
+from ivpc.ir.xref import (
+    Access,
+    behavior_kind,
+    is_written,
+    mission_accesses,
+    relation_vars,
+    shared_into_peers,
+    written_by,
+)
 
 # Decision variables each behavior type builds its IvP function over (upstream-parsing.md §6.2).
 # A behavior whose variables are not all in the helm domain gets an empty domain and, when it
@@ -181,7 +189,8 @@ def check_domain(inp: RuleInput) -> list[Diagnostic]:
 
 
 def _peer_communities(moos: MoosFile) -> list[MoosFile]:
-    """Shoreside communities that bridge variables to this vehicle (uFldShoreBroker in the same folder)."""
+    """The other communities of a multi-community mission: the other .moos files in the folder that
+    share variables (uFldShoreBroker, pShare), when this one receives shared variables."""
     if moos.block("uFldNodeBroker") is None and moos.block("pShare") is None:
         return []
     from ivpc.grammar.load import LoadOptions, load_file
@@ -190,38 +199,21 @@ def _peer_communities(moos: MoosFile) -> list[MoosFile]:
     peers = []
     for name in sorted(os.listdir(folder)):
         path = os.path.join(folder, name)
-        if not name.endswith(".moos") or os.path.abspath(path) == os.path.abspath(moos.path):
+        if not name.endswith(".moos") or name.startswith(("plug_", "targ_")):
+            continue
+        if os.path.abspath(path) == os.path.abspath(moos.path):
             continue
         try:
             with open(path, encoding="utf-8", errors="replace") as f:
-                if "ufldshorebroker" not in f.read().lower():
-                    continue
+                text = f.read().lower()
         except OSError:
+            continue
+        if "ufldshorebroker" not in text and "pshare" not in text:
             continue
         peer, _ = load_file(path, {}, LoadOptions(unknown_macros=True))
         if isinstance(peer, MoosFile):
             peers.append(peer)
     return peers
-
-
-def _bridged_from_shore(peer: MoosFile) -> list[Access]:
-    """What a shoreside uFldShoreBroker delivers to every vehicle: `qbridge = X` gives X (from X_ALL),
-    `bridge = src=A, alias=B` gives B."""
-    block = peer.block("uFldShoreBroker")
-    if block is None:
-        return []
-    out = []
-    for p in block.params:
-        if p.key == "qbridge":
-            for var in p.value.split(","):
-                if var:
-                    out.append(Access(var, "write", f"uFldShoreBroker of {os.path.basename(peer.path)}", "app", p.span))
-        elif p.key == "bridge":
-            parts = dict(kv.split("=", 1) for kv in p.value.split(",") if "=" in kv)
-            bridged = parts.get("alias") or parts.get("src")
-            if bridged:
-                out.append(Access(bridged, "write", f"uFldShoreBroker of {os.path.basename(peer.path)}", "app", p.span))
-    return out
 
 
 def _reads(inp: RuleInput) -> Iterator[tuple[str, Span | None, str]]:
@@ -245,7 +237,7 @@ def check_unwritten(inp: RuleInput) -> list[Diagnostic]:
         return []
     accesses = mission_accesses(inp.bhv, inp.context.moos)
     for peer in _peer_communities(inp.context.moos):
-        accesses += _bridged_from_shore(peer)
+        accesses += shared_into_peers(peer)
     writers = written_by(accesses)
     external = set(inp.config.external)
     out = []

@@ -13,6 +13,7 @@ sections) and shared/notes/seed-platform.md §9.5, §11, §15, §16.
 
 from __future__ import annotations
 
+import os
 import re
 from collections.abc import Iterable
 from dataclasses import dataclass
@@ -230,9 +231,11 @@ def app_accesses(block: ProcessConfig) -> list[Access]:
         write("MVIEWER_RCLICK")
         for p in block.params:
             key = p.key
-            if key.startswith("button_") or key in ("action", "action+") or key.startswith(
-                ("left_context", "right_context")
-            ):
+            if key.startswith(("left_context", "right_context")):
+                # `left_context[key] = VAR = value`: the whole rest, `#` included, is the value.
+                if "=" in p.raw_value:
+                    write(p.raw_value.split("=", 1)[0].strip(), p.value_span)
+            elif key.startswith("button_") or key in ("action", "action+"):
                 for var in _pairs_after_hash(p.raw_value):
                     write(var, p.value_span)
     elif app.startswith("utimerscript"):
@@ -261,9 +264,37 @@ def app_accesses(block: ProcessConfig) -> list[Access]:
                 src = _kv(p.raw_value, "src")
                 if alias or src:
                     out.append(Access(alias or src or "", "write", f"{label} (bridge from shoreside)", "app", p.value_span))
+    elif app.startswith("pshare"):
+        for p in block.params:
+            if p.key == "output":
+                src = _kv(p.value, "src_name")
+                if src:
+                    read(src, p.value_span)
     elif app.startswith("uprocesswatch"):
         write("PROC_WATCH_SUMMARY")
         write("PROC_WATCH_EVENT")
+    return out
+
+
+def shared_into_peers(peer: MoosFile) -> list[Access]:
+    """What another community of the mission delivers into this one: a shoreside uFldShoreBroker's
+    `qbridge = X` (X_ALL or X_<VNAME> arrives as X) and `bridge = src=A, alias=B` (arrives as B),
+    and pShare `output = src_name=A, dest_name=B, route=...` lines (arrive as B, or A)."""
+    label = f"{os.path.basename(peer.path)}"
+    out: list[Access] = []
+    for block in peer.blocks:
+        app = block.app.lower()
+        for p in block.params:
+            names: list[str] = []
+            if app.startswith("ufldshorebroker") and p.key == "qbridge":
+                names = [v for v in p.value.split(",") if v]
+            elif app.startswith("ufldshorebroker") and p.key == "bridge":
+                names = [_kv(p.value, "alias") or _kv(p.value, "src") or ""]
+            elif app.startswith("pshare") and p.key == "output":
+                names = [_kv(p.value, "dest_name") or _kv(p.value, "src_name") or ""]
+            for name in names:
+                if name:
+                    out.append(Access(name, "write", f"{block.app} of {label}", "app", p.span))
     return out
 
 
