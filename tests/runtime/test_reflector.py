@@ -319,3 +319,14 @@ def test_plateau_regions_keep_the_partition_and_the_stated_error(
         stated = f.extra["max_fit_error"]
         assert isinstance(stated, float)
         assert np.abs(values - dense(domain, fn)).max() <= stated + 1e-9
+
+
+def test_reflector_output_solves_to_its_best_grid_point() -> None:
+    solver = pytest.importorskip("ivpc.runtime.solver", reason="the C solver extension is not built")
+    f = built(reflect_from_text(HELM, bump, "uniform_piece = discrete @ course:3,speed:3 # "
+                                "uniform_grid = discrete @ course:9,speed:6 # smart_amount = 200"))
+    f.pwt = 100
+    result = solver.solve(HELM, [f])
+    values = evaluate_on_grid(f)[0] * 100
+    assert result.found and result.value == pytest.approx(float(values.max()))
+    assert values[result.index] == pytest.approx(float(values.max()))
