@@ -1,0 +1,21 @@
+"""The runtime behaviors, one module each, and the registry the helm engine builds them from.
+
+`BEHAVIORS` maps the behavior type as written after `Behavior =` in a .bhv file (case-sensitive,
+as the helm's factory is) to its class. docs/behaviors-runtime.md documents every behavior.
+"""
+
+from __future__ import annotations
+
+from ivpc.runtime.behavior import Behavior
+from ivpc.runtime.behaviors.waypoint import Waypoint
+
+_CLASSES: tuple[type[Behavior], ...] = (
+    Waypoint,
+)
+
+BEHAVIORS: dict[str, type[Behavior]] = {cls.KIND: cls for cls in _CLASSES}
+
+
+def behavior_class(kind: str) -> type[Behavior] | None:
+    """The class of a behavior type, or None if the runtime does not implement it."""
+    return BEHAVIORS.get(kind)

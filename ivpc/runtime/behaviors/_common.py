@@ -1,0 +1,449 @@
+"""What the runtime behaviors share: parameter tables, compass geometry, ZAIC shortcuts, contacts.
+
+Parameter messages use the same words as the checker's schema tables
+(`ivpc.checker.schemas.behaviors`): "`<param>`: <parser message>" for a bad value and
+"`<name>` is not a parameter of <KIND>" for an unknown name, so an `updates` post with a bad value
+gives the BHV_WARNING text a user already saw from `ivpc check`. The runtime may not import the
+checker (layer rule), so the values are parsed with `ivpc.ir.values` / `ivpc.geometry` directly.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+from typing import Literal, TypeVar
+
+from ivpc import geometry
+from ivpc.ir import values
+from ivpc.ir.values import Flag, Invalid, NumberRange, Parsed, ParseResult
+from ivpc.runtime.behavior import Behavior, ContactState
+from ivpc.runtime.behaviors.cpa import Track
+from ivpc.runtime.coupler import couple
+from ivpc.runtime.ivpfunction import IvPDomain, IvPFunction
+from ivpc.runtime.zaic import BuildError, PeakComponent, zaic_peak
+
+Setter = Callable[[str], str | None]
+T = TypeVar("T")
+
+# ---------------------------------------------------------------------------------------------
+# Compass geometry (x east, y north, headings in degrees clockwise from north)
+
+
+def angle360(degrees: float) -> float:
+    """An angle folded into [0, 360)."""
+    folded = math.fmod(degrees, 360.0)
+    if folded < 0:
+        folded += 360.0
+    return 0.0 if folded >= 360.0 else folded
+
+
+def angle180(degrees: float) -> float:
+    """An angle folded into (-180, 180]."""
+    folded = angle360(degrees)
+    return folded - 360.0 if folded > 180.0 else folded
+
+
+def heading_gap(a: float, b: float) -> float:
+    """The unsigned difference of two headings, in [0, 180]."""
+    return abs(angle180(a - b))
+
+
+def bearing(x0: float, y0: float, x1: float, y1: float) -> float:
+    """Compass bearing from (x0, y0) to (x1, y1), in [0, 360); 0 when the points coincide."""
+    if x0 == x1 and y0 == y1:
+        return 0.0
+    return angle360(math.degrees(math.atan2(x1 - x0, y1 - y0)))
+
+
+def project(x: float, y: float, heading: float, distance: float) -> tuple[float, float]:
+    """The point `distance` metres from (x, y) along compass `heading`."""
+    rad = math.radians(heading)
+    return x + distance * math.sin(rad), y + distance * math.cos(rad)
+
+
+def perpendicular_foot(px: float, py: float, a: tuple[float, float], b: tuple[float, float]) -> tuple[float, float]:
+    """The point of segment a-b nearest to (px, py) (the foot of the perpendicular, clamped)."""
+    dx, dy = b[0] - a[0], b[1] - a[1]
+    length2 = dx * dx + dy * dy
+    if length2 == 0.0:
+        return a
+    t = max(0.0, min(1.0, ((px - a[0]) * dx + (py - a[1]) * dy) / length2))
+    return a[0] + t * dx, a[1] + t * dy
+
+
+def fmt(value: float, digits: int = 2) -> str:
+    """A number as the helm prints it in status strings: no trailing zeros, no `-0`."""
+    text = f"{value:.{digits}f}"
+    if "." in text:
+        text = text.rstrip("0").rstrip(".")
+    return "0" if text in ("-0", "") else text
+
+
+def circle_spec(x: float, y: float, radius: float, label: str, points: int = 16) -> str:
+    """A VIEW_POLYGON string approximating a circle (StationKeep's inner/outer radii)."""
+    vertices = ":".join(f"{fmt(px)},{fmt(py)}" for px, py in
+                        (project(x, y, 360.0 * k / points, radius) for k in range(points)))
+    return f"{vertices}:label,{label}"
+
+
+def polygon_spec(vertices: Sequence[tuple[float, float]], label: str, active: bool = True) -> str:
+    shape = ":".join(f"{fmt(x)},{fmt(y)}" for x, y in vertices)
+    return f"{shape}:label,{label}" + ("" if active else ":active,false")
+
+
+def point_spec(x: float, y: float, label: str, active: bool = True) -> str:
+    return f"x={fmt(x)},y={fmt(y)},label={label}" + ("" if active else ",active=false")
+
+
+# ---------------------------------------------------------------------------------------------
+# Parameter tables
+
+
+def _bad(name: str, problem: Invalid) -> str:
+    return f"{name}: {problem.message}"
+
+
+def number_setter(name: str, assign: Callable[[float], None], allowed: NumberRange | None = None,
+                  *, clip: bool = False) -> Setter:
+    """A numeric parameter. With `clip`, an out-of-range value is clipped into range (as the helm
+    does for e.g. `patience`) instead of rejected."""
+
+    def setter(text: str) -> str | None:
+        parsed = values.parse_number(text)
+        if isinstance(parsed, Invalid):
+            return _bad(name, parsed)
+        value = parsed.value
+        if allowed is not None and not allowed.contains(value):
+            if not clip:
+                problem = values.check_range(value, allowed, values.strip_quotes(text))
+                assert problem is not None
+                return _bad(name, problem)
+            low = allowed.low if allowed.low is not None else value
+            high = allowed.high if allowed.high is not None else value
+            value = min(max(value, low), high)
+        assign(value)
+        return None
+
+    return setter
+
+
+NONNEG = NumberRange(low=0.0)
+POSITIVE = NumberRange(low=0.0, low_inclusive=False)
+
+
+def bool_setter(name: str, assign: Callable[[bool], None]) -> Setter:
+    def setter(text: str) -> str | None:
+        parsed = values.parse_bool(text)
+        if isinstance(parsed, Invalid):
+            return _bad(name, parsed)
+        assign(parsed.value)
+        return None
+
+    return setter
+
+
+def enum_setter(name: str, choices: Sequence[str], assign: Callable[[str], None]) -> Setter:
+    def setter(text: str) -> str | None:
+        parsed = values.parse_enum(text, choices)
+        if isinstance(parsed, Invalid):
+            return _bad(name, parsed)
+        assign(parsed.value)
+        return None
+
+    return setter
+
+
+def var_setter(name: str, assign: Callable[[str], None]) -> Setter:
+    def setter(text: str) -> str | None:
+        parsed = values.parse_var_name(text)
+        if isinstance(parsed, Invalid):
+            return _bad(name, parsed)
+        assign(parsed.value)
+        return None
+
+    return setter
+
+
+def text_setter(name: str, assign: Callable[[str], None], *, allow_empty: bool = False) -> Setter:
+    def setter(text: str) -> str | None:
+        raw = values.strip_quotes(text)
+        if not raw and not allow_empty:
+            return f"{name}: missing value"
+        assign(raw)
+        return None
+
+    return setter
+
+
+def parsed_setter(name: str, parse: Callable[[str], ParseResult[T]], assign: Callable[[T], None]) -> Setter:
+    def setter(text: str) -> str | None:
+        parsed = parse(text)
+        if isinstance(parsed, Invalid):
+            return _bad(name, parsed)
+        assign(parsed.value)
+        return None
+
+    return setter
+
+
+def point_setter(name: str, assign: Callable[[tuple[float, float]], None]) -> Setter:
+    def parse(text: str) -> ParseResult[tuple[float, float]]:
+        point = geometry.parse_point(text)
+        if isinstance(point, Invalid):
+            return point
+        return Parsed((point.value.x, point.value.y))
+
+    return parsed_setter(name, parse, assign)
+
+
+def flag_list_setter(name: str, flags: list[Flag]) -> Setter:
+    """A repeatable `VAR=value` parameter (`cycleflag`): each line adds one; `clearall` empties."""
+
+    def setter(text: str) -> str | None:
+        parsed = values.parse_flag_param(text)
+        if isinstance(parsed, Invalid):
+            if parsed.warning_only:
+                return None
+            return _bad(name, parsed)
+        if parsed.value is None:
+            flags.clear()
+        else:
+            flags.append(parsed.value)
+        return None
+
+    return setter
+
+
+class ParamTableMixin(Behavior):
+    """`set_param` from a table of setters: canonical names plus aliases, lower-case.
+
+    A subclass fills `self.params` in its constructor with `self.accept(name, setter, *aliases)`.
+    """
+
+    params: dict[str, tuple[str, Setter]]
+
+    def accept(self, name: str, setter: Setter, *aliases: str) -> None:
+        if not hasattr(self, "params"):
+            self.params = {}
+        for key in (name, *aliases):
+            self.params[key] = (name, setter)
+
+    def set_param(self, name: str, value: str) -> str | None:
+        key = name.strip().lower().removeprefix("_")
+        table: dict[str, tuple[str, Setter]] = getattr(self, "params", {})
+        entry = table.get(key)
+        if entry is None:
+            return f"`{name.strip()}` is not a parameter of {self.KIND}"
+        return entry[1](value)
+
+    def suffixed(self, var: str, suffix: str) -> str:
+        """`VAR_SUFFIX` (the `post_suffix` rule: one `_` inserted, seed L4883-4889)."""
+        return f"{var}_{suffix.upper()}" if suffix else var
+
+
+# ---------------------------------------------------------------------------------------------
+# ZAIC shortcuts
+
+
+def peak(domain: IvPDomain, var: str, summit: float, peakwidth: float, basewidth: float,
+         summitdelta: float = 0.0, *, minutil: float = 0.0, maxutil: float = 100.0,
+         wrap: bool = False, extra: Sequence[PeakComponent] = (),
+         combine: Literal["max", "sum"] = "max") -> IvPFunction | BuildError:
+    """A ZAIC_PEAK over `var` (the first component plus any extra components)."""
+    first = PeakComponent(summit, peakwidth, basewidth, summitdelta, minutil, maxutil)
+    return zaic_peak(domain, var, (first, *extra), wrap=wrap, combine=combine)
+
+
+def coupled(behavior: Behavior, first: IvPFunction | BuildError, second: IvPFunction | BuildError,
+            first_weight: float = 50.0, second_weight: float = 50.0) -> IvPFunction | None:
+    """Couple two one-variable functions; a build error becomes a BHV_WARNING and no function."""
+    for part in (first, second):
+        if isinstance(part, BuildError):
+            behavior.warn(str(part))
+            return None
+    assert isinstance(first, IvPFunction) and isinstance(second, IvPFunction)
+    result = couple(first, second, first_weight, second_weight, context=behavior.name)
+    if isinstance(result, BuildError):
+        behavior.warn(str(result))
+        return None
+    result.pwt = behavior.pwt
+    return result
+
+
+def single(behavior: Behavior, built: IvPFunction | BuildError, pwt: float | None = None) -> IvPFunction | None:
+    if isinstance(built, BuildError):
+        behavior.warn(str(built))
+        return None
+    built.pwt = behavior.pwt if pwt is None else pwt
+    built.context = behavior.name
+    return built
+
+
+def has_var(domain: IvPDomain, name: str) -> bool:
+    return domain.has(name)
+
+
+# ---------------------------------------------------------------------------------------------
+# Range-based priority grade (seed-behaviors.md §9.3; upstream-runtime.md §4.6)
+
+Grade = Literal["linear", "quadratic", "quasi"]
+
+
+def graded(pct: float, grade: Grade) -> float:
+    """Shape a 0..1 (or above, see AvoidCollision) relevance: pct, pct^2 or pct^1.5."""
+    if pct <= 0.0:
+        return 0.0
+    if grade == "quadratic":
+        return pct * pct
+    if grade == "quasi":
+        return float(pct ** 1.5)
+    return pct
+
+
+# ---------------------------------------------------------------------------------------------
+# Contact behaviors (IvPContactBehavior; seed-behaviors.md §11.1)
+
+
+@dataclass(frozen=True)
+class ContactFix:
+    """The contact as a behavior uses it this iteration: its (possibly extrapolated) track."""
+
+    state: ContactState
+    track: Track
+    age: float  # seconds since the last report
+
+
+def decayed_travel(speed: float, age: float, decay_start: float, decay_end: float) -> float:
+    """Distance travelled `age` seconds after a report at `speed`, with the speed decaying
+    linearly from `decay_start` to 0 at `decay_end` (Fig. 38). decay_end <= decay_start means no
+    decay: the contact keeps its last speed."""
+    if age <= 0.0:
+        return 0.0
+    if decay_end <= decay_start:
+        return speed * age
+    if age <= decay_start:
+        return speed * age
+    span = decay_end - decay_start
+    ramp = min(age, decay_end) - decay_start
+    # Integral of speed*(end - tau)/span from start to start+ramp.
+    travelled_ramp = speed * (ramp - ramp * ramp / (2.0 * span))
+    return speed * decay_start + travelled_ramp
+
+
+def decayed_speed(speed: float, age: float, decay_start: float, decay_end: float) -> float:
+    if decay_end <= decay_start or age <= decay_start:
+        return speed
+    if age >= decay_end:
+        return 0.0
+    return speed * (decay_end - age) / (decay_end - decay_start)
+
+
+class ContactMixin(ParamTableMixin):
+    """The shared contact parameters and the per-iteration contact lookup."""
+
+    def init_contact_params(self, *, time_on_leg: float, extrapolate: bool = True) -> None:
+        self.contact_name = ""
+        self.extrapolate = extrapolate
+        self.decay_start = 0.0
+        self.decay_end = 0.0
+        self.on_no_contact_ok = True
+        self.time_on_leg = time_on_leg
+        self.bearing_line_colors: str = ""
+        self.accept("contact", text_setter("contact", self._set_contact))
+        self.accept("extrapolate", bool_setter("extrapolate", self._set_extrapolate))
+        self.accept("decay", parsed_setter("decay", _parse_decay, self._set_decay))
+        self.accept("on_no_contact_ok", bool_setter("on_no_contact_ok", self._set_no_contact_ok))
+        self.accept("time_on_leg", number_setter("time_on_leg", self._set_time_on_leg, POSITIVE))
+        self.accept("bearing_lines", text_setter("bearing_lines", self._set_bearing_lines), "bearing_line_config")
+
+    def _set_contact(self, name: str) -> None:
+        self.contact_name = name
+
+    def _set_extrapolate(self, flag: bool) -> None:
+        self.extrapolate = flag
+
+    def _set_decay(self, pair: tuple[float, float]) -> None:
+        self.decay_start, self.decay_end = pair
+
+    def _set_no_contact_ok(self, flag: bool) -> None:
+        self.on_no_contact_ok = flag
+
+    def _set_time_on_leg(self, seconds: float) -> None:
+        self.time_on_leg = seconds
+
+    def _set_bearing_lines(self, text: str) -> None:
+        self.bearing_line_colors = text
+
+    def contact_info_vars(self) -> tuple[str, ...]:
+        if not self.contact_name:
+            return ()
+        prefix = self.contact_name.upper() + "_NAV_"
+        return tuple(prefix + f for f in ("X", "Y", "SPEED", "HEADING", "DEPTH", "UTC"))
+
+    def resolve_contact(self) -> ContactFix | None:
+        """The contact's track now, extrapolated from its last report unless `extrapolate` is
+        false; None (after a warning, or an error when `on_no_contact_ok = false`) if unknown."""
+        if not self.contact_name:
+            self._no_contact("no contact name is set")
+            return None
+        state = self.contact(self.contact_name)
+        if state is None:
+            self._no_contact(f"no contact info for {self.contact_name}")
+            return None
+        age = self.time_since(self.contact_name.upper() + "_NAV_X") or 0.0
+        x, y, speed = state.x, state.y, state.speed
+        if self.extrapolate and age > 0.0:
+            travelled = decayed_travel(state.speed, age, self.decay_start, self.decay_end)
+            x, y = project(state.x, state.y, state.heading, travelled)
+            speed = decayed_speed(state.speed, age, self.decay_start, self.decay_end)
+        return ContactFix(state, Track(x, y, angle360(state.heading), speed), age)
+
+    def _no_contact(self, message: str) -> None:
+        if self.on_no_contact_ok:
+            self.warn(message)
+        else:
+            self.error(message)
+
+    def ownship_track(self) -> Track | None:
+        pose = self.ownship()
+        if not pose.has_position:
+            self.error("No ownship X/Y info in info_buffer")
+            return None
+        return Track(pose.x, pose.y, angle360(pose.heading), pose.speed)
+
+    def post_bearing_line(self, own: Track, fix: ContactFix, relevance: float) -> None:
+        """VIEW_SEGLIST from ownship to the contact, coloured by relevance when configured."""
+        if not self.bearing_line_colors:
+            return
+        color = _bearing_color(self.bearing_line_colors, relevance)
+        self.post("VIEW_SEGLIST",
+                  f"{fmt(own.x)},{fmt(own.y)}:{fmt(fix.track.x)},{fmt(fix.track.y)}:label,{self.name}_bng"
+                  f":edge_color,{color}:vertex_size,0")
+
+
+def _parse_decay(text: str) -> ParseResult[tuple[float, float]]:
+    raw = values.strip_quotes(text)
+    if "," not in raw:
+        single_value = values.parse_number_in(raw, NONNEG)
+        if isinstance(single_value, Invalid):
+            return single_value
+        return Parsed((0.0, single_value.value))
+    pair = values.parse_number_pair(raw, ordered=True, allowed=NONNEG, what="start,end")
+    if isinstance(pair, Invalid):
+        return pair
+    first, second = pair.value
+    return Parsed((first, second))
+
+
+def _bearing_color(spec: str, relevance: float) -> str:
+    """The colour of the last `color:threshold` entry whose threshold the relevance reaches."""
+    chosen = "white"
+    for part in spec.split(","):
+        color, _, threshold = part.strip().partition(":")
+        number = values.parse_number(threshold) if threshold else Parsed(0.0)
+        if isinstance(number, Invalid):
+            continue
+        if relevance >= number.value:
+            chosen = color.strip()
+    return chosen

@@ -1,0 +1,234 @@
+"""BHV_Waypoint: visit a list of points in order, optionally following the track-line.
+
+Facts from shared/notes/seed-behaviors.md §10.1 (manual §8.1, L4156-4425) and
+upstream-runtime.md §4.1. The objective function is today's: a course ZAIC_PEAK summing a
+preference for the bearing to the steering point (peakwidth 0, basewidth 180) and a small one
+for the current heading (peakwidth 30, basewidth 180, utility 0..20), coupled 50/50 with a speed
+ZAIC_PEAK (summit = speed, peakwidth speed/2, basewidth 1.6, summitdelta 20).
+"""
+
+from __future__ import annotations
+
+import math
+from typing import ClassVar
+
+from ivpc import geometry
+from ivpc.ir import values
+from ivpc.ir.values import Flag, Invalid, Parsed, ParseResult
+from ivpc.runtime.behavior import HelmServices
+from ivpc.runtime.behaviors._common import (
+    NONNEG,
+    ParamTableMixin,
+    bearing,
+    bool_setter,
+    coupled,
+    enum_setter,
+    flag_list_setter,
+    fmt,
+    number_setter,
+    parsed_setter,
+    peak,
+    perpendicular_foot,
+    point_spec,
+    text_setter,
+)
+from ivpc.runtime.behaviors._waypoints import Arrival, Point, WaypointEngine
+from ivpc.runtime.ivpfunction import IvPDomain, IvPFunction
+from ivpc.runtime.zaic import PeakComponent
+
+
+def parse_points(text: str) -> ParseResult[list[Point]]:
+    """`points` / `polygon`: a seglist (plain, standard or lawnmower form)."""
+    seglist = geometry.parse_seglist(text)
+    if isinstance(seglist, Invalid):
+        return seglist
+    return Parsed(list(seglist.value.vertices))
+
+
+def parse_single_point(text: str) -> ParseResult[list[Point]]:
+    point = geometry.parse_point(text)
+    if isinstance(point, Invalid):
+        return point
+    return Parsed([(point.value.x, point.value.y)])
+
+
+def parse_repeat(text: str) -> ParseResult[int]:
+    """`repeat`: a whole number >= 0, or `forever` (-1 here)."""
+    if values.strip_quotes(text).lower() == "forever":
+        return Parsed(-1)
+    number = values.parse_integer(text)
+    if isinstance(number, Invalid):
+        return Invalid(f"{number.message} (or `forever`)", "integer", hint="write a whole number >= 0 or forever")
+    if number.value < 0:
+        return Invalid(f"{number.value} is out of range: allowed >= 0 (or `forever`)", "range",
+                       hint="write a whole number >= 0 or forever")
+    return number
+
+
+class Waypoint(ParamTableMixin):
+    KIND: ClassVar[str] = "BHV_Waypoint"
+    DOMAIN_NEEDS: ClassVar[tuple[str, ...]] = ("course", "speed")
+
+    def __init__(self, helm: HelmServices, domain: IvPDomain) -> None:
+        super().__init__(helm, domain)
+        # Today's WaypointEngine radii (the manual's tables say 0, which would never arrive).
+        self.engine = WaypointEngine(capture_radius=3.0, slip_radius=15.0)
+        self.reverse = False
+        self.speed = 0.0
+        self.lead = -1.0
+        self.lead_damper = -1.0
+        self.lead_to_start = False
+        self.cycle_flags: list[Flag] = []
+        self.wpt_flags: list[Flag] = []
+        self.post_suffix = ""
+        self.start_position: Point | None = None
+        self.configured_points: list[Point] = []
+        self.accept("points", parsed_setter("points", parse_points, self.set_points), "polygon")
+        self.accept("point", parsed_setter("point", parse_single_point, self.set_points))
+        self.accept("order", enum_setter("order", ("normal", "reverse", "toggle"), self._set_order))
+        self.accept("repeat", parsed_setter("repeat", parse_repeat, self._set_repeat))
+        self.accept("speed", number_setter("speed", self._set_speed, NONNEG))
+        self.accept("capture_radius", number_setter("capture_radius", self._set_capture, NONNEG), "radius")
+        self.accept("slip_radius", number_setter("slip_radius", self._set_slip, NONNEG), "nm_radius")
+        self.accept("lead", number_setter("lead", self._set_lead))
+        self.accept("lead_damper", number_setter("lead_damper", self._set_lead_damper))
+        self.accept("lead_to_start", bool_setter("lead_to_start", self._set_lead_to_start), "lead_on_start")
+        self.accept("cycleflag", flag_list_setter("cycleflag", self.cycle_flags), "cycle_flag")
+        self.accept("wptflag", flag_list_setter("wptflag", self.wpt_flags), "wpt_flag")
+        self.accept("post_suffix", text_setter("post_suffix", self._set_suffix, allow_empty=True))
+        self.accept("visual_hints", text_setter("visual_hints", lambda _hints: None))
+
+    # --- setters -------------------------------------------------------------------------------
+
+    def set_points(self, points: list[Point]) -> None:
+        self.configured_points = list(points)
+        self.engine.set_points(list(reversed(points)) if self.reverse else list(points))
+
+    def _set_order(self, order: str) -> None:
+        self.reverse = order == "reverse"
+        self.engine.toggle = order == "toggle"
+        self.set_points(self.configured_points)
+
+    def _set_repeat(self, repeats: int) -> None:
+        self.engine.repeats = repeats
+
+    def _set_speed(self, speed: float) -> None:
+        self.speed = speed
+
+    def _set_capture(self, radius: float) -> None:
+        self.engine.capture_radius = radius
+
+    def _set_slip(self, radius: float) -> None:
+        self.engine.slip_radius = radius
+
+    def _set_lead(self, lead: float) -> None:
+        self.lead = lead
+
+    def _set_lead_damper(self, damper: float) -> None:
+        self.lead_damper = damper
+
+    def _set_lead_to_start(self, flag: bool) -> None:
+        self.lead_to_start = flag
+
+    def _set_suffix(self, suffix: str) -> None:
+        self.post_suffix = suffix
+
+    # --- hooks ---------------------------------------------------------------------------------
+
+    def info_vars(self) -> tuple[str, ...]:
+        return ("NAV_X", "NAV_Y", "NAV_HEADING", "NAV_SPEED")
+
+    def on_idle_to_run_state(self) -> None:
+        pose = self.ownship()
+        if pose.has_position and self.start_position is None:
+            self.start_position = (pose.x, pose.y)
+
+    def on_run_to_idle_state(self) -> None:
+        self.post("VIEW_POINT", point_spec(0, 0, f"{self.name}_wpt", active=False))
+
+    def on_run_state(self) -> IvPFunction | None:
+        if not self.engine.points:
+            return None
+        pose = self.ownship()
+        if not pose.has_position:
+            self.error("No ownship X/Y info in info_buffer")
+            return None
+        if self.start_position is None:
+            self.start_position = (pose.x, pose.y)
+        arrival = self.engine.step(pose.x, pose.y)
+        if arrival is not Arrival.NONE:
+            self._post_flags(self.wpt_flags)
+        if arrival in (Arrival.CYCLED, Arrival.COMPLETED):
+            self._post_flags(self.cycle_flags)
+            self.post(self.suffixed("CYCLE_INDEX", self.post_suffix), float(self.engine.cycles))
+        if arrival is Arrival.COMPLETED:
+            self._post_status(pose.x, pose.y)
+            self.set_complete()
+            # A perpetual waypoint behavior starts over: cycle counter and index back to 0.
+            self.engine.reset()
+            return None
+        target = self.engine.current
+        assert target is not None
+        track = self.track_point(pose.x, pose.y)
+        self._post_status(pose.x, pose.y)
+        self.post("VIEW_POINT", point_spec(target[0], target[1], f"{self.name}_wpt"))
+        if track != target:
+            self.post("VIEW_POINT", point_spec(track[0], track[1], f"{self.name}_trk"), key="track")
+        return self.build(pose.x, pose.y, pose.heading, track)
+
+    # --- pieces --------------------------------------------------------------------------------
+
+    def anchor(self) -> Point | None:
+        """The start of the current track-line: the previous waypoint, the last one after a
+        completed pass, or (with lead_to_start) where the behavior first ran."""
+        engine = self.engine
+        if engine.index > 0:
+            return engine.points[engine.index - 1]
+        if engine.cycles >= 1:
+            return engine.points[-1]
+        if self.lead_to_start:
+            return self.start_position
+        return None
+
+    def track_point(self, x: float, y: float) -> Point:
+        target = self.engine.current
+        assert target is not None
+        anchor = self.anchor()
+        if self.lead < 0 or anchor is None or anchor == target:
+            return target
+        foot = perpendicular_foot(x, y, anchor, target)
+        off_track = math.hypot(foot[0] - x, foot[1] - y)
+        factor = 1.0
+        if self.lead_damper > 0 and off_track < self.lead_damper:
+            factor = 1.0 + 2.0 * (1.0 - off_track / self.lead_damper)
+        along = min(math.hypot(target[0] - foot[0], target[1] - foot[1]), self.lead * factor)
+        leg = math.hypot(target[0] - anchor[0], target[1] - anchor[1])
+        return (foot[0] + along * (target[0] - anchor[0]) / leg, foot[1] + along * (target[1] - anchor[1]) / leg)
+
+    def cruise_speed(self) -> float:
+        top = self.domain.vars[self.domain.index("speed")].high if self.domain.has("speed") else self.speed
+        return min(self.speed, top)
+
+    def build(self, x: float, y: float, heading: float, track: Point) -> IvPFunction | None:
+        course = peak(self.domain, "course", bearing(x, y, track[0], track[1]), 0.0, 180.0, 50.0, wrap=True,
+                      extra=(PeakComponent(heading, 30.0, 180.0, 5.0, 0.0, 20.0),), combine="sum")
+        cruise = self.cruise_speed()
+        speed = peak(self.domain, "speed", cruise, cruise / 2.0, 1.6, 20.0)
+        return coupled(self, course, speed)
+
+    def _post_status(self, x: float, y: float) -> None:
+        engine = self.engine
+        distance = max(engine.range_to_current(x, y), 0.0)
+        eta = distance / self.speed if self.speed > 0 else -1.0
+        vname = self.get_string("VNAME")
+        prefix = f"vname={vname}," if vname else ""
+        self.post(self.suffixed("WPT_STAT", self.post_suffix),
+                  f"{prefix}behavior-name={self.name},index={engine.index},hits={engine.capture_hits}/{engine.hits},"
+                  f"cycles={engine.cycles},dist={fmt(distance, 0)},eta={fmt(eta, 0)}")
+        self.post(self.suffixed("WPT_INDEX", self.post_suffix), float(engine.index))
+        seglist = ":".join(f"{fmt(px)},{fmt(py)}" for px, py in engine.points)
+        self.post("VIEW_SEGLIST", f"{seglist}:label,{self.name}")
+
+    def _post_flags(self, flags: list[Flag]) -> None:
+        for flag in flags:
+            self.post(flag.var, flag.value)
