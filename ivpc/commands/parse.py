@@ -114,6 +114,10 @@ def run(argv: list[str]) -> int:
     return EXIT_INPUT if has_errors(list(output.diagnostics)) else EXIT_OK
 
 
+def _count(n: int, noun: str) -> str:
+    return f"{n} {noun}{'' if n == 1 else 's'}"
+
+
 def _print_summary(output: ParseOutput) -> None:
     from rich.markup import escape
 
@@ -128,7 +132,7 @@ def _print_summary(output: ParseOutput) -> None:
             console.print("  globals: " + escape(", ".join(f"{g.name}={g.value}" for g in moos.globals)))
         for block in moos.blocks:
             state = "" if block.terminated else "  [red](not closed)[/red]"
-            console.print(f"  ProcessConfig {escape(block.app)}: {len(block.params)} parameters{state}")
+            console.print(f"  ProcessConfig {escape(block.app)}: {_count(len(block.params), 'parameter')}{state}")
         if moos.antler is not None:
             names = ", ".join(f"{r.program}" + (f"~{r.alias}" if r.alias else "") for r in moos.antler.runs)
             console.print(f"  ANTLER runs: {escape(names)}")
@@ -150,7 +154,7 @@ def _print_summary(output: ParseOutput) -> None:
             cond = " and ".join(c.text for c in b.conditions) or "always"
             state = "" if b.terminated else "  [red](not closed)[/red]"
             console.print(
-                f"  Behavior {escape(b.type)} {escape(b.name or '(no name)')}: {len(b.params)} parameters, "
+                f"  Behavior {escape(b.type)} {escape(b.name or '(no name)')}: {_count(len(b.params), 'parameter')}, "
                 f"runs when {escape(cond)}{state}"
             )
     diags = list(output.diagnostics)
