@@ -449,7 +449,7 @@ def check_unused_macros(ctx: FleetContext) -> list[Diagnostic]:
         who = run.community or run.output
         for name in run.macros:
             where = run.macro_origin.get(name, run.where)
-            if where in name_macro_wheres or (where and where[0] == "nsplug"):
+            if where in name_macro_wheres or (where and where[0] == "nsplug") or where == ("fleet", "indexed"):
                 continue  # derived names and macro files are not the fleet author's per-macro choice
             entry = given.setdefault(where, (name, set(), set()))
             entry[2].add(who)

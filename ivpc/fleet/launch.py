@@ -357,6 +357,8 @@ def translate(script: str, pinned: dict[str, str] | None = None, fleet_path: str
                 if all(name not in o.macros and name not in o.referenced for o in others):
                     community.macros[name] = run.extra.pop(name)
 
+    vehicle_values = {c.name: dict(c.macros) for c in communities.values()}  # before any hoisting
+
     # shared: the same value in every community that has it; the others never read it
     shared: dict[str, str] = {}
     if len(everyone) >= 2:
@@ -377,6 +379,17 @@ def translate(script: str, pinned: dict[str, str] | None = None, fleet_path: str
         for community in everyone:
             for name in shared:
                 community.macros.pop(name, None)
+
+    # derived: NAME1..NAMEn that repeat each vehicle's NAME ([fleet].indexed)
+    indexed = _indexed_names(vehicles, vehicle_values, list(by_output.values()))
+    for base_name in indexed:
+        for i in range(1, len(vehicles) + 1):
+            key = f"{base_name}{i}"
+            shared.pop(key, None)
+            for community in everyone:
+                community.macros.pop(key, None)
+            for run in by_output.values():
+                run.extra.pop(key, None)
 
     # derived: the vehicle name macro, evenly spaced ports, defaults every vehicle shares
     name_macro = "VNAME"
@@ -419,6 +432,8 @@ def translate(script: str, pinned: dict[str, str] | None = None, fleet_path: str
             fleet_table["warp"] = _int_or_str(warp_value)
         if not derive_names:
             fleet_table["name_macro"] = ""
+        if indexed:
+            fleet_table["indexed"] = list(indexed)
         if fleet_table:
             data["fleet"] = fleet_table
         nsplug_table = {k: v for k, v in settings.items() if v}
@@ -505,6 +520,27 @@ def translate(script: str, pinned: dict[str, str] | None = None, fleet_path: str
         ]
     toml = _header(script, diagnostics, base) + dump_toml(data)
     return Translation(toml, fleet, invocations, diagnostics, mismatches, result.files)
+
+
+def _indexed_names(
+    vehicles: list[_Community], values: dict[str, dict[str, str]], runs: list[_Run]
+) -> list[str]:
+    """Names N for which the script passes N1..Nn, each equal to vehicle i's N, wherever it passes them."""
+    if not vehicles:
+        return []
+    found: list[str] = []
+    first = values[vehicles[0].name]
+    for name in first:
+        keys = [f"{name}{i}" for i in range(1, len(vehicles) + 1)]
+        expected = [values[v.name].get(name) for v in vehicles]
+        if any(e is None for e in expected):
+            continue
+        seen = [any(k in r.macros for r in runs) for k in keys]
+        if not all(seen):
+            continue
+        if all(r.macros[k] == e for k, e in zip(keys, expected, strict=True) for r in runs if k in r.macros):
+            found.append(name)
+    return found
 
 
 def _differences(target: TargetRun, run: _Run) -> set[str]:

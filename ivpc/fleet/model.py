@@ -6,7 +6,8 @@ into `TargetRun`s, each the exact macro table one nsplug invocation would get, i
 order of precedence (docs/targ.md):
 
 1. macros read from `[nsplug].macro_files`;
-2. the shared `[macros]`, and `[fleet].warp` as the warp macro;
+2. the shared `[macros]`, `[fleet].warp` as the warp macro, and the `[fleet].indexed` macros
+   (`VNAME1`, `VNAME2`, ... from the vehicles, in file order);
 3. derived per vehicle: the name macro (`VNAME = name`), then ports allocated from `[ports]`;
 4. `[vehicle].macros` (defaults for every vehicle), then the vehicle's (or shoreside's) `macros`;
 5. the template entry's own `macros`; finally its `unset` names are removed.
@@ -166,6 +167,7 @@ class FleetSettings(_Frozen):
     name_macro: str = "VNAME"  # the macro derived from each vehicle's name ("" = none)
     listen_ports: list[str] = Field(default_factory=lambda: list(DEFAULT_LISTEN_PORTS))
     runtime_macros: list[str] = Field(default_factory=list)  # $(X) left for apps at run time
+    indexed: list[str] = Field(default_factory=list)  # NAME -> NAME1..NAMEn from the vehicles, everywhere
 
 
 class NsplugSettings(_Frozen):
@@ -513,26 +515,53 @@ def _run(
     )
 
 
+def _vehicle_macros(
+    fleet: Fleet, index: int, ports: dict[str, str], shared: dict[str, str], shared_origin: dict[str, Where]
+) -> tuple[dict[str, str], dict[str, Where]]:
+    vehicle = fleet.vehicles[index]
+    macros, origin = dict(shared), dict(shared_origin)
+    name_macro = fleet.fleet.name_macro if vehicle.name_macro is None else vehicle.name_macro
+    if name_macro:
+        macros[name_macro] = vehicle.name
+        origin[name_macro] = ("vehicles", index, "name")
+    for name, value in ports.items():
+        macros[name] = value
+        origin[name] = ("ports", name)
+    for name, mvalue in fleet.vehicle.macros.items():
+        macros[name] = macro_text(mvalue)
+        origin[name] = ("vehicle", "macros", name)
+    for name, mvalue in vehicle.macros.items():
+        macros[name] = macro_text(mvalue)
+        origin[name] = ("vehicles", index, "macros", name)
+    return macros, origin
+
+
+def indexed_macros(fleet: Fleet, base: str = ".") -> dict[str, str]:
+    """`[fleet].indexed`: for each listed NAME and vehicle i (1-based, file order), NAME<i> = that
+    vehicle's value of NAME (`VNAME1 = "henry"`), given to every targ file."""
+    if not fleet.fleet.indexed:
+        return {}
+    shared, shared_origin = _shared(fleet, base)
+    ports = allocate_ports(fleet)
+    out: dict[str, str] = {}
+    for index in range(len(fleet.vehicles)):
+        macros, _ = _vehicle_macros(fleet, index, ports[index], shared, shared_origin)
+        for name in fleet.fleet.indexed:
+            if name in macros:
+                out[f"{name}{index + 1}"] = macros[name]
+    return out
+
+
 def resolve(fleet: Fleet, base: str = ".") -> list[TargetRun]:
     """Every targ file the fleet describes, in file order: vehicles, shoreside, extra files."""
     shared, shared_origin = _shared(fleet, base)
+    for name, value in indexed_macros(fleet, base).items():
+        shared[name] = value
+        shared_origin[name] = ("fleet", "indexed")
     ports = allocate_ports(fleet)
     runs: list[TargetRun] = []
     for index, vehicle in enumerate(fleet.vehicles):
-        macros, origin = dict(shared), dict(shared_origin)
-        name_macro = fleet.fleet.name_macro if vehicle.name_macro is None else vehicle.name_macro
-        if name_macro:
-            macros[name_macro] = vehicle.name
-            origin[name_macro] = ("vehicles", index, "name")
-        for name, value in ports[index].items():
-            macros[name] = value
-            origin[name] = ("ports", name)
-        for name, mvalue in fleet.vehicle.macros.items():
-            macros[name] = macro_text(mvalue)
-            origin[name] = ("vehicle", "macros", name)
-        for name, mvalue in vehicle.macros.items():
-            macros[name] = macro_text(mvalue)
-            origin[name] = ("vehicles", index, "macros", name)
+        macros, origin = _vehicle_macros(fleet, index, ports[index], shared, shared_origin)
         where: Where
         if vehicle.templates is None:
             entries, where = fleet.vehicle.templates, ("vehicle", "templates")

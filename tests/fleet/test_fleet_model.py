@@ -108,3 +108,18 @@ def test_allocated_ports_are_distinct_and_avoid_given_ports(
     for index, ports in enumerate(allocated):
         if "VPORT" in ports:
             assert int(ports["VPORT"]) >= start + index * step  # never below its slot
+
+
+def test_indexed_macros_follow_the_vehicles() -> None:
+    fleet = Fleet.model_validate(
+        {
+            "fleet": {"indexed": ["VNAME", "VPORT"]},
+            "ports": {"VPORT": 9001},
+            "vehicle": {"templates": ["meta_vehicle.moos"]},
+            "vehicles": [{"name": "abe"}, {"name": "ben", "macros": {"VPORT": "9100"}}, {"name": "cal"}],
+            "shoreside": {"templates": ["meta_shoreside.moos"]},
+        }
+    )
+    shore = next(r for r in resolve(fleet) if r.role == "shoreside")
+    assert [shore.macros[f"VNAME{i}"] for i in (1, 2, 3)] == ["abe", "ben", "cal"]
+    assert [shore.macros[f"VPORT{i}"] for i in (1, 2, 3)] == ["9001", "9100", "9003"]
