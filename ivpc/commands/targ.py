@@ -1,6 +1,6 @@
 """`ivpc targ FLEET` / `ivpc targ --from-launch launch.sh`: targ files from a fleet file (docs/targ.md).
 
-    ivpc targ fleet.toml [--out DIR] [--only NAME]... [--check] [--force] [--dry-run]
+    ivpc targ fleet.toml [--out DIR] [--only NAME]... [--check] [--force] [--dry-run] [--warp N] [-D NAME=VALUE]
     ivpc targ --from-launch launch.sh [-o fleet.toml] [--set NAME=VALUE]... [--force]
 
 Exit codes: 0 ok, 1 errors in the fleet, the templates or (with --check) the generated files,
@@ -40,6 +40,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--check", action="store_true", help="check the fleet and run 'ivpc check' on every targ file")
     p.add_argument("--force", action="store_true", help="overwrite files ivpc did not write (or an existing fleet file)")
     p.add_argument("--dry-run", action="store_true", help="expand and report, write nothing")
+    p.add_argument("--warp", metavar="N", help="time warp for this build: the warp macro (WARP) in every targ file")
+    p.add_argument("-D", "--define", action="append", type=_parse_set, default=[], metavar="NAME=VALUE",
+                   help="give every targ file this macro, over the fleet file (repeatable)")
     p.add_argument("--from-launch", metavar="SCRIPT", help="translate this launch script into a fleet file")
     p.add_argument("-o", "--output", metavar="FILE", help="with --from-launch: the fleet file to write "
                    "(default: fleet.toml next to the script; '-' prints it)")
@@ -127,7 +130,12 @@ def _generate(args: argparse.Namespace) -> int:
         return EXIT_INPUT_ERRORS
     if args.check:
         diagnostics += check_fleet(loaded)
-    result = generate(loaded, out_dir=args.out, only=args.only, force=args.force, dry_run=args.dry_run)
+    overrides = dict(args.define)
+    if args.warp is not None:
+        overrides[loaded.fleet.fleet.warp_macro or "WARP"] = args.warp
+    result = generate(
+        loaded, out_dir=args.out, only=args.only, force=args.force, dry_run=args.dry_run, overrides=overrides
+    )
     diagnostics += result.diagnostics
     if args.check and result.written:
         diagnostics += _check_generated([f.path for f in result.files if f.status in ("written", "unchanged")])

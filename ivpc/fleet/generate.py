@@ -13,7 +13,8 @@ from __future__ import annotations
 import hashlib
 import json
 import os
-from dataclasses import dataclass, field
+from collections.abc import Mapping
+from dataclasses import dataclass, field, replace
 
 from ivpc.diagnostics import Code, Diagnostic, Severity
 from ivpc.fleet.model import LoadedFleet, TargetRun, resolve
@@ -183,12 +184,17 @@ def generate(
     only: list[str] | None = None,
     force: bool = False,
     dry_run: bool = False,
+    overrides: Mapping[str, str] | None = None,
 ) -> GenerateResult:
-    """Expand every (selected) run and write the targ files into `out_dir` (default: the fleet's folder)."""
+    """Expand every (selected) run and write the targ files into `out_dir` (default: the fleet's
+    folder). `overrides` (`--warp`, `-D`) are given to every run, over everything in the fleet."""
     base = loaded.base
     target_dir = os.path.abspath(out_dir) if out_dir else base
     result = GenerateResult()
-    runs, unknown = select_runs(resolve(loaded.fleet, base), only or [])
+    resolved = resolve(loaded.fleet, base)
+    if overrides:
+        resolved = [replace(run, macros={**run.macros, **overrides}) for run in resolved]
+    runs, unknown = select_runs(resolved, only or [])
     if unknown:
         names = sorted({r.community for r in resolve(loaded.fleet, base) if r.community})
         result.diagnostics.append(

@@ -116,3 +116,10 @@ def test_dry_run_writes_nothing(mission: Path) -> None:
 def test_usage_errors(tmp_path: Path) -> None:
     assert targ([]) == 2
     assert targ([str(tmp_path / "missing.toml")]) == 2
+
+
+def test_warp_and_define_override_every_run(mission: Path) -> None:
+    assert targ([str(mission / "fleet.toml"), "--warp", "25", "-D", "VROLE=chaser"]) == 0
+    for name in ("targ_abe.moos", "targ_ben.moos"):
+        text = (mission / name).read_text()
+        assert "MOOSTimeWarp = 25" in text and "speed = 2" in text
