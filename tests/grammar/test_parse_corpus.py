@@ -213,3 +213,27 @@ def test_real_berta_mission_with_its_launch_macros() -> None:
     ]
     loiter = bhv.behaviors[0].get("polygon")[0]
     assert "x=0,y=-75" in loiter.value and "henry_LOITER" in loiter.value
+
+
+def test_bhv_plug_error_is_rendered_with_its_include_chain(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    from ivpc.cli import main
+
+    (tmp_path / "meta_vehicle.bhv").write_text(
+        "initialize DEPLOY = false\n#include plug_loiter.bhv\nBehavior = BHV_Waypoint\n{\n  name = w\n}\n"
+    )
+    (tmp_path / "plug_loiter.bhv").write_text("// loiter\nBehavior = BHV_Loiter\n{\n  name = $(VNAME)_loiter\n  pwt 100\n}\n")
+    bhv, diags = load_file(str(tmp_path / "meta_vehicle.bhv"), {"VNAME": "henry"})
+    assert isinstance(bhv, BehaviorFile)
+    assert [b.name for b in bhv.behaviors] == ["henry_loiter", "w"]
+    loiter_name = bhv.behaviors[0].get("name")[0]
+    assert loiter_name.span.file == str(tmp_path / "plug_loiter.bhv") and loiter_name.span.line == 4
+    assert loiter_name.span.macros == ("VNAME",)
+    (bad,) = [d for d in diags if d.code == "P062"]
+    assert bad.span is not None and (bad.span.file, bad.span.line, bad.span.col) == (str(tmp_path / "plug_loiter.bhv"), 5, 3)
+    assert bad.span.chain == (IncludeSite(file=str(tmp_path / "meta_vehicle.bhv"), line=2),)
+
+    assert main(["parse", str(tmp_path / "meta_vehicle.bhv"), "-D", "VNAME=henry"]) == 1
+    out = capsys.readouterr().out
+    assert f"{tmp_path / 'plug_loiter.bhv'}:5:3: error" in out
+    assert f"included from {tmp_path / 'meta_vehicle.bhv'}:2" in out
+    assert "5 |   pwt 100" in out
