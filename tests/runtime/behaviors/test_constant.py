@@ -1,0 +1,53 @@
+"""BHV_ConstantSpeed / ConstantHeading / ConstantDepth (seed §8.6-§8.8)."""
+
+from __future__ import annotations
+
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+from ivpc.runtime.behaviors.constant import ConstantDepth, ConstantHeading, ConstantSpeed
+
+
+def test_constant_speed_peaks_at_the_speed(make, best) -> None:
+    bhv, helm = make(ConstantSpeed, {"speed": "1.8", "peakwidth": "0.3", "basewidth": "1.0", "summitdelta": "22"})
+    f = helm.step(bhv).function
+    assert f is not None and f.domain.names == ("speed",)
+    assert best(f)["speed"] == pytest.approx(1.8)
+
+
+def test_constant_depth_defaults_shape(make, util) -> None:
+    bhv, helm = make(ConstantDepth, {"depth": "50"})
+    f = helm.step(bhv).function
+    assert util(f, depth=50) == pytest.approx(100)
+    # peakwidth 3, summitdelta 50: 3 m away the utility has dropped by the summit delta
+    assert util(f, depth=53) == pytest.approx(50)
+    assert util(f, depth=47) == pytest.approx(50)
+
+
+@settings(max_examples=30, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+@given(st.floats(-179.0, 180.0))
+def test_constant_heading_wraps_and_snaps(make, best, heading) -> None:
+    bhv, helm = make(ConstantHeading, {"heading": repr(heading)})
+    f = helm.step(bhv).function
+    expected = round(heading % 360.0) % 360
+    got = best(f)["course"]
+    assert min(abs(got - expected), 360 - abs(got - expected)) <= 1.0
+
+
+def test_heading_near_north_prefers_both_sides_of_zero(make, util) -> None:
+    bhv, helm = make(ConstantHeading, {"heading": "-5"})
+    f = helm.step(bhv).function
+    assert util(f, course=355) == pytest.approx(100)
+    assert util(f, course=5) > util(f, course=30)  # distance measured the short way round
+
+
+def test_constant_behaviors_default_to_zero_duration() -> None:
+    # The engine owns duration; today's helm defaults it to 0 for these three (they complete at once).
+    assert ConstantSpeed.DEFAULT_DURATION == 0.0 and ConstantDepth.DEFAULT_DURATION == 0.0
+
+
+def test_bad_summitdelta_rejected_with_range(make) -> None:
+    bhv, _ = make(ConstantSpeed)
+    assert bhv.set_param("summitdelta", "150") == "summitdelta: 150 is out of range: allowed [0, 100]"
+    assert bhv.set_param("peakwidth", "-1") is not None
