@@ -133,8 +133,14 @@ def app_params_rule(moos: MoosFile, config: CheckConfig, unknown: Callable[[Para
             }
             found = [d for d in found if not (d.code == "S101" and d.span in resolvable)]
         out += found
-    # A file with no ProcessConfig block is an include fragment, not a mission of its own.
-    out += check_globals(moos.globals, span=None, unknown_values=unknown, require=bool(moos.blocks))
+    # An include fragment (a plug file, a file of globals only) or a config snippet shipped with an
+    # app (one block, no ANTLER, no globals) is not a mission of its own: it needs no globals.
+    fragment = (
+        os.path.basename(moos.path).startswith("plug_")
+        or not moos.blocks
+        or (moos.antler is None and not moos.globals)
+    )
+    out += check_globals(moos.globals, span=Span(file=moos.path, line=1), unknown_values=unknown, require=not fragment)
     return out
 
 
@@ -221,35 +227,47 @@ def _load(path: str, defines: Mapping[str, str], options: CheckOptions, unknown_
     expand = options.expand and (bool(defines) and not unknown_macros or is_template(path))
     ir, diags = load_file(path, defines, LoadOptions(unknown_macros=unknown_macros, expand=None if expand else False))
     if unknown_macros:
-        # No defines were given: every macro is unknown on purpose, not a mistake to report.
-        diags = [d for d in diags if d.code != UNDEFINED_MACRO]
+        # No defines were given: every macro is unknown on purpose, not a mistake to report, and a
+        # condition written with one (`$(PATH_VAR) = true`) cannot be judged until it is expanded.
+        diags = [d for d in diags if d.code != UNDEFINED_MACRO and not (_is_condition_code(d.code) and _on_macro_line(d))]
     return ir, diags
+
+
+def _is_condition_code(code: str) -> bool:
+    return code.startswith("P1")  # P100-P149: the logic-condition parser (ivpc.grammar.logic)
+
+
+def _on_macro_line(d: Diagnostic) -> bool:
+    from ivpc.report import source_line
+
+    text = source_line(d.span) if d.span else None
+    return text is not None and _has_macro(text)
 
 
 def _resolve_behavior_file(moos_path: str, name: str) -> str:
     """The .bhv file a pHelmIvP `behaviors` line names, relative to the .moos file.
 
     A template .moos names the *generated* file (`targ_$(VNAME).bhv`, or `targ_henry.bhv` once
-    expanded); when that is absent, the folder's `meta_*.bhv` template is what it will be made from.
+    expanded); when that is absent, the folder's one `meta_*.bhv` template is what it is made from.
     """
     folder = os.path.dirname(moos_path)
     candidate = name if os.path.isabs(name) else os.path.join(folder, name)
-    if os.path.exists(candidate) or not os.path.basename(name).startswith("targ_"):
+    if os.path.exists(candidate) or not os.path.basename(name).startswith("targ_") or not is_template(moos_path):
         return candidate
     metas = sorted(p for p in os.listdir(folder or ".") if p.startswith("meta_") and p.endswith(".bhv"))
     return os.path.join(folder, metas[0]) if len(metas) == 1 else candidate
 
 
 def _find_context_moos(bhv_path: str) -> str | None:
-    """A .moos file in the same folder whose pHelmIvP block names this .bhv (to check it in context)."""
+    """The .moos file in the same folder whose pHelmIvP block uses this .bhv (to check it in context)."""
     from ivpc.checker.targets import behavior_files_of
 
-    folder = Path(bhv_path).resolve().parent
-    name = Path(bhv_path).name
+    folder = Path(bhv_path).parent
+    target = os.path.abspath(bhv_path)
     for moos in sorted(folder.glob("*.moos")):
-        names = behavior_files_of(moos)
-        if name in names or (name.startswith("meta_") and any(n.startswith("targ_") for n in names)):
-            return str(moos)
+        for name in behavior_files_of(moos):
+            if os.path.abspath(_resolve_behavior_file(str(moos), name)) == target:
+                return str(moos)
     return None
 
 
@@ -280,8 +298,6 @@ def check_one(path: str, defines: Mapping[str, str], options: CheckOptions, unkn
             )
         context = MissionContext(moos=ir)
         for name in ir.behavior_files:
-            if _has_macro(name):
-                continue
             bhv_path = _resolve_behavior_file(path, name)
             if not os.path.isfile(bhv_path):
                 continue  # reported by the pHelmIvP parameter check (S101)
