@@ -27,7 +27,9 @@ NAMES = ["A", "B", "C"]
 def word(draw: st.DrawFn, defined: list[str]) -> str:
     parts = []
     for _ in range(draw(st.integers(min_value=1, max_value=3))):
-        kind = draw(st.sampled_from(["lit", "ref", "brace", "default", "alt", "arith", "space"]))
+        kind = draw(
+            st.sampled_from(["lit", "ref", "brace", "default", "alt", "arith", "space", "strip", "case", "dirname"])
+        )
         name = draw(st.sampled_from(NAMES))
         if kind == "lit":
             parts.append(draw(LITERAL))
@@ -43,13 +45,22 @@ def word(draw: st.DrawFn, defined: list[str]) -> str:
             parts.append(f"$((N*{draw(st.integers(min_value=-5, max_value=5))}+7/2))")
         elif kind == "space":
             parts.append(" ")
+        elif kind == "strip":
+            op = draw(st.sampled_from(["#", "##", "%", "%%"]))
+            pattern = draw(st.sampled_from(["*,", ",*", "a*", "*=", "x", "*"]))
+            parts.append(f"${{{name}{op}{pattern}}}")
+        elif kind == "case":
+            parts.append(f"${{{name}{draw(st.sampled_from([',,', '^^']))}}}")
+        elif kind == "dirname":
+            parts.append(f"$(dirname /a/b{draw(st.sampled_from(['', '/c', '/c/']))})")
     text = "".join(parts)
     quoting = draw(st.sampled_from(["none", "double", "single-literal"]))
     if quoting == "double":
         return f'"{text}"'
     if quoting == "single-literal":
         return "'" + text.replace("'", "") + "'"
-    return text.replace(" ", "\\ ") if draw(st.booleans()) else text
+    escape = "$(" not in text and draw(st.booleans())  # a backslash-space inside $( ) is another command
+    return text.replace(" ", "\\ ") if escape else text
 
 
 @st.composite
@@ -62,12 +73,18 @@ def script(draw: st.DrawFn) -> str:
         defined.append(name)
     args = " ".join(f"M{i}={draw(word(defined))}" for i in range(draw(st.integers(min_value=1, max_value=3))))
     unquoted = draw(st.sampled_from(NAMES))
-    lines.append(f"nsplug in.moos out.moos -f {args} ${unquoted}")
+    if draw(st.booleans()):  # one nsplug per loop item, the item in the output name
+        items = " ".join(draw(st.lists(st.sampled_from(["abe", "ben", "$A", '"$B"']), min_size=1, max_size=3)))
+        lines.append(f"for V in {items}; do")
+        lines.append(f"  nsplug in.moos targ_$V.moos -f VNAME=$V {args} ${unquoted}")
+        lines.append("done")
+    else:
+        lines.append(f"nsplug in.moos out.moos -f {args} ${unquoted}")
     return "\n".join(lines) + "\n"
 
 
 def _bash_args(text: str, folder: Path) -> list[str]:
-    prelude = "nsplug() { for a in \"$@\"; do printf '%s\\0' \"$a\"; done; }\n"
+    prelude = "nsplug() { for a in \"$@\"; do printf '%s\\0' \"$a\"; done; printf '<end>\\0'; }\n"
     done = subprocess.run(["bash", "-c", prelude + text], cwd=folder, capture_output=True, timeout=30, env={})
     assert done.returncode == 0, done.stderr
     return done.stdout.decode().split("\0")[:-1]
@@ -79,5 +96,5 @@ def test_reader_expands_words_as_bash_does(tmp_path: Path, text: str) -> None:
     path = tmp_path / "launch.sh"
     path.write_text(text)
     calls = run_script(str(path)).calls
-    assert len(calls) == 1
-    assert list(calls[0].words) == _bash_args(text, tmp_path), text
+    ours = [word for call in calls for word in (*call.words, "<end>")]
+    assert ours == _bash_args(text, tmp_path), text
