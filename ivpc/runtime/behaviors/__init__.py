@@ -9,12 +9,13 @@ from __future__ import annotations
 from ivpc.runtime.behavior import Behavior
 from ivpc.runtime.behaviors.bearing_line import BearingLine
 from ivpc.runtime.behaviors.constant import ConstantDepth, ConstantHeading, ConstantSpeed
+from ivpc.runtime.behaviors.loiter import Loiter
 from ivpc.runtime.behaviors.station_keep import StationKeep
 from ivpc.runtime.behaviors.timer import Timer
 from ivpc.runtime.behaviors.waypoint import Waypoint
 
 _CLASSES: tuple[type[Behavior], ...] = (
-    Waypoint, ConstantSpeed, ConstantHeading, ConstantDepth, StationKeep, Timer, BearingLine,
+    Waypoint, Loiter, ConstantSpeed, ConstantHeading, ConstantDepth, StationKeep, Timer, BearingLine,
 )
 
 BEHAVIORS: dict[str, type[Behavior]] = {cls.KIND: cls for cls in _CLASSES}
