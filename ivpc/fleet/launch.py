@@ -271,7 +271,10 @@ def translate(script: str, pinned: dict[str, str] | None = None, fleet_path: str
     result = run_script(script, pinned)
     diagnostics = list(result.diagnostics)
     script_dir = os.path.dirname(os.path.abspath(script))
-    base = os.path.dirname(os.path.abspath(fleet_path)) if fleet_path else script_dir
+    # paths stay relative to the script's folder, where its nsplug commands run; a fleet file
+    # written elsewhere points there with [fleet].directory
+    base = script_dir
+    fleet_dir = os.path.dirname(os.path.abspath(fleet_path)) if fleet_path else script_dir
     invocations: list[Invocation] = []
     for call in result.calls:
         inv, why = parse_nsplug_args(call)
@@ -428,6 +431,8 @@ def translate(script: str, pinned: dict[str, str] | None = None, fleet_path: str
     def build(vehicles_templates_default: list[str | dict[str, Any]] | None) -> dict[str, Any]:
         data: dict[str, Any] = {"version": 1}
         fleet_table: dict[str, Any] = {}
+        if fleet_dir != base:
+            fleet_table["directory"] = os.path.relpath(base, fleet_dir)
         if warp_value is not None:
             fleet_table["warp"] = _int_or_str(warp_value)
         if not derive_names:
@@ -518,7 +523,7 @@ def translate(script: str, pinned: dict[str, str] | None = None, fleet_path: str
             for output, run in by_output.items()
             if output in resolved and _differences(resolved[output], run)
         ]
-    toml = _header(script, diagnostics, base) + dump_toml(data)
+    toml = _header(script, diagnostics, fleet_dir) + dump_toml(data)
     return Translation(toml, fleet, invocations, diagnostics, mismatches, result.files)
 
 

@@ -12,9 +12,9 @@ order of precedence (docs/targ.md):
 4. `[vehicle].macros` (defaults for every vehicle), then the vehicle's (or shoreside's) `macros`;
 5. the template entry's own `macros`; finally its `unset` names are removed.
 
-Paths in the file (templates, include paths, outputs) are relative to the fleet file's folder,
-which is also the folder nsplug runs in (includes are resolved there, as nsplug resolves them
-relative to its working directory).
+Paths in the file (templates, include paths, outputs) are relative to the fleet file's folder
+(or to `[fleet].directory`, itself relative to that folder), which is also the folder nsplug runs
+in (includes are resolved there, as nsplug resolves them relative to its working directory).
 """
 
 from __future__ import annotations
@@ -162,6 +162,7 @@ class PortAllocation(_Frozen):
 
 class FleetSettings(_Frozen):
     name: str = ""
+    directory: str = "."  # where nsplug runs and paths start, relative to the fleet file
     warp: MacroValue | None = None  # sets the warp macro in every targ file
     warp_macro: str = "WARP"
     name_macro: str = "VNAME"  # the macro derived from each vehicle's name ("" = none)
@@ -245,8 +246,9 @@ class LoadedFleet:
 
     @property
     def base(self) -> str:
-        """The folder paths are relative to, and nsplug runs in."""
-        return os.path.dirname(os.path.abspath(self.path))
+        """The folder paths are relative to, and nsplug runs in: the fleet file's folder, or
+        `[fleet].directory` relative to it."""
+        return os.path.normpath(os.path.join(os.path.dirname(os.path.abspath(self.path)), self.fleet.fleet.directory))
 
     def span(self, where: Where) -> Span:
         line, col = locate(self.text, where)

@@ -217,3 +217,19 @@ def test_sourced_file_missing_env_variable_and_duplicate_output(tmp_path: Path) 
     assert targ([str(tmp_path / "fleet.toml")]) == 0
     # the last command writing targ_a.bhv wins, as in the script
     assert "label=b" in (tmp_path / "targ_a.bhv").read_text()
+
+
+def test_fleet_file_written_elsewhere_still_builds_in_the_mission_folder(tmp_path: Path) -> None:
+    mission = tmp_path / "mission"
+    mission.mkdir()
+    launch = _mission(mission, BERTA)
+    (mission / "plug_extra.moos").write_text("extra = $(VNAME)\n")
+    (mission / "meta_vehicle.moos").write_text(VEHICLE_MOOS + "#include plug_extra.moos\n")
+    expected = _script_outputs(launch)
+    elsewhere = tmp_path / "config" / "fleet.toml"
+    elsewhere.parent.mkdir()
+    assert targ(["--from-launch", str(launch), "-o", str(elsewhere)]) == 0
+    assert tomllib.loads(elsewhere.read_text())["fleet"]["directory"] == "../mission"
+    assert targ([str(elsewhere)]) == 0
+    for name, data in expected.items():
+        assert (mission / name).read_bytes() == data, name
