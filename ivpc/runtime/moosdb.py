@@ -1,0 +1,253 @@
+"""An in-process MOOS community: a MOOSDB, its messages, and a deterministic app scheduler.
+
+Everything runs in one Python process in *simulated* time (shared/notes/seed-platform.md §3):
+
+* a `Message` is a string or a double with its source app, time and source community;
+* the `MoosDB` keeps one record per variable and locks its type at the first write (a post of
+  the other type is refused, as the real DB does); subscribers get every write to a variable
+  they registered for (interval 0: every change), queued until their next turn;
+* the `Scheduler` steps each app at its `AppTick` in simulated time. At an app's turn the queued
+  mail is handed to `on_new_mail`, then `iterate` runs; what it publishes reaches the DB at once
+  and the subscribers' queues, to be read at *their* next turn (mail is delivered between
+  iterations, never inside one). Apps due at the same instant run in the order they were added,
+  so a run is a pure function of its inputs. `MOOSTimeWarp` has no meaning here and is ignored.
+
+The app interface (`MoosApp`: `on_startup`, `on_new_mail`, `iterate`, plus `notify`/`register`/
+`now` services) is what the helm, the simulator, the node reporter, the timer script and the
+contact manager implement; see docs/runtime.md.
+"""
+
+from __future__ import annotations
+
+import heapq
+from collections.abc import Callable, Iterable
+from dataclasses import dataclass, field
+from fractions import Fraction
+
+Value = str | float
+
+
+@dataclass(frozen=True, slots=True)
+class Message:
+    """One MOOS notification. `value` is a `str` (STRING) or a `float` (DOUBLE)."""
+
+    var: str
+    value: Value
+    source: str
+    time: float
+    community: str = ""
+    source_aux: str = ""
+
+    @property
+    def is_double(self) -> bool:
+        return isinstance(self.value, float)
+
+    @property
+    def is_string(self) -> bool:
+        return isinstance(self.value, str)
+
+    def as_json(self) -> dict[str, object]:
+        return {"t": self.time, "var": self.var, "value": self.value, "source": self.source}
+
+
+@dataclass(slots=True)
+class VarRecord:
+    """The DB's view of one variable: its locked type and latest write."""
+
+    is_double: bool
+    value: Value
+    source: str
+    time: float
+    community: str
+    writes: int = 1
+
+
+class MoosDB:
+    """The variable table and the per-subscriber mail queues of one community."""
+
+    def __init__(self, community: str = "") -> None:
+        self.community = community
+        self.records: dict[str, VarRecord] = {}
+        self._subscribers: dict[str, list[str]] = {}
+        self._queues: dict[str, list[Message]] = {}
+        self._wildcard: list[str] = []
+        # Observers see every accepted message in publication order (logs, `ivpc helm` output).
+        self.observers: list[Callable[[Message], None]] = []
+        self.refused: list[Message] = []
+
+    def add_client(self, name: str) -> None:
+        self._queues.setdefault(name, [])
+
+    def register(self, client: str, var: str) -> None:
+        """Subscribe `client` to every write of `var` (`*` = every variable)."""
+        self.add_client(client)
+        if var == "*":
+            if client not in self._wildcard:
+                self._wildcard.append(client)
+            return
+        subs = self._subscribers.setdefault(var, [])
+        if client not in subs:
+            subs.append(client)
+
+    def publish(self, message: Message) -> bool:
+        """Write a message; False when the DB refuses it (its type differs from the first write)."""
+        record = self.records.get(message.var)
+        is_double = isinstance(message.value, float)
+        if record is None:
+            self.records[message.var] = VarRecord(is_double, message.value, message.source, message.time,
+                                                  message.community)
+        else:
+            if record.is_double != is_double:
+                self.refused.append(message)
+                return False
+            record.value = message.value
+            record.source = message.source
+            record.time = message.time
+            record.community = message.community
+            record.writes += 1
+        for observer in self.observers:
+            observer(message)
+        for client in self._subscribers.get(message.var, ()):
+            self._queues[client].append(message)
+        for client in self._wildcard:
+            if client not in self._subscribers.get(message.var, ()):
+                self._queues[client].append(message)
+        return True
+
+    def fetch(self, client: str) -> list[Message]:
+        """Take the client's queued mail, oldest first."""
+        mail = self._queues.get(client)
+        if not mail:
+            return []
+        self._queues[client] = []
+        return mail
+
+    def value(self, var: str) -> Value | None:
+        record = self.records.get(var)
+        return None if record is None else record.value
+
+
+class MoosApp:
+    """Base class of an in-process MOOS app.
+
+    Subclasses override `on_startup` (read configuration, register variables), `on_new_mail`
+    (handle the mail queued since the last turn) and `iterate` (do the work of one tick). The
+    scheduler connects the app to a DB before `on_startup`; `notify`, `register` and `now` are the
+    app's only ways to talk to the community.
+    """
+
+    def __init__(self, name: str, app_tick: float = 4.0) -> None:
+        self.name = name
+        self.app_tick = app_tick
+        self._db: MoosDB | None = None
+        self._clock: Callable[[], float] = lambda: 0.0
+
+    # --- services ------------------------------------------------------------------------------
+
+    def connect(self, db: MoosDB, clock: Callable[[], float]) -> None:
+        self._db = db
+        self._clock = clock
+        db.add_client(self.name)
+
+    @property
+    def db(self) -> MoosDB:
+        if self._db is None:
+            raise RuntimeError(f"app {self.name} is not connected to a MOOSDB")
+        return self._db
+
+    def now(self) -> float:
+        """Simulated MOOS time in seconds."""
+        return self._clock()
+
+    def notify(self, var: str, value: Value, source_aux: str = "") -> bool:
+        """Publish `var = value` now (an int is published as a double)."""
+        if isinstance(value, bool):
+            raise TypeError("MOOS values are strings or doubles; post 'true'/'false' for a flag")
+        if isinstance(value, int):
+            value = float(value)
+        return self.db.publish(Message(var, value, self.name, self.now(), self.db.community, source_aux))
+
+    def register(self, var: str) -> None:
+        self.db.register(self.name, var)
+
+    # --- hooks ---------------------------------------------------------------------------------
+
+    def on_startup(self) -> None:
+        """Called once before the first tick."""
+
+    def on_new_mail(self, mail: list[Message]) -> None:
+        """Called at the app's turn with the mail queued since its last turn (possibly empty)."""
+
+    def iterate(self) -> None:
+        """Called once per tick, after `on_new_mail`."""
+
+
+@dataclass(order=True)
+class _Due:
+    time: Fraction
+    order: int
+    ticks: int = field(compare=False)
+    app: MoosApp = field(compare=False)
+
+
+class Scheduler:
+    """Steps apps at their AppTick in simulated time, deterministically.
+
+    App k with AppTick f runs at t = start + n/f for n = 0, 1, 2, ... (exact rational arithmetic,
+    so no drift). Ties run in the order the apps were added. An AppTick of 0 ("as fast as
+    possible") runs at `fast_tick` Hz.
+    """
+
+    def __init__(self, db: MoosDB | None = None, *, start_time: float = 0.0, fast_tick: float = 100.0) -> None:
+        self.db = db or MoosDB()
+        self.apps: list[MoosApp] = []
+        self._start = Fraction(start_time)
+        self._time = Fraction(start_time)
+        self._queue: list[_Due] = []
+        self._fast_tick = fast_tick
+        self._started = False
+
+    @property
+    def time(self) -> float:
+        return float(self._time)
+
+    def add(self, app: MoosApp) -> MoosApp:
+        if any(a.name == app.name for a in self.apps):
+            raise ValueError(f"an app named {app.name} is already in the community")
+        app.connect(self.db, lambda: float(self._time))
+        self.apps.append(app)
+        return app
+
+    def _period(self, app: MoosApp) -> Fraction:
+        tick = app.app_tick if app.app_tick > 0 else self._fast_tick
+        return 1 / Fraction(tick).limit_denominator(1_000_000)
+
+    def start(self) -> None:
+        if self._started:
+            return
+        self._started = True
+        for app in self.apps:
+            app.on_startup()
+        for order, app in enumerate(self.apps):
+            heapq.heappush(self._queue, _Due(self._start, order, 0, app))
+
+    def run_until(self, end_time: float, *, stop: Callable[[], bool] | None = None) -> None:
+        """Run every tick due at or before `end_time` (all apps started first)."""
+        self.start()
+        end = Fraction(end_time)
+        while self._queue and self._queue[0].time <= end:
+            due = heapq.heappop(self._queue)
+            self._time = due.time
+            app = due.app
+            app.on_new_mail(self.db.fetch(app.name))
+            app.iterate()
+            ticks = due.ticks + 1
+            heapq.heappush(self._queue, _Due(self._start + ticks * self._period(app), due.order, ticks, app))
+            if stop is not None and stop():
+                return
+        self._time = max(self._time, end)
+
+    def run_apps(self, apps: Iterable[MoosApp], end_time: float) -> None:
+        for app in apps:
+            self.add(app)
+        self.run_until(end_time)
