@@ -456,3 +456,21 @@ def test_zaic_vector_passes_through_its_points(data: st.DataObject) -> None:
     for index, group in by_index.items():
         assert values[index] == pytest.approx(sum(group) / len(group), abs=1e-6)
     assert values.min() >= min(us) - 1e-6 and values.max() <= max(us) + 1e-6
+
+
+@pytest.mark.parametrize(
+    "build",
+    [
+        lambda q: zaic_peak(HELM, "course", [PeakComponent(90, 10, 170, 25)], wrap=True, quirks=q),
+        lambda q: zaic_spd(HELM, "speed", 2.0, 0.1, 2.4, 70, 20, quirks=q),
+        lambda q: zaic_leq(HELM, "speed", 1, 1, 10, quirks=q),
+        lambda q: zaic_hdg(HELM, "course", 90, 30, 60, 50, 40, 0, 0, 100, quirks=q),
+        lambda q: zaic_peak(HELM, "speed", [PeakComponent(1.3)], quirks=q),
+    ],
+)
+def test_fixed_mode_changes_nothing_where_no_quirk_fires(build: object) -> None:
+    upstream, fixed = built(build(Quirks.UPSTREAM)), built(build(Quirks.FIXED))  # type: ignore[operator]
+    assert upstream.extra["notes"] == [] and fixed.extra["notes"] == []
+    np.testing.assert_array_equal(upstream.lo, fixed.lo)
+    np.testing.assert_array_equal(upstream.hi, fixed.hi)
+    np.testing.assert_array_equal(upstream.coef, fixed.coef)
