@@ -150,21 +150,26 @@ def load_script(path: str) -> tuple[Script | None, list[Diagnostic]]:
 
 
 class ScriptApp(MoosApp):
-    """Publishes the script's posts at their times (runs before the helm at each instant)."""
+    """Publishes the script's posts at their times: event-driven, woken exactly at each post time,
+    and added before the helm so it runs first at a shared instant."""
 
-    def __init__(self, script: Script, name: str = "uScript", app_tick: float = 100.0) -> None:
-        super().__init__(name, app_tick)
+    EVENT_DRIVEN = True
+
+    def __init__(self, script: Script, name: str = "uScript") -> None:
+        super().__init__(name, 0.0)
         self.script = script
         self._next = 0
 
     def iterate(self) -> None:
         now = self.now()
         posts = self.script.posts
-        # A tiny tolerance: script times are decimals, the clock is exact rational time.
-        while self._next < len(posts) and posts[self._next].time <= now + 1e-9:
+        while self._next < len(posts) and posts[self._next].time <= now:
             post = posts[self._next]
             self.notify(post.var, post.value)
             self._next += 1
+
+    def next_wakeup(self, now: float) -> float | None:
+        return self.script.posts[self._next].time if self._next < len(self.script.posts) else None
 
 
 @dataclass
@@ -188,8 +193,7 @@ def run_helm(helm: Helm, script: Script, until: float | None = None) -> HelmRun:
     run = HelmRun()
     db.observers.append(run.messages.append)
     scheduler = Scheduler(db)
-    script_tick = max(100.0, helm.app_tick)
-    scheduler.add(ScriptApp(script, app_tick=script_tick))
+    scheduler.add(ScriptApp(script))
     scheduler.add(helm)
     scheduler.run_until(script.end_time if until is None else until)
     return run

@@ -22,7 +22,6 @@ from __future__ import annotations
 import heapq
 from collections.abc import Callable, Iterable
 from dataclasses import dataclass, field
-from fractions import Fraction
 
 Value = str | float
 
@@ -181,10 +180,17 @@ class MoosApp:
     def iterate(self) -> None:
         """Called once per tick, after `on_new_mail`."""
 
+    def next_wakeup(self, now: float) -> float | None:
+        """For an event-driven app (`EVENT_DRIVEN = True`): the next time it must run, or None
+        for never again. Periodic apps (the default) run at their AppTick and ignore this."""
+        return None
+
+    EVENT_DRIVEN = False
+
 
 @dataclass(order=True)
 class _Due:
-    time: Fraction
+    time: float
     order: int
     ticks: int = field(compare=False)
     app: MoosApp = field(compare=False)
@@ -193,34 +199,35 @@ class _Due:
 class Scheduler:
     """Steps apps at their AppTick in simulated time, deterministically.
 
-    App k with AppTick f runs at t = start + n/f for n = 0, 1, 2, ... (exact rational arithmetic,
-    so no drift). Ties run in the order the apps were added. An AppTick of 0 ("as fast as
-    possible") runs at `fast_tick` Hz.
+    An app with AppTick f runs at t = start + n/f for n = 0, 1, 2, ..., each time computed from n
+    (never accumulated, so no drift; n/f of two equal rationals with integral rates is the same
+    double, so apps at 4 Hz and 10 Hz meet exactly at 0.5 s). Ties run in the order the apps were
+    added. An AppTick of 0 ("as fast as possible") runs at `fast_tick` Hz. An event-driven app
+    runs at t = 0 and then whenever its `next_wakeup` says.
     """
 
     def __init__(self, db: MoosDB | None = None, *, start_time: float = 0.0, fast_tick: float = 100.0) -> None:
         self.db = db or MoosDB()
         self.apps: list[MoosApp] = []
-        self._start = Fraction(start_time)
-        self._time = Fraction(start_time)
+        self._start = float(start_time)
+        self._time = float(start_time)
         self._queue: list[_Due] = []
         self._fast_tick = fast_tick
         self._started = False
 
     @property
     def time(self) -> float:
-        return float(self._time)
+        return self._time
 
     def add(self, app: MoosApp) -> MoosApp:
         if any(a.name == app.name for a in self.apps):
             raise ValueError(f"an app named {app.name} is already in the community")
-        app.connect(self.db, lambda: float(self._time))
+        app.connect(self.db, lambda: self._time)
         self.apps.append(app)
         return app
 
-    def _period(self, app: MoosApp) -> Fraction:
-        tick = app.app_tick if app.app_tick > 0 else self._fast_tick
-        return 1 / Fraction(tick).limit_denominator(1_000_000)
+    def _rate(self, app: MoosApp) -> float:
+        return app.app_tick if app.app_tick > 0 else self._fast_tick
 
     def start(self) -> None:
         if self._started:
@@ -234,15 +241,21 @@ class Scheduler:
     def run_until(self, end_time: float, *, stop: Callable[[], bool] | None = None) -> None:
         """Run every tick due at or before `end_time` (all apps started first)."""
         self.start()
-        end = Fraction(end_time)
-        while self._queue and self._queue[0].time <= end:
-            due = heapq.heappop(self._queue)
+        end = float(end_time)
+        queue = self._queue
+        while queue and queue[0].time <= end:
+            due = heapq.heappop(queue)
             self._time = due.time
             app = due.app
             app.on_new_mail(self.db.fetch(app.name))
             app.iterate()
             ticks = due.ticks + 1
-            heapq.heappush(self._queue, _Due(self._start + ticks * self._period(app), due.order, ticks, app))
+            if app.EVENT_DRIVEN:
+                wake = app.next_wakeup(self._time)
+                if wake is not None:
+                    heapq.heappush(queue, _Due(max(wake, self._time), due.order, ticks, app))
+            else:
+                heapq.heappush(queue, _Due(self._start + ticks / self._rate(app), due.order, ticks, app))
             if stop is not None and stop():
                 return
         self._time = max(self._time, end)
