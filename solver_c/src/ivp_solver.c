@@ -37,7 +37,7 @@
 #define DENSE_BASE 4096
 #define MAX_DENSE_POINTS (1 << 22)
 
-/* A child of a branch-and-bound node: its bound and the candidate it came from. */
+/* A candidate piece of a function in a cell, with its maximum on the cell. */
 typedef struct {
     double bound;
     int32_t cand;
@@ -59,8 +59,7 @@ typedef struct {
     int64_t overlaps;
     /* workspace layout: byte offsets */
     size_t off_scoef, off_pbase, off_ub, off_coff, off_cursor, off_cand, off_total;
-    size_t off_box, off_cf, off_order, off_sub, off_scored;
-    int32_t max_pieces; /* the most pieces of any function: the widest branching */
+    size_t off_box, off_cf, off_order, off_sub;
     size_t off_acc, off_scratch;
     size_t bytes;
 } plan_t;
@@ -277,15 +276,12 @@ static int plan_layout(const ivp_problem *p, const ivp_options *opt, plan_t *pl)
     pl->off_ub = take(&cur, kc * sizeof(double));
     pl->off_coff = take(&cur, (kc + 1) * sizeof(int32_t));
     pl->off_cursor = take(&cur, kc * sizeof(int32_t));
-    pl->off_cand = take(&cur, (size_t)overlaps * sizeof(int32_t));
+    pl->off_cand = take(&cur, (size_t)overlaps * sizeof(scored_t));
     pl->off_total = take(&cur, (size_t)ncells * sizeof(double));
     pl->off_box = take(&cur, ((size_t)pl->k + 1) * 2 * (size_t)dim * sizeof(int32_t));
     pl->off_cf = take(&cur, ((size_t)pl->k + 1) * stride * sizeof(double));
     pl->off_order = take(&cur, ((size_t)pl->k + 1) * sizeof(int32_t));
     pl->off_sub = take(&cur, ((size_t)pl->k + 1) * sizeof(double));
-    for (int32_t f = 0; f < p->nfuncs; f++)
-        if (p->funcs[f].npieces > pl->max_pieces) pl->max_pieces = p->funcs[f].npieces;
-    pl->off_scored = take(&cur, ((size_t)pl->k + 1) * (size_t)pl->max_pieces * sizeof(scored_t));
     pl->bytes = cur + ALIGNMENT;
     return IVP_OK;
 }
@@ -469,11 +465,10 @@ typedef struct {
     const int32_t *pbase;
     const double *ub;     /* k * ncells */
     const int32_t *coff;  /* k * ncells + 1 */
-    const int32_t *cand;  /* local piece indices */
+    scored_t *cand;       /* per (function, cell): local piece index and its max on the cell */
     int32_t *box;         /* (k+1) levels of lo[dim], hi[dim] */
     double *cf;           /* (k+1) levels of dim+1 summed coefficients */
     int32_t *order;       /* functions branched on, by level */
-    scored_t *scored;     /* (k+1) levels of max_pieces children */
     double *sub;          /* sub[L] = sum of cell bounds of order[L..] */
     int64_t cell;
     int32_t nlev;
@@ -533,27 +528,20 @@ static void dfs(bnb_t *s, int32_t level) {
     const int64_t slot = (int64_t)f * s->pl->ncells + s->cell;
     int32_t *nbox = box + 2 * dim;
     double *ncf = cf + stride;
-    if (level == s->nlev - 1) {
-        /* the children are leaves: their bound is their value */
-        for (int32_t c = s->coff[slot]; c < s->coff[slot + 1]; c++)
-            if (child(s, box, cf, f, s->cand[c], nbox, ncf)) offer(&s->inc, box_max(ncf, nbox, nbox + dim, dim, pt), pt, dim);
-        return;
-    }
-    /* Best first: bound every child, then visit in descending bound order, so a strong
-     * incumbent appears early and the rest of the list is cut at the first hopeless bound. */
-    scored_t *kids = s->scored + (int64_t)level * s->pl->max_pieces;
-    int32_t n = 0;
+    /* The candidates are sorted by their maximum on the cell, so partial-sum-on-this-box plus
+     * that maximum plus the remaining cell bounds bounds every later child too: the scan stops
+     * at the first candidate that cannot reach the incumbent. */
+    const double rest = box_max(cf, box, box + dim, dim, NULL) + s->sub[level + 1];
+    const int leaves = level == s->nlev - 1;
     for (int32_t c = s->coff[slot]; c < s->coff[slot + 1]; c++) {
-        if (!child(s, box, cf, f, s->cand[c], nbox, ncf)) continue;
-        kids[n].bound = box_max(ncf, nbox, nbox + dim, dim, NULL) + s->sub[level + 1];
-        kids[n].cand = c;
-        n++;
-    }
-    sort_children(kids, n);
-    for (int32_t j = 0; j < n; j++) {
-        if (s->inc.have && kids[j].bound < s->inc.best - s->inc.slack) break;
-        child(s, box, cf, f, s->cand[kids[j].cand], nbox, ncf);
-        if (worth_exploring(&s->inc, kids[j].bound, nbox + dim, dim)) dfs(s, level + 1);
+        if (s->inc.have && rest + s->cand[c].bound < s->inc.best - s->inc.slack) break;
+        if (!child(s, box, cf, f, s->cand[c].cand, nbox, ncf)) continue;
+        if (leaves) {
+            offer(&s->inc, box_max(ncf, nbox, nbox + dim, dim, pt), pt, dim);
+            continue;
+        }
+        const double bound = box_max(ncf, nbox, nbox + dim, dim, NULL) + s->sub[level + 1];
+        if (worth_exploring(&s->inc, bound, nbox + dim, dim)) dfs(s, level + 1);
     }
 }
 
@@ -580,6 +568,9 @@ static void search_cell(bnb_t *s, int64_t cell) {
         const int64_t slot = (int64_t)f * pl->ncells + cell;
         const int32_t n = s->coff[slot + 1] - s->coff[slot];
         if (n == 0) return; /* this function covers nothing here */
+        /* Best candidates first (a node stops scanning at the first hopeless one). Sorted here,
+         * lazily: most cells are pruned and never pay for it; a cell is searched once. */
+        sort_children(s->cand + s->coff[slot], n);
         if (n > 1) {
             /* insertion by candidate count, stable: fewest alternatives branch first */
             int32_t at = nlev++;
@@ -593,7 +584,7 @@ static void search_cell(bnb_t *s, int64_t cell) {
             s->order[at] = f;
             continue;
         }
-        const int32_t i = s->cand[s->coff[slot]];
+        const int32_t i = s->cand[s->coff[slot]].cand;
         const ivp_function *fn = &s->p->funcs[f];
         for (int32_t d = 0; d < dim; d++) {
             const int32_t plo = fn->lo[(int64_t)i * dim + d], phi = fn->hi[(int64_t)i * dim + d];
@@ -623,7 +614,7 @@ static void offer_seed(bnb_t *s, const int32_t *seed) {
         const int64_t slot = (int64_t)f * pl->ncells + cell;
         double fbest = -INFINITY;
         for (int32_t c = s->coff[slot]; c < s->coff[slot + 1]; c++) {
-            const int32_t i = s->cand[c];
+            const int32_t i = s->cand[c].cand;
             int inside = 1;
             for (int32_t d = 0; d < dim && inside; d++)
                 inside = fn->lo[(int64_t)i * dim + d] <= seed[d] && seed[d] <= fn->hi[(int64_t)i * dim + d];
@@ -649,7 +640,7 @@ static void build_cell_tables(const ivp_problem *p, const plan_t *pl, unsigned c
     double *ub = (double *)(ws + pl->off_ub);
     int32_t *coff = (int32_t *)(ws + pl->off_coff);
     int32_t *cursor = (int32_t *)(ws + pl->off_cursor);
-    int32_t *cand = (int32_t *)(ws + pl->off_cand);
+    scored_t *cand = (scored_t *)(ws + pl->off_cand);
     double *total = (double *)(ws + pl->off_total);
     const int64_t kc = (int64_t)pl->k * C;
 
@@ -658,7 +649,12 @@ static void build_cell_tables(const ivp_problem *p, const plan_t *pl, unsigned c
         total[0] = 0.0;
         for (int32_t f = 0; f < pl->k; f++) {
             coff[f] = pbase[f];
-            for (int32_t i = 0; i < p->funcs[f].npieces; i++) cand[pbase[f] + i] = i;
+            for (int32_t i = 0; i < p->funcs[f].npieces; i++) {
+                const int64_t at = (int64_t)dim * i;
+                cand[pbase[f] + i].cand = i;
+                cand[pbase[f] + i].bound = box_max(scoef + (int64_t)(pbase[f] + i) * (dim + 1), p->funcs[f].lo + at,
+                                                   p->funcs[f].hi + at, dim, NULL);
+            }
             total[0] += ub[f];
         }
         coff[pl->k] = pbase[pl->k];
@@ -721,7 +717,8 @@ static void build_cell_tables(const ivp_problem *p, const plan_t *pl, unsigned c
                     v += cf[d] * (double)x;
                 }
                 const int64_t slot = (int64_t)f * C + cell;
-                cand[cursor[slot]++] = i;
+                cand[cursor[slot]].cand = i;
+                cand[cursor[slot]++].bound = v;
                 if (v > ub[slot]) ub[slot] = v;
                 int32_t d = dim - 1;
                 while (d >= 0) {
@@ -792,12 +789,11 @@ static int solve_bnb(const ivp_problem *p, const plan_t *pl, unsigned char *ws, 
     s.pbase = pbase;
     s.ub = (const double *)(ws + pl->off_ub);
     s.coff = (const int32_t *)(ws + pl->off_coff);
-    s.cand = (const int32_t *)(ws + pl->off_cand);
+    s.cand = (scored_t *)(ws + pl->off_cand);
     s.box = (int32_t *)(ws + pl->off_box);
     s.cf = (double *)(ws + pl->off_cf);
     s.order = (int32_t *)(ws + pl->off_order);
     s.sub = (double *)(ws + pl->off_sub);
-    s.scored = (scored_t *)(ws + pl->off_scored);
     s.inc.slack = SLACK_RELATIVE * scale;
     const double *total = (const double *)(ws + pl->off_total);
     const int64_t C = pl->ncells;
