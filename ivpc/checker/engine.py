@@ -219,9 +219,32 @@ def is_template(path: str) -> bool:
     return False
 
 
-def _load(path: str, defines: Mapping[str, str], options: CheckOptions, unknown_macros: bool) -> tuple[
-    MoosFile | BehaviorFile | None, list[Diagnostic]
-]:
+_LoadResult = tuple[MoosFile | BehaviorFile | None, list[Diagnostic]]
+# A check reads the same file several times (a .bhv as a target and with its .moos, a .moos as the
+# context of each of its behavior files, a shoreside as a peer). The IR is immutable, so loads are
+# shared, keyed by everything that changes the result, the file's mtime included.
+_LOAD_CACHE: dict[tuple[str, float, tuple[tuple[str, str], ...], bool, bool], _LoadResult] = {}
+
+
+def clear_load_cache() -> None:
+    _LOAD_CACHE.clear()
+
+
+def load_cached(path: str, defines: Mapping[str, str], options: CheckOptions, unknown_macros: bool) -> _LoadResult:
+    try:
+        mtime = os.stat(path).st_mtime
+    except OSError:
+        mtime = -1.0
+    key = (os.path.abspath(path), mtime, tuple(sorted(defines.items())), unknown_macros, options.expand)
+    cached = _LOAD_CACHE.get(key)
+    if cached is None:
+        if len(_LOAD_CACHE) > 512:
+            _LOAD_CACHE.clear()
+        cached = _LOAD_CACHE[key] = _load_uncached(path, defines, options, unknown_macros)
+    return cached[0], list(cached[1])
+
+
+def _load_uncached(path: str, defines: Mapping[str, str], options: CheckOptions, unknown_macros: bool) -> _LoadResult:
     from ivpc.grammar.load import LoadOptions, load_file
 
     expand = options.expand and (bool(defines) and not unknown_macros or is_template(path))
@@ -287,7 +310,7 @@ def check_one(path: str, defines: Mapping[str, str], options: CheckOptions, unkn
     """Check one file (a .moos with its behavior files, or a .bhv) with one set of defines."""
     if not os.path.isfile(path):
         return [FILE_UNREADABLE(f"{path}: no such file", None, hint="check the path")], []
-    ir, diags = _load(path, defines, options, unknown_macros)
+    ir, diags = load_cached(path, defines, options, unknown_macros)
     files = [path]
     if isinstance(ir, MoosFile):
         for rule in _moos_rules():
@@ -301,7 +324,7 @@ def check_one(path: str, defines: Mapping[str, str], options: CheckOptions, unkn
             bhv_path = _resolve_behavior_file(path, name)
             if not os.path.isfile(bhv_path):
                 continue  # reported by the pHelmIvP parameter check (S101)
-            bhv, bdiags = _load(bhv_path, defines, options, unknown_macros)
+            bhv, bdiags = load_cached(bhv_path, defines, options, unknown_macros)
             diags += bdiags
             files.append(bhv_path)
             if isinstance(bhv, BehaviorFile):
@@ -310,7 +333,7 @@ def check_one(path: str, defines: Mapping[str, str], options: CheckOptions, unkn
         context_path = _find_context_moos(path)
         ctx: MissionContext | None = None
         if context_path is not None:
-            moos, _ = _load(context_path, defines, options, unknown_macros)
+            moos, _ = load_cached(context_path, defines, options, unknown_macros)
             if isinstance(moos, MoosFile):
                 ctx = MissionContext(moos=moos)
         diags += _check_bhv(ir, ctx, options)

@@ -9,7 +9,7 @@ from __future__ import annotations
 import os
 from collections.abc import Iterable, Iterator
 
-from ivpc.checker.engine import RuleInput
+from ivpc.checker.engine import CheckOptions, RuleInput, load_cached
 from ivpc.diagnostics import Code, Diagnostic, Related, Severity
 from ivpc.ir.condition import Node, NumLit, Relation, StrLit
 from ivpc.ir.models import Behavior, MoosFile
@@ -193,8 +193,6 @@ def _peer_communities(moos: MoosFile) -> list[MoosFile]:
     share variables (uFldShoreBroker, pShare), when this one receives shared variables."""
     if moos.block("uFldNodeBroker") is None and moos.block("pShare") is None:
         return []
-    from ivpc.grammar.load import LoadOptions, load_file
-
     folder = os.path.dirname(os.path.abspath(moos.path))
     peers = []
     for name in sorted(os.listdir(folder)):
@@ -210,7 +208,7 @@ def _peer_communities(moos: MoosFile) -> list[MoosFile]:
             continue
         if "ufldshorebroker" not in text and "pshare" not in text:
             continue
-        peer, _ = load_file(path, {}, LoadOptions(unknown_macros=True))
+        peer, _ = load_cached(path, {}, CheckOptions(), True)
         if isinstance(peer, MoosFile):
             peers.append(peer)
     return peers

@@ -6,9 +6,12 @@ import argparse
 import os
 import sys
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from ivpc.cli import EXIT_INPUT_ERRORS, EXIT_OK, EXIT_USAGE
-from ivpc.diagnostics import Diagnostic, Severity
+
+if TYPE_CHECKING:  # pydantic-based; imported after argument parsing so --help stays fast
+    from ivpc.diagnostics import Diagnostic
 
 
 def _parse_define(text: str) -> tuple[str, str]:
@@ -56,6 +59,7 @@ def run(argv: list[str]) -> int:
 
     from ivpc.checker.config import find_config, load_config_file
     from ivpc.checker.engine import CheckOptions, check_paths
+    from ivpc.diagnostics import Severity
 
     missing = [p for p in args.paths if not os.path.exists(p)]
     if missing:

@@ -11,7 +11,7 @@ from ivpc.ir.span import IncludeSite, Span
 
 SCHEMA = Path(__file__).resolve().parent.parent / "data" / "sarif-schema-2.1.0.json"
 
-DEMO = Code("C900", Severity.WARNING, "demo rule for format tests", doc="## What it detects\nNothing real.")
+DEMO = Code("T900", Severity.WARNING, "demo rule for format tests", doc="## What it detects\nNothing real.")
 
 
 def _sample(tmp_path: Path) -> list:
@@ -40,14 +40,14 @@ def test_sarif_validates_against_official_schema(tmp_path: Path) -> None:
     # the include chain becomes a related location pointing at the #include line
     related = results[2]["relatedLocations"]
     assert any(r["message"]["text"] == "included from here" and r["physicalLocation"]["region"]["startLine"] == 9 for r in related)
-    assert log["runs"][0]["tool"]["driver"]["rules"][0]["id"] == "C900"
+    assert log["runs"][0]["tool"]["driver"]["rules"][0]["id"] == "T900"
 
 
 def test_github_annotations_escape_and_locate(tmp_path: Path) -> None:
     out = to_github(_sample(tmp_path), base=str(tmp_path)).splitlines()
-    assert out[0].startswith("::notice title=C900::no location")
-    assert out[1] == "::warning file=meta_vehicle.bhv,line=3,col=5,endLine=3,title=C900::speed is 100, above 5 (help: use 2)"
-    assert out[2].startswith("::error file=plug_a.moos,line=2,col=1,title=C900::included line: a, b: c%25")
+    assert out[0].startswith("::notice title=T900::no location")
+    assert out[1] == "::warning file=meta_vehicle.bhv,line=3,col=5,endLine=3,title=T900::speed is 100, above 5 (help: use 2)"
+    assert out[2].startswith("::error file=plug_a.moos,line=2,col=1,title=T900::included line: a, b: c%25")
 
 
 def test_json_output_keeps_chain_and_counts(tmp_path: Path) -> None:

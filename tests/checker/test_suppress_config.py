@@ -7,8 +7,8 @@ from ivpc.checker.suppress import apply_suppressions
 from ivpc.diagnostics import Code, Severity
 from ivpc.ir.span import Span
 
-RULE_A = Code("C901", Severity.WARNING, "demo A")
-RULE_B = Code("C902", Severity.WARNING, "demo B")
+RULE_A = Code("T901", Severity.WARNING, "demo A")
+RULE_B = Code("T902", Severity.WARNING, "demo B")
 
 
 def _file(tmp_path: Path, text: str) -> str:
@@ -18,20 +18,20 @@ def _file(tmp_path: Path, text: str) -> str:
 
 
 def test_same_line_and_line_above(tmp_path: Path) -> None:
-    f = _file(tmp_path, "a = 1   // ivpc: ignore[C901]\n// ivpc: ignore[C902]\nb = 2\nc = 3\n")
+    f = _file(tmp_path, "a = 1   // ivpc: ignore[T901]\n// ivpc: ignore[T902]\nb = 2\nc = 3\n")
     diags = [RULE_A("x", Span(file=f, line=1)), RULE_B("y", Span(file=f, line=3)), RULE_B("z", Span(file=f, line=4))]
     kept = apply_suppressions(diags, [f])
-    assert [(d.code, d.span.line if d.span else 0) for d in kept] == [("C902", 4)]
+    assert [(d.code, d.span.line if d.span else 0) for d in kept] == [("T902", 4)]
 
 
 def test_wrong_code_is_kept_and_unused_suppression_reported(tmp_path: Path) -> None:
-    f = _file(tmp_path, "a = 1   // ivpc: ignore[C902]\n")
+    f = _file(tmp_path, "a = 1   // ivpc: ignore[T902]\n")
     kept = apply_suppressions([RULE_A("x", Span(file=f, line=1))], [f])
-    assert sorted(d.code for d in kept) == ["C002", "C901"]
+    assert sorted(d.code for d in kept) == ["C002", "T901"]
 
 
 def test_ignore_file_and_prefix(tmp_path: Path) -> None:
-    f = _file(tmp_path, "// ivpc: ignore-file[C90]\na = 1\n")
+    f = _file(tmp_path, "// ivpc: ignore-file[T90]\na = 1\n")
     kept = apply_suppressions([RULE_A("x", Span(file=f, line=2)), RULE_B("y", Span(file=f, line=2))], [f])
     assert kept == []
 
