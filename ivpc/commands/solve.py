@@ -13,8 +13,12 @@ import json
 import os
 import statistics
 import sys
+from typing import TYPE_CHECKING
 
 from ivpc.cli import EXIT_INPUT_ERRORS, EXIT_OK, EXIT_USAGE
+
+if TYPE_CHECKING:
+    from ivpc.diagnostics import Diagnostic
 
 
 def _parse_seed(text: str) -> list[int]:
@@ -55,14 +59,22 @@ def run(argv: list[str]) -> int:
         _report_diagnostics(read.diagnostics, as_json=args.json, file=args.file)
         return EXIT_INPUT_ERRORS
     problem = read.problem
-    solver = Solver(problem.domain, problem.functions)
+    try:
+        solver = Solver(problem.domain, problem.functions)
+    except ValueError as exc:  # functions not over the problem grid: parse_ipp reports R803 first
+        print(f"ivpc solve: {exc}", file=sys.stderr)
+        return EXIT_INPUT_ERRORS
     if args.seed is not None:
         if len(args.seed) != problem.domain.size or not all(
             0 <= i < v.points for i, v in zip(args.seed, problem.domain.vars, strict=False)
         ):
             print(f"ivpc solve: --seed needs {problem.domain.size} grid indices inside the domain", file=sys.stderr)
             return EXIT_USAGE
-    result = solver.solve(args.seed, method=args.method, reps=args.reps)
+    try:
+        result = solver.solve(args.seed, method=args.method, reps=args.reps)
+    except ValueError as exc:  # the C solver refused the problem (e.g. more than 16 variables)
+        print(f"ivpc solve: {exc}", file=sys.stderr)
+        return EXIT_INPUT_ERRORS
     solve_us = statistics.median(result.times_ns) / 1000.0
     pieces = [f.pieces for f in problem.functions]
     used = solver.pieces_per_function
@@ -105,10 +117,7 @@ def run(argv: list[str]) -> int:
     return EXIT_OK
 
 
-def _report_diagnostics(diagnostics: list[object], *, as_json: bool, file: str) -> None:
-    from ivpc.diagnostics import Diagnostic
-
-    found = [d for d in diagnostics if isinstance(d, Diagnostic)]
+def _report_diagnostics(found: list[Diagnostic], *, as_json: bool, file: str) -> None:
     if as_json:
         print(json.dumps({"file": file, "found": False, "diagnostics": [d.model_dump(mode="json") for d in found]}))
         return
