@@ -16,7 +16,7 @@ from typing import Literal, TypeVar
 
 from ivpc import geometry
 from ivpc.ir import values
-from ivpc.ir.values import Flag, Invalid, NumberRange, Parsed, ParseResult
+from ivpc.ir.values import Invalid, NumberRange, Parsed, ParseResult
 from ivpc.runtime.behavior import Behavior, ContactState
 from ivpc.runtime.behaviors.cpa import Track
 from ivpc.runtime.coupler import couple
@@ -197,19 +197,15 @@ def point_setter(name: str, assign: Callable[[tuple[float, float]], None]) -> Se
     return parsed_setter(name, parse, assign)
 
 
-def flag_list_setter(name: str, flags: list[Flag]) -> Setter:
-    """A repeatable `VAR=value` parameter (`cycleflag`): each line adds one; `clearall` empties."""
+def flag_setter(name: str) -> Setter:
+    """A behavior-specific `VAR=value` flag (`cycleflag`, `breached_poly_flag`): validated here;
+    the engine keeps every accepted `<kind>flag = VAR=value` line and posts them (macros expanded,
+    repeatable, as today's postFlags) when the behavior calls `post_flags(kind)`."""
 
     def setter(text: str) -> str | None:
         parsed = values.parse_flag_param(text)
-        if isinstance(parsed, Invalid):
-            if parsed.warning_only:
-                return None
+        if isinstance(parsed, Invalid) and not parsed.warning_only:
             return _bad(name, parsed)
-        if parsed.value is None:
-            flags.clear()
-        else:
-            flags.append(parsed.value)
         return None
 
     return setter

@@ -23,13 +23,13 @@ import math
 from typing import ClassVar
 
 from ivpc import geometry
-from ivpc.ir.values import Flag, Invalid, Parsed, ParseResult
+from ivpc.ir.values import Invalid, Parsed, ParseResult
 from ivpc.runtime.behavior import HelmServices
 from ivpc.runtime.behaviors._common import (
     NONNEG,
     ParamTableMixin,
     bool_setter,
-    flag_list_setter,
+    flag_setter,
     fmt,
     number_setter,
     parsed_setter,
@@ -82,7 +82,6 @@ class OpRegion(ParamTableMixin):
         self.exit_time = 0.5
         self.soft_poly_breach = False
         self.reset_var = ""
-        self.flags: dict[str, list[Flag]] = {what: [] for what in ("poly", "time", "depth", "altitude")}
         self.start_time: float | None = None
         self.inside_since: float | None = None
         self.outside_since: float | None = None
@@ -96,9 +95,9 @@ class OpRegion(ParamTableMixin):
         self.accept("soft_poly_breach", bool_setter("soft_poly_breach", self._set_soft))
         self.accept("reset_var", var_setter("reset_var", self._set_reset_var))
         self.accept("visual_hints", text_setter("visual_hints", lambda _hints: None))
-        for what, flags in self.flags.items():
+        for what in ("poly", "time", "depth", "altitude"):
             name = f"breached_{what}_flag"
-            self.accept(name, flag_list_setter(name, flags))
+            self.accept(name, flag_setter(name))
 
     def _set_region(self, polygon: geometry.XYPolygon) -> None:
         self.region = polygon
@@ -189,8 +188,7 @@ class OpRegion(ParamTableMixin):
         self.post("VIEW_POLYGON", polygon_spec(self.region.vertices, label))
 
     def _breach(self, what: str, message: str) -> None:
-        for flag in self.flags[what]:
-            self.post(flag.var, flag.value)
+        self.post_flags(f"breached_{what}_flag")
         if what == "poly" and self.soft_poly_breach:
             self.post("MOOS_MANUAL_OVERRIDE", "true")
             self.warn(message)

@@ -14,7 +14,7 @@ from typing import ClassVar
 
 from ivpc import geometry
 from ivpc.ir import values
-from ivpc.ir.values import Flag, Invalid, Parsed, ParseResult
+from ivpc.ir.values import Invalid, Parsed, ParseResult
 from ivpc.runtime.behavior import HelmServices
 from ivpc.runtime.behaviors._common import (
     NONNEG,
@@ -23,7 +23,7 @@ from ivpc.runtime.behaviors._common import (
     bool_setter,
     coupled,
     enum_setter,
-    flag_list_setter,
+    flag_setter,
     fmt,
     number_setter,
     parsed_setter,
@@ -78,8 +78,6 @@ class Waypoint(ParamTableMixin):
         self.lead = -1.0
         self.lead_damper = -1.0
         self.lead_to_start = False
-        self.cycle_flags: list[Flag] = []
-        self.wpt_flags: list[Flag] = []
         self.post_suffix = ""
         self.start_position: Point | None = None
         self.configured_points: list[Point] = []
@@ -93,8 +91,8 @@ class Waypoint(ParamTableMixin):
         self.accept("lead", number_setter("lead", self._set_lead))
         self.accept("lead_damper", number_setter("lead_damper", self._set_lead_damper))
         self.accept("lead_to_start", bool_setter("lead_to_start", self._set_lead_to_start), "lead_on_start")
-        self.accept("cycleflag", flag_list_setter("cycleflag", self.cycle_flags), "cycle_flag")
-        self.accept("wptflag", flag_list_setter("wptflag", self.wpt_flags), "wpt_flag")
+        self.accept("cycleflag", flag_setter("cycleflag"), "cycle_flag")
+        self.accept("wptflag", flag_setter("wptflag"), "wpt_flag")
         self.accept("post_suffix", text_setter("post_suffix", self._set_suffix, allow_empty=True))
         self.accept("visual_hints", text_setter("visual_hints", lambda _hints: None))
 
@@ -157,9 +155,9 @@ class Waypoint(ParamTableMixin):
             self.start_position = (pose.x, pose.y)
         arrival = self.engine.step(pose.x, pose.y)
         if arrival is not Arrival.NONE:
-            self._post_flags(self.wpt_flags)
+            self.post_flags("wptflag")
         if arrival in (Arrival.CYCLED, Arrival.COMPLETED):
-            self._post_flags(self.cycle_flags)
+            self.post_flags("cycleflag")
             self.post(self.suffixed("CYCLE_INDEX", self.post_suffix), float(self.engine.cycles))
         if arrival is Arrival.COMPLETED:
             self._post_status(pose.x, pose.y)
@@ -228,7 +226,3 @@ class Waypoint(ParamTableMixin):
         self.post(self.suffixed("WPT_INDEX", self.post_suffix), float(engine.index))
         seglist = ":".join(f"{fmt(px)},{fmt(py)}" for px, py in engine.points)
         self.post("VIEW_SEGLIST", f"{seglist}:label,{self.name}")
-
-    def _post_flags(self, flags: list[Flag]) -> None:
-        for flag in flags:
-            self.post(flag.var, flag.value)

@@ -33,6 +33,7 @@ class Step:
     errors: list[str]
     completed: bool
     state: str
+    flags: list[str]
 
     def values(self, var: str) -> list[Value]:
         return [v for name, v in self.posts if name == var]
@@ -110,7 +111,7 @@ class FakeHelm:
 
     def step(self, behavior: Behavior, *, runnable: bool = True, dt: float = 1.0) -> Step:
         """One helm iteration: hooks as seed §7, then the clock advances by `dt`."""
-        mark = (len(self.posts), len(self.warnings), len(self.errors), self.completions)
+        mark = (len(self.posts), len(self.warnings), len(self.errors), self.completions, len(self.flag_posts))
         if not self.started:
             behavior.on_helm_start()
             self.started = True
@@ -129,7 +130,7 @@ class FakeHelm:
         self.fresh = {}
         self.time += dt
         return Step(function, self.posts[mark[0]:], self.warnings[mark[1]:], self.errors[mark[2]:],
-                    self.completions > mark[3], state)
+                    self.completions > mark[3], state, self.flag_posts[mark[4]:])
 
 
 Factory = Callable[..., tuple[Behavior, FakeHelm]]

@@ -54,7 +54,7 @@ def test_soft_breach_posts_manual_override(make) -> None:
     step = helm.step(bhv)
     assert step.errors == [] and step.warnings
     assert step.last("MOOS_MANUAL_OVERRIDE") == "true"
-    assert step.last("BREACH") == "poly"
+    assert step.flags == ["breached_poly_flag"]
 
 
 def test_max_time_depth_altitude(make) -> None:

@@ -73,7 +73,7 @@ def test_no_repeat_completes_after_one_pass_with_cycleflag(make) -> None:
     bhv, helm = make(Waypoint, {"points": PTS, "cycleflag": "LAP=done"})
     steps = _visit_all(bhv, helm, POINTS, 1)
     assert [s.completed for s in steps] == [False, False, True]
-    assert steps[-1].values("LAP") == ["done"]
+    assert steps[-1].flags == ["wptflag", "cycleflag"]
     assert steps[-1].last("CYCLE_INDEX") == 1.0
     assert steps[-1].function is None
 
@@ -83,7 +83,7 @@ def test_repeat_n_covers_the_list_n_plus_one_times(make) -> None:
     steps = _visit_all(bhv, helm, POINTS, 3)
     completed_at = [i for i, s in enumerate(steps) if s.completed]
     assert completed_at == [8]
-    assert sum(len(s.values("LAP")) for s in steps) == 3
+    assert sum(s.flags.count("cycleflag") for s in steps) == 3
     assert [s.last("CYCLE_INDEX") for s in steps if s.last("CYCLE_INDEX") is not None] == [1.0, 2.0, 3.0]
 
 
@@ -164,4 +164,4 @@ def test_visiting_every_point_in_turn_completes_after_repeat_plus_one_passes(mak
     bhv, helm = make(Waypoint, {"points": spec, "repeat": str(repeat), "cycleflag": "LAP=1"})
     steps = _visit_all(bhv, helm, [(float(x), float(y)) for x, y in points], repeat + 1)
     assert [i for i, s in enumerate(steps) if s.completed] == [len(steps) - 1]
-    assert sum(len(s.values("LAP")) for s in steps) == repeat + 1
+    assert sum(s.flags.count("cycleflag") for s in steps) == repeat + 1
