@@ -92,7 +92,7 @@ def main() -> int:
         return 2
     records = [json.loads(line) for line in open(PROBLEMS / "solutions.jsonl")]
     records = [r for r in records if args.only in r["file"]]
-    groups: dict[tuple[str, int], list[tuple[float, float, float]]] = defaultdict(list)
+    groups: dict[tuple[str, int], list[tuple[float, float, float, float, float]]] = defaultdict(list)
     slower: list[tuple[str, float, float]] = []
     wrong = 0
     method: Method = args.method
@@ -105,6 +105,8 @@ def main() -> int:
         solver.solve(method=method)  # warm the workspace and caches
         result = solver.solve(method=method, reps=args.reps)
         ours = statistics.median(result.times_ns) / 1000.0
+        # a helm iteration seeds with the previous decision; an unchanged optimum is the best case
+        seeded = statistics.median(solver.solve(result.index or None, method=method, reps=args.reps).times_ns) / 1000.0
         tolerance = 1e-9 * max(1.0, abs(record["best_value"]))
         if abs(result.value - record["best_value"]) > tolerance and not (
             record.get("strtod_parse_changes_best") and abs(result.value - record["strtod_best_value"]) <= tolerance
@@ -119,19 +121,25 @@ def main() -> int:
                 numpy_brute_force(shape, solver.functions)
                 times.append((time.perf_counter() - t0) * 1e6)
             brute = min(times)
-        groups[(record["set"], record["k_or_dim"])].append((ours, brute, record["upstream_us"]))
+        groups[(record["set"], record["k_or_dim"])].append(
+            (ours, brute, record["upstream_us"], seeded, record.get("numpy_brute_us", float("nan")))
+        )
         if ours > record["upstream_us"]:
             slower.append((record["file"], ours, record["upstream_us"]))
 
     label = {"helm2d": "2-D helm", "helm3d": "3-D helm", "random": "random (k_or_dim = dim)"}
-    print(f"{'set':<24} {'k':>3} {'n':>3} {'ours us':>10} {'numpy us':>10} {'upstream us':>12} "
-          f"{'up/ours':>8} {'numpy/ours':>10}")
+    print("medians per set; numpy = our numpy brute force here, numpy rec = the one recorded in solutions.jsonl;")
+    print("seeded = ours with the optimum as seed (a helm iteration whose decision did not change)\n")
+    print(f"{'set':<24} {'k':>3} {'n':>3} {'ours us':>9} {'seeded us':>9} {'numpy us':>10} {'numpy rec':>10} "
+          f"{'upstream us':>12} {'up/ours':>8} {'numpy/ours':>10}")
     for (name, k), rows in sorted(groups.items()):
         ours = statistics.median(r[0] for r in rows)
         brute = statistics.median(r[1] for r in rows)
         upstream = statistics.median(r[2] for r in rows)
-        print(f"{label.get(name, name):<24} {k:>3} {len(rows):>3} {ours:>10.2f} {brute:>10.1f} {upstream:>12.1f} "
-              f"{upstream / ours:>7.1f}x {brute / ours:>9.1f}x")
+        seeded = statistics.median(r[3] for r in rows)
+        recorded = statistics.median(r[4] for r in rows)
+        print(f"{label.get(name, name):<24} {k:>3} {len(rows):>3} {ours:>9.2f} {seeded:>9.2f} {brute:>10.1f} "
+              f"{recorded:>10.1f} {upstream:>12.1f} {upstream / ours:>7.1f}x {brute / ours:>9.1f}x")
     print(f"\n{len(records) - wrong}/{len(records)} optimal; {len(slower)} problem(s) slower than upstream's median"
           + (":" if slower else ""))
     for file, ours, upstream in slower[:20]:
