@@ -7,6 +7,7 @@ as the helm's factory is) to its class. docs/behaviors-runtime.md documents ever
 from __future__ import annotations
 
 from ivpc.runtime.behavior import Behavior
+from ivpc.runtime.behaviors.avoid_collision import AvoidCollision
 from ivpc.runtime.behaviors.bearing_line import BearingLine
 from ivpc.runtime.behaviors.constant import ConstantDepth, ConstantHeading, ConstantSpeed
 from ivpc.runtime.behaviors.loiter import Loiter
@@ -19,7 +20,7 @@ from ivpc.runtime.behaviors.waypoint import Waypoint
 
 _CLASSES: tuple[type[Behavior], ...] = (
     Waypoint, Loiter, ConstantSpeed, ConstantHeading, ConstantDepth, StationKeep, Timer, BearingLine,
-    OpRegion, PeriodicSurface, PeriodicSpeed,
+    OpRegion, PeriodicSurface, PeriodicSpeed, AvoidCollision,
 )
 
 BEHAVIORS: dict[str, type[Behavior]] = {cls.KIND: cls for cls in _CLASSES}

@@ -21,6 +21,7 @@ from ivpc.runtime.behavior import Behavior, ContactState
 from ivpc.runtime.behaviors.cpa import Track
 from ivpc.runtime.coupler import couple
 from ivpc.runtime.ivpfunction import IvPDomain, IvPFunction
+from ivpc.runtime.reflector import ReflectorSpec, UnderlyingFunction, reflect
 from ivpc.runtime.zaic import BuildError, PeakComponent, zaic_peak
 
 Setter = Callable[[str], str | None]
@@ -443,3 +444,31 @@ def _bearing_color(spec: str, relevance: float) -> str:
         if relevance >= number.value:
             chosen = color.strip()
     return chosen
+
+
+def reflected(behavior: Behavior, fn: UnderlyingFunction, piece: dict[str, int], grid: dict[str, int],
+              pwt: float) -> IvPFunction | None:
+    """An IvP function approximating `fn` over the behavior's domain with uniform pieces of
+    `piece` grid points per variable (build_info `uniform_piece`), `grid` the solver's cell hint."""
+    domain = behavior.domain
+    spec = ReflectorSpec(
+        uniform_piece=tuple(piece.get(v.name, v.points) for v in domain.vars),
+        uniform_grid=tuple(grid.get(v.name, v.points) for v in domain.vars),
+    )
+    built = reflect(domain, fn, spec)
+    if isinstance(built, BuildError):
+        behavior.warn(str(built))
+        return None
+    built.pwt = pwt
+    built.context = behavior.name
+    return built
+
+
+class ContactBehavior(ContactMixin):
+    """Base of the contact behaviors: `$[CONTACT]` in flags expands to the contact's name."""
+
+    def expand_macros(self, text: str) -> str:
+        return text.replace("$[CONTACT]", self.contact_name).replace("$[NAME]", self.name)
+
+    def info_vars(self) -> tuple[str, ...]:
+        return ("NAV_X", "NAV_Y", "NAV_HEADING", "NAV_SPEED", *self.contact_info_vars())
