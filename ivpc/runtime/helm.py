@@ -699,6 +699,10 @@ class Helm(MoosApp):
                 self._register_later(*_condition_vars(condition))
         for template in self.templates:
             self._register_later(template.updates_var)
+        for init in self.initializations:
+            if init.deferred:
+                # Subscribed so the helm knows whether someone else posted it first.
+                self._register_later(init.var)
         self._flush_registrations()
         for init in self.initializations:
             if init.deferred:
