@@ -10,17 +10,21 @@ from ivpc.runtime.behavior import Behavior
 from ivpc.runtime.behaviors.avoid_collision import AvoidCollision
 from ivpc.runtime.behaviors.bearing_line import BearingLine
 from ivpc.runtime.behaviors.constant import ConstantDepth, ConstantHeading, ConstantSpeed
+from ivpc.runtime.behaviors.cut_range import CutRange
 from ivpc.runtime.behaviors.loiter import Loiter
 from ivpc.runtime.behaviors.op_region import OpRegion
 from ivpc.runtime.behaviors.periodic_speed import PeriodicSpeed
 from ivpc.runtime.behaviors.periodic_surface import PeriodicSurface
+from ivpc.runtime.behaviors.shadow import Shadow
 from ivpc.runtime.behaviors.station_keep import StationKeep
 from ivpc.runtime.behaviors.timer import Timer
+from ivpc.runtime.behaviors.trail import Trail
 from ivpc.runtime.behaviors.waypoint import Waypoint
 
 _CLASSES: tuple[type[Behavior], ...] = (
     Waypoint, Loiter, ConstantSpeed, ConstantHeading, ConstantDepth, StationKeep, Timer, BearingLine,
     OpRegion, PeriodicSurface, PeriodicSpeed, AvoidCollision,
+    CutRange, Shadow, Trail,
 )
 
 BEHAVIORS: dict[str, type[Behavior]] = {cls.KIND: cls for cls in _CLASSES}
