@@ -3,6 +3,7 @@
 The nearest file found walking up from the checked path wins (ivpc.toml before pyproject.toml in
 the same folder). Keys (all optional; `-` and `_` are interchangeable):
 
+    include-paths = ["plugs"]        # extra nsplug include folders (like nsplug -p)
     defines = { WARP = "1" }         # macros for every expansion
     external = ["DEPLOY_ALL"]        # variables written from outside the mission
     disable = ["M007"]               # codes (or prefixes such as "M0") never reported
@@ -46,7 +47,7 @@ disabel = ["M007"]
 ```
 
 ## Fix
-Use the keys documented in `docs/check.md` (`defines`, `external`, `disable`,
+Use the keys documented in `docs/check.md` (`include-paths`, `defines`, `external`, `disable`,
 `enable`, `severity`, `fail-on`, `z3-timeout-ms`, `vehicles`).
 """,
 )
@@ -55,6 +56,7 @@ Use the keys documented in `docs/check.md` (`defines`, `external`, `disable`,
 class CheckConfig(BaseModel):
     model_config = ConfigDict(frozen=True, extra="forbid", populate_by_name=True)
 
+    include_paths: tuple[str, ...] = Field(default=(), alias="include-paths")
     defines: dict[str, str] = {}
     external: tuple[str, ...] = ()
     disable: tuple[str, ...] = ()
@@ -76,7 +78,7 @@ class CheckConfig(BaseModel):
 
 
 def _normalise(table: dict[str, Any]) -> dict[str, Any]:
-    return {k.replace("_", "-") if k in ("fail_on", "z3_timeout_ms") else k: v for k, v in table.items()}
+    return {k.replace("_", "-") if k in ("include_paths", "fail_on", "z3_timeout_ms") else k: v for k, v in table.items()}
 
 
 def _key_line(path: Path, key: str) -> int:

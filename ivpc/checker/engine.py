@@ -90,6 +90,7 @@ class CheckOptions:
     defines: dict[str, str] = field(default_factory=dict)
     vehicle: str | None = None
     expand: bool = True
+    include_paths: tuple[str, ...] = ()
     semantic: bool = True
     select: tuple[str, ...] = ()
     ignore: tuple[str, ...] = ()
@@ -223,7 +224,7 @@ _LoadResult = tuple[MoosFile | BehaviorFile | None, list[Diagnostic]]
 # A check reads the same file several times (a .bhv as a target and with its .moos, a .moos as the
 # context of each of its behavior files, a shoreside as a peer). The IR is immutable, so loads are
 # shared, keyed by everything that changes the result, the file's mtime included.
-_LOAD_CACHE: dict[tuple[str, float, tuple[tuple[str, str], ...], bool, bool], _LoadResult] = {}
+_LOAD_CACHE: dict[tuple[str, float, tuple[tuple[str, str], ...], bool, bool, tuple[str, ...]], _LoadResult] = {}
 
 
 def clear_load_cache() -> None:
@@ -235,7 +236,14 @@ def load_cached(path: str, defines: Mapping[str, str], options: CheckOptions, un
         mtime = os.stat(path).st_mtime
     except OSError:
         mtime = -1.0
-    key = (os.path.abspath(path), mtime, tuple(sorted(defines.items())), unknown_macros, options.expand)
+    key = (
+        os.path.abspath(path),
+        mtime,
+        tuple(sorted(defines.items())),
+        unknown_macros,
+        options.expand,
+        tuple(os.path.abspath(p) for p in options.include_paths),
+    )
     cached = _LOAD_CACHE.get(key)
     if cached is None:
         if len(_LOAD_CACHE) > 512:
@@ -248,7 +256,15 @@ def _load_uncached(path: str, defines: Mapping[str, str], options: CheckOptions,
     from ivpc.grammar.load import LoadOptions, load_file
 
     expand = options.expand and (bool(defines) and not unknown_macros or is_template(path))
-    ir, diags = load_file(path, defines, LoadOptions(unknown_macros=unknown_macros, expand=None if expand else False))
+    ir, diags = load_file(
+        path,
+        defines,
+        LoadOptions(
+            unknown_macros=unknown_macros,
+            expand=None if expand else False,
+            include_paths=options.include_paths + options.config.include_paths,
+        ),
+    )
     if unknown_macros:
         # No defines were given: every macro is unknown on purpose, not a mistake to report, and a
         # condition written with one (`$(PATH_VAR) = true`) cannot be judged until it is expanded.
@@ -370,7 +386,7 @@ def _filtered(diags: Iterable[Diagnostic], options: CheckOptions) -> list[Diagno
 def _merge_vehicles(per_vehicle: list[tuple[str | None, list[Diagnostic]]]) -> list[Diagnostic]:
     """One diagnostic per (code, span, message); a finding not common to all vehicles names them."""
     seen: dict[tuple[str, str, str], tuple[Diagnostic, list[str]]] = {}
-    vehicles = [v for v, _ in per_vehicle if v is not None]
+    vehicles = list(dict.fromkeys(v for v, _ in per_vehicle if v is not None))
     for vehicle, diags in per_vehicle:
         for d in diags:
             key = (d.code, repr(d.span), d.message)
@@ -382,10 +398,32 @@ def _merge_vehicles(per_vehicle: list[tuple[str | None, list[Diagnostic]]]) -> l
     for d, names in seen.values():
         if vehicles and names and len(names) < len(vehicles):
             d = d.model_copy(
-                update={"message": f"{d.message} (vehicle {', '.join(names)})", "data": {**d.data, "vehicles": names}}
+                update={"message": f"{d.message} (for {', '.join(names)})", "data": {**d.data, "vehicles": names}}
             )
         out.append(d)
     return out
+
+
+def is_fleet_file(path: str) -> bool:
+    name = os.path.basename(path)
+    return name.endswith(".toml") and name not in ("pyproject.toml", "ivpc.toml")
+
+
+def _check_fleet(path: str, options: CheckOptions) -> tuple[list[Diagnostic], list[str]]:
+    """A fleet file: each template checked with the macros of each run that expands it."""
+    from dataclasses import replace
+
+    from ivpc.fleet.checks import fleet_check_runs
+
+    runs, fleet_diags = fleet_check_runs(path)
+    files = [path]
+    per_run: list[tuple[str | None, list[Diagnostic]]] = []
+    for run in runs:
+        run_options = replace(options, include_paths=options.include_paths + run.include_paths)
+        diags, used = check_one(run.template, run.macros, run_options, False)
+        per_run.append((run.community, diags))
+        files += [f for f in used if f not in files]
+    return list(fleet_diags) + _merge_vehicles(per_run), files
 
 
 def check_paths(paths: Sequence[str], options: CheckOptions) -> CheckResult:
@@ -395,6 +433,11 @@ def check_paths(paths: Sequence[str], options: CheckOptions) -> CheckResult:
         path = str(target)
         per_vehicle = []
         files: list[str] = []
+        if is_fleet_file(path):
+            diags, files = _check_fleet(path, options)
+            all_diags += diags
+            all_files += [f for f in files if f not in all_files]
+            continue
         for vehicle, defines, unknown in _define_sets(options):
             diags, used = check_one(path, defines, options, unknown)
             per_vehicle.append((vehicle, diags))

@@ -33,11 +33,14 @@ def build_parser() -> argparse.ArgumentParser:
         description="Check MOOS-IvP mission files (.moos, .bhv, nsplug templates, folders).",
         epilog="Exit codes: 0 clean, 1 errors (or warnings with --fail-on warning), 2 usage or I/O error.",
     )
-    p.add_argument("paths", nargs="+", metavar="PATH", help="a .moos or .bhv file, a template, or a folder")
+    p.add_argument("paths", nargs="+", metavar="PATH",
+                   help="a .moos or .bhv file, a template, a fleet file (fleet.toml), or a folder")
     p.add_argument("-D", "--define", action="append", type=_parse_define, default=[], metavar="NAME=VALUE",
                    help="define an nsplug macro (repeatable)")
     p.add_argument("--vehicle", help="check only this vehicle of the configuration")
     p.add_argument("--no-expand", action="store_true", help="do not expand templates; macros are unknown values")
+    p.add_argument("-I", "--path", action="append", default=[], metavar="DIR",
+                   help="extra folder for #include files (like nsplug -p)")
     p.add_argument("--format", choices=("text", "json", "sarif", "github"), default="text")
     p.add_argument("--color", choices=("auto", "always", "never"), default="auto")
     p.add_argument("--fail-on", choices=("error", "warning"), default=None)
@@ -86,6 +89,7 @@ def run(argv: list[str]) -> int:
         defines=dict(args.define),
         vehicle=args.vehicle,
         expand=not args.no_expand,
+        include_paths=tuple(args.path),
         semantic=not args.no_semantic,
         select=args.select,
         ignore=args.ignore,

@@ -63,6 +63,8 @@ class LoadOptions:
     unknown_macros: bool = True
     expand: bool | None = None
     kind: FileKind | None = None
+    # Extra folders searched for `#include` files after the template's own folder (like nsplug -p).
+    include_paths: tuple[str, ...] = ()
 
 
 def file_kind(path: str, text: str = "") -> FileKind | None:
@@ -136,7 +138,12 @@ def _expand(
     expansion = nsplug.expand_file(
         os.path.basename(path),
         dict(defines),
-        nsplug.NsplugOptions(force=True, unknown_macros=opts.unknown_macros, cwd=directory),
+        nsplug.NsplugOptions(
+            force=True,
+            unknown_macros=opts.unknown_macros,
+            cwd=directory,
+            paths=tuple(os.path.abspath(p) for p in opts.include_paths),
+        ),
     )
     lines = list(expansion.lines)
     return "\n".join(lines) + "\n", expansion.source_map, list(expansion.findings)
@@ -151,7 +158,7 @@ def load_mission(
     order of their names, the order in which today's helm reads them (§3.1).
     """
     opts = options or LoadOptions()
-    moos, diags = load_file(path, defines, LoadOptions(opts.unknown_macros, opts.expand, "moos"))
+    moos, diags = load_file(path, defines, LoadOptions(opts.unknown_macros, opts.expand, "moos", opts.include_paths))
     if not isinstance(moos, MoosFile):
         return None, diags
     bhvs: list[BehaviorFile] = []
@@ -179,7 +186,7 @@ def load_mission(
                     )
                 )
             continue
-        bhv, bdiags = load_file(target, defines, LoadOptions(opts.unknown_macros, opts.expand, "bhv"))
+        bhv, bdiags = load_file(target, defines, LoadOptions(opts.unknown_macros, opts.expand, "bhv", opts.include_paths))
         diags.extend(bdiags)
         if isinstance(bhv, BehaviorFile):
             bhvs.append(bhv)
