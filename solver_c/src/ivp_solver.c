@@ -31,6 +31,7 @@
 /* The cell table costs memory k * cells; cap it (it only shapes work, not the answer). */
 #define MAX_CELLS_PER_PIECE 4
 #define CELLS_PER_K2 2
+#define PIECES_PER_CELL 32
 #define MAX_CELLS (1 << 20)
 /* Dense evaluation is chosen when k * points <= DENSE_PER_PIECE * pieces + DENSE_BASE. */
 #define DENSE_PER_PIECE 6
@@ -234,8 +235,10 @@ static int plan_layout(const ivp_problem *p, const ivp_options *opt, plan_t *pl)
         if (ncells > MAX_CELLS) return IVP_ERR_TOO_LARGE;
     } else {
         /* Finer cells give tighter bounds but cost table work per function; the sweet spot
-         * measured on helm problems grows like k^2 cells (docs/solver.md). */
+         * measured on helm problems grows like k^2 cells, and functions with very many small
+         * pieces (long candidate lists) want at least one cell per PIECES_PER_CELL pieces. */
         int64_t cap = CELLS_PER_K2 * (int64_t)pl->k * pl->k;
+        if (cap < pl->total_pieces / PIECES_PER_CELL) cap = pl->total_pieces / PIECES_PER_CELL;
         if (cap > MAX_CELLS_PER_PIECE * pl->total_pieces) cap = MAX_CELLS_PER_PIECE * pl->total_pieces;
         if (cap > MAX_CELLS) cap = MAX_CELLS;
         if (cap < 1 || pl->k <= 1) cap = 1;
