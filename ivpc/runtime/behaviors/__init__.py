@@ -11,7 +11,9 @@ from ivpc.runtime.behaviors.avoid_collision import AvoidCollision
 from ivpc.runtime.behaviors.bearing_line import BearingLine
 from ivpc.runtime.behaviors.constant import ConstantDepth, ConstantHeading, ConstantSpeed
 from ivpc.runtime.behaviors.cut_range import CutRange
+from ivpc.runtime.behaviors.goto_depth import GoToDepth
 from ivpc.runtime.behaviors.loiter import Loiter
+from ivpc.runtime.behaviors.memory_turn_limit import MemoryTurnLimit
 from ivpc.runtime.behaviors.op_region import OpRegion
 from ivpc.runtime.behaviors.periodic_speed import PeriodicSpeed
 from ivpc.runtime.behaviors.periodic_surface import PeriodicSurface
@@ -24,7 +26,7 @@ from ivpc.runtime.behaviors.waypoint import Waypoint
 _CLASSES: tuple[type[Behavior], ...] = (
     Waypoint, Loiter, ConstantSpeed, ConstantHeading, ConstantDepth, StationKeep, Timer, BearingLine,
     OpRegion, PeriodicSurface, PeriodicSpeed, AvoidCollision,
-    CutRange, Shadow, Trail,
+    CutRange, Shadow, Trail, GoToDepth, MemoryTurnLimit,
 )
 
 BEHAVIORS: dict[str, type[Behavior]] = {cls.KIND: cls for cls in _CLASSES}
