@@ -219,3 +219,25 @@ def test_write_ipp_round_trips(tmp_path: Path) -> None:
     read = read_ipp(path)
     assert read.problem is not None and read.problem.domain == XY
     assert np.array_equal(read.problem.functions[0].lo, fn.lo)
+
+
+@settings(max_examples=100, deadline=None)
+@given(
+    st.text("H,0123456789.-;:abcX", min_size=0, max_size=6000),
+    st.text("abc_", min_size=1, max_size=30).map(lambda name: helm_packet_id(name, 7)),
+    st.randoms(use_true_random=False),
+)
+def test_packets_reassemble_in_any_order(text: str, packet_id: str, rng: object) -> None:
+    import random
+
+    assert isinstance(rng, random.Random)
+    packets = ipf_to_packets(text, packet_id)
+    body = 2000 - (len(packet_id) + 50)
+    assert len(packets) == len(text) // body + 1
+    assert all(len(p) <= 2000 for p in packets)
+    rng.shuffle(packets)
+    demuxer = Demuxer()
+    results = [demuxer.add(p) for p in packets]
+    finished = [r for r, diagnostics in results if r is not None]
+    assert finished == [(packet_id, text)] and all(not d for _, d in results)
+    assert demuxer.pending() == []
