@@ -1,0 +1,194 @@
+"""Helm iterations per second: the Alpha behavior file (2 behaviors) and a 10-behavior file.
+
+Usage: .venv/bin/python benchmarks/helm.py [--seconds SIM_SECONDS]
+
+The helm runs in the in-process MOOS community at AppTick 4 against a toy kinematic ownship (the
+benchmark's own `Kinematics` app: it moves the vehicle along the helm's last decision, so the
+behaviors see a changing pose as in a real run, without the simulator's cost). Prints, per case
+and with/without BHV_IPF serialization: helm iterations per wall-clock second and per CPU second
+(only the helm's iterations, scheduler and kinematics included in the time), and the share of
+helm loop time spent building functions (the behaviors' `on_run_state`, flags and posts) vs
+solving (sub-domain alignment, packing, C solver). Target: Alpha >= 2,000 iterations/s.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import os
+import sys
+import time
+
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."))
+
+from ivpc.runtime.helm import Helm  # noqa: E402
+from ivpc.runtime.helm_script import Script, ScriptApp, ScriptPost, helm_from_bhv_text, load_helm  # noqa: E402
+from ivpc.runtime.moosdb import Message, MoosApp, MoosDB, Scheduler  # noqa: E402
+
+ROOT = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..")
+ALPHA = os.path.join(ROOT, "missions", "alpha", "alpha.moos")
+
+TEN = """
+initialize DEPLOY = true
+Behavior = BHV_Waypoint
+{
+  name = wpt_a
+  pwt = 100
+  speed = 2.0
+  radius = 4
+  points = 60,-40:60,-160:150,-160:180,-100:150,-40
+  repeat = 100
+}
+Behavior = BHV_Waypoint
+{
+  name = wpt_b
+  pwt = 50
+  speed = 1.5
+  points = -50,-50:-50,50:50,50
+  repeat = 100
+}
+Behavior = BHV_Waypoint
+{
+  name = wpt_c
+  pwt = 30
+  speed = 1.0
+  points = 100,0:0,-100
+  repeat = 100
+}
+Behavior = BHV_Waypoint
+{
+  name = wpt_d
+  pwt = 20
+  speed = 2.5
+  point = 0,0
+}
+Behavior = BHV_Loiter
+{
+  name = loiter_a
+  pwt = 40
+  speed = 1.3
+  polygon = format=radial, x=0, y=-75, radius=40, pts=6
+}
+Behavior = BHV_Loiter
+{
+  name = loiter_b
+  pwt = 40
+  speed = 1.1
+  clockwise = false
+  polygon = format=radial, x=80, y=-75, radius=30, pts=8
+}
+Behavior = BHV_ConstantSpeed
+{
+  name = cspeed
+  pwt = 10
+  speed = 1.0
+  duration = no-time-limit
+}
+Behavior = BHV_ConstantHeading
+{
+  name = cheading
+  pwt = 10
+  heading = 200
+  duration = no-time-limit
+}
+Behavior = BHV_StationKeep
+{
+  name = station
+  pwt = 10
+  station_pt = 20,-20
+  inner_radius = 5
+  outer_radius = 10
+}
+Behavior = BHV_Timer
+{
+  name = timer
+  runflag = TIMER_RUNNING = true
+}
+"""
+
+
+class Kinematics(MoosApp):
+    """A toy ownship: heading and speed jump to the helm's decision; position integrates them."""
+
+    def __init__(self, tick: float = 4.0) -> None:
+        super().__init__("uKinematics", tick)
+        self.x, self.y, self.heading, self.speed = 0.0, 0.0, 180.0, 0.0
+        self._last: float | None = None
+
+    def on_startup(self) -> None:
+        self.register("DESIRED_HEADING")
+        self.register("DESIRED_SPEED")
+
+    def on_new_mail(self, mail: list[Message]) -> None:
+        for m in mail:
+            if m.var == "DESIRED_HEADING" and isinstance(m.value, float):
+                self.heading = m.value
+            elif m.var == "DESIRED_SPEED" and isinstance(m.value, float):
+                self.speed = m.value
+
+    def iterate(self) -> None:
+        now = self.now()
+        if self._last is not None:
+            dt = now - self._last
+            self.x += self.speed * dt * math.sin(math.radians(self.heading))
+            self.y += self.speed * dt * math.cos(math.radians(self.heading))
+        self._last = now
+        for var, value in (("NAV_X", self.x), ("NAV_Y", self.y), ("NAV_HEADING", self.heading),
+                           ("NAV_SPEED", self.speed), ("NAV_DEPTH", 0.0)):
+            self.notify(var, value)
+
+
+def measure(helm: Helm, seconds: float) -> dict[str, float]:
+    scheduler = Scheduler(MoosDB())
+    engage = Script((ScriptPost(0.0, "MOOS_MANUAL_OVERIDE", "false"), ScriptPost(0.0, "DEPLOY", "true")))
+    scheduler.add(ScriptApp(engage))
+    scheduler.add(Kinematics())
+    scheduler.add(helm)
+    wall, cpu = time.perf_counter(), time.process_time()
+    scheduler.run_until(seconds)
+    wall, cpu = time.perf_counter() - wall, time.process_time() - cpu
+    stats = helm.stats
+    loop = stats.loop_seconds or 1e-12
+    return {
+        "iterations": stats.iterations,
+        "per_wall_s": stats.iterations / wall,
+        "per_cpu_s": stats.iterations / cpu if cpu > 0 else float("nan"),
+        "create_share": stats.create_seconds / loop,
+        "solve_share": stats.solve_seconds / loop,
+        "loop_ms": 1000 * loop / max(stats.iterations, 1),
+    }
+
+
+def build(case: str, post_ipf: bool) -> Helm:
+    if case == "alpha":
+        helm, diags = load_helm(ALPHA, post_ipf=post_ipf)
+    else:
+        from dataclasses import replace
+
+        from ivpc.runtime.helm import DEFAULT_DOMAIN, HelmConfig
+
+        config = replace(HelmConfig(domain=DEFAULT_DOMAIN), post_ipf=post_ipf)
+        helm, diags = helm_from_bhv_text(TEN, config, path="<ten>.bhv")
+    if helm is None or any(d.severity.value == "error" for d in diags):
+        raise SystemExit(f"cannot build the {case} helm: " + "; ".join(str(d) for d in diags))
+    return helm
+
+
+def main() -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--seconds", type=float, default=300.0, help="simulated seconds per case (AppTick 4)")
+    args = parser.parse_args()
+    print(f"helm benchmark: {args.seconds:.0f} simulated seconds per case, AppTick 4")
+    print(f"{'case':<22}{'iters':>7}{'iter/s wall':>13}{'iter/s cpu':>12}{'loop ms':>9}{'build':>8}{'solve':>8}")
+    for case, label in (("alpha", "alpha (2 bhv)"), ("ten", "ten (10 bhv)")):
+        for post_ipf in (True, False):
+            result = measure(build(case, post_ipf), args.seconds)
+            name = f"{label}{'' if post_ipf else ' no-IPF'}"
+            print(f"{name:<22}{result['iterations']:>7.0f}{result['per_wall_s']:>13.0f}{result['per_cpu_s']:>12.0f}"
+                  f"{result['loop_ms']:>9.3f}{100 * result['create_share']:>7.0f}%{100 * result['solve_share']:>7.0f}%")
+    print("target: alpha >= 2000 iterations/s")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
