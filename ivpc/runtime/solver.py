@@ -54,12 +54,15 @@ def piece_extremes(function: IvPFunction) -> tuple[npt.NDArray[np.float64], npt.
     assert isinstance(lo, np.ndarray) and isinstance(hi, np.ndarray)
     coef = function.coef
     dim = function.domain.size
+    slopes = coef[:, :dim]
+    at_low, at_high = slopes * lo, slopes * hi
+    best_terms = np.where(slopes < 0, at_low, at_high)
+    worst_terms = np.where(slopes > 0, at_low, at_high)
     high = coef[:, dim].copy()
     low = coef[:, dim].copy()
-    for d in range(dim):
-        slope = coef[:, d]
-        high += np.where(slope < 0, slope * lo[:, d], slope * hi[:, d])
-        low += np.where(slope > 0, slope * lo[:, d], slope * hi[:, d])
+    for d in range(dim):  # intercept first, then d = 0.. (the order of the C solver's box maximum)
+        high += best_terms[:, d]
+        low += worst_terms[:, d]
     return high, low
 
 
