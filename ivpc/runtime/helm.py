@@ -393,6 +393,9 @@ class Helm(MoosApp):
         self._registered: set[str] = set()
         self._pending_registrations: list[str] = []
         self._template_spawns: dict[str, int] = {}
+        self._helm_names = frozenset(self.domain.names)
+        self._sub_domains: dict[frozenset[str], IvPDomain] = {}
+        self._permutations: dict[tuple[IvPDomain, IvPDomain], list[int] | None] = {}
 
     # --- construction -------------------------------------------------------------------------
 
@@ -1125,32 +1128,56 @@ class Helm(MoosApp):
 
     def _solve(self, functions: Mapping[str, IvPFunction]) -> tuple[dict[str, float], str | None]:
         names = sorted(functions)  # the helm's std::map order: lexicographic by behavior name
+        helm_names = self._helm_names
         used: set[str] = set()
         for name in names:
             for var_name in functions[name].domain.names:
-                if not self.domain.has(var_name):
+                if var_name not in helm_names:
                     return {}, f"DomainVar {var_name} not recognized"
                 used.add(var_name)
-        sub = IvPDomain(tuple(v for v in self.domain.vars if v.name in used))
+        sub = self._sub_domains.get(frozenset(used))
+        if sub is None:
+            sub = IvPDomain(tuple(v for v in self.domain.vars if v.name in used))
+            self._sub_domains[frozenset(used)] = sub
         aligned: list[IvPFunction] = []
         for name in names:
-            expanded = expand_to_domain(functions[name], sub)
+            expanded = self._align(functions[name], sub)
             if isinstance(expanded, BuildError):
                 return {}, f"{name}: {expanded}"
             aligned.append(expanded)
-        seed: list[int] | None = None
-        if all(v.name in self._decision_index for v in sub.vars):
-            seed = [self._decision_index[v.name] for v in sub.vars]
+        index = self._decision_index
+        seed = [index[v.name] for v in sub.vars] if all(v.name in index for v in sub.vars) else None
         result = Solver(sub, aligned).solve(seed)
         decision: dict[str, float] = {}
         for k, var in enumerate(sub.vars):
             if result.found:
                 decision[var.name] = result.point[k]
-                self._decision_index[var.name] = result.index[k]
+                index[var.name] = result.index[k]
             else:
                 decision[var.name] = 0.0  # no maximum: today's getResult gives 0 and it is posted
         self._decision = decision
         return decision, None
+
+    def _align(self, f: IvPFunction, sub: IvPDomain) -> IvPFunction | BuildError:
+        """`f` over the problem's sub-domain (`alignOFs`). A function over the same variables in
+        another order, the common case, is permuted with a cached index plan; anything else
+        goes through the builders' general `expand_to_domain`."""
+        if f.domain == sub:
+            return f
+        if f.domain.size == sub.size and f.grid is None and "written_lo" not in f.extra:
+            key = (f.domain, sub)
+            order = self._permutations.get(key)
+            if order is None and key not in self._permutations:
+                same = sorted(f.domain.vars, key=lambda v: v.name) == sorted(sub.vars, key=lambda v: v.name)
+                order = [f.domain.index(v.name) for v in sub.vars] if same else None
+                self._permutations[key] = order
+            if order is not None:
+                coef = np.empty_like(f.coef)
+                coef[:, :-1] = f.coef[:, order]
+                coef[:, -1] = f.coef[:, -1]
+                return IvPFunction(domain=sub, lo=f.lo[:, order], hi=f.hi[:, order], coef=coef, degree=f.degree,
+                                   pwt=f.pwt, context=f.context, grid=None, extra=dict(f.extra))
+        return expand_to_domain(f, sub)
 
     # --- publications ------------------------------------------------------------------------------
 

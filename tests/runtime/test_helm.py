@@ -10,6 +10,7 @@ from __future__ import annotations
 from collections.abc import Sequence
 from typing import ClassVar
 
+import numpy as np
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
@@ -17,7 +18,7 @@ from ivpc.diagnostics import Severity
 from ivpc.grammar.bhv_parser import parse_bhv
 from ivpc.ir.evaluate import iterate_modes
 from ivpc.runtime.behavior import Behavior, HelmServices
-from ivpc.runtime.coupler import couple
+from ivpc.runtime.coupler import couple, expand_to_domain
 from ivpc.runtime.helm import DEFAULT_DOMAIN, Helm, HelmConfig
 from ivpc.runtime.helm_script import HelmRun, Script, ScriptPost, helm_from_bhv_text, parse_script, run_helm
 from ivpc.runtime.ivpfunction import DomainVar, IvPDomain, IvPFunction
@@ -170,6 +171,24 @@ def test_decision_is_posted_as_desired_heading_and_speed_every_iteration() -> No
 def test_the_domain_is_posted_in_reverse_file_order_once() -> None:
     _, result = run(STEER, NAV, 1.0)
     assert posts_of(result, "IVPHELM_DOMAIN") == [(0.0, "speed,0,4,21:course,0,359,360")]
+
+
+@settings(max_examples=60, deadline=None)
+@given(st.integers(1, 6), st.integers(0, 2**31 - 1))
+def test_aligning_a_function_to_the_problem_domain_matches_expand_to_domain(pieces: int, seed: int) -> None:
+    """Oracle: the builders' general `expand_to_domain`; the helm's cached permutation must agree."""
+    rng = np.random.default_rng(seed)
+    own = IvPDomain((DomainVar("course", 0, 359, 360), DomainVar("speed", 0, 4, 21)))
+    lo = np.stack([rng.integers(0, 300, pieces), rng.integers(0, 15, pieces)], axis=1).astype(np.int32)
+    hi = lo + np.stack([rng.integers(0, 59, pieces), rng.integers(0, 5, pieces)], axis=1).astype(np.int32)
+    f = IvPFunction(domain=own, lo=lo, hi=hi, coef=rng.normal(size=(pieces, 3)))
+    helm, _ = helm_from_bhv_text("", None, REGISTRY)
+    mine = helm._align(f, DEFAULT_DOMAIN)
+    theirs = expand_to_domain(f, DEFAULT_DOMAIN)
+    assert isinstance(mine, IvPFunction) and isinstance(theirs, IvPFunction)
+    assert mine.domain == theirs.domain
+    assert np.array_equal(mine.lo, theirs.lo) and np.array_equal(mine.hi, theirs.hi)
+    assert np.array_equal(mine.coef, theirs.coef)
 
 
 def test_two_behaviors_are_summed_with_their_priority_weights() -> None:
