@@ -1,0 +1,322 @@
+"""The simulated MOOS apps a mission launches, by name: the registry the mission runner uses.
+
+`factory_for(app_name)` returns a factory for an app name as written in the ANTLER block or a
+`ProcessConfig` header (case-insensitive; today's versioned names such as `uSimMarineV22` and
+`pMarinePIDV22` are aliases). A factory is called as `factory(block, community, rng)`:
+
+* `block` is the app's `ProcessConfig` (the one named by its MOOSName);
+* `community` is the mission's `Community` global (the vehicle name);
+* `rng` is a seeded `random.Random` owned by the runner, so random script times are reproducible;
+* optional keyword `origin=GeoOrigin(lat, lon)` (the `LatOrigin`/`LongOrigin` globals) lets the
+  simulator publish NAV_LAT/NAV_LONG and the node reporter LAT/LON.
+
+It returns the app (a `MoosApp`, its non-fatal configuration problems in `app.config_problems`)
+or, when the app would refuse to start, the list of `ConfigProblem`s that stop it. A problem is
+a value, never an exception: `(param, message, code, hint)`; `problem.diagnostic(block)` turns
+it into an R1xx diagnostic pointing at the parameter's value in the original file.
+
+Parameter reading follows today's apps (shared/notes/upstream-parsing.md §2.3-§2.4): names are
+case-insensitive, values arrive whitespace-stripped; when a scalar parameter is repeated, the
+forward-iterating majority (uSimMarine, pMarinePID, pNodeReporter, pBasicContactMgr) ends up
+with the *first* line of the file and uTimerScript with the *last*.
+"""
+
+from __future__ import annotations
+
+import math
+import random
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from typing import NamedTuple, Protocol
+
+from ivpc.diagnostics import Code, Diagnostic, Severity
+from ivpc.ir.models import Param, ProcessConfig
+from ivpc.ir.values import Invalid, is_number, parse_bool, strip_quotes
+from ivpc.runtime.moosdb import MoosApp
+
+# ------------------------------------------------------------------------------------ codes
+
+R100 = Code(
+    "R100",
+    Severity.WARNING,
+    "app parameter value not usable",
+    """What it detects: a parameter of a simulated app (uSimMarine, pMarinePID, pNodeReporter,
+uTimerScript, pBasicContactMgr) whose value the app cannot read, for example a number that is
+not a number or a boolean that is neither true nor false.
+
+Why it matters: today's apps report an unhandled configuration line and run with the default,
+so the mission runs with a value you did not write.
+
+Example: `START_HEADING = south` in the uSimMarine block.
+
+Fix: write the value in the form the message names (a number, true/false, ...).""",
+)
+R101 = Code(
+    "R101",
+    Severity.ERROR,
+    "app cannot start: mandatory parameter missing",
+    """What it detects: an app configuration that today's app refuses to start with, for example a
+pMarinePID block without its yaw or speed gains, or DEPTH_CONTROL on without the depth gains.
+
+Why it matters: the app does not start, so nothing drives the vehicle (no rudder, no thrust).
+
+Example: a pMarinePID block with `SPEED_PID_KP` but no `YAW_PID_KP`.
+
+Fix: add the parameters the message lists.""",
+)
+R102 = Code(
+    "R102",
+    Severity.WARNING,
+    "app entry dropped",
+    """What it detects: one entry of a list-valued app parameter that does not parse and is left
+out: a uTimerScript `EVENT`, `RAND_VAR` or `CONDITION`, or a pBasicContactMgr `ALERT`.
+
+Why it matters: the entry has no effect at run time; a dropped event is never posted and a
+dropped condition never holds the script back.
+
+Example: `EVENT = var=DEPLOY, val=true` (no `time=`).
+
+Fix: correct the entry as the message says.""",
+)
+
+
+class GeoOrigin(NamedTuple):
+    """`LatOrigin` / `LongOrigin` of the mission, in degrees."""
+
+    lat: float
+    lon: float
+
+
+# Metres per degree of latitude on the WGS-84 mean sphere; local x/y <-> lat/lon uses a local
+# equirectangular projection about the origin (accurate to centimetres over a few km, which is
+# the scale of every mission; today's tools use UTM, which differs by far less than a GPS fix).
+_EARTH_RADIUS = 6371008.8
+
+
+def local_to_latlon(origin: GeoOrigin, x: float, y: float) -> tuple[float, float]:
+    lat = origin.lat + math.degrees(y / _EARTH_RADIUS)
+    lon = origin.lon + math.degrees(x / (_EARTH_RADIUS * math.cos(math.radians(origin.lat))))
+    return lat, lon
+
+
+def latlon_to_local(origin: GeoOrigin, lat: float, lon: float) -> tuple[float, float]:
+    y = math.radians(lat - origin.lat) * _EARTH_RADIUS
+    x = math.radians(lon - origin.lon) * _EARTH_RADIUS * math.cos(math.radians(origin.lat))
+    return x, y
+
+
+class ConfigProblem(NamedTuple):
+    """One configuration problem of an app, as a value: where, what, which code, how to fix."""
+
+    param: Param | None
+    message: str
+    code: Code = R100
+    hint: str | None = None
+
+    def diagnostic(self, block: ProcessConfig | None = None) -> Diagnostic:
+        span = self.param.value_span if self.param is not None else (block.span if block is not None else None)
+        app = f"{block.app}: " if block is not None else ""
+        return self.code(f"{app}{self.message}", span, hint=self.hint)
+
+
+# ------------------------------------------------------------------------------------ base
+
+
+class SimApp(MoosApp):
+    """A simulated app built from a ProcessConfig; keeps the non-fatal problems of its block."""
+
+    def __init__(self, name: str, app_tick: float = 4.0) -> None:
+        super().__init__(name, app_tick)
+        self.config_problems: list[ConfigProblem] = []
+
+
+# ------------------------------------------------------------------------------------ reading
+
+
+class ConfigReader:
+    """Reads one app's block the way today's apps do, collecting problems instead of raising.
+
+    `last_line_wins` is True for the apps that iterate the block in file order (uTimerScript),
+    whose scalar setters end with the last line; the others end with the first line.
+    """
+
+    def __init__(self, block: ProcessConfig, *, last_line_wins: bool = False) -> None:
+        self.block = block
+        self.last_line_wins = last_line_wins
+        self.problems: list[ConfigProblem] = []
+
+    def param(self, *names: str) -> Param | None:
+        """The effective line among every spelling in `names` (aliases), or None."""
+        keys = {n.lower() for n in names}
+        found = [p for p in self.block.params if p.key in keys and p.value != ""]
+        if not found:
+            return None
+        return found[-1] if self.last_line_wins else found[0]
+
+    def all(self, *names: str) -> list[Param]:
+        """Every line with one of these names, in file order."""
+        keys = {n.lower() for n in names}
+        return [p for p in self.block.params if p.key in keys]
+
+    def problem(self, param: Param | None, message: str, *, code: Code = R100, hint: str | None = None) -> None:
+        self.problems.append(ConfigProblem(param, message, code, hint))
+
+    def number(self, *names: str, default: float, low: float | None = None, high: float | None = None,
+               clip: bool = False) -> float:
+        """A number; out of `[low, high]` it is clipped (`clip`) or rejected (default kept)."""
+        p = self.param(*names)
+        if p is None:
+            return default
+        raw = strip_quotes(p.value)
+        if not is_number(raw) or not math.isfinite(float(raw)):
+            self.problem(p, f"`{p.name} = {p.value}`: not a number; the default {default:g} is used",
+                         hint=f"write a number, e.g. `{p.name} = {default:g}`")
+            return default
+        value = float(raw)
+        if (low is not None and value < low) or (high is not None and value > high):
+            bounds = f"[{'-inf' if low is None else f'{low:g}'}, {'inf' if high is None else f'{high:g}'}]"
+            if clip:
+                return min(max(value, low if low is not None else value), high if high is not None else value)
+            self.problem(p, f"`{p.name} = {p.value}`: outside {bounds}; the default {default:g} is used",
+                         hint=f"give a value in {bounds}")
+            return default
+        return value
+
+    def flag(self, *names: str, default: bool) -> bool:
+        p = self.param(*names)
+        if p is None:
+            return default
+        parsed = parse_bool(p.value)
+        if isinstance(parsed, Invalid):
+            self.problem(p, f"`{p.name} = {p.value}`: {parsed.message}; the default {str(default).lower()} is used",
+                         hint=parsed.hint)
+            return default
+        return parsed.value
+
+    def text(self, *names: str, default: str) -> str:
+        p = self.param(*names)
+        return default if p is None else p.value
+
+    def app_tick(self, default: float = 4.0) -> float:
+        """`AppTick` (GetConfigurationParam: the first line in the file wins)."""
+        found = [p for p in self.block.params if p.key == "apptick" and p.value != ""]
+        if not found:
+            return default
+        raw = strip_quotes(found[0].value)
+        if not is_number(raw) or float(raw) < 0:
+            self.problem(found[0], f"`AppTick = {found[0].value}`: not a non-negative number; {default:g} Hz is used",
+                         hint="write e.g. `AppTick = 4`")
+            return default
+        return float(raw)
+
+
+def parse_range(text: str) -> tuple[float, float] | None:
+    """`v` or `lo:hi` (lo <= hi), as uTimerScript times, delays and warps are written."""
+    raw = strip_quotes(text)
+    parts = raw.split(":")
+    if len(parts) > 2 or not all(is_number(p) for p in parts):
+        return None
+    low, high = float(parts[0]), float(parts[-1])
+    if not (math.isfinite(low) and math.isfinite(high)) or low > high:
+        return None
+    return low, high
+
+
+def split_outside_quotes(text: str, sep: str = ",") -> list[str]:
+    """Split at `sep` except inside double quotes (MOOS strings quote values with commas)."""
+    parts: list[str] = []
+    current: list[str] = []
+    quoted = False
+    for ch in text:
+        if ch == '"':
+            quoted = not quoted
+        if ch == sep and not quoted:
+            parts.append("".join(current))
+            current = []
+        else:
+            current.append(ch)
+    parts.append("".join(current))
+    return parts
+
+
+def key_values(text: str) -> dict[str, str]:
+    """`a=1, b="x,y"` -> {"a": "1", "b": "\"x,y\""}, keys lower-cased, first `=` splits."""
+    fields: dict[str, str] = {}
+    for part in split_outside_quotes(text):
+        key, eq, value = part.partition("=")
+        if eq:
+            fields[key.strip().lower()] = value.strip()
+    return fields
+
+
+def format_value(value: float) -> str:
+    """A double as today's apps print it in macros: integral values without decimals."""
+    if value == int(value) and abs(value) < 1e15:
+        return str(int(value))
+    return f"{value:.6f}".rstrip("0").rstrip(".")
+
+
+# ------------------------------------------------------------------------------------ registry
+
+
+class AppFactory(Protocol):
+    def __call__(self, block: ProcessConfig, community: str, rng: random.Random, /, *,
+                 origin: GeoOrigin | None = None) -> MoosApp | list[ConfigProblem]: ...
+
+
+@dataclass(frozen=True)
+class AppEntry:
+    """One registered app: its canonical name, accepted aliases and factory."""
+
+    name: str
+    aliases: tuple[str, ...]
+    factory: AppFactory
+    doc: str = ""
+    names: frozenset[str] = field(init=False)
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "names", frozenset(n.lower() for n in (self.name, *self.aliases)))
+
+
+def _sim(block: ProcessConfig, community: str, rng: random.Random, /, *,
+         origin: GeoOrigin | None = None) -> MoosApp | list[ConfigProblem]:
+    from ivpc.runtime.sim_marine import build_sim_marine
+
+    return build_sim_marine(block, community, rng, origin=origin)
+
+
+def _pid(block: ProcessConfig, community: str, rng: random.Random, /, *,
+         origin: GeoOrigin | None = None) -> MoosApp | list[ConfigProblem]:
+    from ivpc.runtime.marine_pid import build_marine_pid
+
+    return build_marine_pid(block, community, rng, origin=origin)
+
+
+def _reporter(block: ProcessConfig, community: str, rng: random.Random, /, *,
+              origin: GeoOrigin | None = None) -> MoosApp | list[ConfigProblem]:
+    from ivpc.runtime.node_reporter import build_node_reporter
+
+    return build_node_reporter(block, community, rng, origin=origin)
+
+
+APPS: tuple[AppEntry, ...] = (
+    AppEntry("uSimMarine", ("uSimMarineV22", "uSimMarineV23"), _sim, "marine vehicle simulator"),
+    AppEntry("pMarinePID", ("pMarinePIDV22",), _pid, "PID controller"),
+    AppEntry("pNodeReporter", (), _reporter, "NODE_REPORT_LOCAL publisher"),
+)
+
+
+def entry_for(app_name: str) -> AppEntry | None:
+    """The registered app for a program name (`uSimMarineV22`, `/usr/bin/pMarinePID`, any case)."""
+    base = app_name.replace("\\", "/").rsplit("/", 1)[-1].lower()
+    return next((e for e in APPS if base in e.names), None)
+
+
+def factory_for(app_name: str) -> AppFactory | None:
+    entry = entry_for(app_name)
+    return None if entry is None else entry.factory
+
+
+def known_apps() -> Sequence[str]:
+    return tuple(e.name for e in APPS)
+

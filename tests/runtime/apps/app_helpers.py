@@ -1,0 +1,39 @@
+"""Helpers for the simulated-app tests: a ProcessConfig block from text, and a small community."""
+
+from __future__ import annotations
+
+import random
+
+import pytest
+
+from ivpc.grammar.moos_parser import parse_moos
+from ivpc.ir.models import ProcessConfig
+from ivpc.runtime.apps import ConfigProblem, SimApp, factory_for
+from ivpc.runtime.moosdb import MoosApp
+
+
+def block_from(app: str, body: str) -> ProcessConfig:
+    """`ProcessConfig = app { body }` parsed by the real .moos parser (so values are MOOS-stripped)."""
+    moos, diagnostics = parse_moos(f"ProcessConfig = {app}\n{{\n{body}\n}}\n", path="test.moos")
+    block = moos.block(app)
+    assert block is not None, diagnostics
+    return block
+
+
+def build(app: str, body: str = "", *, community: str = "alpha", seed: int = 1, **kwargs: object) -> MoosApp:
+    factory = factory_for(app)
+    assert factory is not None
+    result = factory(block_from(app, body), community, random.Random(seed), **kwargs)  # type: ignore[arg-type]
+    if not isinstance(result, MoosApp):
+        pytest.fail(f"{app} did not build: {result}")
+    return result
+
+
+def problems_of(app: str, body: str) -> list[ConfigProblem]:
+    factory = factory_for(app)
+    assert factory is not None
+    result = factory(block_from(app, body), "alpha", random.Random(1))
+    if isinstance(result, SimApp):
+        return result.config_problems
+    assert isinstance(result, list)
+    return result
