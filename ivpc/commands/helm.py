@@ -114,6 +114,10 @@ def run(argv: list[str]) -> int:
     if extra:
         script = Script(tuple(sorted((*extra, *script.posts), key=lambda p: p.time)), script.until)
     result = run_helm(helm, script, args.until)
+    if result.refused:
+        first = result.refused[0]
+        console.print(f"note: {len(result.refused)} post(s) refused by the MOOSDB because the variable already has the "
+                      f"other type (first: {first.var} from {first.source} at t={first.time:g})", markup=False)
     wanted = set(args.var)
     lines = [
         json.dumps(m.as_json(), separators=(",", ":"))

@@ -372,6 +372,7 @@ class Helm(MoosApp):
         self.engaged = config.start_engaged
         self.iteration = 0
         self.spawn_count = 0
+        self.warning_count = 0
         self._by_id: dict[int, _Slot] = {}
         self._outbox: list[_Outgoing] = []
         self._filter: dict[str, Value] = {}
@@ -1196,6 +1197,8 @@ class Helm(MoosApp):
                 if self._filter.get(out.filter_key) == out.value and out.filter_key in self._filter:
                     continue
                 self._filter[out.filter_key] = out.value
+            if out.var == "BHV_WARNING":
+                self.warning_count += 1
             self._publish(out.var, out.value)
         self._outbox.clear()
 
@@ -1220,7 +1223,7 @@ class Helm(MoosApp):
         cpu = self.config.report_cpu
         fields: list[tuple[str, str]] = [
             ("ofnum", str(ipf_count)),
-            ("warnings", "0"),
+            ("warnings", str(self.warning_count)),
             ("solve_time", f"{solve_seconds:.2f}" if cpu else "0.00"),
             ("create_time", f"{create_seconds:.2f}" if cpu else "0.00"),
             ("loop_time", f"{create_seconds + solve_seconds:.2f}" if cpu else "0.00"),

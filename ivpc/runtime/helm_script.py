@@ -175,6 +175,8 @@ class ScriptApp(MoosApp):
 @dataclass
 class HelmRun:
     messages: list[Message] = field(default_factory=list)
+    # Posts the DB refused: the variable's type was fixed by an earlier post of the other type.
+    refused: list[Message] = field(default_factory=list)
 
     def helm_posts(self, helm_name: str = "pHelmIvP") -> list[Message]:
         return [m for m in self.messages if m.source == helm_name]
@@ -196,6 +198,7 @@ def run_helm(helm: Helm, script: Script, until: float | None = None) -> HelmRun:
     scheduler.add(ScriptApp(script))
     scheduler.add(helm)
     scheduler.run_until(script.end_time if until is None else until)
+    run.refused = list(db.refused)
     return run
 
 
