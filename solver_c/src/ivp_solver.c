@@ -802,14 +802,16 @@ static int solve_bnb(const ivp_problem *p, const plan_t *pl, unsigned char *ws, 
     const int64_t C = pl->ncells;
 
     if (seed) offer_seed(&s, seed);
-    /* Open with the best-bound cell so the incumbent is strong before the sweep. */
+    /* Open with the best-bound cell so the incumbent is strong before the sweep (the last of
+     * equal ones), then sweep downwards: cell order follows lexicographic order, so under ties
+     * the lexicographically greater cells come first and the rest are pruned. */
     int64_t top = -1;
     for (int64_t c = 0; c < C; c++)
-        if (total[c] > -INFINITY && (top < 0 || total[c] > total[top])) top = c;
+        if (total[c] > -INFINITY && (top < 0 || total[c] >= total[top])) top = c;
     if (top >= 0) {
         int32_t lo[IVP_MAX_DIM], hi[IVP_MAX_DIM];
         search_cell(&s, top);
-        for (int64_t c = 0; c < C; c++) {
+        for (int64_t c = C - 1; c >= 0; c--) {
             if (c == top || total[c] == -INFINITY) continue;
             cell_box(pl, c, lo, hi);
             if (worth_exploring(&s.inc, total[c], hi, dim)) search_cell(&s, c);
