@@ -1,0 +1,80 @@
+"""`ivpc compile mission.moos [more.moos ...] [-D NAME=VALUE] -o plan.json`: the compiled plan.
+
+Every file is checked first (`ivpc check`); a mission with errors is refused with its
+diagnostics (exit 1). The plan (schema: `ivpc compile --schema`, docs/run.md) holds the IR of
+every community, its app schedule, its helm's behavior set and the routes between communities;
+`ivpc run plan.json` runs it.
+
+Exit codes: 0 written, 1 errors in the mission, 2 usage or I/O.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+
+from ivpc.cli import EXIT_INPUT_ERRORS, EXIT_OK, EXIT_USAGE
+
+
+def _parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(prog="ivpc compile", description="Compile a mission into a plan (JSON).",
+                                epilog="Exit codes: 0 written, 1 errors in the mission, 2 usage or I/O error.")
+    p.add_argument("files", nargs="*", help=".moos files, one per community (vehicles, optionally the shoreside)")
+    p.add_argument("-o", "--output", help="the plan file to write (default: print it)")
+    p.add_argument("-D", "--define", action="append", default=[], metavar="NAME=VALUE",
+                   help="an nsplug macro for template files (repeatable)")
+    p.add_argument("--schema", action="store_true", help="print the plan's JSON schema and exit")
+    return p
+
+
+def run(argv: list[str]) -> int:
+    try:
+        args = _parser().parse_args(argv)
+    except SystemExit as exc:
+        return EXIT_OK if exc.code == 0 else EXIT_USAGE
+    if args.schema:
+        from ivpc.runtime.plan import plan_json_schema
+
+        sys.stdout.write(json.dumps(plan_json_schema(), indent=1) + "\n")
+        return EXIT_OK
+    if not args.files:
+        print("ivpc compile: give at least one .moos file", file=sys.stderr)
+        return EXIT_USAGE
+    from ivpc.commands.run import parse_defines, prepare_plan
+    from ivpc.report import make_console, print_diagnostics, summary_line
+
+    defines = parse_defines(args.define, "ivpc compile")
+    if defines is None:
+        return EXIT_USAGE
+    for path in args.files:
+        if path.lower().endswith(".json"):
+            print(f"ivpc compile: {path} is already a plan; give the .moos files", file=sys.stderr)
+            return EXIT_USAGE
+    prepared = prepare_plan(args.files, defines, "ivpc compile")
+    if isinstance(prepared, int):
+        return prepared
+    plan, diagnostics = prepared
+    console = make_console(sys.stderr)
+    if diagnostics:
+        print_diagnostics(console, diagnostics)
+    if plan is None:
+        console.print(summary_line(diagnostics))
+        return EXIT_INPUT_ERRORS
+    from ivpc.runtime.plan import plan_to_json
+
+    text = plan_to_json(plan)
+    if args.output:
+        from ivpc.ioutil import write_atomic
+
+        try:
+            write_atomic(args.output, text)
+        except OSError as exc:
+            print(f"ivpc compile: cannot write '{args.output}': {exc.strerror or exc}", file=sys.stderr)
+            return EXIT_USAGE
+        names = ", ".join(c.name for c in plan.communities)
+        print(f"wrote {args.output}: {len(plan.communities)} communit{'y' if len(plan.communities) == 1 else 'ies'}"
+              f" ({names}), {len(plan.routes)} routes", file=sys.stderr)
+    else:
+        sys.stdout.write(text)
+    return EXIT_OK

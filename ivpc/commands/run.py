@@ -1,0 +1,190 @@
+"""`ivpc run mission.moos|plan.json [more.moos ...]`: run a mission in simulated time.
+
+Several `.moos` files run together as one multi-vehicle mission (each vehicle's targ file and,
+optionally, the shoreside), with node reports and commands routed between them as pShare and
+the uFld brokers do. Each `.moos` file is checked first: a mission with errors does not run.
+
+The mission's pMarineViewer DEPLOY button is poked at t=0 (`--no-deploy` to not), `--poke
+T:VAR=VALUE` (or `T:COMMUNITY/VAR=VALUE`) adds or replaces pokes; `--until CONDITION` (a logic
+condition, true in any community) and `--duration SECONDS` end the run; by default it ends when
+every vehicle is idle and stopped after deploying, or after `--limit` seconds (3600).
+
+Outputs go to `--out DIR` (default `run_<mission>`): run.alog, <vehicle>.csv, summary.json,
+track.png, track.svg (docs/run.md). A summary is printed. Ctrl-C stops the run early and still
+writes what was recorded (exit 130).
+
+Exit codes: 0 ran, 1 errors in the mission, 2 usage or I/O, 130 interrupted.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import sys
+from typing import TYPE_CHECKING
+
+from ivpc.cli import EXIT_INPUT_ERRORS, EXIT_INTERRUPTED, EXIT_OK, EXIT_USAGE
+
+if TYPE_CHECKING:
+    from ivpc.diagnostics import Diagnostic
+    from ivpc.runtime.plan import CompiledPlan
+
+
+def _parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(prog="ivpc run", description="Run a mission in simulated time.",
+                                epilog="Exit codes: 0 ran, 1 errors in the mission, 2 usage or I/O error, "
+                                       "130 interrupted (outputs kept).")
+    p.add_argument("files", nargs="+", help="a plan.json, or .moos files (one per community)")
+    p.add_argument("-D", "--define", action="append", default=[], metavar="NAME=VALUE",
+                   help="an nsplug macro for template files (repeatable)")
+    p.add_argument("--out", help="output directory (default: run_<mission> in the current directory)")
+    p.add_argument("--poke", action="append", default=[], metavar="T:VAR=VALUE",
+                   help="post VAR=VALUE at T seconds (T:COMMUNITY/VAR=VALUE for one community); repeatable")
+    p.add_argument("--no-deploy", action="store_true", help="do not press the viewer's DEPLOY button at t=0")
+    p.add_argument("--until", metavar="CONDITION", help="stop when this logic condition holds, e.g. 'RETURN = true'")
+    p.add_argument("--duration", type=float, help="run exactly this many seconds of mission time")
+    p.add_argument("--limit", type=float, default=3600.0, help="longest run when no --duration (default 3600 s)")
+    p.add_argument("--seed", type=int, default=0, help="seed of the random elements (default 0)")
+    p.add_argument("--ipf", action="store_true", help="also log the helm's BHV_IPF posts (large)")
+    p.add_argument("--logstart", type=float, default=0.0, help="the alog's LOGSTART (UTC seconds; default 0)")
+    p.add_argument("--no-plot", action="store_true", help="do not write track.png / track.svg")
+    p.add_argument("--quiet", "-q", action="store_true", help="no progress bar and no summary")
+    return p
+
+
+def parse_defines(items: list[str], prog: str) -> dict[str, str] | None:
+    defines: dict[str, str] = {}
+    for item in items:
+        name, eq, value = item.partition("=")
+        if not eq or not name:
+            print(f"{prog}: -D needs NAME=VALUE, got '{item}'", file=sys.stderr)
+            return None
+        defines[name] = value
+    return defines
+
+
+def prepare_plan(files: list[str], defines: dict[str, str], prog: str
+                 ) -> int | tuple[CompiledPlan | None, list[Diagnostic]]:
+    """Check and load the files into a plan (or read a plan file). An exit code on usage errors;
+    a None plan when the mission has errors."""
+    for path in files:
+        if not os.path.isfile(path):
+            print(f"{prog}: cannot read '{path}': no such file", file=sys.stderr)
+            return EXIT_USAGE
+    plans = [p for p in files if p.lower().endswith(".json")]
+    if plans:
+        if len(files) != 1:
+            print(f"{prog}: a plan file runs alone (it already holds every community)", file=sys.stderr)
+            return EXIT_USAGE
+        from ivpc.runtime.plan import load_plan
+
+        return load_plan(plans[0])
+    from ivpc.checker.engine import CheckOptions, check_paths
+    from ivpc.diagnostics import has_errors
+    from ivpc.grammar.load import load_mission
+    from ivpc.ir.models import Mission
+    from ivpc.runtime.plan import compile_plan
+    from ivpc.runtime.runner import simulated_app_names
+
+    checked = check_paths(files, CheckOptions(defines=dict(defines)))
+    diagnostics = list(checked.diagnostics)
+    if has_errors(diagnostics):
+        return None, diagnostics
+    missions: list[Mission] = []
+    for path in files:
+        mission, load_diags = load_mission(path, defines)
+        # The checker already reported what loading finds; keep only errors it might not have.
+        diagnostics.extend(d for d in load_diags if d.severity.value == "error" and d not in diagnostics)
+        if mission is None:
+            return None, diagnostics
+        missions.append(mission)
+    if has_errors(diagnostics):
+        return None, diagnostics
+    plan, plan_diags = compile_plan(missions, simulated_app_names(), defines)
+    diagnostics.extend(plan_diags)
+    return (None if has_errors(diagnostics) else plan), diagnostics
+
+
+def run(argv: list[str]) -> int:
+    try:
+        args = _parser().parse_args(argv)
+    except SystemExit as exc:
+        return EXIT_OK if exc.code == 0 else EXIT_USAGE
+    defines = parse_defines(args.define, "ivpc run")
+    if defines is None:
+        return EXIT_USAGE
+    if args.duration is not None and not args.duration > 0:
+        print("ivpc run: --duration must be > 0 seconds", file=sys.stderr)
+        return EXIT_USAGE
+    if not args.limit > 0:
+        print("ivpc run: --limit must be > 0 seconds", file=sys.stderr)
+        return EXIT_USAGE
+
+    from ivpc.runtime.runner import Poke, Runner, RunOptions, parse_poke
+
+    pokes: list[Poke] = []
+    for text in args.poke:
+        parsed = parse_poke(text)
+        if isinstance(parsed, str):
+            print(f"ivpc run: --poke {parsed}", file=sys.stderr)
+            return EXIT_USAGE
+        pokes.append(parsed)
+    until = None
+    if args.until:
+        from ivpc.grammar.logic import parse_behavior_condition
+
+        until, problems = parse_behavior_condition(args.until)
+        if until.root is None:
+            why = problems[0].message if problems else "it does not parse"
+            print(f"ivpc run: --until '{args.until}': {why}", file=sys.stderr)
+            return EXIT_USAGE
+
+    from ivpc.diagnostics import has_errors
+    from ivpc.report import make_console, print_diagnostics, summary_line
+
+    console = make_console(sys.stderr)
+    prepared = prepare_plan(args.files, defines, "ivpc run")
+    if isinstance(prepared, int):
+        return prepared
+    plan, diagnostics = prepared
+    if plan is None:
+        print_diagnostics(console, diagnostics)
+        console.print(summary_line(diagnostics))
+        return EXIT_INPUT_ERRORS
+    options = RunOptions(duration=args.duration, until=until, pokes=tuple(pokes), default_pokes=not args.no_deploy,
+                         seed=args.seed, limit=args.limit, post_ipf=args.ipf)
+    runner, build_diags = Runner.build(plan, options)
+    diagnostics.extend(build_diags)
+    if diagnostics and not args.quiet:
+        print_diagnostics(console, diagnostics)
+    if runner is None or has_errors(diagnostics):
+        console.print(summary_line(diagnostics))
+        return EXIT_INPUT_ERRORS
+    mission = os.path.basename(args.files[0])
+    out = args.out or f"run_{os.path.splitext(mission)[0]}"
+
+    if sys.stderr.isatty() and not args.quiet:
+        from rich.progress import BarColumn, Progress, TextColumn
+
+        with Progress(TextColumn("simulating"), BarColumn(), TextColumn("{task.completed:.0f}/{task.total:.0f} s"),
+                      console=console, transient=True) as bar:
+            task = bar.add_task("run", total=args.duration or args.limit)
+
+            def progress(now: float, end: float) -> None:
+                bar.update(task, completed=now, total=end)
+
+            result = runner.run(progress)
+    else:
+        result = runner.run()
+
+    from ivpc.runtime.outputs import summary_text, write_outputs
+
+    try:
+        written = write_outputs(result, out, mission, logstart=args.logstart, plots=not args.no_plot)
+    except OSError as exc:
+        print(f"ivpc run: cannot write to '{out}': {exc.strerror or exc}", file=sys.stderr)
+        return EXIT_USAGE
+    if not args.quiet:
+        sys.stdout.write(summary_text(result))
+        sys.stdout.write(f"wrote {len(written)} files to {out}/\n")
+    return EXIT_INTERRUPTED if result.interrupted else EXIT_OK

@@ -1,0 +1,245 @@
+"""The files `ivpc run --out DIR` writes, each atomically, and the terminal summary.
+
+* `run.alog`: every message of every community in the MOOS alog format (ivpc.runtime.alog); a
+  run of several communities also writes `<community>.alog` per community, and tags the merged
+  file's sources `app@community`;
+* `<vehicle>.csv`: one row per simulator step (`TRAJECTORY_COLUMNS`);
+* `summary.json`: the run's outcome: stop reason, modes timeline, behavior state changes,
+  all-stops, waypoints reached, closest approaches, apps not simulated, pokes;
+* `track.png` / `track.svg`: the tracks (segments coloured by mode), waypoints and polygons
+  drawn by the behaviors (their last VIEW_SEGLIST / VIEW_POLYGON / VIEW_POINT posts).
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+import re
+from collections.abc import Sequence
+
+from ivpc.ioutil import write_atomic
+from ivpc.runtime.alog import AlogHeader, message_row, render_alog
+from ivpc.runtime.runner import TRAJECTORY_COLUMNS, CommunityRecord, RunResult, closest_approaches
+
+SUMMARY_VERSION = 1
+DEFAULT_LOGSTART = 0.0
+
+
+def _num(value: float) -> str:
+    return "" if math.isnan(value) else f"{value:.3f}"
+
+
+def trajectory_csv(record: CommunityRecord) -> str:
+    lines = [",".join(TRAJECTORY_COLUMNS)]
+    for row in record.trajectory:
+        *numbers, mode = row
+        fields = [f"{numbers[0]:.3f}", *(_num(v) for v in numbers[1:])]
+        lines.append(",".join([*fields, mode.replace(",", ";")]))
+    return "\n".join(lines) + "\n"
+
+
+def alog_text(result: RunResult, mission: str, logstart: float = DEFAULT_LOGSTART) -> str:
+    names = tuple(c.name for c in result.communities)
+    header = AlogHeader(logstart, mission, names)
+    if len(result.communities) == 1:
+        return render_alog(header, (message_row(m) for m in result.communities[0].messages))
+    merged = [(m.time, index, seq, m) for index, c in enumerate(result.communities) for seq, m in enumerate(c.messages)]
+    merged.sort(key=lambda item: (item[0], item[1], item[2]))
+    return render_alog(header, (message_row(item[3], with_community=True) for item in merged))
+
+
+def community_alog_text(result: RunResult, record: CommunityRecord, mission: str,
+                        logstart: float = DEFAULT_LOGSTART) -> str:
+    header = AlogHeader(logstart, mission, (record.name,))
+    return render_alog(header, (message_row(m) for m in record.messages))
+
+
+def summary_data(result: RunResult) -> dict[str, object]:
+    vehicles: dict[str, object] = {}
+    for record in result.communities:
+        last = record.trajectory[-1] if record.trajectory else None
+        vehicles[record.name] = {
+            "has_helm": record.has_helm,
+            "modes": [{"t": round(m.time, 3), "mode": m.value} for m in record.modes],
+            "engaged": [{"t": round(m.time, 3), "value": m.value} for m in record.engaged],
+            "allstops": [{"t": round(m.time, 3), "reason": m.value} for m in record.allstops],
+            "behavior_states": [{"t": round(c.time, 3), "behavior": c.behavior, "from": c.previous or None,
+                                 "to": c.state} for c in record.behavior_states],
+            "waypoints": [{"t": round(t, 3), "index": index, "x": _round(x), "y": _round(y)}
+                          for t, index, x, y in record.waypoints],
+            "errors": [{"t": round(e.time, 3), "message": e.value} for e in record.errors],
+            "final": None if last is None else {"t": round(last[0], 3), "x": _round(last[1]), "y": _round(last[2]),
+                                                "heading": _round(last[3]), "speed": _round(last[4]),
+                                                "depth": _round(last[5]), "mode": last[9]},
+            "not_simulated": record.not_simulated,
+            "messages": len(record.messages),
+        }
+    return {
+        "summary_version": SUMMARY_VERSION,
+        "end_time": round(result.end_time, 3),
+        "stop_reason": result.stop_reason,
+        "interrupted": result.interrupted,
+        "pokes": [{"t": p.time, "community": p.community, "var": p.var, "value": p.value} for p in result.pokes],
+        "vehicles": vehicles,
+        "closest_approaches": [{"a": a, "b": b, "distance": round(d, 3), "t": round(t, 3)}
+                               for a, b, d, t in closest_approaches(result.communities)],
+    }
+
+
+def _round(value: float) -> float | None:
+    return None if math.isnan(value) else round(value, 3)
+
+
+def summary_text(result: RunResult) -> str:
+    """The readable summary printed on the terminal."""
+    lines = [f"ran {result.end_time:.1f} s of mission time; stopped: {result.stop_reason}"]
+    skipped = sorted({name for c in result.communities for name in c.not_simulated})
+    if skipped:
+        lines.append(f"not simulated: {', '.join(skipped)}")
+    for record in result.communities:
+        lines.append("")
+        lines.append(f"== {record.name}")
+        if record.modes:
+            lines.append("  modes:     " + "  ".join(f"{m.time:.1f}s {m.value}" for m in record.modes))
+        if record.engaged:
+            lines.append("  engaged:   " + "  ".join(f"{m.time:.1f}s {m.value}" for m in record.engaged))
+        if record.allstops:
+            lines.append("  all-stops: " + "  ".join(f"{m.time:.1f}s {m.value}" for m in record.allstops))
+        if record.waypoints:
+            lines.append("  waypoints: " + "  ".join(
+                f"{t:.1f}s #{index}" + ("" if math.isnan(x) else f" at ({x:.0f},{y:.0f})")
+                for t, index, x, y in record.waypoints))
+        if record.behavior_states:
+            lines.append("  behaviors:")
+            for change in record.behavior_states:
+                lines.append(f"    {change.time:8.1f}s {change.behavior}: {change.previous or '-'} -> {change.state}")
+        if record.errors:
+            lines.append(f"  BHV_ERROR: {len(record.errors)} (first: {record.errors[0].value})")
+        if record.trajectory:
+            last = record.trajectory[-1]
+            lines.append(f"  final:     ({last[1]:.1f},{last[2]:.1f}) heading {last[3]:.0f} speed {last[4]:.2f}")
+    for a, b, d, t in closest_approaches(result.communities):
+        lines.append(f"closest approach {a}-{b}: {d:.1f} m at {t:.1f}s")
+    return "\n".join(lines) + "\n"
+
+
+# ------------------------------------------------------------------------------------ plots
+
+_PTS = re.compile(r"pts\s*=\s*\{([^}]*)\}", re.IGNORECASE)
+
+
+def geometry_points(text: str) -> list[tuple[float, float]]:
+    """The vertices of a VIEW_SEGLIST / VIEW_POLYGON post (`pts={x,y:x,y}` or `x,y:x,y:label,...`)
+    or the one point of a VIEW_POINT (`x=..,y=..`)."""
+    match = _PTS.search(text)
+    body = match.group(1) if match else text
+    points: list[tuple[float, float]] = []
+    if match or ":" in body:
+        for part in body.split(":"):
+            xy = part.split(",")
+            if len(xy) >= 2:
+                try:
+                    points.append((float(xy[0]), float(xy[1])))
+                except ValueError:
+                    continue
+        return points
+    fields = {}
+    for part in text.split(","):
+        key, _, value = part.partition("=")
+        fields[key.strip().lower()] = value.strip()
+    try:
+        return [(float(fields["x"]), float(fields["y"]))]
+    except (KeyError, ValueError):
+        return []
+
+
+def _inactive(text: str) -> bool:
+    lowered = text.replace(" ", "").lower()
+    return "active=false" in lowered
+
+
+def write_plots(result: RunResult, directory: str, title: str) -> list[str]:
+    """track.png and track.svg; the files written."""
+    import io
+
+    import matplotlib
+
+    matplotlib.use("Agg")
+    from matplotlib import pyplot as plt
+    from matplotlib.collections import LineCollection
+
+    # Fixed metadata so the same run gives the same files.
+    matplotlib.rcParams["svg.hashsalt"] = "ivpc"
+    figure, axes = plt.subplots(figsize=(8, 7), dpi=100)
+    modes = sorted({row[9] for c in result.communities for row in c.trajectory})
+    palette = plt.get_cmap("tab10")
+    colour = {mode: palette(i % 10) for i, mode in enumerate(modes)}
+    for record in result.communities:
+        for var, style in (("VIEW_POLYGON", "-"), ("VIEW_SEGLIST", "--")):
+            for _label, text in sorted(record.geometry.get(var, {}).items()):
+                if _inactive(text):
+                    continue
+                pts = geometry_points(text)
+                if len(pts) < 2:
+                    continue
+                if var == "VIEW_POLYGON":
+                    pts = [*pts, pts[0]]
+                xs, ys = zip(*pts, strict=True)
+                axes.plot(xs, ys, style, color="0.55", linewidth=0.8, zorder=1)
+                if var == "VIEW_SEGLIST":
+                    axes.scatter(xs, ys, marker="o", s=14, color="0.3", zorder=2)
+        rows = [r for r in record.trajectory if not (math.isnan(r[1]) or math.isnan(r[2]))]
+        if len(rows) >= 2:
+            segments = [((a[1], a[2]), (b[1], b[2])) for a, b in zip(rows, rows[1:], strict=False)]
+            lines = LineCollection(segments, colors=[colour[a[9]] for a in rows[:-1]], linewidths=1.6, zorder=3)
+            axes.add_collection(lines)
+            axes.annotate(record.name, (rows[-1][1], rows[-1][2]), fontsize=8, zorder=4)
+            axes.scatter([rows[0][1]], [rows[0][2]], marker="^", s=30, color="black", zorder=4)
+    for mode in modes:
+        axes.plot([], [], color=colour[mode], label=mode or "(no mode)")
+    if modes:
+        axes.legend(loc="best", fontsize=8, title="mode")
+    axes.set_aspect("equal", adjustable="datalim")
+    axes.autoscale_view()
+    axes.set_xlabel("x (m)")
+    axes.set_ylabel("y (m)")
+    axes.set_title(title, fontsize=10)
+    axes.grid(True, linewidth=0.3)
+    written: list[str] = []
+    for extension, metadata in (("png", {"Software": None}), ("svg", {"Date": None, "Creator": None})):
+        buffer = io.BytesIO()
+        figure.savefig(buffer, format=extension, metadata=metadata)
+        path = os.path.join(directory, f"track.{extension}")
+        write_atomic(path, buffer.getvalue())
+        written.append(path)
+    plt.close(figure)
+    return written
+
+
+def write_outputs(result: RunResult, directory: str, mission: str, *, logstart: float = DEFAULT_LOGSTART,
+                  plots: bool = True) -> list[str]:
+    """Every output file; the paths written. Raises OSError when the directory is unusable."""
+    os.makedirs(directory, exist_ok=True)
+    written: list[str] = []
+
+    def put(name: str, text: str) -> None:
+        path = os.path.join(directory, name)
+        write_atomic(path, text)
+        written.append(path)
+
+    put("run.alog", alog_text(result, mission, logstart))
+    if len(result.communities) > 1:
+        for record in result.communities:
+            put(f"{record.name}.alog", community_alog_text(result, record, mission, logstart))
+    for record in result.communities:
+        if record.has_trajectory:
+            put(f"{record.name}.csv", trajectory_csv(record))
+    put("summary.json", json.dumps(summary_data(result), indent=1) + "\n")
+    if plots:
+        written.extend(write_plots(result, directory, mission))
+    return written
+
+
+def vehicles_with_tracks(result: RunResult) -> Sequence[CommunityRecord]:
+    return [c for c in result.communities if c.trajectory]
