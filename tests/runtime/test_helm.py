@@ -830,3 +830,36 @@ def test_unused_script_helpers_keep_their_contract() -> None:
     assert Script((), until=4.0).end_time == 4.0
     bad, diags = parse_script([{"t": 0, "var": "A"}])
     assert bad is None and diags[0].code == "R010"
+
+
+GENERIC_LINES = st.sampled_from([
+    "condition = DEPLOY = true", "condition = (A < 3) and (B != x)", "condition = MODE == X:Y", "condition = ((",
+    "duration = 2", "duration = -5", "duration = no-time-limit", "duration_status = LEFT", "duration_reset = R=1",
+    "duration_reset = nonsense", "duration_idle_decay = false", "duration_idle_decay = maybe", "perpetual = true",
+    "perpetual = TRUE", "nostarve = NAV_X, 2", "nostarve = 5", "post_mapping = STEER_STATUS,SILENT",
+    "post_mapping = a b", "updates = UPD", "endflag = DONE = $[NAME]", "endflag = clearall", "runflag = X",
+    "activeflag = N = 5 [if] A = 1", "idleflag = I = \"quoted\"", "pwt = 0", "pwt = -1", "priority = 50",
+    "templating = clone", "templating = spawn", "status = s", "heading = abc", "speed = 9", "produce = false",
+    "finish_var = FIN",
+])
+MAIL = st.tuples(
+    st.sampled_from([0.0, 0.5, 1.0, 1.25, 2.0, 3.0]),
+    st.sampled_from(["DEPLOY", "A", "B", "MODE", "UPD", "FIN", "R", "HELM_MAP_CLEAR", "MOOS_MANUAL_OVERRIDE", "NAV_X"]),
+    st.sampled_from(["true", "false", "done", "1", 1.0, 7.5, "name=steer # status=u", "name=other # speed=1",
+                     "name=n2 # heading=x", "status=v # bad", "X:Y"]),
+)
+
+
+@settings(max_examples=60, deadline=None)
+@given(st.lists(GENERIC_LINES, max_size=8), st.lists(MAIL, max_size=10))
+def test_no_configuration_or_mail_makes_the_helm_raise(lines: list[str], mail: list[tuple[float, str, str | float]]) -> None:
+    text = "Behavior = BHV_Steer\n{\n  name = steer\n" + "".join(f"  {line}\n" for line in lines) + "}\n"
+    helm, diags = helm_from_bhv_text(text, None, REGISTRY)
+    if any(d.severity is Severity.ERROR for d in diags):
+        assert all(d.span is not None for d in diags if d.code == "R002")
+        return
+    posts = NAV + ENGAGE + [{"t": t, "var": var, "value": value} for t, var, value in mail]
+    script, problems = parse_script(posts)
+    assert script is not None, problems
+    result = run_helm(helm, script, 4.0)
+    assert all(isinstance(m.value, (str, float)) for m in result.messages)
