@@ -4,15 +4,18 @@
  * Two methods, one answer (see ivp_solver.h for the tie rule):
  *
  *  - Branch and bound over piece intersections, localised by a cell partition. The grid is
- *    cut into equal cells; for every function and cell we record the pieces overlapping the
- *    cell and an upper bound of the function on the cell (the best of those pieces' maxima
- *    clipped to the cell). The sum of a cell's per-function bounds bounds the whole problem
- *    on that cell, which is far tighter than the sum of global maxima the upstream helm
- *    uses. Cells are searched best-bound first (the seed's cell and the best cell open the
- *    search so the incumbent is strong early); inside a cell, functions with a single
- *    overlapping piece are folded into the root box, the others are branched on in order of
- *    increasing candidate count, and every node is bounded by the exact maximum of the
- *    summed linear function on its box plus the remaining functions' cell bounds.
+ *    cut into equal power-of-two cells; for every function and cell we record the pieces
+ *    overlapping the cell, each with its maximum clipped to the cell, and an upper bound of
+ *    the function on the cell (the best of those). The sum of a cell's per-function bounds
+ *    bounds the whole problem on that cell, which is far tighter than the sum of global
+ *    maxima the upstream helm uses. The seed and the best cell open the search so the
+ *    incumbent is strong early; the other cells follow in decreasing (lexicographic) order
+ *    and most are pruned by their bound. Inside a cell, candidate lists are sorted by their
+ *    cell maximum (lazily, only for searched cells), functions with a single overlapping
+ *    piece are folded into the root box, the others are branched on in order of increasing
+ *    candidate count, every node is bounded by the exact maximum of the summed linear
+ *    function on its box plus the remaining functions' cell bounds, and a scan stops at the
+ *    first candidate whose cell maximum cannot lift the node to the incumbent.
  *
  *  - Dense evaluation: paint every function onto the grid and scan. Chosen by IVP_AUTO when
  *    the grid is small compared with the number of pieces (e.g. 1-D problems with thousands
@@ -500,7 +503,7 @@ static int child(const bnb_t *s, const int32_t *box, const double *cf, int32_t f
 /* Descending bound, then ascending candidate: a deterministic best-first order (the answer
  * never depends on it, only the amount of pruning does). Shell sort: no recursion, no
  * allocation, fast on the short lists cells produce. */
-static void sort_children(scored_t *a, int32_t n) {
+static void sort_candidates(scored_t *a, int32_t n) {
     static const int32_t gaps[] = {701, 301, 132, 57, 23, 10, 4, 1};
     for (size_t g = 0; g < sizeof gaps / sizeof gaps[0]; g++) {
         const int32_t gap = gaps[g];
@@ -573,7 +576,7 @@ static void search_cell(bnb_t *s, int64_t cell) {
         if (n == 0) return; /* this function covers nothing here */
         /* Best candidates first (a node stops scanning at the first hopeless one). Sorted here,
          * lazily: most cells are pruned and never pay for it; a cell is searched once. */
-        sort_children(s->cand + s->coff[slot], n);
+        sort_candidates(s->cand + s->coff[slot], n);
         if (n > 1) {
             /* insertion by candidate count, stable: fewest alternatives branch first */
             int32_t at = nlev++;
