@@ -105,6 +105,22 @@ def _bad(name: str, problem: Invalid) -> str:
     return f"{name}: {problem.message}"
 
 
+def _ignore(_value: object) -> None:
+    """The assignment of a parameter that is checked but has no effect."""
+
+
+def ignored_number(name: str) -> Setter:
+    return number_setter(name, _ignore)
+
+
+def ignored_bool(name: str) -> Setter:
+    return bool_setter(name, _ignore)
+
+
+def ignored_polygon(name: str) -> Setter:
+    return parsed_setter(name, geometry.parse_polygon, _ignore)
+
+
 def number_setter(name: str, assign: Callable[[float], None], allowed: NumberRange | None = None,
                   *, clip: bool = False) -> Setter:
     """A numeric parameter. With `clip`, an out-of-range value is clipped into range (as the helm
@@ -216,15 +232,60 @@ class ParamTableMixin(Behavior):
     """`set_param` from a table of setters: canonical names plus aliases, lower-case.
 
     A subclass fills `self.params` in its constructor with `self.accept(name, setter, *aliases)`.
+    Parameters of today's helm that the runtime does not model are declared with
+    `accept_unmodelled`: their values are still checked, and the first running iteration posts one
+    BHV_WARNING naming those that were set, so a mission never silently loses a setting.
     """
 
     params: dict[str, tuple[str, Setter]]
+    unmodelled_set: list[str]
+
+    def __init_subclass__(cls, **kwargs: object) -> None:
+        super().__init_subclass__(**kwargs)
+        # Wrap each class's own on_run_state so the once-only warning about unmodelled
+        # parameters needs no call in every behavior.
+        own = cls.__dict__.get("on_run_state")
+        if own is None:
+            return
+
+        def on_run_state(self: ParamTableMixin) -> IvPFunction | None:
+            self._warn_unmodelled()
+            result: IvPFunction | None = own(self)
+            return result
+
+        on_run_state.__doc__ = own.__doc__
+        cls.on_run_state = on_run_state  # type: ignore[method-assign,assignment]
 
     def accept(self, name: str, setter: Setter, *aliases: str) -> None:
         if not hasattr(self, "params"):
             self.params = {}
         for key in (name, *aliases):
             self.params[key] = (name, setter)
+
+    def accept_unmodelled(self, *names: str, check: Callable[[str], Setter] | None = None) -> None:
+        """Parameters of today's helm accepted (value checked by `check(name)`, a setter factory,
+        else any non-empty text) but without effect here; each name is its own canonical name."""
+        for name in names:
+            setter = check(name) if check is not None else text_setter(name, _ignore)
+            self.accept(name, self._recording(name, setter))
+
+    def _recording(self, name: str, check: Setter) -> Setter:
+        def setter(text: str) -> str | None:
+            problem = check(text)
+            if problem is None:
+                if not hasattr(self, "unmodelled_set"):
+                    self.unmodelled_set = []
+                if name not in self.unmodelled_set:
+                    self.unmodelled_set.append(name)
+            return problem
+
+        return setter
+
+    def _warn_unmodelled(self) -> None:
+        names = getattr(self, "unmodelled_set", [])
+        if names:
+            self.warn(f"{self.KIND} parameter(s) not modelled by the ivpc runtime, ignored: {', '.join(names)}")
+            self.unmodelled_set = []
 
     def set_param(self, name: str, value: str) -> str | None:
         key = name.strip().lower().removeprefix("_")
@@ -353,6 +414,14 @@ class ContactMixin(ParamTableMixin):
         self.accept("on_no_contact_ok", bool_setter("on_no_contact_ok", self._set_no_contact_ok))
         self.accept("time_on_leg", number_setter("time_on_leg", self._set_time_on_leg, POSITIVE))
         self.accept("bearing_lines", text_setter("bearing_lines", self._set_bearing_lines), "bearing_line_config")
+        self.accept("decay_end", number_setter("decay_end", self._set_decay_end, NONNEG))
+        self.accept("bearing_line_show", bool_setter("bearing_line_show", self._set_bearing_line_show))
+        # Contact filters and reporting options of today's helm (upstream-parsing.md §3.5).
+        self.accept_unmodelled("bearing_line_label_show", "cnflag", "contact_type_required", "strict_ignore",
+                               *(f"{side}_{what}" for side in ("match", "ignore") for what in ("name", "group", "type")))
+        self.accept_unmodelled("match_region", "ignore_region", check=ignored_polygon)
+        self.accept_unmodelled("exit_on_filter_group", "exit_on_filter_region", "exit_on_filter_vtype",
+                               "no_alert_request", "post_per_contact_info", "use_plat_model", check=ignored_bool)
 
     def _set_contact(self, name: str) -> None:
         self.contact_name = name
@@ -371,6 +440,15 @@ class ContactMixin(ParamTableMixin):
 
     def _set_bearing_lines(self, text: str) -> None:
         self.bearing_line_colors = text
+
+    def _set_decay_end(self, seconds: float) -> None:
+        self.decay_end = seconds
+
+    def _set_bearing_line_show(self, flag: bool) -> None:
+        if flag and not self.bearing_line_colors:
+            self.bearing_line_colors = "white"
+        elif not flag:
+            self.bearing_line_colors = ""
 
     def contact_info_vars(self) -> tuple[str, ...]:
         if not self.contact_name:

@@ -34,6 +34,7 @@ class WaypointEngine:
     slip_radius: float = 15.0
     repeats: int = 0  # extra passes; -1 = forever
     toggle: bool = False  # reverse the list after every pass (order = toggle)
+    capture_line: bool = False  # also arrive on crossing the line through the point, square to the leg
     index: int = 0
     cycles: int = 0
     capture_hits: int = 0
@@ -60,8 +61,10 @@ class WaypointEngine:
         target = self.current
         return -1.0 if target is None else math.hypot(x - target[0], y - target[1])
 
-    def step(self, x: float, y: float) -> Arrival:
-        """One iteration with ownship at (x, y): test the current waypoint for arrival."""
+    def step(self, x: float, y: float, previous: Point | None = None) -> Arrival:
+        """One iteration with ownship at (x, y): test the current waypoint for arrival.
+
+        `previous` is the start of the current leg (for `capture_line`)."""
         if not self.points:
             return Arrival.NONE
         distance = self.range_to_current(x, y)
@@ -76,7 +79,21 @@ class WaypointEngine:
         if slipping:
             self.slip_hits += 1
             return self._advance()
+        if self.capture_line and previous is not None and self._crossed(x, y, previous):
+            self.capture_hits += 1
+            return self._advance()
         return Arrival.NONE
+
+    def _crossed(self, x: float, y: float, previous: Point) -> bool:
+        """The angle at the waypoint between the leg start and ownship is 90 degrees or more:
+        ownship is past the line through the waypoint perpendicular to the leg."""
+        target = self.current
+        assert target is not None
+        ax, ay = previous[0] - target[0], previous[1] - target[1]
+        bx, by = x - target[0], y - target[1]
+        if (ax == 0 and ay == 0) or (bx == 0 and by == 0):
+            return False
+        return ax * bx + ay * by <= 0.0
 
     def _advance(self) -> Arrival:
         self.closest = -1.0

@@ -25,9 +25,10 @@ from ivpc.runtime.behaviors._common import (
     NONNEG,
     ContactBehavior,
     Grade,
-    bool_setter,
     enum_setter,
     graded,
+    ignored_bool,
+    ignored_number,
     number_setter,
     reflected,
 )
@@ -65,10 +66,10 @@ class AvoidCollision(ContactBehavior):
         self.accept("min_util_cpa_dist", number_setter("min_util_cpa_dist", self._set_min_util, NONNEG))
         self.accept("max_util_cpa_dist", number_setter("max_util_cpa_dist", self._set_max_util, NONNEG))
         # Options of today's helm that change nothing modelled here.
-        for option in ("use_refinery", "can_disable", "check_plateaus", "check_validity", "verbose"):
-            self.accept(option, bool_setter(option, lambda _flag: None))
-        for option in ("pcheck_thresh", "roc_max_dampen", "roc_max_heighten", "collision_depth"):
-            self.accept(option, number_setter(option, lambda _value: None))
+        self.accept_unmodelled("use_refinery", "can_disable", "check_plateaus", "check_validity", "verbose",
+                               check=ignored_bool)
+        self.accept_unmodelled("pcheck_thresh", "roc_max_dampen", "roc_max_heighten", "collision_depth",
+                               check=ignored_number)
 
     def _set_outer(self, value: float) -> None:
         self.pwt_outer_dist = value

@@ -12,7 +12,15 @@ from typing import ClassVar
 
 from ivpc.ir.values import NumberRange
 from ivpc.runtime.behavior import HelmServices
-from ivpc.runtime.behaviors._common import NONNEG, ParamTableMixin, angle360, number_setter, peak, single
+from ivpc.runtime.behaviors._common import (
+    NONNEG,
+    ParamTableMixin,
+    angle360,
+    number_setter,
+    peak,
+    single,
+    var_setter,
+)
 from ivpc.runtime.ivpfunction import IvPDomain, IvPFunction
 
 
@@ -33,6 +41,22 @@ class _ConstantValue(ParamTableMixin):
         self.accept("peakwidth", number_setter("peakwidth", self._set_peakwidth, NONNEG))
         self.accept("basewidth", number_setter("basewidth", self._set_basewidth, NONNEG))
         self.accept("summitdelta", number_setter("summitdelta", self._set_summitdelta, NumberRange(0.0, 100.0)))
+        self.mismatch_var = ""
+        self.accept(f"{self.PARAM}_mismatch_var", var_setter(f"{self.PARAM}_mismatch_var", self._set_mismatch_var))
+
+    def _set_mismatch_var(self, name: str) -> None:
+        self.mismatch_var = name
+
+    def mismatch(self) -> float | None:
+        """How far the vehicle is from the summit now (NAV_<VAR>), or None if unknown."""
+        current = self.get_double("NAV_" + self.PARAM.upper())
+        return None if current is None else abs(current - self.desired())
+
+    def post_mismatch(self) -> None:
+        if self.mismatch_var:
+            gap = self.mismatch()
+            if gap is not None:
+                self.post(self.mismatch_var, round(gap, 2))
 
     def _set_summit(self, value: float) -> None:
         self.summit = value
@@ -50,6 +74,7 @@ class _ConstantValue(ParamTableMixin):
         return self.summit
 
     def on_run_state(self) -> IvPFunction | None:
+        self.post_mismatch()
         built = peak(self.domain, self.VARIABLE, self.desired(), self.peakwidth, self.basewidth, self.summitdelta,
                      wrap=self.WRAP)
         return single(self, built)
@@ -93,6 +118,10 @@ class ConstantHeading(_ConstantValue):
         course = self.domain.vars[self.domain.index("course")]
         heading = angle360(self.summit)
         return course.value(course.index_of(heading)) if heading <= course.high else course.low
+
+    def mismatch(self) -> float | None:
+        current = self.get_double("NAV_HEADING")
+        return None if current is None else abs((current - self.desired() + 180.0) % 360.0 - 180.0)
 
     def on_run_state(self) -> IvPFunction | None:
         if self.complete_thresh >= 0:

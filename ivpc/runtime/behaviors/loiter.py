@@ -21,7 +21,7 @@ import math
 from typing import ClassVar
 
 from ivpc import geometry
-from ivpc.ir.values import Invalid, Parsed, ParseResult
+from ivpc.ir.values import Invalid, NumberRange, Parsed, ParseResult
 from ivpc.runtime.behavior import HelmServices
 from ivpc.runtime.behaviors._common import (
     NONNEG,
@@ -31,6 +31,7 @@ from ivpc.runtime.behaviors._common import (
     coupled,
     enum_setter,
     heading_gap,
+    ignored_number,
     number_setter,
     parsed_setter,
     peak,
@@ -40,6 +41,7 @@ from ivpc.runtime.behaviors._common import (
 )
 from ivpc.runtime.behaviors._waypoints import Point, WaypointEngine
 from ivpc.runtime.ivpfunction import IvPDomain, IvPFunction
+from ivpc.runtime.zaic import zaic_spd
 
 PRESENT_POSITION = "present_position"
 
@@ -101,9 +103,18 @@ class Loiter(ParamTableMixin):
         self.accept("center_assign", parsed_setter("center_assign", parse_center, self._assign_center))
         self.accept("xcenter_assign", number_setter("xcenter_assign", self._assign_x))
         self.accept("ycenter_assign", number_setter("ycenter_assign", self._assign_y))
-        self.accept("spiral_factor", number_setter("spiral_factor", lambda _f: None))
         self.accept("post_suffix", text_setter("post_suffix", self._set_suffix, allow_empty=True))
         self.accept("visual_hints", text_setter("visual_hints", lambda _hints: None))
+        # Today's helm (upstream-runtime.md §4.2).
+        self.course_pct = 50.0
+        self.speed_alt = -1.0
+        self.use_alt_speed = False
+        self.ipf_type = "zaic"
+        self.accept("patience", number_setter("patience", self._set_patience, NumberRange(1, 99), clip=True))
+        self.accept("speed_alt", number_setter("speed_alt", self._set_speed_alt))
+        self.accept("use_alt_speed", bool_setter("use_alt_speed", self._set_use_alt))
+        self.accept("ipf_type", enum_setter("ipf_type", ("zaic", "zaic_spd"), self._set_ipf_type), "ipf-type")
+        self.accept_unmodelled("mod_poly_rad", "slingshot", "spiral_factor", check=ignored_number)
 
     # --- setters -------------------------------------------------------------------------------
 
@@ -163,6 +174,18 @@ class Loiter(ParamTableMixin):
 
     def _set_suffix(self, suffix: str) -> None:
         self.post_suffix = suffix
+
+    def _set_patience(self, pct: float) -> None:
+        self.course_pct = pct
+
+    def _set_speed_alt(self, speed: float) -> None:
+        self.speed_alt = speed
+
+    def _set_use_alt(self, flag: bool) -> None:
+        self.use_alt_speed = flag
+
+    def _set_ipf_type(self, kind: str) -> None:
+        self.ipf_type = kind
 
     # --- geometry ------------------------------------------------------------------------------
 
@@ -284,8 +307,12 @@ class Loiter(ParamTableMixin):
         assert target is not None
         self._post_status(x, y, pose.speed, target)
         course = peak(self.domain, "course", bearing(x, y, *target), 0.0, 180.0, wrap=True)
-        speed = peak(self.domain, "speed", self.speed, 0.0, 0.3, 0.0)
-        return coupled(self, course, speed)
+        cruise = self.speed_alt if self.use_alt_speed and self.speed_alt >= 0 else self.speed
+        if self.ipf_type == "zaic_spd":
+            speed = zaic_spd(self.domain, "speed", cruise, 0.1, cruise + 0.4, 85.0, 20.0)
+        else:
+            speed = peak(self.domain, "speed", cruise, 0.0, 0.3, 0.0)
+        return coupled(self, course, speed, self.course_pct, 100.0 - self.course_pct)
 
     def _post_status(self, x: float, y: float, nav_speed: float, target: Point) -> None:
         poly = self.polygon()

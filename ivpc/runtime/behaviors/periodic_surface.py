@@ -70,7 +70,8 @@ class PeriodicSurface(ParamTableMixin):
         self.accept("mark_variable", var_setter("mark_variable", self._set_mark_var))
         self.accept("acomms_mark_variable", var_setter("acomms_mark_variable", self._set_acomms_var))
         self.accept("max_time_at_surface", number_setter("max_time_at_surface", self._set_max_surface, NONNEG))
-        self.accept("ascent_speed", number_setter("ascent_speed", self._set_ascent_speed), "speed_to_surface")
+        self.accept("ascent_speed", number_setter("ascent_speed", self._set_ascent_speed))
+        self.accept("speed_to_surface", number_setter("speed_to_surface", self._set_ascent_speed, NONNEG))
         self.accept("ascent_grade", enum_setter("ascent_grade", ("fullspeed", "linear", "quadratic", "quasi"),
                                                 self._set_grade))
         self.accept("zero_speed_depth", number_setter("zero_speed_depth", self._set_zero_depth, NONNEG))

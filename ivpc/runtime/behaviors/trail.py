@@ -30,6 +30,8 @@ from ivpc.runtime.behaviors._common import (
     bearing,
     coupled,
     enum_setter,
+    ignored_bool,
+    ignored_number,
     number_setter,
     peak,
     point_spec,
@@ -63,6 +65,8 @@ class Trail(ContactBehavior):
         self.accept("nm_radius", number_setter("nm_radius", self._set_nm_radius, NONNEG))
         self.accept("max_range", number_setter("max_range", self._set_max_range, NONNEG))
         self.accept("pwt_outer_dist", number_setter("pwt_outer_dist", self._set_outer, NONNEG))
+        self.accept_unmodelled("mod_trail_range", "mod_trail_range_pct", check=ignored_number)
+        self.accept_unmodelled("post_trail_dist_on_idle", check=ignored_bool)
 
     def _set_range(self, value: float) -> None:
         self.trail_range = value

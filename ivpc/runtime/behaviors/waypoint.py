@@ -14,7 +14,7 @@ from typing import ClassVar
 
 from ivpc import geometry
 from ivpc.ir import values
-from ivpc.ir.values import Invalid, Parsed, ParseResult
+from ivpc.ir.values import Invalid, NumberRange, Parsed, ParseResult
 from ivpc.runtime.behavior import HelmServices
 from ivpc.runtime.behaviors._common import (
     NONNEG,
@@ -31,10 +31,11 @@ from ivpc.runtime.behaviors._common import (
     perpendicular_foot,
     point_spec,
     text_setter,
+    var_setter,
 )
 from ivpc.runtime.behaviors._waypoints import Arrival, Point, WaypointEngine
 from ivpc.runtime.ivpfunction import IvPDomain, IvPFunction
-from ivpc.runtime.zaic import PeakComponent
+from ivpc.runtime.zaic import PeakComponent, zaic_spd
 
 
 def parse_points(text: str) -> ParseResult[list[Point]]:
@@ -95,6 +96,27 @@ class Waypoint(ParamTableMixin):
         self.accept("wptflag", flag_setter("wptflag"), "wpt_flag")
         self.accept("post_suffix", text_setter("post_suffix", self._set_suffix, allow_empty=True))
         self.accept("visual_hints", text_setter("visual_hints", lambda _hints: None))
+        # Today's helm (upstream-runtime.md §4.1).
+        self.course_pct = 50.0
+        self.speed_alt = -1.0
+        self.use_alt_speed = False
+        self.ipf_type = "zaic"
+        self.reset_on_idle = False
+        self.status_var, self.index_var, self.cycle_var = "WPT_STAT", "WPT_INDEX", "CYCLE_INDEX"
+        self.accept("capture_line", enum_setter("capture_line", ("true", "false", "absolute"), self._set_line))
+        self.accept("crs_spd_zaic_ratio", number_setter("crs_spd_zaic_ratio", self._set_ratio, NumberRange(1, 99),
+                                                        clip=True), "patience")
+        self.accept("speed_alt", number_setter("speed_alt", self._set_speed_alt))
+        self.accept("use_alt_speed", bool_setter("use_alt_speed", self._set_use_alt))
+        self.accept("ipf_type", enum_setter("ipf_type", ("zaic", "zaic_spd"), self._set_ipf_type), "ipf-type")
+        self.accept("reset_on_idle", bool_setter("reset_on_idle", self._set_reset_on_idle))
+        self.accept("wpt_status_var", var_setter("wpt_status_var", self._set_status_var), "wpt_status")
+        self.accept("wpt_index_var", var_setter("wpt_index_var", self._set_index_var), "wpt_index")
+        self.accept("cycle_index_var", var_setter("cycle_index_var", self._set_cycle_var))
+        self.accept("currix", parsed_setter("currix", values.parse_integer, self._set_currix))
+        self.accept_unmodelled("lead_condition", "end_spd", "efficiency_measure", "xpoints", "newpt",
+                               "wptflag_on_start", "eager_prev_index_flag", "draw_path_loop", "greedy_tour",
+                               "shortest_tour", "wpt_dist_to_next", "wpt_dist_to_prev")
 
     # --- setters -------------------------------------------------------------------------------
 
@@ -131,6 +153,40 @@ class Waypoint(ParamTableMixin):
     def _set_suffix(self, suffix: str) -> None:
         self.post_suffix = suffix
 
+    def _set_line(self, mode: str) -> None:
+        self.engine.capture_line = mode != "false"
+        if mode == "absolute":
+            self.engine.capture_radius = self.engine.slip_radius = 0.0
+
+    def _set_ratio(self, pct: float) -> None:
+        self.course_pct = pct
+
+    def _set_speed_alt(self, speed: float) -> None:
+        self.speed_alt = speed
+
+    def _set_use_alt(self, flag: bool) -> None:
+        self.use_alt_speed = flag
+
+    def _set_ipf_type(self, kind: str) -> None:
+        self.ipf_type = kind
+
+    def _set_reset_on_idle(self, flag: bool) -> None:
+        self.reset_on_idle = flag
+
+    def _set_status_var(self, name: str) -> None:
+        self.status_var = name
+
+    def _set_index_var(self, name: str) -> None:
+        self.index_var = name
+
+    def _set_cycle_var(self, name: str) -> None:
+        self.cycle_var = name
+
+    def _set_currix(self, index: int) -> None:
+        if 0 <= index < len(self.engine.points):
+            self.engine.index = index
+            self.engine.closest = -1.0
+
     # --- hooks ---------------------------------------------------------------------------------
 
     def info_vars(self) -> tuple[str, ...]:
@@ -143,6 +199,8 @@ class Waypoint(ParamTableMixin):
 
     def on_run_to_idle_state(self) -> None:
         self.post("VIEW_POINT", point_spec(0, 0, f"{self.name}_wpt", active=False))
+        if self.reset_on_idle:
+            self.engine.reset()
 
     def on_run_state(self) -> IvPFunction | None:
         if not self.engine.points:
@@ -153,12 +211,12 @@ class Waypoint(ParamTableMixin):
             return None
         if self.start_position is None:
             self.start_position = (pose.x, pose.y)
-        arrival = self.engine.step(pose.x, pose.y)
+        arrival = self.engine.step(pose.x, pose.y, self.leg_start())
         if arrival is not Arrival.NONE:
             self.post_flags("wptflag")
         if arrival in (Arrival.CYCLED, Arrival.COMPLETED):
             self.post_flags("cycleflag")
-            self.post(self.suffixed("CYCLE_INDEX", self.post_suffix), float(self.engine.cycles))
+            self.post(self.suffixed(self.cycle_var, self.post_suffix), float(self.engine.cycles))
         if arrival is Arrival.COMPLETED:
             self._post_status(pose.x, pose.y)
             self.set_complete()
@@ -188,6 +246,10 @@ class Waypoint(ParamTableMixin):
             return self.start_position
         return None
 
+    def leg_start(self) -> Point | None:
+        """Where the current leg starts: the previous waypoint, or where the behavior first ran."""
+        return self.engine.points[self.engine.index - 1] if self.engine.index > 0 else self.start_position
+
     def track_point(self, x: float, y: float) -> Point:
         target = self.engine.current
         assert target is not None
@@ -204,15 +266,19 @@ class Waypoint(ParamTableMixin):
         return (foot[0] + along * (target[0] - anchor[0]) / leg, foot[1] + along * (target[1] - anchor[1]) / leg)
 
     def cruise_speed(self) -> float:
-        top = self.domain.vars[self.domain.index("speed")].high if self.domain.has("speed") else self.speed
-        return min(self.speed, top)
+        wanted = self.speed_alt if self.use_alt_speed and self.speed_alt >= 0 else self.speed
+        top = self.domain.vars[self.domain.index("speed")].high if self.domain.has("speed") else wanted
+        return min(wanted, top)
 
     def build(self, x: float, y: float, heading: float, track: Point) -> IvPFunction | None:
         course = peak(self.domain, "course", bearing(x, y, track[0], track[1]), 0.0, 180.0, 50.0, wrap=True,
                       extra=(PeakComponent(heading, 30.0, 180.0, 5.0, 0.0, 20.0),), combine="sum")
         cruise = self.cruise_speed()
-        speed = peak(self.domain, "speed", cruise, cruise / 2.0, 1.6, 20.0)
-        return coupled(self, course, speed)
+        if self.ipf_type == "zaic_spd":
+            speed = zaic_spd(self.domain, "speed", cruise, 0.1, cruise + 0.4, 70.0, 20.0)
+        else:
+            speed = peak(self.domain, "speed", cruise, cruise / 2.0, 1.6, 20.0)
+        return coupled(self, course, speed, self.course_pct, 100.0 - self.course_pct)
 
     def _post_status(self, x: float, y: float) -> None:
         engine = self.engine
@@ -220,9 +286,9 @@ class Waypoint(ParamTableMixin):
         eta = distance / self.speed if self.speed > 0 else -1.0
         vname = self.get_string("VNAME")
         prefix = f"vname={vname}," if vname else ""
-        self.post(self.suffixed("WPT_STAT", self.post_suffix),
+        self.post(self.suffixed(self.status_var, self.post_suffix),
                   f"{prefix}behavior-name={self.name},index={engine.index},hits={engine.capture_hits}/{engine.hits},"
                   f"cycles={engine.cycles},dist={fmt(distance, 0)},eta={fmt(eta, 0)}")
-        self.post(self.suffixed("WPT_INDEX", self.post_suffix), float(engine.index))
+        self.post(self.suffixed(self.index_var, self.post_suffix), float(engine.index))
         seglist = ":".join(f"{fmt(px)},{fmt(py)}" for px, py in engine.points)
         self.post("VIEW_SEGLIST", f"{seglist}:label,{self.name}")

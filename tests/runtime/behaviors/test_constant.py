@@ -51,3 +51,9 @@ def test_bad_summitdelta_rejected_with_range(make) -> None:
     bhv, _ = make(ConstantSpeed)
     assert bhv.set_param("summitdelta", "150") == "summitdelta: 150 is out of range: allowed [0, 100]"
     assert bhv.set_param("peakwidth", "-1") is not None
+
+
+def test_mismatch_variable_reports_the_gap(make) -> None:
+    bhv, helm = make(ConstantHeading, {"heading": "10", "heading_mismatch_var": "HDG_GAP"})
+    helm.nav(0, 0, heading=350)
+    assert helm.step(bhv).last("HDG_GAP") == pytest.approx(20.0)

@@ -165,3 +165,32 @@ def test_visiting_every_point_in_turn_completes_after_repeat_plus_one_passes(mak
     steps = _visit_all(bhv, helm, [(float(x), float(y)) for x, y in points], repeat + 1)
     assert [i for i, s in enumerate(steps) if s.completed] == [len(steps) - 1]
     assert sum(s.flags.count("cycleflag") for s in steps) == repeat + 1
+
+
+def test_capture_line_arrives_when_crossing_past_the_point(make) -> None:
+    # Leg (0,0) -> (0,100): passing 20 m abeam never enters the radii, but crosses the line y=100.
+    bhv, helm = make(Waypoint, {"points": "0,0:0,100:100,100", "capture_radius": "3", "slip_radius": "0",
+                                "capture_line": "true"})
+    helm.nav(0, 0)
+    assert helm.step(bhv).last("WPT_INDEX") == 1.0
+    helm.nav(20, 99)
+    assert helm.step(bhv).last("WPT_INDEX") == 1.0
+    helm.nav(20, 101)
+    assert helm.step(bhv).last("WPT_INDEX") == 2.0
+
+
+def test_unmodelled_parameter_is_accepted_and_reported_once(make) -> None:
+    bhv, helm = make(Waypoint, {"points": PTS, "greedy_tour": "true"})
+    helm.nav(0, 0)
+    first = helm.step(bhv)
+    assert first.warnings == ["BHV_Waypoint parameter(s) not modelled by the ivpc runtime, ignored: greedy_tour"]
+    assert helm.step(bhv).warnings == []
+
+
+def test_alternative_speed_and_status_variable_names(make, best) -> None:
+    bhv, helm = make(Waypoint, {"points": PTS, "speed": "2", "speed_alt": "1", "use_alt_speed": "true",
+                                "wpt_index_var": "MY_INDEX"})
+    helm.nav(0, 0)
+    step = helm.step(bhv)
+    assert best(step.function)["speed"] == pytest.approx(1.0)
+    assert step.last("MY_INDEX") == 0.0 and step.last("WPT_INDEX") is None
