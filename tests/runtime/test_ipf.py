@@ -241,3 +241,14 @@ def test_packets_reassemble_in_any_order(text: str, packet_id: str, rng: object)
     finished = [r for r, diagnostics in results if r is not None]
     assert finished == [(packet_id, text)] and all(not d for _, d in results)
     assert demuxer.pending() == []
+
+
+def test_degree_zero_pieces_carry_one_constant() -> None:
+    text = "H,4,flat,1,2,0,2,D,speed;0;4;21,G,20,F,0,9,7.5,10,20,-3."
+    decoded = decode_ipf(text)
+    fn = decoded.function
+    assert fn is not None and not decoded.diagnostics and fn.degree == 0
+    assert fn.coef.tolist() == [[0.0, 7.5], [0.0, -3.0]]
+    assert encode_ipf(fn) == text
+    result = Solver(SPEED, [fn]).solve()
+    assert result.index == (9,) and result.value == 15.0  # weight 2 * 7.5; ties -> greatest index
