@@ -1165,7 +1165,7 @@ class Helm(MoosApp):
         goes through the builders' general `expand_to_domain`."""
         if f.domain == sub:
             return f
-        if f.domain.size == sub.size and f.grid is None and "written_lo" not in f.extra:
+        if f.domain.size == sub.size and "written_lo" not in f.extra:
             key = (f.domain, sub)
             order = self._permutations.get(key)
             if order is None and key not in self._permutations:
@@ -1176,8 +1176,9 @@ class Helm(MoosApp):
                 coef = np.empty_like(f.coef)
                 coef[:, :-1] = f.coef[:, order]
                 coef[:, -1] = f.coef[:, -1]
+                grid = None if f.grid is None else tuple(f.grid[k] for k in order)
                 return IvPFunction(domain=sub, lo=f.lo[:, order], hi=f.hi[:, order], coef=coef, degree=f.degree,
-                                   pwt=f.pwt, context=f.context, grid=None, extra=dict(f.extra))
+                                   pwt=f.pwt, context=f.context, grid=grid, extra=dict(f.extra))
         return expand_to_domain(f, sub)
 
     # --- publications ------------------------------------------------------------------------------

@@ -181,7 +181,8 @@ def test_aligning_a_function_to_the_problem_domain_matches_expand_to_domain(piec
     own = IvPDomain((DomainVar("course", 0, 359, 360), DomainVar("speed", 0, 4, 21)))
     lo = np.stack([rng.integers(0, 300, pieces), rng.integers(0, 15, pieces)], axis=1).astype(np.int32)
     hi = lo + np.stack([rng.integers(0, 59, pieces), rng.integers(0, 5, pieces)], axis=1).astype(np.int32)
-    f = IvPFunction(domain=own, lo=lo, hi=hi, coef=rng.normal(size=(pieces, 3)))
+    grid = None if seed % 2 else (int(rng.integers(1, 360)), int(rng.integers(1, 21)))
+    f = IvPFunction(domain=own, lo=lo, hi=hi, coef=rng.normal(size=(pieces, 3)), grid=grid)
     helm, _ = helm_from_bhv_text("", None, REGISTRY)
     mine = helm._align(f, DEFAULT_DOMAIN)
     theirs = expand_to_domain(f, DEFAULT_DOMAIN)
@@ -189,6 +190,7 @@ def test_aligning_a_function_to_the_problem_domain_matches_expand_to_domain(piec
     assert mine.domain == theirs.domain
     assert np.array_equal(mine.lo, theirs.lo) and np.array_equal(mine.hi, theirs.hi)
     assert np.array_equal(mine.coef, theirs.coef)
+    assert mine.grid == theirs.grid
 
 
 def test_two_behaviors_are_summed_with_their_priority_weights() -> None:
@@ -246,24 +248,16 @@ def test_hooks_are_called_in_the_seed_order() -> None:
         {"t": 2.25, "var": "DEPLOY", "value": "true"},
         {"t": 2.5, "var": "FINISH", "value": "done"},
     ]
-    helm, _ = run(STEER, script, 3.0)
-    assert helm.spawn_count == 0
-    # The behavior died at 2.5, so look at the object the test double recorded into.
-    bhv = _first_behavior(helm, script)
+    helm, _ = helm_from_bhv_text(STEER, None, REGISTRY)
+    bhv = helm.slots[0].behavior  # kept: the helm drops the behavior when it dies
+    assert isinstance(bhv, Steer)
+    parsed, _ = parse_script(script)
+    assert parsed is not None
+    run_helm(helm, parsed, 3.0)
     assert bhv.calls == [
         "idle", "idle->run", "run", "run", "run->idle", "idle", "idle", "idle->run", "run", "run", "complete",
     ]
-
-
-def _first_behavior(helm: Helm, script: Sequence[dict[str, object]]) -> Steer:
-    # Rebuild and re-run to get at the instance before it is removed (runs are deterministic).
-    fresh, _ = helm_from_bhv_text(STEER, None, REGISTRY)
-    bhv = fresh.slots[0].behavior
-    assert isinstance(bhv, Steer)
-    parsed, _ = parse_script(list(script))
-    assert parsed is not None
-    run_helm(fresh, parsed, 3.0)
-    return bhv
+    assert helm.slots == []
 
 
 def test_flag_with_an_if_clause_posts_only_when_it_holds() -> None:
