@@ -1,0 +1,779 @@
+"""The Z3 encoding of logic conditions and mode sets: the checker's copy of the evaluator's meaning.
+
+It must agree with ivpc.ir.evaluate (the runtime's meaning) on every assignment inside the
+model space described below; tests/checker/test_z3_encoding.py holds the two equal with
+hypothesis. This module imports z3 at its top, so only checker functions import it (lazily).
+
+The model of a MOOS variable
+----------------------------
+Each variable X is a symbolic value with three Z3 constants: a type tag `X#t` (0 unset, 1 double,
+2 string), a double `X#d` (Float64, never NaN or infinite for an input variable) and a string
+`X#s`. Only the part the tag selects means anything.
+
+Literals are typed as today's helm types them: a `NumLit` is the double `atof(text)` (exactly the
+helm's double, so `X = 0.1` compares the same binary value), a `StrLit` is a string constant
+(already unquoted), `$(Y)` is Y's symbolic value.
+
+Relations, exactly as the evaluator (upstream-parsing.md §4.2):
+* any unset side, or a nested relation, gives false for every operator, `!=` included;
+* string/string: both sides unquoted (one enclosing pair of `"`, an `ite` on the string); `=`,
+  `!=` are string (dis)equality; `< <= > >=` are Z3's lexicographic `str.<`/`str.<=`; `==` is the
+  component match below;
+* string/double: the unquoted string must be in the regular language of the helm's `isNumber`,
+  and its numeric value is what `atof` reads: the string is split into blanks, sign, integer
+  digits, `.`, fraction digits and blanks, the digits become integers with `str.to_int`; a second
+  sign character makes the value 0, as `atof("--5")` is 0;
+* double/double: numeric comparison.
+
+Numbers are exact rationals, not IEEE doubles. This is exact inside the model space: every double
+in it is the double nearest to a decimal with at most `max_fraction_digits` fraction digits and
+magnitude below `max_magnitude` (a double variable is `k / 10**max_fraction_digits` for an integer
+k). With the default bounds (6 digits, 1e9) two different such decimals never round to the same
+double and rounding preserves order, so comparing the decimals gives the same answer as comparing
+the doubles the helm holds; `0.1` posted as a double and the literal `0.1` are equal, as in C.
+Decoding a model, k / 10**digits becomes the nearest Python float. (An earlier version used
+Z3's floating-point theory with `fp.to_fp` of the decimal; it was exact too but timed out on
+simple queries, so rounding is handled by the bound instead.)
+
+The component match `==` (`strFieldMatch`, upstream-parsing.md §4.3) is encoded with its index
+bug: both strings are split on `:` with an `str.indexof` chain, every part is trimmed through a
+fresh string constrained to be the part without leading/trailing blanks, and for every pair of
+part counts the helm's loop (`j = j + i` inside the inner loop, resume from the advanced j) is
+unrolled into an if-then-else tree over part equalities.
+
+Bounds of the model space (both configurable in `Bounds`): a string that is `==`-matched has at
+most `max_parts` `:`-parts, and a number (a double, or the reading of a numeric string) has at most
+`max_fraction_digits` digits after the point and magnitude below `max_magnitude`. Outside these bounds the encoding says nothing (its side constraints exclude such
+values), so "unreachable" means "unreachable by values within the bounds".
+
+Mode sets (`ModeSet::evaluate`, upstream-parsing.md §5.2), exactly as the evaluator: the entries
+run in declaration order over a *single-assignment* chain of symbolic values per mode variable;
+the first version is the free previous value (any type, any string), each entry's conditions are
+encoded over the current versions, and an entry that fires (all conditions, or else value gated by
+its modevar conditions) creates a new version holding its constant full value. The final version
+is the value after the iteration; it is stale (the previous value) when no entry fires.
+
+Solving: `make_solver` builds a solver with a fixed random seed and a per-query time limit;
+`check` is the one place a solver is run. `unknown` is a result (`Verdict.UNKNOWN`, with Z3's
+reason) that the caller turns into an info diagnostic, never an exception. Models become witness
+assignments (`dict[str, str | float | None]`), minimised with the evaluator to the variables that
+matter.
+"""
+
+from __future__ import annotations
+
+import enum
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass, field
+from fractions import Fraction
+from typing import Any
+
+import z3
+
+from ivpc.ir.condition import (
+    BLANKS,
+    And,
+    NestedRelation,
+    Node,
+    Not,
+    NumLit,
+    Or,
+    Relation,
+    RelOp,
+    StrLit,
+    VarOperand,
+    atof,
+    helm_trim,
+    is_number,
+    unquote,
+)
+from ivpc.ir.modes import ModeEntry
+
+UNSET, DOUBLE, STRING = 0, 1, 2
+
+Witness = dict[str, str | float | None]
+
+
+@dataclass(frozen=True)
+class Bounds:
+    """Limits of the model space (see the module doc)."""
+
+    max_parts: int = 6
+    max_fraction_digits: int = 6
+    max_magnitude: int = 10**9
+    # Blanks at either end of one `:`-part, for `==` between two variables only.
+    max_pad: int = 3
+
+
+@dataclass(frozen=True)
+class SolverConfig:
+    """Per-query limits. A fixed seed makes results reproducible from run to run."""
+
+    timeout_ms: int = 10_000
+    seed: int = 0
+
+
+# ---------------------------------------------------------------------------------------------
+# Regular languages of the helm's reading functions
+# ---------------------------------------------------------------------------------------------
+
+
+def _char_class(chars: str) -> Any:
+    return z3.Union(*[z3.Re(c) for c in chars]) if len(chars) > 1 else z3.Re(chars)
+
+
+_BLANK = _char_class(BLANKS)
+_BLANKS = z3.Star(_BLANK)
+_DIGIT = z3.Range("0", "9")
+_DIGITS = z3.Star(_DIGIT)
+_SIGNS = z3.Concat(z3.Option(z3.Re("+")), z3.Star(z3.Re("-")))
+_UNSIGNED = z3.Union(
+    z3.Concat(z3.Plus(_DIGIT), z3.Option(z3.Concat(z3.Re("."), _DIGITS))),
+    z3.Concat(z3.Re("."), z3.Plus(_DIGIT)),
+)
+_IS_NUMBER = z3.Concat(_BLANKS, _SIGNS, _UNSIGNED, _BLANKS)
+# One raw `:`-part: any string without a colon.
+_PART = z3.Star(z3.Intersect(z3.AllChar(z3.ReSort(z3.StringSort())), z3.Complement(z3.Re(":"))))
+
+
+def _starts_blank(text: Any) -> Any:
+    return z3.InRe(z3.SubString(text, 0, 1), _BLANK)
+
+
+def _ends_blank(text: Any) -> Any:
+    return z3.InRe(z3.SubString(text, z3.Length(text) - 1, 1), _BLANK)
+
+
+def decimal_of(value: float) -> Fraction:
+    """The short decimal a double stands for: its shortest repr (0.1 -> 1/10), exactly."""
+    if value != value or value in (float("inf"), float("-inf")):
+        raise ValueError(f"{value} is outside the model space")
+    return Fraction(repr(value)) if "e" not in repr(value) else Fraction(value)
+
+
+def _num_const(value: float) -> Any:
+    q = decimal_of(value)
+    return z3.RealVal(q.numerator) / z3.RealVal(q.denominator) if q.denominator != 1 else z3.RealVal(q.numerator)
+
+
+# ---------------------------------------------------------------------------------------------
+# Symbolic values
+# ---------------------------------------------------------------------------------------------
+
+
+@dataclass
+class SymValue:
+    """A MOOS variable's value at one point: type tag, double and string (see the module doc)."""
+
+    label: str
+    tag: Any
+    dbl: Any
+    s: Any
+    # Lazily built views, cached: unquoted string, numeric view, parts.
+    _unquoted: Any = None
+    _numeric: tuple[Any, Any] | None = None
+    _parts: tuple[Any, list[Any]] | None = None
+
+
+@dataclass(frozen=True)
+class Const:
+    value: str | float
+
+
+Side = SymValue | Const
+
+
+@dataclass
+class EntryTrace:
+    """What one mode entry does, as formulas: `fires_value` / `fires_else` (never both)."""
+
+    entry: ModeEntry
+    index: int
+    conditions: list[Any]
+    fires_value: Any
+    fires_else: Any
+    before: SymValue
+    after: SymValue
+
+
+@dataclass
+class ModeEncoding:
+    final: dict[str, SymValue]
+    # Whether the mode variable has a string value after the iteration (assigned or stale string).
+    present: dict[str, Any]
+    traces: list[EntryTrace] = field(default_factory=list)
+
+
+class Encoder:
+    """Builds formulas plus the side constraints that define the auxiliary constants.
+
+    Every formula returned is meaningful only together with `self.constraints`.
+    """
+
+    def __init__(self, bounds: Bounds | None = None) -> None:
+        self.bounds = bounds or Bounds()
+        self.constraints: list[Any] = []
+        self.inputs: dict[str, SymValue] = {}
+        self._fresh = 0
+        self._trim_cache: dict[str, Any] = {}
+
+    # -- values --
+
+    def _new(self, label: str) -> SymValue:
+        return SymValue(
+            label=label,
+            tag=z3.Int(f"{label}#t"),
+            dbl=z3.Real(f"{label}#d"),
+            s=z3.String(f"{label}#s"),
+        )
+
+    def var(self, name: str) -> SymValue:
+        """The free input value of MOOS variable `name` (what the helm knows at iteration start)."""
+        value = self.inputs.get(name)
+        if value is None:
+            value = self._new(name)
+            self.constraints += [
+                value.tag >= UNSET,
+                value.tag <= STRING,
+                *self._short_decimal(value.dbl, f"{name}#k"),
+            ]
+            self.inputs[name] = value
+        return value
+
+    def env(self, names: Sequence[str]) -> dict[str, SymValue]:
+        return {name: self.var(name) for name in names}
+
+    def _fresh_name(self, hint: str) -> str:
+        self._fresh += 1
+        return f"{hint}@{self._fresh}"
+
+    def _short_decimal(self, real: Any, label: str) -> list[Any]:
+        """`real` is k / 10**digits with |real| < max_magnitude (the model space of doubles)."""
+        k = z3.Int(label)
+        scale = 10**self.bounds.max_fraction_digits
+        bound = self.bounds.max_magnitude * scale
+        return [real == z3.ToReal(k) / z3.RealVal(scale), k < bound, k > -bound]
+
+    # -- views of a side --
+
+    def _unquoted(self, v: SymValue) -> Any:
+        if v._unquoted is None:
+            n = z3.Length(v.s)
+            quoted = z3.And(
+                n >= 2,
+                z3.SubString(v.s, 0, 1) == z3.StringVal('"'),
+                z3.SubString(v.s, n - 1, 1) == z3.StringVal('"'),
+            )
+            v._unquoted = z3.If(quoted, z3.SubString(v.s, 1, n - 2), v.s)
+        return v._unquoted
+
+    def _numeric(self, v: SymValue) -> tuple[Any, Any]:
+        """(is a number, its double) for the unquoted string of `v`."""
+        if v._numeric is None:
+            u = self._unquoted(v)
+            base = self._fresh_name(v.label)
+            lead, sign, whole, dot, frac, trail = (
+                z3.String(f"{base}#num{k}") for k in ("lead", "sign", "int", "dot", "frac", "trail")
+            )
+            ok = z3.InRe(u, _IS_NUMBER)
+            self.constraints.append(
+                z3.Implies(
+                    ok,
+                    z3.And(
+                        u == z3.Concat(lead, sign, whole, dot, frac, trail),
+                        z3.InRe(lead, _BLANKS),
+                        z3.InRe(sign, _SIGNS),
+                        z3.InRe(whole, _DIGITS),
+                        z3.Or(dot == z3.StringVal(""), dot == z3.StringVal(".")),
+                        z3.InRe(frac, _DIGITS),
+                        z3.InRe(trail, _BLANKS),
+                        z3.Implies(dot == z3.StringVal(""), frac == z3.StringVal("")),
+                        z3.Or(z3.Length(whole) > 0, z3.Length(frac) > 0),
+                        z3.Length(frac) <= self.bounds.max_fraction_digits,
+                    ),
+                )
+            )
+            whole_value = z3.If(z3.Length(whole) == 0, z3.IntVal(0), z3.StrToInt(whole))
+            frac_value = z3.If(z3.Length(frac) == 0, z3.IntVal(0), z3.StrToInt(frac))
+            magnitude = z3.ToReal(whole_value)
+            for k in range(1, self.bounds.max_fraction_digits + 1):
+                magnitude = magnitude + z3.If(
+                    z3.Length(frac) == k, z3.ToReal(frac_value) / z3.RealVal(10**k), z3.RealVal(0)
+                )
+            self.constraints.append(z3.Implies(ok, magnitude < self.bounds.max_magnitude))
+            # C atof: one optional sign; a second sign character stops the conversion at 0.
+            value = z3.If(
+                z3.Length(sign) >= 2,
+                z3.RealVal(0),
+                z3.If(sign == z3.StringVal("-"), -magnitude, magnitude),
+            )
+            v._numeric = (ok, value)
+        return v._numeric
+
+    def _parts(self, v: SymValue) -> tuple[Any, list[Any]]:
+        """(number of `:` parts, raw untrimmed parts) of the unquoted string of `v`, as terms.
+
+        An `str.indexof` chain finds the colons, so a concrete string simplifies to constants.
+        At most `max_parts` parts (a side constraint, only when `v` is a string).
+        """
+        if v._parts is None:
+            u = self._unquoted(v)
+            k_max = self.bounds.max_parts
+            colon = z3.StringVal(":")
+            # q[i] is the index of the i-th colon (q[0] = -1 stands for "before the start").
+            q: list[Any] = [z3.IntVal(-1), z3.IndexOf(u, colon, 0)]
+            for i in range(1, k_max):
+                q.append(z3.If(q[i] >= 0, z3.IndexOf(u, colon, q[i] + 1), z3.IntVal(-1)))
+            self.constraints.append(z3.Implies(v.tag == STRING, q[k_max] < 0))
+            count = z3.IntVal(1)
+            for i in range(1, k_max):
+                count = count + z3.If(q[i] >= 0, 1, 0)
+            raw: list[Any] = []
+            for i in range(k_max):
+                end = z3.If(q[i + 1] >= 0, q[i + 1], z3.Length(u))
+                raw.append(z3.SubString(u, q[i] + 1, end - q[i] - 1))
+            v._parts = (count, raw)
+        return v._parts
+
+    def _trimmed(self, v: SymValue, i: int) -> Any:
+        """Raw part i of `v` without its blank ends, as a term (only var-vs-var `==` needs it).
+
+        Blanks are stripped one at a time, at most `max_pad` at each end; a side constraint
+        keeps the model inside that bound. A term, not a fresh constant, so that a concrete
+        string simplifies to a constant.
+        """
+        count, raw = self._parts(v)
+        term = raw[i]
+        for _ in range(self.bounds.max_pad):
+            term = z3.If(_starts_blank(term), z3.SubString(term, 1, z3.Length(term) - 1), term)
+        for _ in range(self.bounds.max_pad):
+            n = z3.Length(term)
+            term = z3.If(_ends_blank(term), z3.SubString(term, 0, n - 1), term)
+        key = f"{v.label}#trim{i}"
+        if key not in self._trim_cache:
+            self._trim_cache[key] = term
+            self.constraints.append(
+                z3.Implies(
+                    z3.And(v.tag == STRING, count > i),
+                    z3.And(z3.Not(_starts_blank(term)), z3.Not(_ends_blank(term))),
+                )
+            )
+        return term
+
+    # -- relations --
+
+    def _compare_numbers(self, op: RelOp, a: Any, b: Any) -> Any:
+        if op in ("=", "=="):
+            return a == b
+        if op == "!=":
+            return a != b
+        if op == "<":
+            return a < b
+        if op == "<=":
+            return a <= b
+        if op == ">":
+            return a > b
+        return a >= b
+
+    def _string_term(self, side: Side) -> Any:
+        if isinstance(side, Const):
+            assert isinstance(side.value, str)
+            return z3.StringVal(unquote(side.value))
+        return self._unquoted(side)
+
+    def _compare_strings(self, op: RelOp, a: Side, b: Side) -> Any:
+        if op == "==":
+            return self._component_match(a, b)
+        ua, ub = self._string_term(a), self._string_term(b)
+        if op == "=":
+            return ua == ub
+        if op == "!=":
+            return ua != ub
+        if op == "<":
+            return ua < ub
+        if op == "<=":
+            return ua <= ub
+        if op == ">":
+            return ub < ua
+        return ub <= ua
+
+    def _numeric_of(self, side: Side) -> tuple[Any, Any]:
+        """(string side is a number, its double)."""
+        if isinstance(side, Const):
+            assert isinstance(side.value, str)
+            text = unquote(side.value)
+            if not is_number(text):
+                return z3.BoolVal(False), z3.RealVal(0)
+            return z3.BoolVal(True), _num_const(atof(text))
+        return self._numeric(side)
+
+    def _double_of(self, side: Side) -> Any:
+        if isinstance(side, Const):
+            assert isinstance(side.value, float)
+            return _num_const(side.value)
+        return side.dbl
+
+    @staticmethod
+    def _is(side: Side, tag: int) -> Any:
+        if isinstance(side, Const):
+            is_tag = (tag == STRING) if isinstance(side.value, str) else (tag == DOUBLE)
+            return z3.BoolVal(is_tag)
+        return side.tag == tag
+
+    def compare(self, op: RelOp, a: Side, b: Side) -> Any:
+        """The relation `a op b` over two typed sides, exactly as `ivpc.ir.evaluate.compare`."""
+        cases: list[Any] = []
+        for tag_a in (STRING, DOUBLE):
+            for tag_b in (STRING, DOUBLE):
+                typed = z3.And(self._is(a, tag_a), self._is(b, tag_b))
+                if z3.is_false(z3.simplify(typed)):
+                    continue  # a literal's type rules this combination out
+                if tag_a == STRING and tag_b == STRING:
+                    holds = self._compare_strings(op, a, b)
+                elif tag_a == STRING:
+                    ok, number = self._numeric_of(a)
+                    holds = z3.And(ok, self._compare_numbers(op, number, self._double_of(b)))
+                elif tag_b == STRING:
+                    ok, number = self._numeric_of(b)
+                    holds = z3.And(ok, self._compare_numbers(op, self._double_of(a), number))
+                else:
+                    holds = self._compare_numbers(op, self._double_of(a), self._double_of(b))
+                cases.append(z3.And(typed, holds))
+        return z3.Or(*cases) if cases else z3.BoolVal(False)
+
+    def _component_match(self, a: Side, b: Side) -> Any:
+        ua, ub = self._string_term(a), self._string_term(b)
+        pre = z3.Or(z3.Contains(ua, ub), z3.Contains(ub, ua))
+        k_max = self.bounds.max_parts
+
+        # Per side: (part count, "has that count", part i -> ("const", text) | ("sym", value, raw i)).
+        def options(side: Side) -> list[tuple[int, Any, list[tuple[str, Any, Any]]]]:
+            if isinstance(side, Const):
+                assert isinstance(side.value, str)
+                parts = [helm_trim(p) for p in unquote(side.value).split(":")]
+                return [(len(parts), z3.BoolVal(True), [("const", p, None) for p in parts])]
+            count, raw = self._parts(side)
+            return [(n, count == n, [("sym", side, raw[i]) for i in range(n)]) for n in range(1, k_max + 1)]
+
+        def equal(x: tuple[str, Any, Any], y: tuple[str, Any, Any], ix: int, iy: int) -> Any:
+            """trim(x) == trim(y) for two parts."""
+            if x[0] == "const" and y[0] == "const":
+                return z3.BoolVal(x[1] == y[1])
+            if x[0] == "const" or y[0] == "const":
+                text, (_, _, raw) = (x[1], y) if x[0] == "const" else (y[1], x)
+                # A trimmed constant: the raw part is blanks ++ text ++ blanks.
+                return z3.InRe(raw, z3.Concat(_BLANKS, z3.Re(text), _BLANKS) if text else _BLANKS)
+            return self._trimmed(x[1], ix) == self._trimmed(y[1], iy)
+
+        if isinstance(a, Const) != isinstance(b, Const):
+            return z3.And(pre, self._match_literal(a, b))
+        cases: list[Any] = []
+        for na, has_a, parts_a in options(a):
+            for nb, has_b, parts_b in options(b):
+                short, long = (parts_a, parts_b) if na < nb else (parts_b, parts_a)
+
+                def eq(j: int, i: int, long: list[Any] = long, short: list[Any] = short) -> Any:
+                    return equal(long[j], short[i], j, i)
+
+                cases.append(z3.And(has_a, has_b, _quirk_match(len(long), len(short), eq)))
+        return z3.And(pre, z3.Or(*cases))
+
+    def _match_literal(self, a: Side, b: Side) -> Any:
+        """The part-matching of `==` between a variable and a literal, as one regex membership.
+
+        For every part count n of the variable, each path of the helm's loop that ends in a match
+        fixes, for some parts of the variable, "equals literal part c" or "differs from it"; the
+        strings with n parts satisfying one path form a regular language. No auxiliary constants.
+        """
+        var_side, literal = (a, b) if isinstance(b, Const) else (b, a)
+        assert isinstance(var_side, SymValue) and isinstance(literal, Const)
+        assert isinstance(literal.value, str)
+        lit_parts = [helm_trim(p) for p in unquote(literal.value).split(":")]
+        var_is_left = var_side is a
+        alternatives: list[Any] = []
+        for n in range(1, self.bounds.max_parts + 1):
+            n_left, n_right = (n, len(lit_parts)) if var_is_left else (len(lit_parts), n)
+            var_is_short = (n_left < n_right) == var_is_left  # ties: the right side is short
+            if n_left < n_right:
+                n_long, n_short = n_right, n_left
+            else:
+                n_long, n_short = n_left, n_right
+            for path in _match_paths(n_long, n_short):
+                # part index of the variable -> (must equal, must differ)
+                must_equal: dict[int, set[str]] = {}
+                must_differ: dict[int, set[str]] = {}
+                for j, i, outcome in path:
+                    var_index, text = (i, lit_parts[j]) if var_is_short else (j, lit_parts[i])
+                    (must_equal if outcome else must_differ).setdefault(var_index, set()).add(text)
+                feasible = all(
+                    len(eqs) == 1 and not (eqs & must_differ.get(k, set())) for k, eqs in must_equal.items()
+                )
+                if not feasible:
+                    continue
+                pieces: list[Any] = []
+                for k in range(n):
+                    if k > 0:
+                        pieces.append(z3.Re(":"))
+                    if k in must_equal:
+                        pieces.append(_part_equal(next(iter(must_equal[k]))))
+                    elif k in must_differ:
+                        pieces.append(z3.Intersect(_PART, *[z3.Complement(_part_equal(t)) for t in must_differ[k]]))
+                    else:
+                        pieces.append(_PART)
+                alternatives.append(z3.Concat(*pieces) if len(pieces) > 1 else pieces[0])
+        if not alternatives:
+            return z3.BoolVal(False)
+        language = z3.Union(*alternatives) if len(alternatives) > 1 else alternatives[0]
+        return z3.InRe(self._unquoted(var_side), language)
+
+    # -- conditions --
+
+    def _side(self, name: str, env: Mapping[str, SymValue]) -> SymValue:
+        return env[name] if name in env else self.var(name)
+
+    def condition(self, node: Node, env: Mapping[str, SymValue] | None = None) -> Any:
+        """The formula of a condition over `env` (variables missing from env are inputs)."""
+        env = env or {}
+        if isinstance(node, Relation):
+            if node.nested_left is not None or isinstance(node.right, NestedRelation):
+                return z3.BoolVal(False)
+            left = self._side(node.var, env)
+            right: Side
+            if isinstance(node.right, StrLit):
+                right = Const(node.right.value)
+            elif isinstance(node.right, NumLit):
+                right = Const(float(node.right.value))
+            else:
+                assert isinstance(node.right, VarOperand)
+                right = self._side(node.right.name, env)
+            return z3.And(left.tag != UNSET, self._defined(right), self.compare(node.op, left, right))
+        if isinstance(node, Not):
+            return z3.Not(self.condition(node.child, env))
+        if isinstance(node, And):
+            return z3.And(self.condition(node.left, env), self.condition(node.right, env))
+        assert isinstance(node, Or)
+        return z3.Or(self.condition(node.left, env), self.condition(node.right, env))
+
+    @staticmethod
+    def _defined(side: Side) -> Any:
+        return z3.BoolVal(True) if isinstance(side, Const) else side.tag != UNSET
+
+    def conditions(self, roots: Sequence[Node | None], env: Mapping[str, SymValue] | None = None) -> Any:
+        """Several conditions, ANDed; a condition that failed to parse (None) is false."""
+        return z3.And(*[z3.BoolVal(False) if r is None else self.condition(r, env) for r in roots])
+
+    # -- mode sets --
+
+    def modes(self, entries: Sequence[ModeEntry], env: Mapping[str, SymValue] | None = None) -> ModeEncoding:
+        """One `ModeSet::evaluate` iteration over the inputs (or `env`), as formulas."""
+        current: dict[str, SymValue] = dict(env or {})
+        start: dict[str, SymValue] = {}
+        fired: dict[str, list[Any]] = {}
+        traces: list[EntryTrace] = []
+        for index, entry in enumerate(entries):
+            before = current.get(entry.var) or self.var(entry.var)
+            start.setdefault(entry.var, before)
+            current[entry.var] = before
+            conds = [self.conditions([c.root], current) for c in entry.conditions]
+            all_hold = z3.And(*conds)
+            gate = z3.And(*[conds[k] for k in entry.modevar_conditions])
+            fires_value = all_hold if entry.full_value else z3.BoolVal(False)
+            else_value = entry.full_else_value
+            fires_else = z3.And(z3.Not(all_hold), gate) if else_value else z3.BoolVal(False)
+            after = self._new(self._fresh_name(entry.var))
+            value_s = z3.StringVal(entry.full_value)
+            else_s = z3.StringVal(else_value or "")
+            self.constraints += [
+                after.tag == z3.If(z3.Or(fires_value, fires_else), STRING, before.tag),
+                after.s == z3.If(fires_value, value_s, z3.If(fires_else, else_s, before.s)),
+                after.dbl == before.dbl,
+            ]
+            current[entry.var] = after
+            fired.setdefault(entry.var, []).extend([fires_value, fires_else])
+            traces.append(EntryTrace(entry, index, conds, fires_value, fires_else, before, after))
+        final = {var: current[var] for var in start}
+        present = {var: z3.Or(*fired[var], start[var].tag == STRING) for var in start}
+        return ModeEncoding(final=final, present=present, traces=traces)
+
+    def substitution(self, values: Mapping[str, str | float]) -> list[tuple[Any, Any]]:
+        """Pairs for `z3.substitute` that put a concrete assignment in place of the inputs.
+
+        Substituting (rather than asserting equalities) lets Z3's simplifier evaluate the string
+        functions on constants, which is how a formula is evaluated under an assignment.
+        """
+        pairs: list[tuple[Any, Any]] = []
+        for name, sym in self.inputs.items():
+            value = values.get(name)
+            if value is None:
+                pairs.append((sym.tag, z3.IntVal(UNSET)))
+            elif isinstance(value, str):
+                pairs += [(sym.tag, z3.IntVal(STRING)), (sym.s, z3.StringVal(value))]
+            else:
+                pairs += [(sym.tag, z3.IntVal(DOUBLE)), (sym.dbl, _num_const(float(value)))]
+        return pairs
+
+    def assignment(self, values: Mapping[str, str | float]) -> Any:
+        """Pin every input variable known to the encoder to `values` (absent = unset)."""
+        pins: list[Any] = []
+        for name, sym in self.inputs.items():
+            value = values.get(name)
+            if value is None:
+                pins.append(sym.tag == UNSET)
+            elif isinstance(value, str):
+                pins += [sym.tag == STRING, sym.s == z3.StringVal(value)]
+            else:
+                pins += [sym.tag == DOUBLE, sym.dbl == _num_const(float(value))]
+        return z3.And(*pins)
+
+    def witness(self, model: Any) -> Witness:
+        """The input assignment of a model: None unset, float, or str."""
+        out: Witness = {}
+        for name, sym in self.inputs.items():
+            tag = model.eval(sym.tag, model_completion=True).as_long()
+            if tag == DOUBLE:
+                real = model.eval(sym.dbl, model_completion=True)
+                out[name] = float(Fraction(real.numerator_as_long(), real.denominator_as_long()))
+            elif tag == STRING:
+                out[name] = decode_string(model, sym.s)
+            else:
+                out[name] = None
+        return out
+
+
+def decode_string(model: Any, term: Any) -> str:
+    """A string term's value in a model, character by character (Z3's printed form is ambiguous:
+    it escapes control characters as `\\u{..}` but not the backslash)."""
+    length = model.eval(z3.Length(term), model_completion=True).as_long()
+    codes = [
+        model.eval(z3.StrToCode(z3.SubString(term, i, 1)), model_completion=True).as_long() for i in range(length)
+    ]
+    return "".join(chr(c) for c in codes)
+
+
+def _match_paths(n: int, m: int) -> list[list[tuple[int, int, bool]]]:
+    """Every run of the helm's loop (long side n parts, short side m) that ends in a match, as
+    the list of comparisons (long index j, short index i, outcome) it makes."""
+    found: list[list[tuple[int, int, bool]]] = []
+
+    def outer(j: int, path: list[tuple[int, int, bool]]) -> None:
+        if j < n:
+            inner(j, 0, path)
+
+    def inner(j: int, i: int, path: list[tuple[int, int, bool]]) -> None:
+        j2 = j + i
+        if j2 >= n:
+            outer(j2 + 1, path)
+            return
+        if i == m - 1:
+            found.append([*path, (j2, i, True)])
+        else:
+            inner(j2, i + 1, [*path, (j2, i, True)])
+        outer(j2 + 1, [*path, (j2, i, False)])
+
+    outer(0, [])
+    return found
+
+
+def _part_equal(text: str) -> Any:
+    """The raw parts (no `:`) whose trimmed form is `text` (itself trimmed)."""
+    return z3.Concat(_BLANKS, z3.Re(text), _BLANKS) if text else _BLANKS
+
+
+def _quirk_match(n: int, m: int, eq: Callable[[int, int], Any]) -> Any:
+    """The helm's component-match loop for a long side of n parts and a short side of m parts,
+    unrolled into an if-then-else tree over `eq(j, i)` = "long part j equals short part i"
+    (see ivpc.ir.evaluate.component_match for the loop and its index bug)."""
+    memo: dict[tuple[int, int], Any] = {}
+
+    def outer(j: int) -> Any:
+        return z3.BoolVal(False) if j >= n else inner(j, 0)
+
+    def inner(j: int, i: int) -> Any:
+        key = (j, i)
+        if key not in memo:
+            j2 = j + i
+            if j2 >= n:
+                memo[key] = outer(j2 + 1)
+            else:
+                success = z3.BoolVal(True) if i == m - 1 else inner(j2, i + 1)
+                memo[key] = z3.If(eq(j2, i), success, outer(j2 + 1))
+        return memo[key]
+
+    return outer(0)
+
+
+# ---------------------------------------------------------------------------------------------
+# Solving
+# ---------------------------------------------------------------------------------------------
+
+
+class Verdict(enum.StrEnum):
+    SAT = "sat"
+    UNSAT = "unsat"
+    UNKNOWN = "unknown"
+
+
+@dataclass
+class CheckResult:
+    verdict: Verdict
+    model: Any = None
+    # Names of the tracked assumptions in the unsat core (UNSAT only).
+    core: list[str] = field(default_factory=list)
+    # Z3's reason for `unknown` (for example "timeout" or "canceled").
+    reason: str = ""
+
+
+def make_solver(config: SolverConfig | None = None) -> Any:
+    """A solver with a fixed seed and a per-query time limit."""
+    config = config or SolverConfig()
+    solver = z3.Solver()
+    solver.set("timeout", config.timeout_ms)
+    solver.set("random_seed", config.seed)
+    return solver
+
+
+def check(solver: Any, tracked: Mapping[str, Any] | None = None) -> CheckResult:
+    """Run the solver: the one choke point. `tracked` are named assumptions for unsat cores."""
+    literals = []
+    for name, formula in (tracked or {}).items():
+        literal = z3.Bool(f"track:{name}")
+        solver.add(z3.Implies(literal, formula))
+        literals.append(literal)
+    try:
+        answer = solver.check(*literals)
+    except z3.Z3Exception as error:  # e.g. resource limits inside a tactic
+        return CheckResult(Verdict.UNKNOWN, reason=str(error))
+    if answer == z3.sat:
+        return CheckResult(Verdict.SAT, model=solver.model())
+    if answer == z3.unsat:
+        core = [str(lit).removeprefix("track:") for lit in solver.unsat_core()]
+        return CheckResult(Verdict.UNSAT, core=core)
+    return CheckResult(Verdict.UNKNOWN, reason=solver.reason_unknown())
+
+
+def solve(
+    encoder: Encoder,
+    goal: Any,
+    config: SolverConfig | None = None,
+    tracked: Mapping[str, Any] | None = None,
+) -> CheckResult:
+    """Is `goal` satisfiable together with the encoder's side constraints?"""
+    solver = make_solver(config)
+    solver.add(*encoder.constraints)
+    solver.add(goal)
+    return check(solver, tracked)
+
+
+def minimise_witness(witness: Witness, holds: Callable[[dict[str, str | float]], bool]) -> Witness:
+    """Drop every variable that can stay unset while `holds` (run with the evaluator) stays true.
+
+    Greedy, one variable at a time in name order, so the result is deterministic.
+    """
+    current = {k: v for k, v in witness.items() if v is not None}
+    if not holds(current):
+        return {k: v for k, v in witness.items() if v is not None}
+    for name in sorted(current):
+        trial = {k: v for k, v in current.items() if k != name}
+        if holds(trial):
+            current = trial
+    return dict(current)
