@@ -1186,6 +1186,8 @@ class Helm(MoosApp):
     def _refresh_filter(self, now: float) -> None:
         if self._refresh_pending and (self._last_refresh is None or now - self._last_refresh >= 2.0):
             self._filter.clear()
+            # The mode variables' change detection uses the same maps, so they are posted again too.
+            self._mode_posted.clear()
             self._refresh_pending = False
             self._last_refresh = now
 

@@ -740,6 +740,8 @@ def test_modes_are_posted_on_change_and_drive_the_behaviors() -> None:
     assert posts_of(result, "MODE") == [(1.0, "INACTIVE"), (2.0, "ACTIVE:SURVEYING"), (3.0, "ACTIVE:RETURNING")]
     heading = dict(posts_of(result, "DESIRED_HEADING"))
     assert heading[2.0] == 90.0 and heading[3.0] == 270.0
+    _, cleared = run(MODES, script + [{"t": 3.5, "var": "HELM_MAP_CLEAR", "value": "x"}], 4.0)
+    assert posts_of(cleared, "MODE")[-1] == (3.5, "ACTIVE:RETURNING")
     assert posts_of(result, "IVPHELM_MODESET") == [(0.0, "MODE#---,ACTIVE#---,INACTIVE#ACTIVE,SURVEYING#ACTIVE,RETURNING")]
 
 
