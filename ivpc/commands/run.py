@@ -160,7 +160,8 @@ def run(argv: list[str]) -> int:
     if runner is None or has_errors(diagnostics):
         console.print(summary_line(diagnostics))
         return EXIT_INPUT_ERRORS
-    mission = os.path.basename(args.files[0])
+    # Named after the mission's first .moos file, also when run from its plan (same log either way).
+    mission = os.path.basename(plan.communities[0].source) if plan.communities else os.path.basename(args.files[0])
     out = args.out or f"run_{os.path.splitext(mission)[0]}"
 
     if sys.stderr.isatty() and not args.quiet:
