@@ -11,13 +11,14 @@ from collections.abc import Sequence
 from typing import ClassVar
 
 import numpy as np
+import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from ivpc.diagnostics import Severity
 from ivpc.grammar.bhv_parser import parse_bhv
 from ivpc.ir.evaluate import iterate_modes
-from ivpc.runtime.behavior import Behavior, HelmServices
+from ivpc.runtime.behavior import Behavior, HelmServices, Pose
 from ivpc.runtime.coupler import couple, expand_to_domain
 from ivpc.runtime.helm import DEFAULT_DOMAIN, Helm, HelmConfig
 from ivpc.runtime.helm_script import HelmRun, Script, ScriptPost, helm_from_bhv_text, parse_script, run_helm
@@ -859,3 +860,43 @@ def test_no_configuration_or_mail_makes_the_helm_raise(lines: list[str], mail: l
     assert script is not None, problems
     result = run_helm(helm, script, 4.0)
     assert all(isinstance(m.value, (str, float)) for m in result.messages)
+
+
+class Reader(Steer):
+    """Records what the info-buffer services return on each running iteration."""
+
+    KIND = "BHV_Reader"
+    seen: ClassVar[list[tuple[float, object, object, object, object]]] = []
+
+    def info_vars(self) -> tuple[str, ...]:
+        return ("SENSOR",)
+
+    def on_run_state(self) -> IvPFunction | None:
+        contact = self.contact("henry")
+        Reader.seen.append((self.now(), self.get_all("SENSOR"), self.time_since("SENSOR"), self.ownship(),
+                            None if contact is None else (contact.x, contact.y, contact.speed, contact.heading)))
+        return super().on_run_state()
+
+
+def test_info_buffer_services_give_all_values_time_since_ownship_and_contacts() -> None:
+    Reader.seen = []
+    helm, diags = helm_from_bhv_text("Behavior = BHV_Reader\n{\n  name = r\n}\n", None, {"BHV_Reader": Reader})
+    assert not diags
+    posts = [{"t": 0, "nav": {"x": 5, "y": -3, "heading": 90, "speed": 1.5}}] + ENGAGE + [
+        {"t": 1.1, "var": "SENSOR", "value": 1.0},
+        {"t": 1.2, "var": "SENSOR", "value": 2.0},
+        {"t": 1.3, "var": "NODE_REPORT", "value": "NAME=henry,X=10,Y=20,SPD=1,HDG=45,DEP=0,TIME=1.3"},
+    ]
+    script, _ = parse_script(posts)
+    assert script is not None
+    run_helm(helm, script, 1.75)
+    by_time = {t: rest for t, *rest in Reader.seen}
+    assert by_time[1.0][0] == [] and by_time[1.0][1] is None and by_time[1.0][3] is None
+    # Both values posted since the last iteration, oldest first; 0.05 s since the last one.
+    assert by_time[1.25][0] == [1.0, 2.0]
+    assert by_time[1.25][1] == pytest.approx(0.05)
+    assert by_time[1.5][0] == [] and by_time[1.5][1] == pytest.approx(0.3)
+    pose = by_time[1.5][2]
+    assert isinstance(pose, Pose)
+    assert (pose.x, pose.y, pose.heading, pose.speed, pose.missing) == (5.0, -3.0, 90.0, 1.5, ("NAV_DEPTH",))
+    assert by_time[1.5][3] == (10.0, 20.0, 1.0, 45.0)
