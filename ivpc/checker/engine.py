@@ -237,7 +237,7 @@ def load_cached(path: str, defines: Mapping[str, str], options: CheckOptions, un
     except OSError:
         mtime = -1.0
     key = (
-        os.path.abspath(path),
+        os.path.normpath(path),  # as given: spans carry the path the way the user named it
         mtime,
         tuple(sorted(defines.items())),
         unknown_macros,

@@ -193,9 +193,9 @@ def _peer_communities(moos: MoosFile) -> list[MoosFile]:
     share variables (uFldShoreBroker, pShare), when this one receives shared variables."""
     if moos.block("uFldNodeBroker") is None and moos.block("pShare") is None:
         return []
-    folder = os.path.dirname(os.path.abspath(moos.path))
+    folder = os.path.dirname(moos.path)
     peers = []
-    for name in sorted(os.listdir(folder)):
+    for name in sorted(os.listdir(folder or ".")):
         path = os.path.join(folder, name)
         if not name.endswith(".moos") or name.startswith(("plug_", "targ_")):
             continue

@@ -305,13 +305,13 @@ MAX_BHV_LINE = 5000
 
 @functools.cache
 def bhv_grammar() -> Lark:
-    """The .bhv grammar, built once per process (LALR, contextual lexer, positions on)."""
+    """The .bhv grammar, built once per process (LALR, contextual lexer; spans come from tokens)."""
     return Lark.open(
         "bhv.lark",
         rel_to=__file__,
         parser="lalr",
         lexer="contextual",
-        propagate_positions=True,
+        propagate_positions=False,
         maybe_placeholders=False,
     )
 

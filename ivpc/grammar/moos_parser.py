@@ -292,9 +292,13 @@ def scan_lines(parser: Lark, text: str) -> list[LineItem]:
         comment_start: int | None = None
         for child in line_tree.children:
             if isinstance(child, Tree):
+                # An item's children are all tokens; their positions give its extent (cheaper
+                # than Lark's propagate_positions, which doubles the parse time).
                 kind = str(child.data)
-                code_start = child.meta.start_pos - base
-                code_end = child.meta.end_pos - base
+                tokens = [t for t in child.children if isinstance(t, Token)]
+                assert tokens and tokens[0].start_pos is not None and tokens[-1].end_pos is not None
+                code_start = tokens[0].start_pos - base
+                code_end = tokens[-1].end_pos - base
             elif isinstance(child, Token) and child.type == "COMMENT":
                 assert child.start_pos is not None
                 comment_start = child.start_pos - base
@@ -322,13 +326,13 @@ def strip_all_whitespace(text: str) -> str:
 
 @functools.cache
 def moos_grammar() -> Lark:
-    """The .moos grammar, built once per process (LALR, contextual lexer, positions on)."""
+    """The .moos grammar, built once per process (LALR, contextual lexer; spans come from tokens)."""
     return Lark.open(
         "moos.lark",
         rel_to=__file__,
         parser="lalr",
         lexer="contextual",
-        propagate_positions=True,
+        propagate_positions=False,
         maybe_placeholders=False,
         start=["start", "run_spec"],
     )
