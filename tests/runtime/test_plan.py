@@ -9,7 +9,14 @@ import pytest
 
 from ivpc.cli import main
 from ivpc.grammar.load import load_mission
-from ivpc.runtime.plan import PLAN_SCHEMA_VERSION, CompiledPlan, compile_plan, load_plan, plan_json_schema, plan_to_json
+from ivpc.runtime.plan import (
+    PLAN_SCHEMA_VERSION,
+    CompiledPlan,
+    compile_plan,
+    load_plan,
+    plan_json_schema,
+    plan_to_json,
+)
 
 ROOT = Path(__file__).resolve().parents[2]
 ALPHA = ROOT / "missions" / "alpha" / "alpha.moos"
