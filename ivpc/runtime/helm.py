@@ -562,11 +562,11 @@ class Helm(MoosApp):
         if key in GENERIC_ACCEPTED_SILENTLY:
             return None
         problem = bhv.set_param(key, value)
-        if problem is None and key.endswith("flag") and "=" in value:
-            # A behavior-specific flag (cycleflag, wptflag): kept for `post_flags(kind)`.
-            pair = parse_flag(value)
-            if not isinstance(pair, Invalid):
-                slot.flags.setdefault(_flag_key(key), []).append(FlagPost(pair.value.var, _auto(pair.value.value)))
+        if problem is None and key.endswith(("flag", "flags")) and ("=" in value or value.lower() == "clearall"):
+            # A behavior-specific flag (cycleflag, wptflag) the behavior accepted: kept, with its
+            # [if] clause, for `post_flags(kind)`. A value the engine cannot read as a flag is the
+            # behavior's business (it accepted it), so it is simply not kept.
+            self._add_flag(slot, _flag_key(key), value)
         return problem
 
     def _add_flag(self, slot: _Slot, kind: str, value: str) -> str | None:

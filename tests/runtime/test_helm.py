@@ -900,3 +900,43 @@ def test_info_buffer_services_give_all_values_time_since_ownship_and_contacts() 
     assert isinstance(pose, Pose)
     assert (pose.x, pose.y, pose.heading, pose.speed, pose.missing) == (5.0, -3.0, 90.0, 1.5, ("NAV_DEPTH",))
     assert by_time[1.5][3] == (10.0, 20.0, 1.0, 45.0)
+
+
+class Cycler(Steer):
+    """Accepts `cycleflag` / `wptflags` and posts them when told to by the `CYCLE` variable."""
+
+    KIND = "BHV_Cycler"
+
+    def set_param(self, name: str, value: str) -> str | None:
+        if name in ("cycleflag", "wptflags"):
+            return None
+        return super().set_param(name, value)
+
+    def on_run_state(self) -> IvPFunction | None:
+        if self.get_string("CYCLE") == "now":
+            self.post_flags("cycleflags")
+            self.post_flags("wpt_flag")
+        return super().on_run_state()
+
+    def info_vars(self) -> tuple[str, ...]:
+        return ("CYCLE",)
+
+
+def test_behavior_specific_flags_are_posted_on_request() -> None:
+    text = """
+Behavior = BHV_Cycler
+{
+  name = c
+  cycleflag = CYCLED = yes
+  cycleflag = CYCLE_COUNT = 1 [if] COUNTING = on
+  wptflags = WPT_HIT = true
+}
+"""
+    helm, diags = helm_from_bhv_text(text, None, {"BHV_Cycler": Cycler})
+    assert not diags
+    script, _ = parse_script(NAV + ENGAGE + [{"t": 1.5, "var": "CYCLE", "value": "now"}])
+    assert script is not None
+    result = run_helm(helm, script, 1.75)
+    assert posts_of(result, "CYCLED") == [(1.5, "yes"), (1.75, "yes")]  # repeatable, like all flags
+    assert posts_of(result, "WPT_HIT") == [(1.5, "true"), (1.75, "true")]
+    assert posts_of(result, "CYCLE_COUNT") == []
