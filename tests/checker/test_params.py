@@ -3,7 +3,6 @@ defect fires its code exactly at the offending line."""
 
 from __future__ import annotations
 
-import re
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -588,8 +587,11 @@ def test_globals() -> None:
 
 
 def test_every_schema_code_is_documented() -> None:
-    schema_codes = [c for c in CODES.values() if c.family == "S" and re.fullmatch(r"S\d{3}", c.code)]
-    assert len(schema_codes) >= 25
+    from ivpc.checker import params
+    from ivpc.diagnostics import Code
+
+    schema_codes = [v for v in vars(params).values() if isinstance(v, Code)]
+    assert len(schema_codes) >= 25 and all(CODES[c.code] is c for c in schema_codes)
     for code in schema_codes:
         assert 1 <= int(code.code[1:]) <= 149
         for section in ("## What it detects", "## Why it matters", "## Example", "## Fix"):
