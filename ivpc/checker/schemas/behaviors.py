@@ -659,7 +659,7 @@ def parse_behavior_param(behavior_type: str, name: str, value: str) -> tuple[obj
     if isinstance(parsed, Invalid):
         if parsed.warning_only:
             return value.strip(), None
-        return None, f"{spec.name}: {parsed.message}"
+        return None, f"`{spec.name}`: {parsed.message}"
     return parsed.value, None
 
 
