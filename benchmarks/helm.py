@@ -8,7 +8,9 @@ behaviors see a changing pose as in a real run, without the simulator's cost). P
 and with/without BHV_IPF serialization: helm iterations per wall-clock second and per CPU second
 (only the helm's iterations, scheduler and kinematics included in the time), and the share of
 helm loop time spent building functions (the behaviors' `on_run_state`, flags and posts) vs
-solving (sub-domain alignment, packing, C solver). Target: Alpha >= 2,000 iterations/s.
+solving (sub-domain alignment, packing, C solver). Target: Alpha >= 2,000 iterations/s. The
+"engine only" case runs two behaviors that return one precomputed function (one active, one
+idle): what the helm itself costs per iteration, without any function building.
 """
 
 from __future__ import annotations
@@ -21,9 +23,13 @@ import time
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."))
 
+from ivpc.runtime.behavior import Behavior, HelmServices  # noqa: E402
+from ivpc.runtime.coupler import couple  # noqa: E402
 from ivpc.runtime.helm import Helm  # noqa: E402
 from ivpc.runtime.helm_script import Script, ScriptApp, ScriptPost, helm_from_bhv_text, load_helm  # noqa: E402
+from ivpc.runtime.ivpfunction import IvPDomain, IvPFunction  # noqa: E402
 from ivpc.runtime.moosdb import Message, MoosApp, MoosDB, Scheduler  # noqa: E402
+from ivpc.runtime.zaic import PeakComponent, zaic_peak  # noqa: E402
 
 ROOT = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..")
 ALPHA = os.path.join(ROOT, "missions", "alpha", "alpha.moos")
@@ -107,6 +113,31 @@ Behavior = BHV_Timer
 """
 
 
+class Fixed(Behavior):
+    """The engine-overhead case: a behavior returning one precomputed course x speed function."""
+
+    KIND = "BHV_Fixed"
+    DOMAIN_NEEDS = ("course", "speed")
+
+    def __init__(self, helm: HelmServices, domain: IvPDomain) -> None:
+        super().__init__(helm, domain)
+        course = zaic_peak(domain, "course", [PeakComponent(45, 0, 180, 0, 0, 100)], wrap=True)
+        speed = zaic_peak(domain, "speed", [PeakComponent(2, 0, 2, 0, 0, 100)])
+        assert isinstance(course, IvPFunction) and isinstance(speed, IvPFunction)
+        both = couple(course, speed)
+        assert isinstance(both, IvPFunction)
+        self.function = both
+
+    def set_param(self, name: str, value: str) -> str | None:
+        return None
+
+    def on_run_state(self) -> IvPFunction | None:
+        return self.function
+
+
+FIXED = "Behavior = BHV_Fixed\n{\n  name = a\n}\nBehavior = BHV_Fixed\n{\n  name = b\n  condition = X = 1\n}\n"
+
+
 class Kinematics(MoosApp):
     """A toy ownship: heading and speed jump to the helm's decision; position integrates them."""
 
@@ -168,7 +199,10 @@ def build(case: str, post_ipf: bool) -> Helm:
         from ivpc.runtime.helm import DEFAULT_DOMAIN, HelmConfig
 
         config = replace(HelmConfig(domain=DEFAULT_DOMAIN), post_ipf=post_ipf)
-        helm, diags = helm_from_bhv_text(TEN, config, path="<ten>.bhv")
+        if case == "fixed":
+            helm, diags = helm_from_bhv_text(FIXED, config, {"BHV_Fixed": Fixed}, path="<fixed>.bhv")
+        else:
+            helm, diags = helm_from_bhv_text(TEN, config, path="<ten>.bhv")
     if helm is None or any(d.severity.value == "error" for d in diags):
         raise SystemExit(f"cannot build the {case} helm: " + "; ".join(str(d) for d in diags))
     return helm
@@ -180,7 +214,7 @@ def main() -> int:
     args = parser.parse_args()
     print(f"helm benchmark: {args.seconds:.0f} simulated seconds per case, AppTick 4")
     print(f"{'case':<22}{'iters':>7}{'iter/s wall':>13}{'iter/s cpu':>12}{'loop ms':>9}{'build':>8}{'solve':>8}")
-    for case, label in (("alpha", "alpha (2 bhv)"), ("ten", "ten (10 bhv)")):
+    for case, label in (("alpha", "alpha (2 bhv)"), ("ten", "ten (10 bhv)"), ("fixed", "engine only")):
         for post_ipf in (True, False):
             result = measure(build(case, post_ipf), args.seconds)
             name = f"{label}{'' if post_ipf else ' no-IPF'}"
