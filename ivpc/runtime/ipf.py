@@ -79,8 +79,10 @@ IPP_SHAPE_MISMATCH = Code(
     "IvP function not over the problem domain",
     doc="""\
 ## What it detects
-An `ipf` line of a `.ipp` file whose function domain has other variables or other grid sizes than
-the file's `domain` line, or a file with no `domain` line.
+An `ipf` line of a `.ipp` file whose function domain has another number of variables or other grid
+sizes than the file's `domain` line (an error), or the same grid under other variable names (a
+warning: the variables are matched by position, as upstream does), or a file with no `domain`
+line.
 
 ## Why it matters
 The problem reader never aligns functions: the solver searches the first function's grid and the
@@ -521,16 +523,24 @@ def parse_ipp(text: str, file: str = "<ipp>", *, exact_numbers: bool = False) ->
                                               hint="add e.g. 'domain = course,0,359,360:speed,0,4,21'"))
     else:
         for fn, span in zip(functions, spans, strict=True):
-            same_shape = fn.domain.names == domain.names and all(
+            related = () if domain_span is None else (Related(span=domain_span, message="the problem domain"),)
+            same_grid = fn.domain.size == domain.size and all(
                 a.points == b.points for a, b in zip(fn.domain.vars, domain.vars, strict=True)
             )
-            if not same_shape:
-                shape = ", ".join(f"{v.name}[{v.points}]" for v in fn.domain.vars)
-                want = ", ".join(f"{v.name}[{v.points}]" for v in domain.vars)
+            shape = ", ".join(f"{v.name}[{v.points}]" for v in fn.domain.vars)
+            want = ", ".join(f"{v.name}[{v.points}]" for v in domain.vars)
+            if not same_grid:
                 diagnostics.append(IPP_SHAPE_MISMATCH(
                     f"function over ({shape}) in a problem over ({want})", span,
                     hint="expand every function to the full problem domain, in the domain's variable order",
-                    related=() if domain_span is None else (Related(span=domain_span, message="the problem domain"),),
+                    related=related,
+                ))
+            elif fn.domain.names != domain.names:
+                # Upstream solves by position (the domain line only names and scales the result).
+                diagnostics.append(IPP_SHAPE_MISMATCH(
+                    f"function variables ({shape}) are named differently from the problem domain ({want}); "
+                    "they are matched by position", span, severity=Severity.WARNING,
+                    hint="use the domain's variable names, in its order", related=related,
                 ))
     if any(d.severity is Severity.ERROR for d in diagnostics) or domain is None:
         return IppRead(None, diagnostics)

@@ -252,3 +252,10 @@ def test_degree_zero_pieces_carry_one_constant() -> None:
     assert encode_ipf(fn) == text
     result = Solver(SPEED, [fn]).solve()
     assert result.index == (9,) and result.value == 15.0  # weight 2 * 7.5; ties -> greatest index
+
+
+def test_differently_named_function_variables_are_matched_by_position() -> None:
+    read = parse_ipp("domain = x,0,9,10\nipf = H,0,,1,1,1,1,D,course;0;9;10,G,9,F,0,9,1.,0\n", "n.ipp")
+    assert read.problem is not None
+    assert [(d.code, d.severity.value) for d in read.diagnostics] == [("R803", "warning")]
+    assert Solver(read.problem.domain, read.problem.functions).solve().point == (9.0,)
