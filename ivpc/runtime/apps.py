@@ -299,10 +299,18 @@ def _reporter(block: ProcessConfig, community: str, rng: random.Random, /, *,
     return build_node_reporter(block, community, rng, origin=origin)
 
 
+def _timer(block: ProcessConfig, community: str, rng: random.Random, /, *,
+           origin: GeoOrigin | None = None) -> MoosApp | list[ConfigProblem]:
+    from ivpc.runtime.timer_script import build_timer_script
+
+    return build_timer_script(block, community, rng, origin=origin)
+
+
 APPS: tuple[AppEntry, ...] = (
     AppEntry("uSimMarine", ("uSimMarineV22", "uSimMarineV23"), _sim, "marine vehicle simulator"),
     AppEntry("pMarinePID", ("pMarinePIDV22",), _pid, "PID controller"),
     AppEntry("pNodeReporter", (), _reporter, "NODE_REPORT_LOCAL publisher"),
+    AppEntry("uTimerScript", (), _timer, "timed event script"),
 )
 
 
