@@ -462,6 +462,10 @@ class ContactMixin(ParamTableMixin):
         if not self.contact_name:
             self._no_contact("no contact name is set")
             return None
+        if getattr(self, "registered_contact", "") != self.contact_name:
+            # The contact may have been named by an update after the helm read info_vars().
+            self.add_info_vars(*self.contact_info_vars())
+            self.registered_contact = self.contact_name
         state = self.contact(self.contact_name)
         if state is None:
             self._no_contact(f"no contact info for {self.contact_name}")

@@ -121,3 +121,45 @@ Behavior = BHV_Loiter
     result = run(loiter, [nav(0, 50, -150)], 2.0)
     assert helm_values(result, "LOITER_MODE")[-1] == "acquiring_external"
     assert helm_values(result, "DESIRED_SPEED")[-1] == pytest.approx(1.2)
+
+
+def test_perpetual_waypoint_goes_round_again_posting_endflags_each_time() -> None:
+    text = WAYPT.replace("  updates = WPT_UPDATES\n", "  perpetual = true\n")
+    posts = [nav(0, 0, 0), nav(2, 0, 98), nav(4, 99, 100), nav(6, 0, 98), nav(8, 99, 100)]
+    result = run(text, posts, 10.0)
+    assert helm_values(result, "RETURN") == ["true", "true"]
+    assert helm_values(result, "LAP") == ["done", "done"]
+    assert not any("death" in str(v) for v in helm_values(result, "IVPHELM_LIFE_EVENT"))
+
+
+def test_spawned_avoid_collision_acts_then_completes_when_the_contact_is_far() -> None:
+    text = WAYPT + """
+Behavior = BHV_AvoidCollision
+{
+  name = avd_
+  pwt = 200
+  templating = spawn
+  updates = CONTACT_INFO
+  contact = to-be-set
+  pwt_inner_dist = 20
+  pwt_outer_dist = 50
+  completed_dist = 75
+  endflag = CONTACT_RESOLVED = $[CONTACT]
+}
+"""
+    # henry reports every half second: 30 m ahead until t=4, then 400 m away
+    contact = [{"t": t / 2, "var": f"HENRY_NAV_{k}", "value": v} for t in range(12) for k, v in
+               (("X", 0.0), ("Y", 30.0 if t < 8 else 400.0), ("HEADING", 180.0), ("SPEED", 0.0), ("UTC", t / 2))]
+    spawn = [{"t": 1, "var": "CONTACT_INFO", "value": "name=avd_henry # contact=henry"}]
+    result = run(text, [nav(0, 0, 0, 2.0)] + contact + spawn, 6.0)
+    events = [str(v) for v in helm_values(result, "IVPHELM_LIFE_EVENT")]
+    assert any("spawn" in e and "avd_henry" in e for e in events)
+    assert any("death" in e and "avd_henry" in e for e in events)
+    assert helm_values(result, "CONTACT_RESOLVED") == ["henry"]
+    # While henry is 30 m ahead the avoidance outweighs the waypoint: turn away or stop short.
+    early = [(m.time, m.var, float(m.value)) for m in result.messages
+             if m.var in ("DESIRED_HEADING", "DESIRED_SPEED") and 1.5 <= m.time < 4]
+    headings = [v for _, var, v in early if var == "DESIRED_HEADING"]
+    speeds = [v for _, var, v in early if var == "DESIRED_SPEED"]
+    assert headings and all(20 <= h <= 340 or s < 1.0 for h, s in zip(headings, speeds, strict=True))
+    assert helm_values(result, "DESIRED_SPEED")[-1] == pytest.approx(2.0)  # back on the survey
