@@ -95,3 +95,21 @@ def test_usage_errors_exit_2(tmp_path: Path) -> None:
     bhv.write_text("Behavior = BHV_ConstantSpeed\n{\n  name = cs\n  speed = 1\n}\n")
     assert main(["helm", str(bhv), "--nav", "1,2"]) == 2
     assert main(["helm", str(bhv), "--domain", "speed:0"]) == 2
+
+
+def test_a_parse_error_is_rendered_with_its_location(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    bhv = tmp_path / "perr.bhv"
+    bhv.write_text("Behavior = BHV_ConstantSpeed\n{\n  name = cs\n  condition = (A=1) and B=2\n}\n")
+    assert main(["helm", str(bhv)]) == 1
+    err = capsys.readouterr().err
+    assert "perr.bhv:4:" in err and "P100" in err and "Traceback" not in err
+
+
+def test_the_runtime_does_not_import_the_checker() -> None:
+    import subprocess
+    import sys
+
+    code = ("import sys, ivpc.runtime.helm, ivpc.runtime.helm_script, ivpc.runtime.moosdb; "
+            "print([m for m in sys.modules if m.startswith('ivpc.checker')])")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True, cwd=ROOT)
+    assert out.stdout.strip() == "[]"
