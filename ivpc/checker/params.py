@@ -194,6 +194,13 @@ S041 = Code("S041", Severity.WARNING, "setting-has-no-effect", _doc(
     "The user configured behavior that never happens.",
     "capture_radius = 10\nslip_radius = 5   // S041",
     "Use the relation given in the hint (e.g. slip_radius about 2 x capture_radius)."))
+S042 = Code("S042", Severity.WARNING, "respawn-loop", _doc(
+    "A contact behavior spawned by pBasicContactMgr alerts whose `completed_dist` is not larger than the "
+    "manager's ALERT_RANGE (default 1000 m; the behavior's default completed_dist is 500 m).",
+    "The behavior completes and dies while the contact is still inside the alert range, and the next alert "
+    "spawns it again at once (seed L7440-7456).",
+    "// pBasicContactMgr: ALERT_RANGE = 55\nBehavior = BHV_AvoidCollision\n{\n  completed_dist = 50   // S042\n}",
+    "Make completed_dist larger than ALERT_RANGE (Berta uses 75 against 55)."))
 S100 = Code("S100", Severity.WARNING, "unknown-app-parameter", _doc(
     "A parameter a modelled app does not know (an error for pHelmIvP, which refuses to run with it).",
     "The app ignores it and reports `Unhandled config line` in its appcast; pHelmIvP goes MALCONFIG.",
@@ -209,6 +216,13 @@ S110 = Code("S110", Severity.ERROR, "missing-global", _doc(
     "Processes cannot find the MOOSDB, and the helm has no ownship name.",
     "// S110: no Community = alpha",
     "Add the global at the top of the .moos file."))
+
+S111 = Code("S111", Severity.WARNING, "missing-datum", _doc(
+    "A mission that runs pNodeReporter without the LatOrigin/LongOrigin globals.",
+    "pNodeReporter needs the datum to fill LAT/LON in NODE_REPORT (seed-platform.md §11.4); uSimMarine "
+    "publishes no NAV_LAT/NAV_LONG without it.",
+    "Community = alpha\n// S111: no LatOrigin / LongOrigin",
+    "Add `LatOrigin = 43.825300` and `LongOrigin = -70.330400` (or your area's datum)."))
 
 _REASON_CODES: dict[str, Code] = {
     "number": S010, "integer": S011, "bool": S012, "enum": S013, "range": S014, "flag": S015, "var": S016,
@@ -430,26 +444,96 @@ class _BhvRuleInput(Protocol):
 
 
 def check_behavior_blocks(inp: _BhvRuleInput) -> list[Diagnostic]:
-    """Every `Behavior = ...` block of a .bhv file against its schema."""
+    """Every `Behavior = ...` block of a .bhv file against its schema, and, when the .bhv is checked
+    as part of a mission, its contact behaviors against the mission's contact manager."""
     out: list[Diagnostic] = []
     for behavior in inp.bhv.behaviors:
         out += check_behavior_params(behavior.type, behavior.params, span=behavior.span, unknown_values=inp.unknown)
+    context = getattr(inp, "context", None)
+    moos = getattr(context, "moos", None)
+    if isinstance(moos, MoosFile):
+        out += check_respawn_loops(inp.bhv, moos, inp.unknown)
     return out
+
+
+def _last_value(params: Sequence[Param], name: str, unknown: Callable[[Param], bool]) -> str | None:
+    """The value the tool uses for `name` (the last line wins); None when absent or unexpanded."""
+    found = [p for p in params if p.name.strip().lower().removeprefix("_") == name.lower()]
+    if not found or unknown(found[-1]):
+        return None
+    return found[-1].value.strip()
+
+
+def check_respawn_loops(bhv: BehaviorFile, moos: MoosFile, unknown: Callable[[Param], bool]) -> list[Diagnostic]:
+    """S042: spawned contact behaviors whose completed_dist lies inside the alert range."""
+    manager = next((b for b in moos.blocks if b.app.strip().lower() == "pbasiccontactmgr"), None)
+    if manager is None:
+        return []
+    alert_text = _last_value(manager.params, "ALERT_RANGE", unknown)
+    if alert_text is None and any(p.name.strip().lower() == "alert_range" for p in manager.params):
+        return []
+    alert_range = parse_behavior_number(alert_text or "1000")
+    alert_vars = set()
+    for param in manager.params:
+        if param.name.strip().lower() == "alert" and not unknown(param):
+            for part in param.value.split(","):
+                key, _, value = part.partition("=")
+                if key.strip().lower() == "var":
+                    alert_vars.add(value.strip())
+    out: list[Diagnostic] = []
+    for behavior in bhv.behaviors:
+        schema = BEHAVIOR_SCHEMAS.get(behavior.type)
+        if schema is None or schema.lookup("completed_dist") is None:
+            continue
+        updates = _last_value(behavior.params, "updates", unknown)
+        if updates is None or updates not in alert_vars:
+            continue
+        done_text = _last_value(behavior.params, "completed_dist", unknown)
+        done = parse_behavior_number(done_text or "500")
+        if alert_range is None or done is None or done > alert_range:
+            continue
+        anchor = next((p for p in reversed(behavior.params) if p.name.strip().lower() == "completed_dist"), None)
+        shown = f"{done:g}" + ("" if done_text else ", the default")
+        out.append(S042(
+            f"{behavior.type} `{behavior.name or '?'}` is spawned by pBasicContactMgr alerts on {updates}, but its "
+            f"completed_dist ({shown}) is not larger than ALERT_RANGE ({alert_range:g}): it dies inside the alert "
+            f"range and is spawned again at once",
+            anchor.span if anchor else behavior.span,
+            hint=f"set completed_dist above {alert_range:g}",
+            related=(Related(span=manager.span, message="the contact manager"),),
+        ))
+    return out
+
+
+def parse_behavior_number(text: str) -> float | None:
+    from ivpc.ir.values import Parsed, parse_number
+
+    number = parse_number(text)
+    return number.value if isinstance(number, Parsed) else None
 
 
 def check_moos_blocks(moos: MoosFile, _config: object, unknown: Callable[[Param], bool]) -> list[Diagnostic]:
     """The globals and every ProcessConfig block of a .moos file.
 
     Missing behavior files are reported by the loader (P017), so base_dir is not passed here.
-    Included plug_*.moos fragments and files without any ProcessConfig block are not missions on
-    their own, so the mandatory globals are only required of the others.
+    Only a file that looks like a mission (it has an ANTLER block or any of the mandatory globals)
+    must have all the mandatory globals: plug_*.moos fragments and an app's example config snippet
+    are not missions on their own.
     """
     name = os.path.basename(moos.path).lower()
-    require = bool(moos.blocks) and not name.startswith("plug")
+    mandatory = {"serverhost", "serverport", "community"}
+    has_antler = any(b.app.strip().lower() == "antler" for b in moos.blocks)
+    has_global = any(g.name.strip().lower() in mandatory for g in moos.globals)
+    require = not name.startswith("plug") and (has_antler or has_global)
     out = check_globals(moos.globals, span=moos.blocks[0].span if moos.blocks else None, unknown_values=unknown,
                         require=require)
     for config in moos.blocks:
         out += check_app_params(config.app, config.params, span=config.span, base_dir=None, unknown_values=unknown)
+    reporter = next((b for b in moos.blocks if b.app.strip().lower() == "pnodereporter"), None)
+    names = {g.name.strip().lower() for g in moos.globals}
+    if require and reporter is not None and not {"latorigin", "longorigin"} <= names:
+        out.append(S111("the mission runs pNodeReporter but has no LatOrigin/LongOrigin globals", reporter.span,
+                        hint="add the LatOrigin and LongOrigin globals (the local datum)"))
     return out
 
 

@@ -678,3 +678,71 @@ def test_unknown_helm_parameter_is_an_error_because_the_helm_goes_malconfig() ->
     [diag] = check_app("pHelmIvP", "Domain = course:0:359:360\nSTART_ENAGED = true")
     assert (diag.code, diag.severity) == ("S100", Severity.ERROR)
     assert "MALCONFIG" in diag.message and diag.hint == "did you mean `START_ENGAGED`?"
+
+
+def _mission(bhv_text: str, moos_text: str) -> tuple[object, object]:
+    from ivpc.grammar.bhv_parser import parse_bhv
+    from ivpc.grammar.moos_parser import parse_moos
+
+    bhv, _ = parse_bhv(bhv_text, path="m.bhv")
+    moos, _ = parse_moos(moos_text, path="m.moos")
+    return bhv, moos
+
+
+_TEMPLATE = """Behavior = BHV_AvoidCollision
+{
+  name = avd_
+  templating = spawn
+  updates = CONTACT_INFO
+  contact = to-be-set
+  pwt_outer_dist = 50
+  pwt_inner_dist = 20
+COMPLETED
+}
+"""
+_MANAGER = """ServerHost = localhost
+ServerPort = 9000
+Community = alpha
+LatOrigin = 43.8253
+LongOrigin = -70.3304
+
+ProcessConfig = pBasicContactMgr
+{
+  ALERT = var=CONTACT_INFO, val="name=avd_$[VNAME] # contact=$[VNAME]"
+RANGE
+}
+"""
+
+
+def test_spawned_contact_behaviors_must_complete_outside_the_alert_range() -> None:
+    from types import SimpleNamespace
+
+    from ivpc.checker.params import BHV_RULES
+
+    [rule] = BHV_RULES
+    unknown = lambda p: False  # noqa: E731
+
+    def run(completed: str, alert: str) -> list[Diagnostic]:
+        bhv, moos = _mission(_TEMPLATE.replace("COMPLETED", completed), _MANAGER.replace("RANGE", alert))
+        return [d for d in rule(SimpleNamespace(bhv=bhv, unknown=unknown, context=SimpleNamespace(moos=moos)))]
+
+    assert run("  completed_dist = 75", "  ALERT_RANGE = 55") == []  # Berta, L7440-7456
+    [diag] = run("  completed_dist = 50", "  ALERT_RANGE = 55")
+    assert (diag.code, diag.span.line if diag.span else 0) == ("S042", 9)
+    [default] = run("", "")  # completed_dist 500 against ALERT_RANGE 1000
+    assert default.code == "S042" and "500, the default" in default.message
+    bhv, _ = _mission(_TEMPLATE.replace("COMPLETED", ""), "")
+    assert list(rule(SimpleNamespace(bhv=bhv, unknown=unknown, context=None))) == []
+
+
+def test_node_reporter_needs_the_datum() -> None:
+    from ivpc.checker.params import MOOS_RULES
+    from ivpc.grammar.moos_parser import parse_moos
+
+    [moos_rule] = MOOS_RULES
+    base = "ServerHost = localhost\nServerPort = 9000\nCommunity = alpha\n"
+    block = "\nProcessConfig = pNodeReporter\n{\n  PLATFORM_TYPE = KAYAK\n}\n"
+    moos, _ = parse_moos(base + block, path="alpha.moos")
+    assert [d.code for d in moos_rule(moos, None, lambda p: False)] == ["S111"]
+    moos, _ = parse_moos(base + "LatOrigin = 43.8\nLongOrigin = -70.3\n" + block, path="alpha.moos")
+    assert list(moos_rule(moos, None, lambda p: False)) == []

@@ -9,7 +9,7 @@ from pathlib import Path
 
 from conftest import shared_path
 
-from ivpc.checker.params import check_app_params, check_behavior_params, check_globals
+from ivpc.checker.params import MOOS_RULES, check_behavior_params
 from ivpc.checker.schemas.behaviors import BEHAVIOR_SCHEMAS
 from ivpc.diagnostics import Diagnostic
 from ivpc.grammar.load import load_file
@@ -27,11 +27,10 @@ def _check_file(path: Path) -> list[Diagnostic]:
         for behavior in loaded.behaviors:
             out += check_behavior_params(behavior.type, behavior.params, span=behavior.span, unknown_values=_unexpanded)
     elif isinstance(loaded, MoosFile):
-        # plug_*.moos files are fragments, so the mandatory globals are not required per file.
-        out += check_globals(loaded.globals, span=None, unknown_values=_unexpanded, require=False)
-        for config in loaded.blocks:
-            out += check_app_params(config.app, config.params, span=config.span, base_dir=None,
-                                    unknown_values=_unexpanded)
+        # The engine's entry point: globals are required of mission-like files only (not of
+        # plug_*.moos fragments or an app's example config snippet).
+        [moos_rule] = MOOS_RULES
+        out += moos_rule(loaded, None, _unexpanded)
     return out
 
 
