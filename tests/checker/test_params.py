@@ -746,3 +746,11 @@ def test_node_reporter_needs_the_datum() -> None:
     assert [d.code for d in moos_rule(moos, None, lambda p: False)] == ["S111"]
     moos, _ = parse_moos(base + "LatOrigin = 43.8\nLongOrigin = -70.3\n" + block, path="alpha.moos")
     assert list(moos_rule(moos, None, lambda p: False)) == []
+
+
+def test_timer_script_random_variables() -> None:
+    good = "RANDVAR = varname=ANG, min=0, max=359, key=at_reset\nRAND_VAR = varname=MAG, min=0.5, max=1.5"
+    assert check_app("uTimerScript", good) == []
+    assert [d.code for d in check_app("uTimerScript", "RANDVAR = varname=ANG, min=359, max=0")] == ["S018"]
+    assert [d.code for d in check_app("uTimerScript", "RANDVAR = varname=ANG, min=0, max=1, key=sometimes")] == ["S013"]
+    assert [d.code for d in check_app("uTimerScript", "RANDVAR = EXAMPLE_VAR")] == ["S018"]

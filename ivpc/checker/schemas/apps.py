@@ -133,6 +133,33 @@ def _split_quoted(text: str) -> list[str]:
     return parts
 
 
+def _parse_randvar(text: str) -> ParseResult[object]:
+    """uTimerScript `RAND_VAR = varname=<M>, min=<lo>, max=<hi>, key=at_start|at_reset|at_post` (L9782-9797)."""
+    fields: dict[str, str] = {}
+    for part in _split_quoted(text):
+        key, eq, value = part.partition("=")
+        if part and not eq:
+            return Invalid(f"`{part}` in the random variable is not `key=value`", "list",
+                           hint="write `varname=ANG, min=0, max=359, key=at_reset`")
+        if eq:
+            fields[key.strip().lower()] = value.strip()
+    for key in ("varname", "min", "max"):
+        if key not in fields:
+            return Invalid(f"the random variable has no `{key}=`", "list",
+                           hint="write `varname=ANG, min=0, max=359, key=at_reset`")
+    low, high = values.parse_number(fields["min"]), values.parse_number(fields["max"])
+    if isinstance(low, Invalid) or isinstance(high, Invalid):
+        return Invalid("the random variable's min and max must be numbers", "list", hint="e.g. `min=0, max=359`")
+    if low.value > high.value:
+        return Invalid(f"the random variable's min ({fields['min']}) is above its max ({fields['max']})", "order",
+                       hint="swap min and max")
+    if "key" in fields:
+        when = values.parse_enum(fields["key"], ("at_start", "at_reset", "at_post"))
+        if isinstance(when, Invalid):
+            return Invalid(f"random variable `key={fields['key']}`: {when.message}", "enum", hint=when.hint)
+    return Parsed(fields)
+
+
 def _parse_alert(text: str) -> ParseResult[object]:
     """pBasicContactMgr `ALERT = var=<VAR>, val=<content>` (seed L10213-10225, L10403-10408)."""
     fields: dict[str, str] = {}
@@ -344,7 +371,7 @@ TIMER_SCRIPT = _app(
         P("DELAY_RESET", _time_or_range(), "Delay added after each reset.", "L10159", aliases=("DELAY_RESTART",)),
         P("TIME_WARP", _time_or_range(positive_only=True), "Script time multiplier, or a random range.",
           "L9828-9843", default="1"),
-        P("RAND_VAR", Text("`varname=<M>, min=<lo>, max=<hi>, key=at_start|at_reset|at_post`"),
+        P("RAND_VAR", Custom(_parse_randvar, "`varname=<M>, min=<lo>, max=<hi>, key=at_start|at_reset|at_post`"),
           "A random macro variable.", "L9782-9797", aliases=("RANDVAR",), repeatable=True),
         P("SCRIPT_NAME", Text(), "Name in the status.", "L9420", default="unnamed"),
         P("STATUS_VAR", VarName(), "Status variable.", "", default="UTS_STATUS"),
