@@ -306,11 +306,19 @@ def _timer(block: ProcessConfig, community: str, rng: random.Random, /, *,
     return build_timer_script(block, community, rng, origin=origin)
 
 
+def _contacts(block: ProcessConfig, community: str, rng: random.Random, /, *,
+              origin: GeoOrigin | None = None) -> MoosApp | list[ConfigProblem]:
+    from ivpc.runtime.contact_mgr import build_contact_mgr
+
+    return build_contact_mgr(block, community, rng, origin=origin)
+
+
 APPS: tuple[AppEntry, ...] = (
     AppEntry("uSimMarine", ("uSimMarineV22", "uSimMarineV23"), _sim, "marine vehicle simulator"),
     AppEntry("pMarinePID", ("pMarinePIDV22",), _pid, "PID controller"),
     AppEntry("pNodeReporter", (), _reporter, "NODE_REPORT_LOCAL publisher"),
     AppEntry("uTimerScript", (), _timer, "timed event script"),
+    AppEntry("pBasicContactMgr", (), _contacts, "contact manager and alerts"),
 )
 
 
