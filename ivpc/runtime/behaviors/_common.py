@@ -102,7 +102,7 @@ def point_spec(x: float, y: float, label: str, active: bool = True) -> str:
 
 
 def _bad(name: str, problem: Invalid) -> str:
-    return f"{name}: {problem.message}"
+    return f"`{name}`: {problem.message}"
 
 
 def _ignore(_value: object) -> None:
@@ -186,7 +186,7 @@ def text_setter(name: str, assign: Callable[[str], None], *, allow_empty: bool =
     def setter(text: str) -> str | None:
         raw = values.strip_quotes(text)
         if not raw and not allow_empty:
-            return f"{name}: missing value"
+            return f"`{name}`: missing value"
         assign(raw)
         return None
 

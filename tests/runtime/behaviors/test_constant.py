@@ -49,7 +49,7 @@ def test_constant_behaviors_default_to_zero_duration() -> None:
 
 def test_bad_summitdelta_rejected_with_range(make) -> None:
     bhv, _ = make(ConstantSpeed)
-    assert bhv.set_param("summitdelta", "150") == "summitdelta: 150 is out of range: allowed [0, 100]"
+    assert bhv.set_param("summitdelta", "150") == "`summitdelta`: 150 is out of range: allowed [0, 100]"
     assert bhv.set_param("peakwidth", "-1") is not None
 
 

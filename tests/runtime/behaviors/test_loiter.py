@@ -140,7 +140,7 @@ def test_present_position_center_assign(make) -> None:
 def test_concave_polygon_rejected(make) -> None:
     bhv, _ = make(Loiter)
     problem = bhv.set_param("polygon", "0,0:50,20:100,0:100,100:0,100")
-    assert problem is not None and problem.startswith("polygon: ") and "convex" in problem
+    assert problem is not None and problem.startswith("`polygon`: ") and "convex" in problem
 
 
 def test_post_suffix_and_report(make) -> None:

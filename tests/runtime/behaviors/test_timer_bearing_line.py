@@ -38,7 +38,7 @@ def test_bearing_line_update_changes_length(make) -> None:
     assert bhv.set_param("line_pct", "25") is None
     helm.nav(0, 0)
     assert str(helm.step(bhv).last("VIEW_SEGLIST")).startswith("0,0:-1.25,-39.5:")
-    assert bhv.set_param("line_pct", "140") == "line_pct: 140 is out of range: allowed [0, 100]"
+    assert bhv.set_param("line_pct", "140") == "`line_pct`: 140 is out of range: allowed [0, 100]"
 
 
 def test_bearing_line_erased_when_idle(make) -> None:

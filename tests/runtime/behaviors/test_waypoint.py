@@ -140,7 +140,7 @@ def test_post_suffix_renames_status_variables(make) -> None:
 
 def test_bad_values_give_the_checker_message(make) -> None:
     bhv, _ = make(Waypoint, {"points": PTS})
-    assert bhv.set_param("speed", "fast") == "speed: `fast` is not a number"
+    assert bhv.set_param("speed", "fast") == "`speed`: `fast` is not a number"
     assert bhv.set_param("repeat", "-2") is not None
     assert bhv.set_param("order", "backwards") is not None
     assert bhv.set_param("points", "1,2:3") is not None
