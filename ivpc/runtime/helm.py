@@ -314,6 +314,8 @@ class _Slot:
     upd_ok: int = 0
     upd_total: int = 0
     last_update: str | None = None
+    # The template name a spawned behavior's name was prefixed with (so `name=<short>` reaches it).
+    spawn_prefix: str = ""
     ipf: IvPFunction | None = None
     pieces: int = 0
     started: bool = False
@@ -1040,7 +1042,7 @@ class Helm(MoosApp):
                 self._queue_post(None, "BHV_WARNING", f"Faulty update for behavior: {slot.name}. {pairs.message}", "", True)
                 continue
             named = [v for k, v in pairs.value if normalize_behavior_key(k) in ("name", "descriptor")]
-            if named and strip_quotes(named[-1]) != slot.name:
+            if named and strip_quotes(named[-1]) not in (slot.name, slot.name[len(slot.spawn_prefix):]):
                 continue  # routed to another behavior (or a spawn)
             slot.last_update = update
             slot.upd_total += 1
@@ -1095,6 +1097,8 @@ class Helm(MoosApp):
             return
         slot.seed = update
         slot.last_update = update
+        if name != update_short_name(pairs):
+            slot.spawn_prefix = template.prefix
         self._template_spawns[template.prefix] = self._template_spawns.get(template.prefix, 0) + 1
         self.spawn_count += 1
         self._add_slot(slot)
@@ -1259,6 +1263,12 @@ class Helm(MoosApp):
 
 
 # ------------------------------------------------------------------------------------ helpers
+
+
+def update_short_name(pairs: tuple[tuple[str, str], ...]) -> str:
+    """The `name=` value of an update, as written (the last one wins)."""
+    named = [v for k, v in pairs if normalize_behavior_key(k) in ("name", "descriptor")]
+    return strip_quotes(named[-1]) if named else ""
 
 
 def desired_name(var: str) -> str:

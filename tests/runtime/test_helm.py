@@ -940,3 +940,16 @@ Behavior = BHV_Cycler
     assert posts_of(result, "CYCLED") == [(1.5, "yes"), (1.75, "yes")]  # repeatable, like all flags
     assert posts_of(result, "WPT_HIT") == [(1.5, "true"), (1.75, "true")]
     assert posts_of(result, "CYCLE_COUNT") == []
+
+
+def test_a_spawned_name_gets_the_template_prefix_and_short_name_updates_still_reach_it() -> None:
+    """Today's helm prefixes a spawn name with the template's name unless it already starts with it."""
+    script = NAV + ENGAGE + [
+        {"t": 2.0, "var": "CONTACT_INFO", "value": "name=gilda # contact=gilda"},
+        {"t": 3.0, "var": "CONTACT_INFO", "value": "name=gilda # status=updated"},
+        {"t": 3.5, "var": "CONTACT_INFO", "value": "name=gilda # contact=again"},
+    ]
+    helm, result = run(BERTA, script, 4.0)
+    assert [e["bname"] for e in life_events(result) if e["event"] == "spawn"] == ["transit", "avdgilda"]
+    assert [v for _, v in posts_of(result, "STEER_STATUS")] == ["contact=gilda", "updated", "contact=again"]
+    assert sorted(s.name for s in helm.slots) == ["avdgilda", "transit"]
