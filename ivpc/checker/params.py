@@ -264,8 +264,9 @@ def _check_block(
 ) -> list[Diagnostic]:
     out: list[Diagnostic] = []
     first_line: dict[str, ParamT] = {}
+    # The line whose value the tool uses (the last one): cross-parameter findings point at it.
+    last_line: dict[str, ParamT] = {}
     parsed: dict[str, object] = {}
-    unknown_valued: set[str] = set()
     for param in params:
         raw_name = param.name.strip()
         spec = schema.lookup(raw_name.removeprefix("_"))
@@ -285,21 +286,20 @@ def _check_block(
                             related=(Related(span=earlier.span, message="first set here"),),
                             data={"parameter": spec.name}))
         first_line.setdefault(spec.name, param)
+        last_line[spec.name] = param
         if isinstance(spec.kind, ConditionText):
             continue
         if unknown_values(param):
-            unknown_valued.add(spec.name)
+            # Configured but not knowable: no default stands in for it, so no constraint judges it.
             parsed.pop(spec.name, None)
             continue
         result = spec.kind.parse(param.value)
         if isinstance(result, Invalid):
             out.append(_value_diagnostic(param, spec, result, where))
-            unknown_valued.add(spec.name)
             parsed.pop(spec.name, None)
             if result.warning_only:
                 parsed[spec.name] = param.value.strip()
             continue
-        unknown_valued.discard(spec.name)
         parsed[spec.name] = result.value
         if isinstance(spec.kind, FileRef) and base_dir is not None:
             path = os.path.join(base_dir, param.value.strip())
@@ -323,7 +323,7 @@ def _check_block(
         message = constraint.check(values, configured)
         if message is None:
             continue
-        anchor = first_line.get(constraint.anchor)
+        anchor = last_line.get(constraint.anchor)
         code = _CONSTRAINT_CODES.get(constraint.kind, S031)
         out.append(code(f"{where}: {message}", anchor.span if anchor else span, hint=constraint.hint,
                         severity=_severity(constraint.severity)))
