@@ -190,7 +190,8 @@ S040 = Code("S040", Severity.ERROR, "parameter-order", _doc(
     "Swap the values or fix the one that is wrong."))
 S041 = Code("S041", Severity.WARNING, "setting-has-no-effect", _doc(
     "A combination of parameters under which one of them has no effect: slip_radius <= capture_radius, "
-    "completed_dist < pwt_outer_dist.",
+    "completed_dist < pwt_outer_dist, `perpetual = false` with repeat > 0, station_pt with "
+    "center_activate = true, ALERT_CPA_RANGE <= ALERT_RANGE.",
     "The user configured behavior that never happens.",
     "capture_radius = 10\nslip_radius = 5   // S041",
     "Use the relation given in the hint (e.g. slip_radius about 2 x capture_radius)."))

@@ -754,3 +754,13 @@ def test_timer_script_random_variables() -> None:
     assert [d.code for d in check_app("uTimerScript", "RANDVAR = varname=ANG, min=359, max=0")] == ["S018"]
     assert [d.code for d in check_app("uTimerScript", "RANDVAR = varname=ANG, min=0, max=1, key=sometimes")] == ["S013"]
     assert [d.code for d in check_app("uTimerScript", "RANDVAR = EXAMPLE_VAR")] == ["S018"]
+
+
+def test_settings_the_behavior_overrides() -> None:
+    text = "points = 0,0:1,1\nrepeat = 2\nperpetual = false"
+    assert codes(check("BHV_Waypoint", text)) == [("S041", 3)]
+    assert check("BHV_Waypoint", text.replace("repeat = 2", "repeat = 0")) == []
+    assert codes(check("BHV_Waypoint", text.replace("repeat = 2", "repeat = forever"))) == [("S041", 3)]
+    keep = "station_pt = 100,250\ncenter_activate = true"
+    assert codes(check("BHV_StationKeep", keep)) == [("S041", 1)]
+    assert check("BHV_StationKeep", keep + "\nupdates = STATION_UPDATES") == []  # on-demand use, L5458-5506

@@ -251,6 +251,29 @@ def station_point() -> Constraint:
                       doc="StationKeep needs `station_pt` or `center_activate = true` (seed L5368-5372).")
 
 
+def repeat_makes_perpetual() -> Constraint:
+    def check(v: Values, configured: frozenset[str]) -> str | None:
+        repeat = v.get("repeat")
+        repeats = repeat == "forever" or (isinstance(repeat, int) and not isinstance(repeat, bool) and repeat > 0)
+        if "perpetual" not in configured or v.get("perpetual") is not False or not repeats:
+            return None
+        return "`perpetual = false` has no effect: `repeat` > 0 makes the behavior perpetual"
+
+    return Constraint("no-effect", check, anchor="perpetual", hint="drop `perpetual = false`, or set repeat = 0",
+                      doc="`repeat` > 0 sets perpetual = true (seed L4425), so `perpetual = false` is ignored.")
+
+
+def station_point_ignored() -> Constraint:
+    def check(v: Values, configured: frozenset[str]) -> str | None:
+        if "station_pt" not in configured or v.get("center_activate") is not True or "updates" in configured:
+            return None
+        return "`station_pt` has no effect: with `center_activate = true` the station is the vehicle's position"
+
+    return Constraint("no-effect", check, anchor="station_pt",
+                      hint="drop station_pt, or set center_activate = false (or switch it through `updates`)",
+                      doc="`center_activate = true` ignores `station_pt` unless updates can switch it (seed L5323-5341).")
+
+
 def rep_repeat() -> Kind:
     return NumberOrToken(("forever",), Integer(NumberRange(low=0.0)))
 
@@ -304,7 +327,8 @@ WAYPOINT = Schema(
     ),
     doc="Visit a list of waypoints in order, optionally following the track-line between them.",
     seed="L4156-4425, L10648-10750",
-    constraints=(slip_vs_capture(), needs_any(("points", "point"), "the behavior has nothing to visit")),
+    constraints=(slip_vs_capture(), needs_any(("points", "point"), "the behavior has nothing to visit"),
+                 repeat_makes_perpetual()),
 )
 
 OPREGION = Schema(
@@ -481,7 +505,7 @@ STATION_KEEP = Schema(
     doc="Hold station at a point, with speed falling with distance.",
     seed="L5291-5507, L11319-11381",
     constraints=(at_most("inner_radius", "outer_radius", "today's helm then sets both radii to the inner value",
-                         severity="warning"), station_point()),
+                         severity="warning"), station_point(), station_point_ignored()),
 )
 
 TIMER = Schema(
