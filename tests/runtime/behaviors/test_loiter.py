@@ -5,6 +5,8 @@ from __future__ import annotations
 import math
 
 import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
 
 from ivpc.runtime.behaviors._common import bearing, project
 from ivpc.runtime.behaviors.loiter import Loiter
@@ -149,3 +151,23 @@ def test_post_suffix_and_report(make) -> None:
     step = helm.step(bhv)
     assert step.last("LOITER_INDEX_FOO") is not None
     assert str(step.last("LOITER_REPORT_FOO")).startswith("index=")
+
+
+@settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+@given(st.integers(3, 12), st.floats(10, 200), st.floats(0, 359), st.floats(1.2, 5.0), st.booleans())
+def test_approach_from_outside_never_cuts_through_the_polygon(make, points, radius, side, away, clockwise) -> None:
+    bhv, helm = make(Loiter, {"polygon": f"format=radial, x=0, y=0, radius={radius}, pts={points}",
+                              "clockwise": "true" if clockwise else "false", "acquire_dist": "1"})
+    start = project(0.0, 0.0, side, radius * away)
+    helm.nav(*start, heading=0)
+    helm.step(bhv)
+    target = bhv.engine.current
+    poly = bhv.polygon()
+    for k in range(1, 20):  # the straight run to the entry vertex stays outside (tangent entry)
+        px = start[0] + (target[0] - start[0]) * k / 20
+        py = start[1] + (target[1] - start[1]) * k / 20
+        assert not poly.contains(px, py) or poly.dist_to_boundary(px, py) < 1e-6 * radius
+    # and the next vertex continues in the chosen direction round the centre
+    after = bhv.engine.points[(bhv.engine.index + 1) % len(bhv.engine.points)]
+    turn = (bearing(0, 0, *after) - bearing(0, 0, *target)) % 360
+    assert (0 < turn < 180) == clockwise

@@ -194,3 +194,14 @@ def test_alternative_speed_and_status_variable_names(make, best) -> None:
     step = helm.step(bhv)
     assert best(step.function)["speed"] == pytest.approx(1.0)
     assert step.last("MY_INDEX") == 0.0 and step.last("WPT_INDEX") is None
+
+
+@settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+@given(st.floats(-300, 300), st.floats(-300, 300), st.floats(0, 359), st.floats(0.2, 3.8))
+def test_preferred_course_is_the_bearing_to_the_waypoint_whatever_the_heading(make, best, x, y, heading, speed) -> None:
+    bhv, helm = make(Waypoint, {"points": "500,500", "speed": f"{speed:.3f}"})
+    helm.nav(x, y, heading=heading)
+    decision = best(helm.step(bhv).function)
+    wanted = math.degrees(math.atan2(500 - x, 500 - y)) % 360
+    assert min(abs(decision["course"] - wanted), 360 - abs(decision["course"] - wanted)) <= 1.0
+    assert decision["speed"] == pytest.approx(speed, abs=0.11)
