@@ -953,3 +953,47 @@ def test_a_spawned_name_gets_the_template_prefix_and_short_name_updates_still_re
     assert [e["bname"] for e in life_events(result) if e["event"] == "spawn"] == ["transit", "avdgilda"]
     assert [v for _, v in posts_of(result, "STEER_STATUS")] == ["contact=gilda", "updated", "contact=again"]
     assert sorted(s.name for s in helm.slots) == ["avdgilda", "transit"]
+
+
+class Scripted(Steer):
+    """Posts, on its k-th running iteration, the k-th value of a class-level plan under two keys."""
+
+    KIND = "BHV_Scripted"
+    plan: ClassVar[list[str]] = []
+
+    def on_run_state(self) -> IvPFunction | None:
+        k = len([c for c in self.calls if c == "run"])
+        self.calls.append("run")
+        if k < len(Scripted.plan):
+            self.post("PLAN", Scripted.plan[k])
+            self.post("PLAN", Scripted.plan[k], key="other")
+        return None
+
+
+@settings(max_examples=40, deadline=None)
+@given(st.lists(st.sampled_from(["a", "b", "c"]), min_size=1, max_size=12), st.sets(st.integers(0, 11), max_size=3))
+def test_duplication_filter_matches_its_oracle(plan: list[str], clears: set[int]) -> None:
+    """Oracle: a post goes out iff its value differs from the last one that went out under the
+    same (behavior, variable, key), the memory being emptied by HELM_MAP_CLEAR (at most every 2 s)."""
+    Scripted.plan = plan
+    helm, diags = helm_from_bhv_text("Behavior = BHV_Scripted\n{\n  name = s\n}\n", None, {"BHV_Scripted": Scripted})
+    assert not diags
+    first = 1.0
+    posts = NAV + ENGAGE + [{"t": first + 0.25 * k, "var": "HELM_MAP_CLEAR", "value": f"c{k}"} for k in sorted(clears)]
+    script, _ = parse_script(posts)
+    assert script is not None
+    result = run_helm(helm, script, first + 0.25 * (len(plan) - 1))
+    expected: list[tuple[float, str]] = []
+    memory: dict[str, str] = {}
+    pending, last_clear = False, None
+    for k, value in enumerate(plan):
+        t = first + 0.25 * k
+        pending = pending or k in clears
+        if pending and (last_clear is None or t - last_clear >= 2.0):
+            memory.clear()
+            pending, last_clear = False, t
+        for key in ("", "other"):
+            if memory.get(key) != value:
+                memory[key] = value
+                expected.append((t, value))
+    assert posts_of(result, "PLAN") == expected
