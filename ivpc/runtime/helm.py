@@ -230,8 +230,8 @@ def helm_config_from_moos(moos: MoosFile, *, report_cpu: bool = False, post_ipf:
                            hint="add e.g. `Domain = course:0:359:360` and `Domain = speed:0:4:21`")]
     values: dict[str, Param] = {}
     for param in block.params:
-        values[param.key] = param  # the last one wins, like the helm's reversed walk reading firsts
-    for param in block.params:
+        # The helm reads its block in reverse file order, each line overwriting the last, so the
+        # first line in the file is the one that sticks.
         values.setdefault(param.key, param)
     kwargs: dict[str, object] = {}
     for keys, attribute in ((("start_engaged", "active_start", "start_in_drive"), "start_engaged"),

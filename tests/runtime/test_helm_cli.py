@@ -113,3 +113,16 @@ def test_the_runtime_does_not_import_the_checker() -> None:
             "print([m for m in sys.modules if m.startswith('ivpc.checker')])")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True, cwd=ROOT)
     assert out.stdout.strip() == "[]"
+
+
+def test_moos_helm_settings_are_read_from_the_phelmivp_block(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    (tmp_path / "m.bhv").write_text("Behavior = BHV_ConstantSpeed\n{\n  name = cs\n  speed = 1\n"
+                                    "  duration = no-time-limit\n}\n")
+    (tmp_path / "m.moos").write_text(
+        "Community = henry\nProcessConfig = pHelmIvP\n{\n  AppTick = 2\n  Behaviors = m.bhv\n"
+        "  Domain = speed:0:4:21\n  START_ENGAGED = true\n  START_ENGAGED = false\n}\n")
+    assert main(["helm", str(tmp_path / "m.moos"), "--nav", "0,0,0,0", "--until", "2",
+                 "--var", "IVPHELM_ENGAGED", "--var", "DESIRED_SPEED"]) == 0
+    posts = _lines(capsys.readouterr().out)
+    assert posts[0]["var"] == "IVPHELM_ENGAGED" and posts[0]["value"] == "ENGAGED"  # the first line sticks
+    assert [p["t"] for p in posts if p["var"] == "DESIRED_SPEED"] == [1.0, 1.5, 2.0]  # AppTick 2
