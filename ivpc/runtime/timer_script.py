@@ -194,6 +194,9 @@ class TimerScript(SimApp):
         self._status_last: float | None = None
         self._pending_reset = False
         self._forward: list[float] = []
+        # A reset starts the script clock at the current tick: the time since the previous tick
+        # belongs to the old pass.
+        self._reset_this_tick = False
         for rv in config.random_vars:
             self._draw(rv)
         self._draw_pass(first=True)
@@ -281,6 +284,7 @@ class TimerScript(SimApp):
                 self._draw(rv)
         self._draw_pass(first=False)
         self._status_due = True
+        self._reset_this_tick = True
         return True
 
     def _conditions_hold(self) -> bool:
@@ -291,6 +295,7 @@ class TimerScript(SimApp):
         dt = 0.0 if self._last_time is None else max(0.0, now - self._last_time)
         self._last_time = now
         cfg, st = self.config, self.state
+        self._reset_this_tick = False
         if self._pending_reset:
             self._pending_reset = False
             self.reset()
@@ -305,7 +310,8 @@ class TimerScript(SimApp):
         self._conditions_ok = ok
         running = not self.paused and (ok or self._atomic_in_progress)
         if running:
-            st.elapsed += dt * st.warp
+            if not self._reset_this_tick:
+                st.elapsed += dt * st.warp
             for amount in self._forward:
                 if amount > 0:
                     st.elapsed += amount

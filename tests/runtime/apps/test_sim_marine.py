@@ -6,6 +6,8 @@ import math
 
 import pytest
 from app_helpers import build, problems_of
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from ivpc.runtime.moosdb import MoosApp, Scheduler
 from ivpc.runtime.sim_marine import SimMarine, ThrustMap
@@ -237,3 +239,44 @@ def test_bad_values_are_reported_and_defaults_kept() -> None:
     first = problems[0]
     assert first.param is not None and first.diagnostic().span is not None
     assert first.diagnostic().span.line == 3  # type: ignore[union-attr]
+
+
+@settings(max_examples=40, deadline=None)
+@given(heading=st.floats(0, 359.9), thrust=st.floats(1, 100), tick=st.sampled_from([4.0, 10.0, 20.0]),
+       steps=st.integers(1, 60))
+def test_straight_run_matches_the_closed_form(heading: float, thrust: float, tick: float, steps: int) -> None:
+    """No rudder, no limits: the stored speed halves its gap to the target each step, and the
+    vehicle moves along its heading by the sum of the step speeds."""
+    sched = Scheduler()
+    sched.add(Actuator({"DESIRED_THRUST": thrust}, tick=tick))
+    sched.add(build("uSimMarine", f"AppTick = {tick}\nPREFIX = NAV\nSTART_HEADING = {heading!r}"))
+    sched.run_until(steps / tick)
+    target, dt = thrust / 20.0, 1.0 / tick
+    speed = distance = 0.0
+    for _ in range(steps):
+        new = (target + speed) / 2.0
+        distance += new * dt  # the step moves at the mean speed, which is the new stored speed
+        speed = new
+    assert nav(sched, "SPEED") == pytest.approx(round(speed, 2), abs=1e-9)
+    dx, dy = nav(sched, "X"), nav(sched, "Y")
+    assert math.hypot(dx, dy) == pytest.approx(distance, rel=1e-9, abs=1e-9)
+    assert dx == pytest.approx(distance * math.sin(math.radians(heading)), abs=1e-6)
+    assert dy == pytest.approx(distance * math.cos(math.radians(heading)), abs=1e-6)
+
+
+@settings(max_examples=40, deadline=None)
+@given(points=st.lists(st.tuples(st.floats(1, 100), st.floats(0, 10)), min_size=1, max_size=6),
+       a=st.floats(-100, 100), b=st.floats(-100, 100))
+def test_thrust_map_is_monotone_for_ascending_speeds(points: list[tuple[float, float]], a: float, b: float) -> None:
+    ordered = sorted(points)
+    speeds = sorted(s for _, s in ordered)
+    tmap = ThrustMap(tuple((t, s) for (t, _), s in zip(ordered, speeds, strict=True)), reflect=True)
+    low, high = min(a, b), max(a, b)
+    assert tmap.speed(low) <= tmap.speed(high) + 1e-12
+    assert tmap.speed(-high) == pytest.approx(-tmap.speed(high))
+
+
+def test_repeated_parameter_first_line_wins_as_in_todays_app() -> None:
+    sim = build("uSimMarine", "START_X = 5\nSTART_X = 7\nSTART_POS = x=9\nPREFIX = NAV\nPREFIX = OTHER")
+    assert isinstance(sim, SimMarine)
+    assert sim.config.start.x == 5.0 and sim.config.prefix == "NAV"

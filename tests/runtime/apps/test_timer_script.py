@@ -67,8 +67,9 @@ def test_paused_script_holds_its_clock_until_unpaused() -> None:
 def test_reset_variable_restarts_the_script_and_counts() -> None:
     body = 'EVENT = var=N, val=$[COUNT], time=1\nEVENT = var=N, val=$[COUNT], time=2\nEVENT = var=T, val="RCVD_$[TCOUNT]", time=3'
     posts, timer, _ = run(body, 20.0, pokes=[(10.0, "UTS_RESET", "reset")])
+    # The reset reaches the script at 10.25, whose clock restarts there.
     assert posts == [(1.0, "N", 1.0), (2.0, "N", 2.0), (3.0, "T", "RCVD_3"),
-                     (11.0, "N", 1.0), (12.0, "N", 2.0), (13.0, "T", "RCVD_6")]
+                     (11.25, "N", 1.0), (12.25, "N", 2.0), (13.25, "T", "RCVD_6")]
     assert timer.state.resets == 1
 
 
@@ -235,3 +236,19 @@ RANDVAR = varname=MAG, min=0.5, max=1.5, key=at_reset
     pass_lengths = [posts[i + 9][0] - posts[i][0] for i in range(0, len(posts) - 9, 10)]
     assert all(18 * 0.5 - 0.5 <= d <= 18 * 4 + 0.5 for d in pass_lengths)  # 18 s of script at warp 0.25..2
     assert timer.state.resets >= 2
+
+
+def test_upon_awake_reset_restarts_a_progressed_script_only() -> None:
+    body = "UPON_AWAKE = reset\nCONDITION = GO = true\nEVENT = var=A, val=$[TCOUNT], time=1\nEVENT = var=B, val=b, time=100"
+    posts, timer, _ = run(body, 30.0, pokes=[(0.0, "GO", "true"), (5.0, "GO", "false"), (10.0, "GO", "true")])
+    # A posts at 1.25 + 1; after GO turns true again the progressed script starts over: A again.
+    assert [p[1:] for p in posts] == [("A", 1.0), ("A", 2.0)]
+    assert posts[1][0] == pytest.approx(11.25) and timer.state.resets == 1
+    fresh, timer, _ = run(body.replace("time=1\n", "time=50\n"), 8.0,
+                          pokes=[(0.0, "GO", "false"), (2.0, "GO", "true")])
+    assert fresh == [] and timer.state.resets == 0  # not progressed: no reset
+
+
+def test_repeated_scalar_parameter_last_line_wins() -> None:
+    _, timer, _ = run("SCRIPT_NAME = FIRST\nSCRIPT_NAME = SECOND\nEVENT = var=A, val=a, time=1", 0.0)
+    assert timer.config.script_name == "SECOND"
