@@ -338,10 +338,6 @@ def single(behavior: Behavior, built: IvPFunction | BuildError, pwt: float | Non
     return built
 
 
-def has_var(domain: IvPDomain, name: str) -> bool:
-    return domain.has(name)
-
-
 # ---------------------------------------------------------------------------------------------
 # Range-based priority grade (seed-behaviors.md §9.3; upstream-runtime.md §4.6)
 
