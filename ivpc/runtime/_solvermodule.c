@@ -6,6 +6,7 @@
  * The Python side (ivpc/runtime/solver.py) packs the arrays and owns the workspace.
  *
  *   workspace_size(points, counts, weights, lo, hi, coef, method, cell_width) -> int
+ *   function_range(lo, hi, coef, dim) -> (min, max)   (one unweighted function, degree 1)
  *   solve(points, counts, weights, lo, hi, coef, seed, method, cell_width, workspace, reps)
  *       -> (found, index, value, method, nodes, leaves, cells, cells_searched, times_ns)
  *
@@ -226,7 +227,45 @@ static PyObject *py_solve(PyObject *self, PyObject *args) {
                          (long long)r.cells, (long long)r.cells_searched, times);
 }
 
+static PyObject *py_function_range(PyObject *self, PyObject *args) {
+    (void)self;
+    PyObject *lo, *hi, *coef;
+    int dim;
+    if (!PyArg_ParseTuple(args, "OOOi", &lo, &hi, &coef, &dim)) return NULL;
+    if (dim < 1 || dim > IVP_MAX_DIM) {
+        PyErr_Format(PyExc_ValueError, "the domain must have 1 to %d variables, got %d", IVP_MAX_DIM, dim);
+        return NULL;
+    }
+    Py_buffer vlo, vhi, vcoef;
+    memset(&vlo, 0, sizeof vlo);
+    memset(&vhi, 0, sizeof vhi);
+    memset(&vcoef, 0, sizeof vcoef);
+    PyObject *out = NULL;
+    if (get_buffer(lo, &vlo, 4, 'i', "lo") || get_buffer(hi, &vhi, 4, 'i', "hi") ||
+        get_buffer(coef, &vcoef, 8, 'd', "coef"))
+        goto done;
+    Py_ssize_t pieces = vlo.len / 4 / dim;
+    if (vlo.len / 4 != pieces * dim || vhi.len != vlo.len || vcoef.len / 8 != pieces * (dim + 1) || pieces > INT32_MAX) {
+        PyErr_SetString(PyExc_ValueError, "lo/hi/coef sizes do not describe one function");
+        goto done;
+    }
+    ivp_function fn = {(int32_t)pieces, 1, 1.0, vlo.buf, vhi.buf, vcoef.buf};
+    double mn, mx;
+    int rc = ivp_function_range(&fn, dim, &mn, &mx);
+    if (rc != IVP_OK) {
+        solver_error(rc);
+        goto done;
+    }
+    out = Py_BuildValue("(dd)", mn, mx);
+done:
+    if (vlo.obj) PyBuffer_Release(&vlo);
+    if (vhi.obj) PyBuffer_Release(&vhi);
+    if (vcoef.obj) PyBuffer_Release(&vcoef);
+    return out;
+}
+
 static PyMethodDef methods[] = {
+    {"function_range", py_function_range, METH_VARARGS, "Least and greatest piece value of one function."},
     {"workspace_size", py_workspace_size, METH_VARARGS, "Bytes of workspace a solve of this problem needs."},
     {"solve", py_solve, METH_VARARGS, "Solve an IvP problem given as packed arrays (see the module doc)."},
     {NULL, NULL, 0, NULL},

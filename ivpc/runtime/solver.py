@@ -45,27 +45,6 @@ class SolveResult:
         return {v.name: x for v, x in zip(domain.vars, self.point, strict=True)}
 
 
-def piece_extremes(function: IvPFunction) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]]:
-    """Each piece's max and min value over its box (`IvPBox::maxVal/minVal`): intercept plus,
-    per dimension in order, slope times the end the slope favours. Upstream reads the written
-    ends as if inclusive, so a function decoded with exclusive bounds uses those."""
-    lo = function.extra.get("written_lo", function.lo)
-    hi = function.extra.get("written_hi", function.hi)
-    assert isinstance(lo, np.ndarray) and isinstance(hi, np.ndarray)
-    coef = function.coef
-    dim = function.domain.size
-    slopes = coef[:, :dim]
-    at_low, at_high = slopes * lo, slopes * hi
-    best_terms = np.where(slopes < 0, at_low, at_high)
-    worst_terms = np.where(slopes > 0, at_low, at_high)
-    high = coef[:, dim].copy()
-    low = coef[:, dim].copy()
-    for d in range(dim):  # intercept first, then d = 0.. (the order of the C solver's box maximum)
-        high += best_terms[:, d]
-        low += worst_terms[:, d]
-    return high, low
-
-
 def prepare_function(function: IvPFunction) -> IvPFunction | None:
     """What `Problem::addOF` does before the weight is multiplied in (by the C solver): None for
     a priority weight <= 0; a function whose (max - min) exceeds 100 is shifted and scaled to
@@ -74,8 +53,16 @@ def prepare_function(function: IvPFunction) -> IvPFunction | None:
         return None
     if function.pieces == 0:
         return function
-    high, low = piece_extremes(function)
-    top, bottom = float(high.max()), float(low.min())
+    # Upstream's min/max read the written ends as if inclusive, so a function decoded with
+    # exclusive bounds is measured on those (ivpc.runtime.ipf keeps them in `extra`).
+    lo = function.extra.get("written_lo", function.lo)
+    hi = function.extra.get("written_hi", function.hi)
+    bottom, top = _solver.function_range(
+        np.ascontiguousarray(lo, dtype=np.int32),
+        np.ascontiguousarray(hi, dtype=np.int32),
+        np.ascontiguousarray(Solver._degree_one(function), dtype=np.float64),
+        function.domain.size,
+    )
     if top - bottom <= NORMALIZE_RANGE:
         return function
     coef = function.coef.copy()
@@ -108,6 +95,7 @@ class Solver:
             self._hi = np.zeros((0, dim), dtype=np.int32)
             self._coef = np.zeros((0, dim + 1), dtype=np.float64)
         self._workspace = bytearray()
+        self._needed: dict[tuple[int, tuple[int, ...] | None], int] = {}  # bytes per (method, widths)
 
     @staticmethod
     def _degree_one(f: IvPFunction) -> npt.NDArray[np.float64]:
@@ -134,9 +122,12 @@ class Solver:
         code = _METHOD_CODES[method]
         widths = None if cell_width is None else np.array(cell_width, dtype=np.int32)
         seed_arr = None if seed is None else np.array(seed, dtype=np.int32)
-        needed = _solver.workspace_size(
-            self._points, self._counts, self._weights, self._lo, self._hi, self._coef, code, widths
-        )
+        key = (code, None if cell_width is None else tuple(cell_width))
+        needed = self._needed.get(key)
+        if needed is None:
+            needed = self._needed[key] = _solver.workspace_size(
+                self._points, self._counts, self._weights, self._lo, self._hi, self._coef, code, widths
+            )
         if len(self._workspace) < needed:
             self._workspace = bytearray(needed)
         found, index, value, used, nodes, leaves, cells, searched, times = _solver.solve(

@@ -110,6 +110,11 @@ size_t ivp_workspace_size(const ivp_problem *problem, const ivp_options *options
 int ivp_solve(const ivp_problem *problem, const int32_t *seed, const ivp_options *options,
               void *workspace, size_t workspace_size, ivp_result *result);
 
+/* The least and the greatest value of an (unweighted) function over its pieces: each piece's
+ * minimum and maximum over its box, intercept first then d = 0.. (upstream's minVal/maxVal,
+ * which the helm's normalization uses). IVP_ERR_ARGUMENT for a function without pieces. */
+int ivp_function_range(const ivp_function *function, int32_t dim, double *min_value, double *max_value);
+
 /* low + j * delta, delta = (high - low) / (points - 1), or low when points == 1. */
 double ivp_var_value(const ivp_var *var, int32_t index);
 

@@ -86,6 +86,30 @@ const char *ivp_strerror(int code) {
     }
 }
 
+int ivp_function_range(const ivp_function *fn, int32_t dim, double *min_value, double *max_value) {
+    if (fn == NULL || min_value == NULL || max_value == NULL || fn->npieces < 1 || dim < 1 || dim > IVP_MAX_DIM ||
+        fn->lo == NULL || fn->hi == NULL || fn->coef == NULL)
+        return IVP_ERR_ARGUMENT;
+    if (fn->degree != 0 && fn->degree != 1) return IVP_ERR_DEGREE;
+    const int32_t wtc = fn->degree * dim + 1;
+    double lowest = INFINITY, highest = -INFINITY;
+    for (int32_t i = 0; i < fn->npieces; i++) {
+        const double *c = fn->coef + (int64_t)i * wtc;
+        const int32_t *lo = fn->lo + (int64_t)i * dim, *hi = fn->hi + (int64_t)i * dim;
+        double top = c[wtc - 1], bottom = c[wtc - 1];
+        for (int32_t d = 0; d < dim && fn->degree == 1; d++) {
+            top += c[d] * (double)(c[d] < 0.0 ? lo[d] : hi[d]);
+            bottom += c[d] * (double)(c[d] > 0.0 ? lo[d] : hi[d]);
+        }
+        if (!isfinite(top) || !isfinite(bottom)) return IVP_ERR_NUMBER;
+        if (top > highest) highest = top;
+        if (bottom < lowest) lowest = bottom;
+    }
+    *min_value = lowest;
+    *max_value = highest;
+    return IVP_OK;
+}
+
 double ivp_var_value(const ivp_var *var, int32_t index) {
     if (var->points <= 1) return var->low;
     return var->low + (double)index * ((var->high - var->low) / (double)(var->points - 1));

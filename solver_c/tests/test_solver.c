@@ -50,7 +50,7 @@ static void test_worked_example(void) {
      * exclusive low bound X4 is index 5 inclusive. Upstream optimum (0,5), 1634.375. */
     ivp_var vars[2] = {{"x", -5, 5, 11}, {"y", 0, 2.5, 6}};
     int32_t lo1[] = {0, 0, 5, 0, 5, 3}, hi1[] = {4, 5, 10, 2, 10, 5};
-    double c1[] = {0, -0.25, 12, -2.1235, 0, 40, 0, 3, -7.5};
+    double c1[] = {1.5, -0.25, 12, -2.1235, 0, 40, 0, 3, -7.5};
     int32_t lo2[] = {0, 0}, hi2[] = {10, 5};
     double c2[] = {-1, 2, 5};
     ivp_function f[2] = {{3, 1, 12.5, lo1, hi1, c1}, {1, 1, 100, lo2, hi2, c2}};
@@ -65,6 +65,13 @@ static void test_worked_example(void) {
         CHECK(fabs(r.value - 1634.375) < 1e-9, "method %d: value %.17g", m, r.value);
     }
     CHECK(fabs(ivp_var_value(&vars[1], 5) - 2.5) < 1e-12, "value of y[5]");
+    double mn, mx;
+    CHECK(ivp_function_range(&f[1], 2, &mn, &mx) == IVP_OK && mn == -5 && mx == 15, "plane range %g..%g", mn, mx);
+    /* A: 10.75..18, B: 18.765..29.3825, C (x 5..10, y 3..5): 1.5..7.5 */
+    CHECK(ivp_function_range(&f[0], 2, &mn, &mx) == IVP_OK && fabs(mx - 29.3825) < 1e-12 && fabs(mn - 1.5) < 1e-12,
+          "3-piece range %g..%g", mn, mx);
+    ivp_function none = {0, 1, 1, lo2, hi2, c2};
+    CHECK(ivp_function_range(&none, 2, &mn, &mx) == IVP_ERR_ARGUMENT, "no pieces, no range");
 }
 
 static void test_zero_slope_takes_high_end(void) {

@@ -10,7 +10,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from ivpc.runtime.ivpfunction import DomainVar, IvPDomain, IvPFunction
-from ivpc.runtime.solver import Solver, piece_extremes, prepare_function, solve
+from ivpc.runtime.solver import Solver, prepare_function, solve
 
 # ------------------------------------------------------------------ the oracle (tests only)
 
@@ -157,8 +157,8 @@ def test_add_of_drops_non_positive_weights_and_normalizes_wide_ranges() -> None:
     assert prepare_function(_one_piece(domain, [1.0, 0.0], pwt=0.0)) is None
     normalized = prepare_function(wide)
     assert normalized is not None
-    high, low = piece_extremes(normalized)
-    assert (float(low.min()), float(high.max())) == pytest.approx((0.0, 100.0))
+    values = normalized.coef[0, 1] + normalized.coef[0, 0] * np.arange(11)
+    assert (float(values.min()), float(values.max())) == pytest.approx((0.0, 100.0))
     assert prepare_function(narrow) is narrow
     # the weighted optimum: 2 * 100 (normalized wide) + 2 * 50 at x = 10
     result = solve(domain, [wide, narrow, _one_piece(domain, [-100.0, 0.0], pwt=-1.0)])
