@@ -30,7 +30,8 @@ from dataclasses import dataclass, field
 from typing import NamedTuple, Protocol
 
 from ivpc.diagnostics import Code, Diagnostic, Severity
-from ivpc.ir.models import Param, ProcessConfig
+from ivpc.ir.models import MoosFile, Param, ProcessConfig
+from ivpc.ir.span import Span
 from ivpc.ir.values import Invalid, is_number, parse_bool, strip_quotes
 from ivpc.runtime.moosdb import MoosApp
 
@@ -77,6 +78,22 @@ dropped condition never holds the script back.
 Example: `EVENT = var=DEPLOY, val=true` (no `time=`).
 
 Fix: correct the entry as the message says.""",
+)
+
+
+R103 = Code(
+    "R103",
+    Severity.INFO,
+    "app launched without a configuration block",
+    """What it detects: an ANTLER `Run` line for a simulated app with no `ProcessConfig` block of
+its MOOS name.
+
+Why it matters: today's app starts with its defaults (uSimMarine publishes under USM_, not NAV_;
+pMarinePID refuses to start without gains), which is rarely what the mission means.
+
+Example: `Run = uSimMarine @ NewConsole = false ~ sim_alpha` with only `ProcessConfig = uSimMarine`.
+
+Fix: add the block, named as the `~` alias if the Run line has one.""",
 )
 
 
@@ -336,3 +353,58 @@ def factory_for(app_name: str) -> AppFactory | None:
 def known_apps() -> Sequence[str]:
     return tuple(e.name for e in APPS)
 
+
+
+# ------------------------------------------------------------------------------------ missions
+
+
+def mission_origin(moos: MoosFile) -> GeoOrigin | None:
+    """The `LatOrigin` / `LongOrigin` globals, when both are numbers."""
+    lat, lon = moos.global_value("LatOrigin"), moos.global_value("LongOrigin")
+    if lat is None or lon is None:
+        return None
+    lat_text, lon_text = strip_quotes(lat.value), strip_quotes(lon.value)
+    if not (is_number(lat_text) and is_number(lon_text)):
+        return None
+    return GeoOrigin(float(lat_text), float(lon_text))
+
+
+def build_registered_apps(moos: MoosFile, rng: random.Random) -> tuple[list[MoosApp], list[Diagnostic]]:
+    """Every simulated app the ANTLER block launches, in launch order, built from its block.
+
+    Without an ANTLER block every registered block is built. Apps that are not registered (the
+    helm, the viewer, the logger, ...) are left to the caller; a MOOS name launched twice is built
+    once (two clients cannot share a name).
+    """
+    community_param = moos.global_value("Community")
+    community = strip_quotes(community_param.value) if community_param is not None else ""
+    origin = mission_origin(moos)
+    launches: list[tuple[str, str, ProcessConfig | None, Span]] = []
+    if moos.antler is not None:
+        for run in moos.antler.runs:
+            launches.append((run.program, run.moos_name, moos.block(run.moos_name), run.span))
+    else:
+        for each in moos.blocks:
+            launches.append((each.app, each.app, each, each.span))
+    apps: list[MoosApp] = []
+    diagnostics: list[Diagnostic] = []
+    seen: set[str] = set()
+    for program, moos_name, found, span in launches:
+        factory = factory_for(program)
+        if factory is None or moos_name.lower() in seen:
+            continue
+        seen.add(moos_name.lower())
+        block = found
+        if block is None:
+            diagnostics.append(R103(f"{moos_name} is launched but has no `ProcessConfig = {moos_name}` block; "
+                                    "it runs with its defaults", span,
+                                    hint=f"add `ProcessConfig = {moos_name} {{ ... }}`"))
+            block = ProcessConfig(app=moos_name, span=span)
+        result = factory(block, community, rng, origin=origin)
+        if isinstance(result, MoosApp):
+            problems = result.config_problems if isinstance(result, SimApp) else []
+            apps.append(result)
+        else:
+            problems = result
+        diagnostics.extend(p.diagnostic(block) for p in problems)
+    return apps, diagnostics

@@ -8,8 +8,17 @@ from pathlib import Path
 import pytest
 
 from ivpc.grammar.load import load_file
+from ivpc.grammar.moos_parser import parse_moos
 from ivpc.ir.models import MoosFile
-from ivpc.runtime.apps import GeoOrigin, SimApp, entry_for, factory_for, known_apps
+from ivpc.runtime.apps import (
+    GeoOrigin,
+    SimApp,
+    build_registered_apps,
+    entry_for,
+    factory_for,
+    known_apps,
+    mission_origin,
+)
 from ivpc.runtime.moosdb import Message, MoosApp, Scheduler
 from ivpc.runtime.timer_script import TimerScript
 
@@ -100,3 +109,33 @@ def test_alpha_chain_follows_the_desired_heading_and_speed() -> None:
     assert isinstance(heading, float) and min(heading, 360 - heading) < 1.0
     report = str(sched.db.value("NODE_REPORT_LOCAL"))
     assert report.startswith("NAME=alpha,TYPE=KAYAK,") and "MODE=ENGAGED" in report
+
+
+def test_build_registered_apps_follows_the_antler_block() -> None:
+    moos = load("delta/delta.moos")
+    apps, diagnostics = build_registered_apps(moos, random.Random(0))
+    assert diagnostics == []
+    # Launch order of delta.moos, without the helm, viewer and logger.
+    assert [a.name for a in apps] == ["uSimMarine", "pNodeReporter", "pMarinePID", "uTimerScript"]
+    assert mission_origin(moos) == GeoOrigin(43.8253, -70.3304)
+
+
+def test_build_registered_apps_reports_missing_blocks_and_refusals_at_their_lines() -> None:
+    text = """Community = alpha
+ProcessConfig = ANTLER
+{
+  Run = MOOSDB @ NewConsole = false
+  Run = uSimMarine @ NewConsole = false ~ sim_one
+  Run = pMarinePID @ NewConsole = false
+}
+ProcessConfig = pMarinePID
+{
+  YAW_PID_KP = 0.5
+  START = x
+}
+"""
+    moos, _ = parse_moos(text, path="m.moos")
+    apps, diagnostics = build_registered_apps(moos, random.Random(0))
+    assert [a.name for a in apps] == ["sim_one"]
+    assert [(d.code, d.span.line if d.span else None) for d in diagnostics] == [("R103", 5), ("R101", 8)]
+    assert "sim_one" in diagnostics[0].message and "YAW_PID_KD" in diagnostics[1].message
