@@ -66,7 +66,7 @@ def summary_data(result: RunResult) -> dict[str, object]:
             "allstops": [{"t": round(m.time, 3), "reason": m.value} for m in record.allstops],
             "behavior_states": [{"t": round(c.time, 3), "behavior": c.behavior, "from": c.previous or None,
                                  "to": c.state} for c in record.behavior_states],
-            "waypoints": [{"t": round(t, 3), "index": index, "x": _round(x), "y": _round(y)}
+            "waypoints_reached": [{"t": round(t, 3), "index": index, "x": _round(x), "y": _round(y)}
                           for t, index, x, y in record.waypoints],
             "errors": [{"t": round(e.time, 3), "message": e.value} for e in record.errors],
             "final": None if last is None else {"t": round(last[0], 3), "x": _round(last[1]), "y": _round(last[2]),
@@ -107,7 +107,7 @@ def summary_text(result: RunResult) -> str:
         if record.allstops:
             lines.append("  all-stops: " + "  ".join(f"{m.time:.1f}s {m.value}" for m in record.allstops))
         if record.waypoints:
-            lines.append("  waypoints: " + "  ".join(
+            lines.append("  waypoints reached: " + "  ".join(
                 f"{t:.1f}s #{index}" + ("" if math.isnan(x) else f" at ({x:.0f},{y:.0f})")
                 for t, index, x, y in record.waypoints))
         if record.behavior_states:

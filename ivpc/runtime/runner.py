@@ -280,6 +280,7 @@ class CommunityRecord:
     modes: list[TimedValue] = field(default_factory=list)
     allstops: list[TimedValue] = field(default_factory=list)
     engaged: list[TimedValue] = field(default_factory=list)
+    # (time, index of the waypoint reached, x, y) each time WPT_INDEX moves on
     waypoints: list[tuple[float, int, float, float]] = field(default_factory=list)
     behavior_states: list[StateChange] = field(default_factory=list)
     errors: list[TimedValue] = field(default_factory=list)
@@ -287,6 +288,8 @@ class CommunityRecord:
     not_simulated: list[str] = field(default_factory=list)
     has_helm: bool = False
     has_trajectory: bool = False
+    # A behavior of the helm has been active: the vehicle was deployed and had work to do.
+    ever_active: bool = False
 
 
 class TrajectoryRecorder(MoosApp):
@@ -334,6 +337,8 @@ class HelmWatcher(MoosApp):
             if not state:
                 continue
             current[slot.name] = state
+            if state == "active":
+                self.record.ever_active = True
             if self._states.get(slot.name) != state:
                 self.record.behavior_states.append(StateChange(now, slot.name, self._states.get(slot.name, ""), state))
         for name, state in self._states.items():
@@ -366,6 +371,7 @@ class _Community:
     helm: Helm | None = None
     deployed: bool = False
     idle_since: float | None = None
+    wpt_index: int | None = None
     routes: dict[str, list[RoutePlan]] = field(default_factory=dict)
 
 
@@ -530,10 +536,14 @@ class Runner:
             if not record.engaged or record.engaged[-1].value != text:
                 record.engaged.append(TimedValue(message.time, text))
         elif var == "WPT_INDEX" and isinstance(value, float):
-            if not record.waypoints or record.waypoints[-1][1] != int(value):
+            # The index moves on when the waypoint it named is reached (back to 0 after the last).
+            index = int(value)
+            previous = community.wpt_index
+            community.wpt_index = index
+            if previous is not None and previous != index:
                 x = community.db.value("NAV_X")
                 y = community.db.value("NAV_Y")
-                record.waypoints.append((message.time, int(value), x if isinstance(x, float) else math.nan,
+                record.waypoints.append((message.time, previous, x if isinstance(x, float) else math.nan,
                                          y if isinstance(y, float) else math.nan))
         elif var == "BHV_ERROR":
             record.errors.append(TimedValue(message.time, text))
@@ -573,13 +583,13 @@ class Runner:
 
     def _all_idle(self, now: float) -> bool:
         vehicles = [c for c in self.communities if c.helm is not None]
-        if not vehicles:
-            return False
+        if not vehicles or (self.pokes and now < self.pokes[-1].time):
+            return False  # nothing to wait for, or the user still has something to say
         settled = True
         for community in vehicles:
             allstop = community.db.value("IVPHELM_ALLSTOP")
             speed = community.db.value("NAV_SPEED")
-            idle = community.deployed and allstop != "clear" and (
+            idle = community.deployed and community.record.ever_active and allstop != "clear" and (
                 not isinstance(speed, float) or abs(speed) < STOPPED_SPEED)
             if not idle:
                 community.idle_since = None
@@ -731,3 +741,31 @@ def closest_approaches(records: Sequence[CommunityRecord]) -> list[tuple[str, st
             if math.isfinite(best[0]):
                 found.append((first.name, second.name, best[0], best[1]))
     return found
+
+
+def run_missions(paths: Sequence[str], options: RunOptions | None = None, defines: Mapping[str, str] | None = None
+                 ) -> tuple[RunResult | None, list[Diagnostic]]:
+    """Load, compile and run `.moos` files (one per community) without the checker: for tests,
+    benchmarks and scripts. None (with the diagnostics) when loading or building fails."""
+    from ivpc.grammar.load import load_mission
+    from ivpc.runtime.plan import compile_plan
+
+    diags: list[Diagnostic] = []
+    missions = []
+    for path in paths:
+        mission, load_diags = load_mission(path, defines)
+        diags.extend(load_diags)
+        if mission is None:
+            return None, diags
+        missions.append(mission)
+    if any(d.severity == Severity.ERROR for d in diags):
+        return None, diags
+    plan, plan_diags = compile_plan(missions, simulated_app_names(), defines)
+    diags.extend(plan_diags)
+    if plan is None:
+        return None, diags
+    runner, build_diags = Runner.build(plan, options)
+    diags.extend(build_diags)
+    if runner is None:
+        return None, diags
+    return runner.run(), diags
