@@ -14,8 +14,9 @@ Facts from shared/notes/seed-platform.md §11.3 and upstream-runtime.md §7 (tod
 * elevator (depth control, thrust > 0): `pitch_des = zPID(z - z_desired)` clipped to MAXPITCH,
   `elevator = deg(pitchPID(pitch - pitch_des))` clipped to MAXELEVATOR.
 
-NAV_PITCH: today's controller waits for it with depth control on; uSimMarine never publishes it,
-so this one takes pitch 0 until a NAV_PITCH arrives (the seed's reading, §11.3), and Delta dives.
+NAV_PITCH: today's controller waits for it with depth control on; this one takes pitch 0 until a
+NAV_PITCH arrives (the seed's reading, §11.3, where the simulator never posts it). Our simulator
+posts it, so the pitch loop closes and Delta settles at its depth.
 """
 
 from __future__ import annotations

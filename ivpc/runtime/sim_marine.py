@@ -8,12 +8,17 @@ uSimMarineV22 differences from upstream-runtime.md §6 applied when the block is
   MAX_ACCELERATION (0 = none), deceleration by MAX_DECELERATION (0.5 m/s^2);
 * heading: `dh = R*(TURN_RATE/100)*dt*(T/50) + FORCE_THETA*dt`, no rudder at zero speed; V22 also
   scales the turn rate by min(speed/5, 1);
-* depth: rises at BUOYANCY_RATE when stopped, otherwise the elevator drives it at up to
-  MAX_DEPTH_RATE (reached at MAX_DEPTH_RATE_SPEED), never above the surface;
+* depth: rises at BUOYANCY_RATE when stopped; under way the vertical rate is the one carried by
+  the previous step's pitch (`-sin(pitch)*speed`) plus the elevator's `E/100 * MAX_DEPTH_RATE *
+  sqrt(min(speed/MAX_DEPTH_RATE_SPEED, 1))`, less buoyancy; the new pitch is `-asin(rate/speed)`
+  (0 when the rate exceeds the speed). This is today's uSimMarineV22 model (upstream-runtime.md
+  §6.3 step 3); the seed's simpler `z += (-b + E/100*rate)*dt` (§11.2) cannot take Delta to its
+  15 m with Delta's gains (it dives at 0.004 m/s), so it is not used. The pitch is published as
+  `<PREFIX>_PITCH` (radians) for pMarinePID's pitch loop;
 * position: the mean of the old and new speed along the circular mean of the old and new heading,
   plus the external force (drift); the stored speed is that mean (today's half-step lag).
 
-Publishes `<PREFIX>_X/_Y/_HEADING/_SPEED/_DEPTH/_HEADING_OVER_GROUND/_SPEED_OVER_GROUND` (and
+Publishes `<PREFIX>_X/_Y/_HEADING/_SPEED/_DEPTH/_PITCH/_HEADING_OVER_GROUND/_SPEED_OVER_GROUND` (and
 `_LAT/_LONG` when the mission has an origin); V22 publishes every second iteration, as today.
 """
 
@@ -37,6 +42,7 @@ class Pose:
     heading: float = 0.0
     speed: float = 0.0
     depth: float = 0.0
+    pitch: float = 0.0  # radians, negative nose-down (diving)
 
 
 @dataclass(frozen=True)
@@ -273,13 +279,17 @@ class SimMarine(SimApp):
             rate *= min(abs(speed) / 5.0, 1.0)
         delta = rudder * (rate / 100.0) * dt * (1.0 + (thrust - 50.0) / 50.0) + self.force_theta * dt
         heading = (h0 + delta) % 360.0
-        # 3. depth
-        depth = pose.depth
+        # 3. depth and pitch (today's model): the vertical rate carried over from the pitch of the
+        # previous step plus the elevator's rate, less buoyancy; the pitch follows from that rate.
+        depth, pitch = pose.depth, 0.0
         if speed <= 0:
             depth -= self.buoyancy_rate * dt
         else:
             portion = math.sqrt(min(speed / cfg.max_depth_rate_speed, 1.0)) if cfg.max_depth_rate_speed > 0 else 1.0
-            depth += (-self.buoyancy_rate + (self.elevator / 100.0) * portion * cfg.max_depth_rate) * dt
+            carried = -math.sin(pose.pitch) * speed
+            vertical = carried + (self.elevator / 100.0) * portion * cfg.max_depth_rate
+            depth += (-self.buoyancy_rate + vertical) * dt
+            pitch = -math.asin(vertical / speed) if abs(vertical) <= speed else 0.0
         depth = max(0.0, depth)
         # 4. position: mean speed along the circular mean heading
         mean_speed = (speed + s0) / 2.0
@@ -290,7 +300,7 @@ class SimMarine(SimApp):
         x, y = pose.x + (vx + fx) * dt, pose.y + (vy + fy) * dt
         sog = math.hypot(vx + fx, vy + fy)
         hog = (math.degrees(math.atan2(x - pose.x, y - pose.y)) % 360.0) if (x, y) != (pose.x, pose.y) else heading
-        return Pose(x, y, heading, mean_speed, depth), sog, hog
+        return Pose(x, y, heading, mean_speed, depth, pitch), sog, hog
 
     def iterate(self) -> None:
         now = self.now()
@@ -329,6 +339,7 @@ class SimMarine(SimApp):
         self.notify(f"{prefix}_HEADING", pose.heading)
         self.notify(f"{prefix}_SPEED", speed + 0.0)
         self.notify(f"{prefix}_DEPTH", pose.depth)
+        self.notify(f"{prefix}_PITCH", pose.pitch)
         self.notify(f"{prefix}_HEADING_OVER_GROUND", self.hog)
         self.notify(f"{prefix}_SPEED_OVER_GROUND", self.sog)
 

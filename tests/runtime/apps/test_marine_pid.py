@@ -105,16 +105,23 @@ def test_depth_converges_with_delta_gains() -> None:
     # Too shallow: the desired pitch saturates at -MAXPITCH (15 deg) and the pitch loop (kp 0.5)
     # asks for 7.5 deg of dive elevator, inside MAXELEVATOR (13).
     assert max(elevators) == pytest.approx(7.5)
+    sched.run_until(20.0)
+    # Nose down at about MAXPITCH (15 deg) while far too shallow.
+    assert math.degrees(value(sched, "NAV_PITCH")) == pytest.approx(-15.0, abs=1.0)
     sched.run_until(300.0)
-    # Diving at 7.5 % of 0.5 m/s against the 0.025 m/s buoyancy: 0.0125 m/s.
-    assert value(sched, "NAV_DEPTH") == pytest.approx(0.0125 * 300.0, abs=0.01)
-    sched.run_until(1500.0)
-    # Holding depth needs 5 % elevator (= buoyancy / 0.5 m/s), i.e. a desired pitch of -10 deg;
-    # with the integral saturated at its limit 0.05 the depth loop settles where
-    # 0.12 * e - 0.05 = -radians(10): about 1 m above the desired 10 m.
-    equilibrium = 10.0 - (math.radians(10.0) - 0.05) / 0.12
-    assert value(sched, "NAV_DEPTH") == pytest.approx(equilibrium, abs=0.01)
-    assert value(sched, "DESIRED_ELEVATOR") == pytest.approx(5.0, abs=0.01)
+    assert value(sched, "NAV_DEPTH") == pytest.approx(10.0, abs=0.01)
+    # Holding depth, the pitch is what cancels the buoyancy: -sin(pitch) * 2 m/s = 0.025 m/s.
+    assert value(sched, "NAV_PITCH") == pytest.approx(-math.asin(0.025 / 2.0), abs=1e-4)
+
+
+def test_delta_loiter_speed_reaches_fifteen_metres() -> None:
+    """Delta D1: at its loiter speed 1.2 m/s the vehicle settles at the ConstantDepth 15 m."""
+    body = GAINS.replace("DEPTH_CONTROL = false", "DEPTH_CONTROL = true") + DELTA_DEPTH + "SPEED_FACTOR = 20"
+    sched, _ = loop(body, {"DESIRED_HEADING": 90.0, "DESIRED_SPEED": 1.2, "DESIRED_DEPTH": 15.0})
+    sched.run_until(120.0)
+    assert value(sched, "NAV_DEPTH") == pytest.approx(15.0, abs=0.2)
+    sched.run_until(300.0)
+    assert value(sched, "NAV_DEPTH") == pytest.approx(15.0, abs=0.01)
 
 
 def test_rudder_and_thrust_limits() -> None:

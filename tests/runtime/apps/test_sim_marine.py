@@ -121,17 +121,30 @@ def test_depth_rises_with_buoyancy_when_stopped_and_stays_at_or_below_surface() 
     assert nav(shallow, "DEPTH") == 0.0
 
 
-def test_elevator_dives_at_the_max_depth_rate() -> None:
+def test_elevator_builds_up_the_dive_rate_through_the_pitch() -> None:
     sched = run_sim(BASE + "\nSTART_SPEED = 2\nTHRUST_MAP = 0:0,40:2,100:2",
-                    {"DESIRED_THRUST": 40.0, "DESIRED_ELEVATOR": 100.0}, 10.0)
-    # At 2 m/s (= MAX_DEPTH_RATE_SPEED) the full elevator gives 0.5 m/s, less buoyancy 0.025.
-    assert nav(sched, "DEPTH") == pytest.approx((0.5 - 0.025) * 10.0)
+                    {"DESIRED_THRUST": 40.0, "DESIRED_ELEVATOR": 10.0}, 2.0)
+    # At 2 m/s (= MAX_DEPTH_RATE_SPEED) 10 % elevator adds 0.05 m/s of vertical rate per step on
+    # top of the rate the pitch carries over: after n steps of 0.1 s the rate is 0.05 n, so the
+    # depth is 0.1 * (0.05 n(n+1)/2 - 0.025 n) and the pitch -asin(0.05 n / 2).
+    n = 20
+    assert nav(sched, "DEPTH") == pytest.approx(0.1 * (0.05 * n * (n + 1) / 2 - 0.025 * n))
+    assert nav(sched, "PITCH") == pytest.approx(-math.asin(0.05 * n / 2.0))
 
 
-def test_slow_speed_reduces_the_depth_rate() -> None:
+def test_slow_speed_reduces_the_elevator_rate() -> None:
     sched = run_sim(BASE + "\nSTART_SPEED = 0.5\nTHRUST_MAP = 0:0,10:0.5,100:0.5",
-                    {"DESIRED_THRUST": 10.0, "DESIRED_ELEVATOR": 100.0}, 10.0)
-    assert nav(sched, "DEPTH") == pytest.approx((math.sqrt(0.25) * 0.5 - 0.025) * 10.0)
+                    {"DESIRED_THRUST": 10.0, "DESIRED_ELEVATOR": 10.0}, 1.0)
+    # sqrt(0.5 / 2) = 0.5 of the 0.5 m/s maximum: 0.025 m/s per step.
+    n = 10
+    assert nav(sched, "DEPTH") == pytest.approx(0.1 * (0.025 * n * (n + 1) / 2 - 0.025 * n))
+
+
+def test_rise_elevator_brings_the_vehicle_up_nose_up() -> None:
+    sched = run_sim(BASE + "\nSTART_DEPTH = 3\nSTART_SPEED = 2\nTHRUST_MAP = 0:0,40:2,100:2",
+                    {"DESIRED_THRUST": 40.0, "DESIRED_ELEVATOR": -20.0}, 5.0)
+    assert nav(sched, "DEPTH") == 0.0
+    assert nav(sched, "PITCH") > 0.0  # nose up
 
 
 def test_drift_moves_a_stopped_vehicle_and_shows_over_ground() -> None:
