@@ -266,3 +266,31 @@ def test_default_stop_waits_until_every_vehicle_is_idle_and_stopped(tmp_path: Pa
     record = result.community("alpha")
     assert [s.value for s in record.allstops][:1] == ["clear"]
     assert any(c.behavior == "go" and c.state == "active" for c in record.behavior_states)
+
+
+def test_ctrl_c_keeps_a_valid_shorter_log(tmp_path: Path, monkeypatch: pytest.MonkeyPatch,
+                                          capsys: pytest.CaptureFixture[str]) -> None:
+    import json
+
+    from ivpc.cli import EXIT_INTERRUPTED, main
+    from ivpc.runtime.alog import parse_alog
+    from ivpc.runtime.moosdb import Scheduler
+
+    alpha = Path(__file__).resolve().parents[2] / "missions" / "alpha" / "alpha.moos"
+    original = Scheduler.run_until
+
+    def interrupted_at_50(self: Scheduler, end_time: float, **kwargs: Any) -> None:
+        if end_time > 50.0:
+            raise KeyboardInterrupt  # the user presses Ctrl-C 50 s into the mission
+        original(self, end_time, **kwargs)
+
+    monkeypatch.setattr(Scheduler, "run_until", interrupted_at_50)
+    out = tmp_path / "out"
+    assert main(["run", str(alpha), "--out", str(out), "-q", "--no-plot"]) == EXIT_INTERRUPTED
+    logstart, rows = parse_alog((out / "run.alog").read_text())
+    assert logstart == 0.0 and rows
+    assert 49.0 <= max(r.time for r in rows) <= 50.0
+    assert {"NAV_X", "DESIRED_SPEED"} <= {r.var for r in rows}
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["interrupted"] is True and summary["stop_reason"] == "interrupted"
+    assert (out / "alpha.csv").read_text().count("\n") > 400
