@@ -317,6 +317,9 @@ class SimMarine(SimApp):
                 self.truth = self.pose
         if self._force_changed:
             self._force_changed = False
+            if math.hypot(self.force_x, self.force_y) < 1e-9:
+                # Gusts that add up to nothing leave rounding dust; a zero force has no direction.
+                self.force_x = self.force_y = 0.0
             mag = math.hypot(self.force_x, self.force_y)
             ang = math.degrees(math.atan2(self.force_x, self.force_y)) % 360.0
             self.notify("USM_FSUMMARY", f"ang={ang:.2f},mag={mag:.2f},xmag={self.force_x:.3f},ymag={self.force_y:.3f}")

@@ -6,6 +6,8 @@ import math
 
 import pytest
 from app_helpers import build, problems_of
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from ivpc.runtime.contact_mgr import ContactMgr, cpa_distance
 from ivpc.runtime.moosdb import Message, MoosApp, Scheduler
@@ -162,3 +164,22 @@ def test_cpa_distance() -> None:
 def test_bad_alert_is_dropped() -> None:
     problems = problems_of("pBasicContactMgr", "ALERT = val=x\nALERT = var=A, val=b, alert_range=near\nALERT_RANGE = far")
     assert [p.code.code for p in problems] == ["R102", "R102", "R100"]
+
+
+@settings(max_examples=60, deadline=None)
+@given(own=st.tuples(st.floats(-500, 500), st.floats(-500, 500), st.floats(0, 360), st.floats(0, 5)),
+       other=st.tuples(st.floats(-500, 500), st.floats(-500, 500), st.floats(0, 360), st.floats(0, 5)),
+       horizon=st.floats(0, 120))
+def test_cpa_distance_is_the_minimum_over_sampled_times(own: tuple[float, float, float, float],
+                                                         other: tuple[float, float, float, float], horizon: float) -> None:
+    def gap(t: float) -> float:
+        ox = own[0] + own[3] * math.sin(math.radians(own[2])) * t
+        oy = own[1] + own[3] * math.cos(math.radians(own[2])) * t
+        cx = other[0] + other[3] * math.sin(math.radians(other[2])) * t
+        cy = other[1] + other[3] * math.cos(math.radians(other[2])) * t
+        return math.hypot(cx - ox, cy - oy)
+
+    sampled = min(gap(horizon * k / 2000) for k in range(2001))
+    cpa = cpa_distance(own, other, horizon)
+    assert cpa <= sampled + 1e-6
+    assert cpa >= sampled - 10.0 * horizon / 2000 - 1e-6  # the grid misses the minimum by at most one step

@@ -252,3 +252,11 @@ def test_upon_awake_reset_restarts_a_progressed_script_only() -> None:
 def test_repeated_scalar_parameter_last_line_wins() -> None:
     _, timer, _ = run("SCRIPT_NAME = FIRST\nSCRIPT_NAME = SECOND\nEVENT = var=A, val=a, time=1", 0.0)
     assert timer.config.script_name == "SECOND"
+
+
+@given(a=st.floats(-1000, 1000), b=st.floats(-1000, 1000), op=st.sampled_from("+-*/"))
+def test_arithmetic_matches_python(a: float, b: float, op: str) -> None:
+    a, b = round(a, 3), round(b, 3)
+    expected = {"+": a + b, "-": a - b, "*": a * b, "/": a / b if b != 0 else 0.0}[op]
+    got = float(expand_arithmetic(f"{{{a!r}{op}{b!r}}}"))
+    assert got == pytest.approx(expected, rel=1e-6, abs=1e-6)
