@@ -3,7 +3,8 @@ and Berta (two vehicles and the shoreside, 600 s). Prints measured numbers; asse
 
     .venv/bin/python benchmarks/run.py [--repeat N] [--profile]
 
-Loading and compiling the plan, and writing the outputs, are timed separately from the run.
+Loading and compiling the plan, and writing the outputs, are timed separately from the run. The
+CPU-time ratio is printed too: on a loaded machine it is the fairer figure.
 """
 
 from __future__ import annotations
@@ -45,18 +46,20 @@ def _berta_files(directory: str) -> list[str]:
 
 def _measure(name: str, plan: CompiledPlan, options: RunOptions, repeat: int, profile: bool) -> None:
     best = float("inf")
+    best_cpu = float("inf")
     result: RunResult | None = None
     for _ in range(repeat):
         runner, diags = Runner.build(plan, options)
         assert runner is not None, [d.message for d in diags]
         profiler = cProfile.Profile() if profile else None
-        start = time.perf_counter()
+        start, start_cpu = time.perf_counter(), time.process_time()
         if profiler is not None:
             profiler.enable()
         result = runner.run()
         if profiler is not None:
             profiler.disable()
         best = min(best, time.perf_counter() - start)
+        best_cpu = min(best_cpu, time.process_time() - start_cpu)
         if profiler is not None:
             pstats.Stats(profiler).sort_stats("cumulative").print_stats(25)
     assert result is not None
@@ -67,7 +70,8 @@ def _measure(name: str, plan: CompiledPlan, options: RunOptions, repeat: int, pr
         write_seconds = time.perf_counter() - start
     messages = sum(len(c.messages) for c in result.communities)
     print(f"{name:8s} {result.end_time:7.1f} sim s ({result.stop_reason}), {vehicles} vehicle(s): "
-          f"run {best:6.3f} s wall = {result.end_time / best:7.1f}x real time; "
+          f"run {best:6.3f} s wall = {result.end_time / best:7.1f}x real time "
+          f"({best_cpu:.3f} s CPU = {result.end_time / best_cpu:.1f}x); "
           f"{messages} messages; outputs {write_seconds:.3f} s")
 
 
