@@ -174,7 +174,8 @@ def write_plots(result: RunResult, directory: str, title: str) -> list[str]:
     figure, axes = plt.subplots(figsize=(8, 7), dpi=100)
     modes = sorted({row[9] for c in result.communities for row in c.trajectory})
     palette = plt.get_cmap("tab10")
-    colour = {mode: palette(i % 10) for i, mode in enumerate(modes)}
+    colour = {mode: palette(i % 10) for i, mode in enumerate(m for m in modes if m)}
+    colour[""] = (0.6, 0.6, 0.6, 1.0)  # the first steps, before the helm posts a mode
     for record in result.communities:
         for var, style in (("VIEW_POLYGON", "-"), ("VIEW_SEGLIST", "--")):
             for _label, text in sorted(record.geometry.get(var, {}).items()):
@@ -197,7 +198,7 @@ def write_plots(result: RunResult, directory: str, title: str) -> list[str]:
             axes.annotate(record.name, (rows[-1][1], rows[-1][2]), fontsize=8, zorder=4)
             axes.scatter([rows[0][1]], [rows[0][2]], marker="^", s=30, color="black", zorder=4)
     for mode in modes:
-        axes.plot([], [], color=colour[mode], label=mode or "(no mode)")
+        axes.plot([], [], color=colour[mode], label=mode or "(before the first mode)")
     if modes:
         axes.legend(loc="best", fontsize=8, title="mode")
     axes.set_aspect("equal", adjustable="datalim")
@@ -237,7 +238,9 @@ def write_outputs(result: RunResult, directory: str, mission: str, *, logstart: 
             put(f"{record.name}.csv", trajectory_csv(record))
     put("summary.json", json.dumps(summary_data(result), indent=1) + "\n")
     if plots:
-        written.extend(write_plots(result, directory, mission))
+        names = [c.name for c in result.communities if c.trajectory]
+        title = mission if len(names) <= 1 else f"{mission}: {', '.join(names)}"
+        written.extend(write_plots(result, directory, title))
     return written
 
 
