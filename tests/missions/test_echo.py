@@ -45,3 +45,18 @@ def test_echo_retires_spawned_bearing_lines(henry: CommunityRecord) -> None:
     assert len(auto) >= 10  # the AUTO_SPAWN script, every 1.44 s for 30 s
     assert auto <= set(removed)  # each lived its 5-10 s and was removed
     assert "bng-line" not in removed and "bng-line-5--58" not in removed
+
+
+def test_the_seed_decides_the_random_spawns_and_nothing_else_does() -> None:
+    from ivpc.runtime.outputs import alog_text
+
+    def log(seed: int) -> str:
+        pokes = (Poke(5.0, "AUTO_SPAWN", "true"), Poke(25.0, "AUTO_SPAWN", "false"))
+        result, _ = run_missions([str(ECHO)], RunOptions(duration=40.0, pokes=pokes, seed=seed))
+        assert result is not None
+        return alog_text(result, "echo.moos")
+
+    first, again, other = log(7), log(7), log(8)
+    assert first == again  # byte-identical
+    assert first != other
+    assert "bng-line-auto-" in first
