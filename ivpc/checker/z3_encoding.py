@@ -169,6 +169,9 @@ class SymValue:
     tag: Any
     dbl: Any
     s: Any
+    # When set, the string value (if the value is a string) is one of these constants; relations
+    # with a literal are then a case split over them, which the solver decides at once.
+    finite: tuple[str, ...] | None = None
     # Lazily built views, cached: unquoted string, numeric view, parts.
     _unquoted: Any = None
     _numeric: tuple[Any, Any] | None = None
@@ -194,6 +197,8 @@ class EntryTrace:
     fires_else: Any
     before: SymValue
     after: SymValue
+    # How `after` follows from `before` (in the encoder's constraints unless tracked).
+    definition: Any = None
 
 
 @dataclass
@@ -420,11 +425,46 @@ class Encoder:
             return z3.BoolVal(is_tag)
         return side.tag == tag
 
+    def restrict_strings(self, v: SymValue, values: Sequence[str]) -> None:
+        """Constrain `v`, when it is a string, to one of `values` (and remember it for case splits)."""
+        self.constraints.append(z3.Implies(v.tag == STRING, z3.Or(*[v.s == z3.StringVal(c) for c in values])))
+        v.finite = tuple(dict.fromkeys(values))
+
+    def _finite_compare(self, op: RelOp, a: Side, b: Side) -> Any | None:
+        """`a op b` by cases when one side is a finite-valued string and the other a literal.
+
+        Each case is this same encoding applied to two constants and simplified, so the meaning
+        is unchanged; only the solver's work is.
+        """
+        if isinstance(a, SymValue) and a.finite is not None and isinstance(b, Const):
+            sym, swap = a, False
+        elif isinstance(b, SymValue) and b.finite is not None and isinstance(a, Const):
+            sym, swap = b, True
+        else:
+            return None
+        other = a if swap else b
+        string_cases = []
+        for c in sym.finite or ():
+            pair = (other, Const(c)) if swap else (Const(c), other)
+            holds = z3.simplify(self.compare(op, *pair))
+            if not z3.is_false(holds):
+                string_cases.append(z3.And(sym.s == z3.StringVal(c), holds))
+        as_string = z3.And(sym.tag == STRING, z3.Or(*string_cases)) if string_cases else z3.BoolVal(False)
+        as_double = z3.And(sym.tag == DOUBLE, self._typed_compare(op, a, b, only_a=DOUBLE if not swap else None,
+                                                                 only_b=DOUBLE if swap else None))
+        return z3.Or(as_string, as_double)
+
     def compare(self, op: RelOp, a: Side, b: Side) -> Any:
         """The relation `a op b` over two typed sides, exactly as `ivpc.ir.evaluate.compare`."""
+        finite = self._finite_compare(op, a, b)
+        if finite is not None:
+            return finite
+        return self._typed_compare(op, a, b)
+
+    def _typed_compare(self, op: RelOp, a: Side, b: Side, only_a: int | None = None, only_b: int | None = None) -> Any:
         cases: list[Any] = []
-        for tag_a in (STRING, DOUBLE):
-            for tag_b in (STRING, DOUBLE):
+        for tag_a in (STRING, DOUBLE) if only_a is None else (only_a,):
+            for tag_b in (STRING, DOUBLE) if only_b is None else (only_b,):
                 typed = z3.And(self._is(a, tag_a), self._is(b, tag_b))
                 if z3.is_false(z3.simplify(typed)):
                     continue  # a literal's type rules this combination out
@@ -564,8 +604,28 @@ class Encoder:
 
     # -- mode sets --
 
-    def modes(self, entries: Sequence[ModeEntry], env: Mapping[str, SymValue] | None = None) -> ModeEncoding:
-        """One `ModeSet::evaluate` iteration over the inputs (or `env`), as formulas."""
+    def modes(
+        self,
+        entries: Sequence[ModeEntry],
+        env: Mapping[str, SymValue] | None = None,
+        *,
+        track: bool = False,
+        previous_values: Mapping[str, Sequence[str]] | None = None,
+    ) -> ModeEncoding:
+        """One `ModeSet::evaluate` iteration over the inputs (or `env`), as formulas.
+
+        With `track`, each entry's defining constraint is left out of `self.constraints` and kept
+        in its trace (`definition`), so a caller can pass it as a tracked assumption and get the
+        entries responsible for an unsat answer.
+
+        With `previous_values`, each listed mode variable's previous value is unset or one of the
+        given strings (never a double), and every version is known to range over finitely many
+        constants, which lets relations with literals be decided by cases.
+        """
+        for var, allowed in (previous_values or {}).items():
+            previous = (env or {}).get(var) or self.var(var)
+            self.constraints.append(z3.Or(previous.tag == UNSET, previous.tag == STRING))
+            self.restrict_strings(previous, list(allowed))
         current: dict[str, SymValue] = dict(env or {})
         start: dict[str, SymValue] = {}
         fired: dict[str, list[Any]] = {}
@@ -581,16 +641,23 @@ class Encoder:
             else_value = entry.full_else_value
             fires_else = z3.And(z3.Not(all_hold), gate) if else_value else z3.BoolVal(False)
             after = self._new(self._fresh_name(entry.var))
+            if before.finite is not None:
+                produced = [v for v in (entry.full_value, else_value) if v]
+                self.restrict_strings(after, [*before.finite, *produced])
             value_s = z3.StringVal(entry.full_value)
             else_s = z3.StringVal(else_value or "")
-            self.constraints += [
+            definition = [
                 after.tag == z3.If(z3.Or(fires_value, fires_else), STRING, before.tag),
                 after.s == z3.If(fires_value, value_s, z3.If(fires_else, else_s, before.s)),
                 after.dbl == before.dbl,
             ]
+            if not track:
+                self.constraints += definition
             current[entry.var] = after
             fired.setdefault(entry.var, []).extend([fires_value, fires_else])
-            traces.append(EntryTrace(entry, index, conds, fires_value, fires_else, before, after))
+            traces.append(
+                EntryTrace(entry, index, conds, fires_value, fires_else, before, after, z3.And(*definition))
+            )
         final = {var: current[var] for var in start}
         present = {var: z3.Or(*fired[var], start[var].tag == STRING) for var in start}
         return ModeEncoding(final=final, present=present, traces=traces)
