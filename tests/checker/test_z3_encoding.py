@@ -26,7 +26,7 @@ from ivpc.checker.z3_encoding import (
 )
 from ivpc.grammar.logic import parse_condition
 from ivpc.ir.condition import And, Condition, Node, Not, NumLit, Or, Relation, StrLit, VarOperand, atof
-from ivpc.ir.evaluate import Value, evaluate, evaluate_modes
+from ivpc.ir.evaluate import Value, evaluate, evaluate_modes, iterate_modes
 from ivpc.ir.modes import ModeEntry
 
 VARS = ["A", "B", "MODE"]
@@ -231,7 +231,7 @@ def mode_result(encoder: Encoder, entries: list[ModeEntry], values: dict[str, Va
     return out
 
 
-@SLOW
+@settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(mode_sets(), st.dictionaries(st.sampled_from(VARS + ["M2"]), values_st, max_size=4))
 def test_mode_encoding_agrees_with_the_evaluator(entries: list[ModeEntry], values: dict[str, Value]) -> None:
     assert mode_result(Encoder(), entries, values) == evaluate_modes(entries, values)
@@ -283,3 +283,38 @@ def test_unreachable_modes_are_confirmed_by_enumeration(entries: list[ModeEntry]
         elif result.verdict is Verdict.SAT:
             witness = {k: v for k, v in encoder.witness(result.model).items() if v is not None}
             assert evaluate_modes(entries, witness).get(var) == value, witness
+
+
+def candidate_values(entries: list[ModeEntry]) -> dict[str, list[str]]:
+    out: dict[str, list[str]] = {}
+    for e in entries:
+        for v in (e.full_value, e.full_else_value):
+            if v and v not in out.setdefault(e.var, []):
+                out[e.var].append(v)
+    return out
+
+
+@st.composite
+def restricted_cases(draw: st.DrawFn) -> tuple[list[ModeEntry], dict[str, Value], Node]:
+    entries = draw(mode_sets())
+    allowed = candidate_values(entries)
+    values: dict[str, Value] = draw(st.dictionaries(st.sampled_from(["A", "B"]), values_st, max_size=2))
+    for var, options in allowed.items():
+        previous = draw(st.one_of(st.none(), st.sampled_from(options)))
+        if previous is not None:
+            values[var] = previous
+    return entries, values, draw(trees)
+
+
+@settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(restricted_cases())
+def test_finite_mode_versions_agree_with_the_evaluator(case: tuple[list[ModeEntry], dict[str, Value], Node]) -> None:
+    """The checker's path: previous mode values restricted, relations decided by cases."""
+    entries, values, behavior_condition = case
+    encoder = Encoder()
+    encoding = encoder.modes(entries, previous_values=candidate_values(entries))
+    formula = encoder.condition(behavior_condition, dict(encoding.final))
+    for name in VARS + ["M2"]:
+        encoder.var(name)
+    after = iterate_modes(entries, values)
+    assert forced_value(encoder, formula, values) == evaluate(behavior_condition, after)
