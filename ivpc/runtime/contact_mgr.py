@@ -8,7 +8,8 @@ Facts from shared/notes/seed-platform.md §16 (manual L10163-10573) and §13.6 (
   and the closest point of approach within ALERT_CPA_TIME s (both tracks extrapolated in straight
   lines) is below ALERT_RANGE. Then each `ALERT = var=<VAR>, val=<content>` is posted once, with
   the macros `$[VNAME] $[X] $[Y] $[LAT] $[LON] $[HDG] $[SPD] $[DEP] $[VTYPE] $[UTIME]` filled
-  in (in the var too). An ALERT line may carry its own `alert_range=` / `cpa_range=`.
+  in (in the var too). An ALERT line may carry its own `alert_range=` / `cpa_range=`; each
+  alert fires once per contact, at its own range.
 * `CONTACT_RESOLVED = <name>` moves the contact back to the unalerted list; it can alert again.
 * A contact without a report for CONTACT_MAX_AGE s is retired (dropped from the other lists).
 * CONTACTS_LIST, CONTACTS_ALERTED, CONTACTS_UNALERTED, CONTACTS_RETIRED, CONTACTS_RECAP are
@@ -24,7 +25,7 @@ from __future__ import annotations
 import math
 import random
 import re
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 from ivpc.geometry import XYPolygon, radial_vertices
 from ivpc.ir.models import Param, ProcessConfig
@@ -70,8 +71,14 @@ class Contact:
     x: float
     y: float
     received: float
-    alerted: bool = False
+    # Indices of the ALERT lines already posted for this contact (each alert fires once, so an
+    # alert with a smaller range still fires after a wider one has).
+    fired: set[int] = field(default_factory=set)
     retired: bool = False
+
+    @property
+    def alerted(self) -> bool:
+        return bool(self.fired)
 
 
 def cpa_distance(own: tuple[float, float, float, float], other: tuple[float, float, float, float],
@@ -112,7 +119,7 @@ class ContactMgr(SimApp):
                 name = strip_quotes(message.value)
                 contact = self._find(name)
                 if contact is not None and contact.alerted:
-                    contact.alerted = False
+                    contact.fired.clear()
                     self.alert_log.append((now, f"Resolved: {contact.record.name}"))
             elif isinstance(message.value, float):
                 self.nav[message.var] = message.value
@@ -166,18 +173,17 @@ class ContactMgr(SimApp):
         for contact in self.contacts.values():
             if not contact.retired and now - contact.received > self.config.contact_max_age:
                 contact.retired = True
-                contact.alerted = False
+                contact.fired.clear()
         for contact in self.contacts.values():
-            if contact.retired or contact.alerted:
+            if contact.retired or len(contact.fired) == len(self.config.alerts):
                 continue
             distance = self.range_to(contact)
             if distance is None:
                 continue
-            due = [a for a in self.config.alerts if self._triggered(contact, a, distance)]
-            if not due:
-                continue
-            contact.alerted = True
-            for alert in due:
+            for index, alert in enumerate(self.config.alerts):
+                if index in contact.fired or not self._triggered(contact, alert, distance):
+                    continue
+                contact.fired.add(index)
                 var, value = self.render(alert.var, contact), self.render(alert.value, contact)
                 self.notify(var, value)
                 self.alert_log.append((now, f"{var}={value}"))

@@ -183,3 +183,12 @@ def test_cpa_distance_is_the_minimum_over_sampled_times(own: tuple[float, float,
     cpa = cpa_distance(own, other, horizon)
     assert cpa <= sampled + 1e-6
     assert cpa >= sampled - 10.0 * horizon / 2000 - 1e-6  # the grid misses the minimum by at most one step
+
+
+def test_each_alert_fires_once_at_its_own_range() -> None:
+    body = "ALERT_RANGE = 100\nALERT = var=NEAR, val=$[VNAME], alert_range=20\nALERT = var=MID, val=$[VNAME]"
+    sched, posts = community(body, Traffic({"c": (60.0, 0.0, 270.0, 2.0)}))
+    sched.run_until(40.0)
+    # MID at once (60 m < 100 m); NEAR when the range drops below 20 m (t > 20); each once.
+    assert alerts(posts, "MID") == [(0.0, "c")]
+    assert alerts(posts, "NEAR") == [(20.5, "c")]
