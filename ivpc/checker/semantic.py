@@ -32,6 +32,7 @@ from ivpc.ir.modes import ModeEntry
 from ivpc.ir.span import Span
 
 if TYPE_CHECKING:
+    from ivpc.checker.engine import RuleInput
     from ivpc.checker.z3_encoding import Encoder, ModeEncoding, SolverConfig
     from ivpc.ir.models import Behavior, BehaviorFile
 
@@ -299,7 +300,7 @@ class ModeAnalysis:
 
         from ivpc.checker.z3_encoding import Encoder
 
-        encoder = Encoder()
+        encoder = Encoder(unparsed_is_free=True)
         previous = {var: sorted(self.reachable.get(var, {})) for var in self.mode_vars}
         encoding = encoder.modes(self.entries, track=track, previous_values=previous)
         return encoder, encoding, z3.BoolVal(True)
@@ -687,3 +688,14 @@ def check_semantics(bhv: BehaviorFile, config: SolverConfig | None = None) -> li
     out += behavior_findings(bhv, analysis)
     out += case_divergence(bhv)
     return out
+
+
+def semantic_rule(inp: RuleInput) -> list[Diagnostic]:
+    """The engine's entry point (`BHV_RULES`): every semantic rule, with the configured Z3 limit."""
+    from ivpc.checker.z3_encoding import SolverConfig
+
+    timeout = getattr(inp.config, "z3_timeout_ms", None) or SolverConfig().timeout_ms
+    return check_semantics(inp.bhv, SolverConfig(timeout_ms=int(timeout)))
+
+
+BHV_RULES = (semantic_rule,)

@@ -215,8 +215,11 @@ class Encoder:
     Every formula returned is meaningful only together with `self.constraints`.
     """
 
-    def __init__(self, bounds: Bounds | None = None) -> None:
+    def __init__(self, bounds: Bounds | None = None, *, unparsed_is_free: bool = False) -> None:
         self.bounds = bounds or Bounds()
+        # A condition that failed to parse is false for the evaluator (the helm would not start);
+        # a checker that must not draw conclusions from it makes it a free Boolean instead.
+        self.unparsed_is_free = unparsed_is_free
         self.constraints: list[Any] = []
         self.inputs: dict[str, SymValue] = {}
         self._fresh = 0
@@ -600,7 +603,10 @@ class Encoder:
 
     def conditions(self, roots: Sequence[Node | None], env: Mapping[str, SymValue] | None = None) -> Any:
         """Several conditions, ANDed; a condition that failed to parse (None) is false."""
-        return z3.And(*[z3.BoolVal(False) if r is None else self.condition(r, env) for r in roots])
+        return z3.And(*[self._unparsed() if r is None else self.condition(r, env) for r in roots])
+
+    def _unparsed(self) -> Any:
+        return z3.Bool(self._fresh_name("unparsed")) if self.unparsed_is_free else z3.BoolVal(False)
 
     # -- mode sets --
 

@@ -195,3 +195,21 @@ def test_z3_is_not_imported_at_start_up() -> None:
     code = "import sys, ivpc.cli, ivpc.checker.semantic, ivpc.ir.evaluate; print('z3' in sys.modules)"
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert out.stdout.strip() == "False"
+
+
+def test_unparsed_condition_gives_no_claims() -> None:
+    # An unexpanded nsplug macro on the left is a parse error (reported by the parser); the
+    # semantic rules must not conclude "unreachable" from it.
+    text = """
+set MODE = ACTIVE {
+  DEPLOY = true
+} INACTIVE
+
+set MODE = PLAN {
+  MODE = ACTIVE
+  $(PATH_FOUND_VAR) != true
+}
+"""
+    bhv, diagnostics = parse_bhv(text, path="fixture.bhv")
+    assert any(d.code.startswith("P1") for d in diagnostics)
+    assert check_semantics(bhv) == []
