@@ -12,12 +12,6 @@ from ivpc.runtime.runner import CommunityRecord, Poke, RunOptions, run_missions
 ROOT = Path(__file__).resolve().parents[2]
 DELTA = ROOT / "missions" / "delta" / "delta.moos"
 SURVEY_AT = 400.0
-DEPTH_MISSING = pytest.mark.xfail(
-    strict=True,
-    reason="ivpc/runtime/sim_marine.py leaves out the pitch term of uSimMarine's propagateDepth "
-           "(upstream-runtime.md §6.3 item 3: depth rate = -buoyancy + pitch_rate + elevator part): with "
-           "pMarinePID's elevator of 7.5 the UUV sinks 0.004 m/s and never reaches 15 m",
-)
 
 
 @pytest.fixture(scope="module")
@@ -32,19 +26,25 @@ def _depth_at(record: CommunityRecord, t: float) -> float:
     return next(r[5] for r in record.trajectory if r[0] >= t)
 
 
-@DEPTH_MISSING
 def test_delta_dives_and_surfaces_periodically(dudley: CommunityRecord) -> None:
     assert dudley.modes[0].value == "ACTIVE:LOITERING"
     assert _depth_at(dudley, 100.0) == pytest.approx(15.0, abs=1.0)  # D1
-    surfaced = [r[0] for r in dudley.trajectory if r[0] <= SURVEY_AT and r[5] < 0.5 and r[0] > 60.0]
-    assert surfaced and 120.0 <= surfaced[0] <= 200.0  # D2: about every 120 s
+    # D2: PeriodicSurface takes over (DESIRED_DEPTH 0) about 120 s after the dive starts, the
+    # vehicle reaches the surface, waits for the GPS fix, and dives again
+    ascent = next(r[0] for r in dudley.trajectory if r[0] > 60.0 and r[8] == 0.0)
+    assert 115.0 <= ascent <= 135.0
+    surfaced = [r[0] for r in dudley.trajectory if ascent <= r[0] <= SURVEY_AT and r[5] < 0.5]
+    assert surfaced and surfaced[0] - ascent < 150.0
     dived_again = [r[0] for r in dudley.trajectory if surfaced[0] < r[0] <= SURVEY_AT and r[5] > 12.0]
     assert dived_again, "never dived back to depth after surfacing"
-    fixes = [m for m in dudley.messages if m.var == "GPS_UPDATE_RECEIVED"]
-    assert fixes and fixes[0].time > surfaced[0]  # the GPS script answers at the surface
+    # it leaves the surface on a changed GPS_UPDATE_RECEIVED (the script posts it 20-120 s after
+    # NAV_DEPTH < 0.2) or after max_time_at_surface = 60 s, whichever comes first
+    resumed = next(r[0] for r in dudley.trajectory if r[0] > surfaced[0] and r[8] == 15.0)
+    assert resumed - surfaced[0] <= 75.0
+    fixes = [m.time for m in dudley.messages if m.var == "GPS_UPDATE_RECEIVED"]
+    assert all(_depth_at(dudley, t - 0.25) < 0.2 for t in fixes)  # only ever at the surface
 
 
-@DEPTH_MISSING
 def test_delta_flies_its_lawnmower_once_without_surfacing(dudley: CommunityRecord) -> None:
     modes = [(m.time, m.value) for m in dudley.modes]
     surveying = [t for t, v in modes if v == "ACTIVE:SURVEYING"]
