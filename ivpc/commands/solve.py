@@ -106,6 +106,8 @@ def run(argv: list[str]) -> int:
         point = "  ".join(f"{v.name}={x:g}" for v, x in zip(problem.domain.vars, result.point, strict=True))
         print(f"optimum:  {point}   (index {', '.join(str(i) for i in result.index)})")
         print(f"value:    {result.value:.10g}")
+    elif not used:
+        print("optimum:  none: the problem has no function with a positive priority weight")
     else:
         print("optimum:  none: no grid point is covered by every function")
     dropped = len(pieces) - len(used)
