@@ -94,6 +94,14 @@ def _round(value: float) -> float | None:
 def summary_text(result: RunResult) -> str:
     """The readable summary printed on the terminal."""
     lines = [f"ran {result.end_time:.1f} s of mission time; stopped: {result.stop_reason}"]
+    if result.pokes:
+        several = len(result.communities) > 1
+        shown = [f"{p.time:g}s {f'{p.community}/' if several and p.community else ''}{p.var}={p.value!s}"
+                 for p in result.pokes[:8]]
+        more = f" (+{len(result.pokes) - 8} more)" if len(result.pokes) > 8 else ""
+        lines.append("pokes: " + ", ".join(shown) + more)
+    else:
+        lines.append("pokes: none (no pMarineViewer DEPLOY button in the mission; deploy with --poke 0:DEPLOY=true)")
     skipped = sorted({name for c in result.communities for name in c.not_simulated})
     if skipped:
         lines.append(f"not simulated: {', '.join(skipped)}")
