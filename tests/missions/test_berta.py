@@ -63,3 +63,27 @@ def _approaches(result: RunResult) -> list[tuple[str, str, float, float]]:
     from ivpc.runtime.runner import closest_approaches
 
     return closest_approaches(result.communities)
+
+
+def test_berta_from_the_command_line_writes_per_community_outputs(tmp_path: Path) -> None:
+    import json
+
+    from ivpc.cli import main
+    from ivpc.runtime.alog import parse_alog
+
+    subprocess.run([sys.executable, "-m", "ivpc", "targ", str(FLEET), "--out", str(tmp_path)], check=True,
+                   capture_output=True, cwd=ROOT)
+    files = [str(tmp_path / f"targ_{name}.moos") for name in ("henry", "gilda", "shoreside")]
+    out = tmp_path / "out"
+    assert main(["run", *files, "--duration", "40", "--out", str(out), "-q", "--no-plot"]) == 0
+    assert sorted(p.name for p in out.iterdir()) == ["gilda.alog", "gilda.csv", "henry.alog", "henry.csv", "run.alog",
+                                                     "shoreside.alog", "summary.json"]
+    _, rows = parse_alog((out / "run.alog").read_text())
+    assert {r.source.rsplit("@", 1)[-1] for r in rows} == {"henry", "gilda", "shoreside"}
+    assert [r.time for r in rows] == sorted(r.time for r in rows)
+    _, henry_rows = parse_alog((out / "henry.alog").read_text())
+    assert henry_rows and not any("@" in r.source for r in henry_rows)
+    assert len(henry_rows) < len(rows)
+    summary = json.loads((out / "summary.json").read_text())
+    assert [(c["a"], c["b"]) for c in summary["closest_approaches"]] == [("henry", "gilda")]
+    assert summary["vehicles"]["shoreside"]["has_helm"] is False
