@@ -326,9 +326,9 @@ class ModeAnalysis:
                 goal = self.assigned(encoding, info.var, info.value)
                 result = solve(encoder, _and(goal, restriction), self.config)
                 if result.verdict is Verdict.SAT:
-                    self.reachable[info.var][info.value] = {
-                        k: v for k, v in encoder.witness(result.model).items() if v is not None
-                    }
+                    self.reachable[info.var][info.value] = self._mode_witness(
+                        encoder.witness(result.model), info.var, info.value
+                    )
                     changed = True
                 elif result.verdict is Verdict.UNKNOWN:
                     # Unknown counts as reachable: nothing is claimed about it.
@@ -336,9 +336,38 @@ class ModeAnalysis:
                     self.reachable[info.var][info.value] = {}
                     changed = True
 
+    def _mode_witness(self, witness: dict[str, str | float | None], var: str, value: str) -> dict[str, object]:
+        """The model's assignment, minimised with the evaluator to what is needed to reach `value`."""
+        from ivpc.checker.z3_encoding import minimise_witness
+        from ivpc.ir.evaluate import evaluate_modes
+
+        def reaches(values: dict[str, str | float]) -> bool:
+            return evaluate_modes(self.entries, values).get(var) == value
+
+        return dict(minimise_witness(witness, reaches))
+
     def dead(self, var: str, value: str) -> bool:
         reach = self.reachable.get(var, {})
         return value not in reach and not any(r.startswith(value + ":") for r in reach)
+
+
+def behavior_witness(analysis: ModeAnalysis, behavior: Behavior) -> dict[str, object] | None:
+    """An assignment (previous mode values included) under which the behavior's conditions hold
+    after the mode set is evaluated, minimised with the evaluator; None if none was found."""
+    from ivpc.checker.z3_encoding import Verdict, minimise_witness, solve
+    from ivpc.ir.evaluate import all_hold, iterate_modes
+
+    encoder, encoding, restriction = analysis.fresh()
+    goal = encoder.conditions([c.root for c in behavior.conditions], dict(encoding.final))
+    result = solve(encoder, _and(goal, restriction), analysis.config)
+    if result.verdict is not Verdict.SAT:
+        return None
+
+    def runs(values: dict[str, str | float]) -> bool:
+        return all_hold(behavior.conditions, iterate_modes(analysis.entries, values))
+
+    witness = encoder.witness(result.model)
+    return dict(minimise_witness(witness, runs)) if runs({k: v for k, v in witness.items() if v is not None}) else None
 
 
 def _and(*formulas: Any) -> Any:

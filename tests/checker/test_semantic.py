@@ -8,10 +8,10 @@ from pathlib import Path
 
 import pytest
 
-from ivpc.checker.semantic import ModeAnalysis, check_semantics
+from ivpc.checker.semantic import ModeAnalysis, behavior_witness, check_semantics
 from ivpc.diagnostics import Diagnostic
 from ivpc.grammar.bhv_parser import parse_bhv
-from ivpc.ir.evaluate import evaluate_modes
+from ivpc.ir.evaluate import all_hold, evaluate_modes, iterate_modes
 
 ROOT = Path(__file__).resolve().parents[2]
 
@@ -213,3 +213,25 @@ set MODE = PLAN {
     bhv, diagnostics = parse_bhv(text, path="fixture.bhv")
     assert any(d.code.startswith("P1") for d in diagnostics)
     assert check_semantics(bhv) == []
+
+
+def test_witnesses_are_minimal_and_follow_todays_semantics() -> None:
+    bhv, _ = parse_bhv(BRAVO_MODES + behavior("survey", "MODE == SURVEYING"), path="fixture.bhv")
+    reached = ModeAnalysis(list(bhv.modes)).reachable["MODE"]
+    # RETURN never posted: `RETURN != true` is false, so the else value RETURNING applies.
+    assert reached["ACTIVE:RETURNING"] == {"DEPLOY": "true"}
+    survey = reached["ACTIVE:SURVEYING"]
+    assert survey["DEPLOY"] == "true" and isinstance(survey["RETURN"], str) and survey["RETURN"] != "true"
+    assert reached["INACTIVE"] == {}
+
+
+@pytest.mark.parametrize("mission", ["bravo/bravo.bhv", "charlie/charlie.bhv", "examples/figure14_corrected.bhv"])
+def test_every_behavior_of_a_clean_mission_has_a_witness_that_runs_it(mission: str) -> None:
+    path = ROOT / "missions" / mission
+    bhv, _ = parse_bhv(path.read_text(), path=str(path))
+    analysis = ModeAnalysis(list(bhv.modes))
+    for b in bhv.behaviors:
+        witness = behavior_witness(analysis, b)
+        assert witness is not None, b.name
+        values = {k: v for k, v in witness.items() if isinstance(v, str | float)}
+        assert all_hold(b.conditions, iterate_modes(bhv.modes, values)), (b.name, witness)
