@@ -71,11 +71,48 @@ def prepare_function(function: IvPFunction) -> IvPFunction | None:
     return replace(function, coef=coef)
 
 
-class Solver:
-    """One problem, packed for the C solver, with a workspace reused across solves."""
+def align_function(function: IvPFunction, domain: IvPDomain) -> IvPFunction:
+    """Embed a function into a larger domain, as the helm's `alignOFs`/`transDomain` do: each
+    variable of `domain` the function lacks spans its full index range with slope 0; the
+    intercept is kept. A function already over `domain` is returned as is. ValueError when the
+    function has a variable `domain` lacks or a variable with another number of points."""
+    if function.domain.names == domain.names:
+        return function
+    n = function.pieces
+    lo = np.zeros((n, domain.size), dtype=np.int32)
+    hi = np.empty((n, domain.size), dtype=np.int32)
+    coef = np.zeros((n, domain.size + 1), dtype=np.float64)
+    coef[:, -1] = function.coef[:, -1]
+    for target, var in enumerate(domain.vars):
+        hi[:, target] = var.points - 1
+    for source, var in enumerate(function.domain.vars):
+        if not domain.has(var.name):
+            raise ValueError(f"function variable '{var.name}' is not in the problem domain")
+        target = domain.index(var.name)
+        if domain.vars[target].points != var.points:
+            raise ValueError(f"variable '{var.name}' has {var.points} points in the function and "
+                             f"{domain.vars[target].points} in the problem domain")
+        lo[:, target] = function.lo[:, source]
+        hi[:, target] = function.hi[:, source]
+        coef[:, target] = function.coef[:, source]
+    return replace(function, domain=domain, lo=lo, hi=hi, coef=coef, grid=None, extra={})
 
-    def __init__(self, domain: IvPDomain, functions: Sequence[IvPFunction], *, add_of: bool = True) -> None:
+
+class Solver:
+    """One problem, packed for the C solver, with a workspace reused across solves.
+
+    `add_of` applies the helm's `addOF` (drop weights <= 0, normalize ranges above 100).
+    `align` embeds functions over a sub-domain into `domain` by variable name (the helm's
+    `alignOFs`); without it (as for `.ipp` files, which upstream never aligns) every function
+    must already be over the problem's grid.
+    """
+
+    def __init__(
+        self, domain: IvPDomain, functions: Sequence[IvPFunction], *, add_of: bool = True, align: bool = False
+    ) -> None:
         prepared = [prepare_function(f) for f in functions] if add_of else list(functions)
+        if align:
+            prepared = [None if f is None else align_function(f, domain) for f in prepared]
         self.domain = domain
         self.functions: list[IvPFunction] = [f for f in prepared if f is not None]
         dim = domain.size
@@ -84,7 +121,7 @@ class Solver:
                 raise ValueError("every function must be defined over the problem's domain grid")
         self._points = np.array([v.points for v in domain.vars], dtype=np.int32)
         self._counts = np.array([f.pieces for f in self.functions], dtype=np.int32)
-        self._weights = np.array([f.pwt if add_of else f.pwt for f in self.functions], dtype=np.float64)
+        self._weights = np.array([f.pwt for f in self.functions], dtype=np.float64)
         if self.functions:
             self._lo = np.ascontiguousarray(np.concatenate([f.lo for f in self.functions]), dtype=np.int32)
             self._hi = np.ascontiguousarray(np.concatenate([f.hi for f in self.functions]), dtype=np.int32)
@@ -156,5 +193,5 @@ def solve(
     *,
     method: Method = "auto",
 ) -> SolveResult:
-    """Solve once: the helm's problem setup (`addOF`) then the C solver."""
-    return Solver(domain, functions).solve(seed, method=method)
+    """Solve once, with the helm's problem setup: `addOF`, then `alignOFs` onto `domain`."""
+    return Solver(domain, functions, align=True).solve(seed, method=method)

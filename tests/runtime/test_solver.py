@@ -201,3 +201,24 @@ def test_workspace_is_reused_across_solves() -> None:
     expected = brute_force(domain, functions)
     assert expected is not None and (first.value, first.index) == expected
 
+
+
+def test_functions_over_a_sub_domain_are_aligned_like_the_helm() -> None:
+    from ivpc.runtime.solver import align_function
+
+    course = DomainVar("course", 0, 359, 360)
+    speed = DomainVar("speed", 0, 4, 21)
+    both = IvPDomain((course, speed))
+    heading = IvPFunction(IvPDomain((course,)), np.array([[0], [91]], dtype=np.int32),
+                          np.array([[90], [359]], dtype=np.int32), np.array([[1.0, 0.0], [-1.0, 180.0]]), pwt=1.0)
+    fast = IvPFunction(IvPDomain((speed,)), np.array([[0]], dtype=np.int32), np.array([[20]], dtype=np.int32),
+                       np.array([[2.0, 1.0]]), pwt=1.0)
+    aligned = align_function(heading, both)
+    assert aligned.lo.tolist() == [[0, 0], [91, 0]] and aligned.hi.tolist() == [[90, 20], [359, 20]]
+    assert aligned.coef.tolist() == [[1.0, 0.0, 0.0], [-1.0, 0.0, 180.0]]
+    result = solve(both, [heading, fast])
+    # heading spans -179..90 (> 100), so addOF normalizes it to 0..100 first; fast is 1..41
+    assert result.index == (90, 20) and result.value == pytest.approx(100.0 + 41.0)
+    with pytest.raises(ValueError, match="depth"):
+        align_function(IvPFunction(IvPDomain((DomainVar("depth", 0, 9, 10),)), np.zeros((1, 1), dtype=np.int32),
+                                   np.full((1, 1), 9, dtype=np.int32), np.zeros((1, 2))), both)
