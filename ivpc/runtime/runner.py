@@ -91,7 +91,9 @@ SETTLE_TIME = 5.0
 STOPPED_SPEED = 0.05
 TRAJECTORY_COLUMNS = ("t", "x", "y", "heading", "speed", "depth", "desired_heading", "desired_speed",
                       "desired_depth", "mode")
-_BUTTONS = ("button_one", "button_two", "button_three", "button_four")
+# The manual documents four buttons; today's viewer takes more (Charlie uses BUTTON_FIVE and SIX).
+_BUTTONS = tuple(f"button_{n}" for n in ("one", "two", "three", "four", "five", "six", "seven", "eight", "nine",
+                                          "ten"))
 _WATCHED = frozenset({"MODE", "IVPHELM_ALLSTOP", "IVPHELM_ENGAGED", "WPT_INDEX", "VIEW_SEGLIST",
                       "VIEW_POLYGON", "VIEW_POINT", "BHV_ERROR"})
 
