@@ -1,6 +1,6 @@
 """Schema rules: behavior parameters, app parameters and MOOS globals against the schema tables.
 
-Codes S001-S149. Each parameter value is parsed by its schema kind (ivpc.checker.schemas); a value
+Codes S001-S149. Each parameter value is parsed by its schema kind (ivpc.schemas); a value
 that does not parse becomes a diagnostic whose code names the kind of defect. `condition` values
 are left to the logic rules. A value that still holds an unexpanded nsplug macro (the caller's
 `unknown_values`) is never a type error.
@@ -12,14 +12,14 @@ import os
 from collections.abc import Callable, Sequence
 from typing import Protocol, TypeVar
 
-from ivpc.checker.schemas import ParamSpec, Schema
-from ivpc.checker.schemas.apps import APP_SCHEMAS, GLOBALS
-from ivpc.checker.schemas.behaviors import BEHAVIOR_SCHEMAS, KNOWN_UNMODELLED, parse_behavior_param
-from ivpc.checker.schemas.kinds import ConditionText, FileRef
 from ivpc.diagnostics import Code, Diagnostic, Related, Severity
 from ivpc.ir.models import BehaviorFile, MoosFile, Param
 from ivpc.ir.span import Span
 from ivpc.ir.values import Invalid, closest
+from ivpc.schemas import ParamSpec, Schema
+from ivpc.schemas.apps import APP_SCHEMAS, GLOBALS
+from ivpc.schemas.behaviors import BEHAVIOR_SCHEMAS, KNOWN_UNMODELLED, parse_behavior_param
+from ivpc.schemas.kinds import ConditionText, FileRef, Templating
 
 __all__ = [
     "BHV_RULES", "MOOS_RULES", "ParamLike", "check_app_params", "check_behavior_params", "check_globals",
@@ -158,12 +158,6 @@ S022 = Code("S022", Severity.ERROR, "non-convex-polygon", _doc(
     "initialisation (seed L4501-4504).",
     "polygon = 0,0:100,0:50,50:100,100:0,100   // S022",
     "Reorder the vertices around the boundary, or use a convex region."))
-S024 = Code("S024", Severity.WARNING, "templating-ignored", _doc(
-    "A `templating` value other than exactly clone, spawn or disallow.",
-    "Today's helm silently ignores it (the value is case-sensitive), so templating stays off and no "
-    "behavior is ever spawned.",
-    "templating = Spawn   // S024",
-    "Write `templating = spawn`."))
 S025 = Code("S025", Severity.ERROR, "bad-value", _doc(
     "A value the parameter's kind does not accept, not covered by a more specific code (for example an "
     "empty value).",
@@ -228,7 +222,7 @@ S111 = Code("S111", Severity.WARNING, "missing-datum", _doc(
 _REASON_CODES: dict[str, Code] = {
     "number": S010, "integer": S011, "bool": S012, "enum": S013, "range": S014, "flag": S015, "var": S016,
     "duration": S017, "list": S018, "pair": S018, "order": S018, "point": S019, "seglist": S020,
-    "lawnmower pattern": S020, "polygon": S021, "nonconvex": S022, "templating": S024,
+    "lawnmower pattern": S020, "polygon": S021, "nonconvex": S022,
 }
 _CONSTRAINT_CODES: dict[str, Code] = {"order": S040, "no-effect": S041, "missing": S031}
 
@@ -296,7 +290,8 @@ def _check_block(
             continue
         result = spec.kind.parse(param.value)
         if isinstance(result, Invalid):
-            out.append(_value_diagnostic(param, spec, result, where))
+            if not isinstance(spec.kind, Templating):  # reported by the .bhv parser (P066) for every type
+                out.append(_value_diagnostic(param, spec, result, where))
             parsed.pop(spec.name, None)
             if result.warning_only:
                 parsed[spec.name] = param.value.strip()

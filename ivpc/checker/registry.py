@@ -12,7 +12,7 @@ import pkgutil
 
 from ivpc.diagnostics import CODES, Code
 
-_PACKAGES = ("ivpc.grammar", "ivpc.ir", "ivpc.checker", "ivpc.fleet")
+_PACKAGES = ("ivpc.grammar", "ivpc.ir", "ivpc.schemas", "ivpc.checker", "ivpc.fleet", "ivpc.runtime")
 _FAMILIES = {
     "N": "nsplug (template expansion)",
     "P": "parse",

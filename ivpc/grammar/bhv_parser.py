@@ -39,6 +39,8 @@ from ivpc.ir.models import (
 from ivpc.ir.modes import ModeEntry
 from ivpc.ir.sourcemap import LineOrigin, SourceMap
 from ivpc.ir.span import Span
+from ivpc.ir.values import Invalid
+from ivpc.schemas.kinds import Templating as TemplatingKind
 
 # ---- diagnostic codes (P050-P099: .bhv) ----------------------------------------------------------
 
@@ -796,16 +798,13 @@ class _BhvReader:
                 )
             elif key == "templating":
                 templating_raw = param.value
+                verdict = TemplatingKind().parse(param.value)
                 if param.value in ("clone", "spawn", "disallow"):
                     templating = param.value  # type: ignore[assignment]
-                else:
-                    self.diags.append(
-                        P066(
-                            f"templating value {param.value!r} is ignored by the helm",
-                            param.value_span,
-                            hint="use exactly `clone`, `spawn` or `disallow`",
-                        )
-                    )
+                elif isinstance(verdict, Invalid):
+                    # The helm's BehaviorSpec reads this line for every behavior type, so it is
+                    # checked here and not by the per-type parameter schemas.
+                    self.diags.append(P066(verdict.message, param.value_span, hint=verdict.hint))
             elif key == "post_mapping":
                 post_mapping.append(param.value)
             elif key in ("updates", "duration", "perpetual", "no_starve", "nostarve", "pwt", "priwt", "priority"):

@@ -154,6 +154,15 @@ def parse_bool(text: str) -> ParseResult[bool]:
         return Parsed(True)
     if raw in FALSE_TOKENS:
         return Parsed(False)
+    if raw == "toggle":
+        # setBooleanOnString accepts it and flips the current value: legal, but it says nothing
+        # about the value the reader of the file should expect.
+        return Invalid(
+            "`toggle` flips the default value: legal, but the file does not say which value it means",
+            "bool",
+            hint="write true or false",
+            warning_only=True,
+        )
     suggestion = closest(raw, ("true", "false"))
     return Invalid(
         f"`{strip_quotes(text)}` is not a boolean: allowed true/false (also on/off, yes/no)",

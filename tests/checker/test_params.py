@@ -16,7 +16,7 @@ from ivpc.checker.params import (
     check_globals,
     parse_behavior_param,
 )
-from ivpc.checker.schemas.behaviors import BEHAVIOR_SCHEMAS
+from ivpc.schemas.behaviors import BEHAVIOR_SCHEMAS
 from ivpc.diagnostics import CODES, Diagnostic, Severity
 from ivpc.ir.span import Span
 
@@ -341,10 +341,19 @@ def test_perpetual_that_is_not_true_or_false_is_a_warning_because_the_helm_reads
     assert "false" in diag.message
 
 
-def test_templating_values_the_helm_ignores() -> None:
-    [diag] = check("BHV_Timer", "duration = 5\ntemplating = Spawn")
-    assert diag.code == "S024" and diag.severity is Severity.WARNING and diag.hint == "write `spawn`"
-    assert check("BHV_Timer", "duration = 5\ntemplating = disallowed") == []
+def test_templating_values_the_helm_ignores_are_reported_once_by_the_bhv_parser() -> None:
+    from ivpc.grammar.bhv_parser import parse_bhv
+    from ivpc.ir.sourcemap import SourceMap
+
+    # The parameter schema leaves `templating` to the .bhv parser, which sees every behavior type.
+    assert check("BHV_Timer", "duration = 5\ntemplating = Spawn") == []
+    text = "Behavior = BHV_Timer\n{\n  duration = 5\n  templating = Spawn\n}\n"
+    _, diags = parse_bhv(text, SourceMap.identity("t.bhv", 6), path="t.bhv")
+    [diag] = diags
+    assert diag.code == "P066" and diag.severity is Severity.WARNING and diag.hint == "write `spawn`"
+    assert diag.span is not None and diag.span.line == 4
+    text = text.replace("Spawn", "disallowed")  # the manual's spelling of the default: harmless
+    assert parse_bhv(text, SourceMap.identity("t.bhv", 6), path="t.bhv")[1] == []
 
 
 def test_flags_accept_macros_clearall_and_underscore_spellings() -> None:
@@ -626,13 +635,13 @@ def test_rule_tuples_check_parsed_files() -> None:
 
 
 def _all_schemas() -> list[object]:
-    from ivpc.checker.schemas.apps import APPS, GLOBALS
+    from ivpc.schemas.apps import APPS, GLOBALS
 
     return [*BEHAVIOR_SCHEMAS.values(), *APPS, GLOBALS]
 
 
 def test_every_default_parses_and_no_name_is_claimed_twice() -> None:
-    from ivpc.checker.schemas import Schema
+    from ivpc.schemas import Schema
     from ivpc.ir.values import Invalid
 
     for schema in _all_schemas():
@@ -664,7 +673,7 @@ def test_checking_never_raises(behavior: str, pairs: list[tuple[str, str]]) -> N
 
 
 def test_updates_posts_apply_good_pairs_and_name_the_bad_ones() -> None:
-    from ivpc.checker.schemas.behaviors import parse_behavior_update
+    from ivpc.schemas.behaviors import parse_behavior_update
 
     good, bad = parse_behavior_update("BHV_Waypoint", "points = 50,50:60,60 # speed = 1.5 # speed = fast # foo = 1")
     assert [name for name, _ in good] == ["points", "speed"] and good[1][1] == 1.5

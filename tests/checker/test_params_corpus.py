@@ -10,7 +10,7 @@ from pathlib import Path
 from conftest import shared_path
 
 from ivpc.checker.params import MOOS_RULES, check_behavior_params
-from ivpc.checker.schemas.behaviors import BEHAVIOR_SCHEMAS
+from ivpc.schemas.behaviors import BEHAVIOR_SCHEMAS
 from ivpc.diagnostics import Diagnostic
 from ivpc.grammar.load import load_file
 from ivpc.ir.models import BehaviorFile, MoosFile, Param
@@ -63,7 +63,6 @@ def test_todays_parameter_inventory_is_known() -> None:
     findings = collections.Counter((d.code, str(d.data.get("parameter", ""))) for d in diags if d.code != "S002")
     assert findings == {
         # `templating = false` is not clone/spawn/disallow: the helm ignores it (upstream-parsing §3.6).
-        ("S024", "templating"): 16,
         # time_on_leg 0 gives a zero-length CPA leg; the manual's values are 15-60 s (L5616-5625).
         ("S014", "time_on_leg"): 4,
         # capture/arrival delta 0 can never be met by |depth - target| < delta (L5191-5237).

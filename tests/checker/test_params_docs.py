@@ -2,14 +2,14 @@
 
 from __future__ import annotations
 
-from ivpc.checker.schemas.apps import APPS
-from ivpc.checker.schemas.behaviors import BEHAVIOR_SCHEMAS
-from ivpc.checker.schemas.gendoc import DOC_PATH, render
+from ivpc.schemas.apps import APPS
+from ivpc.schemas.behaviors import BEHAVIOR_SCHEMAS
+from ivpc.schemas.gendoc import DOC_PATH, render
 
 
 def test_behavior_reference_is_in_sync_with_the_schemas() -> None:
-    assert DOC_PATH.exists(), "run: python -m ivpc.checker.schemas.gendoc"
-    assert DOC_PATH.read_text(encoding="utf-8") == render(), "run: python -m ivpc.checker.schemas.gendoc"
+    assert DOC_PATH.exists(), "run: python -m ivpc.schemas.gendoc"
+    assert DOC_PATH.read_text(encoding="utf-8") == render(), "run: python -m ivpc.schemas.gendoc"
 
 
 def test_reference_names_every_behavior_app_and_parameter() -> None:

@@ -7,9 +7,9 @@ from __future__ import annotations
 
 import pytest
 
-from ivpc.checker.schemas.behaviors import BEHAVIOR_SCHEMAS, GENERAL, parse_behavior_param
 from ivpc.runtime.behaviors import BEHAVIORS
 from ivpc.runtime.ivpfunction import DomainVar, IvPDomain
+from ivpc.schemas.behaviors import BEHAVIOR_SCHEMAS, GENERAL, parse_behavior_param
 
 DOMAIN = IvPDomain((DomainVar("course", 0, 359, 360), DomainVar("speed", 0, 4, 21), DomainVar("depth", 0, 100, 101)))
 GENERAL_NAMES = {n for spec in GENERAL for n in (spec.name, *spec.aliases)}
