@@ -1,8 +1,10 @@
 """Parameter schemas of behaviors and apps: data, one declaration per parameter.
 
 The tables (`behaviors.py`, `apps.py`) import only `ivpc.ir.values`, `ivpc.geometry` and this
-package, never the checker's rules, so the runtime can parse `updates` posts with the same
-schemas (`parse_behavior_param`). `ivpc.checker.params` turns them into diagnostics.
+package. They live outside `ivpc.checker` because both the checker and the runtime read them (the
+runtime never imports the checker): a behavior parses an `updates` post with the same schema and
+the same message as the checker (`parse_behavior_param`). `ivpc.checker.params` turns them into
+diagnostics.
 """
 
 from __future__ import annotations
@@ -10,7 +12,7 @@ from __future__ import annotations
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 
-from ivpc.checker.schemas.kinds import Kind
+from ivpc.schemas.kinds import Kind
 
 
 @dataclass(frozen=True)

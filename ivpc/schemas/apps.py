@@ -12,8 +12,10 @@ from __future__ import annotations
 
 import re
 
-from ivpc.checker.schemas import Constraint, ParamSpec, Schema, Values
-from ivpc.checker.schemas.kinds import (
+from ivpc.ir import values
+from ivpc.ir.values import Invalid, NumberRange, Parsed, ParseResult
+from ivpc.schemas import Constraint, ParamSpec, Schema, Values
+from ivpc.schemas.kinds import (
     Bool,
     ConditionText,
     Custom,
@@ -31,8 +33,6 @@ from ivpc.checker.schemas.kinds import (
     nonneg,
     positive,
 )
-from ivpc.ir import values
-from ivpc.ir.values import Invalid, NumberRange, Parsed, ParseResult
 
 P = ParamSpec
 

@@ -13,8 +13,10 @@ from __future__ import annotations
 
 from collections.abc import Callable
 
-from ivpc.checker.schemas import Constraint, ParamSpec, Schema, Values
-from ivpc.checker.schemas.kinds import (
+from ivpc.ir import values
+from ivpc.ir.values import Invalid, NumberRange, ParseResult
+from ivpc.schemas import Constraint, ParamSpec, Schema, Values
+from ivpc.schemas.kinds import (
     Bool,
     ConditionText,
     Custom,
@@ -38,8 +40,6 @@ from ivpc.checker.schemas.kinds import (
     nonneg,
     positive,
 )
-from ivpc.ir import values
-from ivpc.ir.values import Invalid, NumberRange, ParseResult
 
 P = ParamSpec
 

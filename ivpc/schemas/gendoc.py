@@ -1,7 +1,7 @@
 """Generate docs/behaviors.md, the parameter reference, from the schema tables.
 
-    python -m ivpc.checker.schemas.gendoc            # rewrite docs/behaviors.md
-    python -m ivpc.checker.schemas.gendoc --check    # exit 1 if it is out of date
+    python -m ivpc.schemas.gendoc            # rewrite docs/behaviors.md
+    python -m ivpc.schemas.gendoc --check    # exit 1 if it is out of date
 
 The document is a pure function of the tables, so a test keeps it in sync.
 """
@@ -12,12 +12,12 @@ import sys
 from collections.abc import Iterable
 from pathlib import Path
 
-from ivpc.checker.schemas import ParamSpec, Schema
-from ivpc.checker.schemas.apps import APPS, GLOBALS
-from ivpc.checker.schemas.behaviors import CONTACT, CONTACT_BEHAVIORS, GENERAL, KNOWN_UNMODELLED, MODELLED
 from ivpc.ioutil import write_atomic
+from ivpc.schemas import ParamSpec, Schema
+from ivpc.schemas.apps import APPS, GLOBALS
+from ivpc.schemas.behaviors import CONTACT, CONTACT_BEHAVIORS, GENERAL, KNOWN_UNMODELLED, MODELLED
 
-DOC_PATH = Path(__file__).resolve().parents[3] / "docs" / "behaviors.md"
+DOC_PATH = Path(__file__).resolve().parents[2] / "docs" / "behaviors.md"
 
 
 def _cell(text: str) -> str:
@@ -63,7 +63,7 @@ def render() -> str:
     out = [
         "# Behavior and app parameter reference",
         "",
-        "Generated from `ivpc/checker/schemas/` by `python -m ivpc.checker.schemas.gendoc`; do not edit by hand.",
+        "Generated from `ivpc/schemas/` by `python -m ivpc.schemas.gendoc`; do not edit by hand.",
         "Parameter names are case-insensitive (one leading `_` is ignored in behavior blocks); values keep",
         "their case. \"Seed\" cites lines of the IvP Helm manual (shared/seed). Names marked (old) are",
         "accepted with a warning (S005). `condition` values are checked by the logic rules.",
@@ -115,7 +115,7 @@ def main(argv: list[str] | None = None) -> int:
     if "--check" in args:
         current = DOC_PATH.read_text(encoding="utf-8") if DOC_PATH.exists() else ""
         if current != text:
-            print(f"{DOC_PATH} is out of date: run python -m ivpc.checker.schemas.gendoc", file=sys.stderr)
+            print(f"{DOC_PATH} is out of date: run python -m ivpc.schemas.gendoc", file=sys.stderr)
             return 1
         return 0
     write_atomic(str(DOC_PATH), text)
