@@ -175,7 +175,6 @@ def write_plots(result: RunResult, directory: str, title: str) -> list[str]:
 
     matplotlib.use("Agg")
     from matplotlib import pyplot as plt
-    from matplotlib.collections import LineCollection
 
     # Fixed metadata so the same run gives the same files.
     matplotlib.rcParams["svg.hashsalt"] = "ivpc"
@@ -200,9 +199,15 @@ def write_plots(result: RunResult, directory: str, title: str) -> list[str]:
                     axes.scatter(xs, ys, marker="o", s=14, color="0.3", zorder=2)
         rows = [r for r in record.trajectory if not (math.isnan(r[1]) or math.isnan(r[2]))]
         if len(rows) >= 2:
-            segments = [((a[1], a[2]), (b[1], b[2])) for a, b in zip(rows, rows[1:], strict=False)]
-            lines = LineCollection(segments, colors=[colour[a[9]] for a in rows[:-1]], linewidths=1.6, zorder=3)
-            axes.add_collection(lines)
+            # One polyline per stretch of one mode (each starts where the previous ended), so the
+            # SVG holds a few paths rather than one per simulator step.
+            start = 0
+            for end in range(1, len(rows) + 1):
+                if end == len(rows) or rows[end][9] != rows[start][9]:
+                    stretch = rows[start:min(end + 1, len(rows))]
+                    axes.plot([r[1] for r in stretch], [r[2] for r in stretch], color=colour[rows[start][9]],
+                              linewidth=1.6, zorder=3, solid_capstyle="butt")
+                    start = end
             axes.annotate(record.name, (rows[-1][1], rows[-1][2]), fontsize=8, zorder=4)
             axes.scatter([rows[0][1]], [rows[0][2]], marker="^", s=30, color="black", zorder=4)
     for mode in modes:
