@@ -92,3 +92,20 @@ def test_usage_errors(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> Non
     assert main(["run", str(ALPHA), "--until", "((A = 1) and"]) == 2
     assert main(["compile", "--schema"]) == 0
     assert json.loads(capsys.readouterr().out)["title"] == "CompiledPlan"
+
+
+def test_apps_the_runtime_does_not_know_are_listed_and_warned_about(tmp_path: Path) -> None:
+    moos = tmp_path / "m.moos"
+    moos.write_text("Community = m\nProcessConfig = ANTLER\n{\n  Run = MOOSDB @ NewConsole = false\n"
+                    "  Run = uSimCurrent @ NewConsole = false\n  Run = pLogger @ NewConsole = false\n"
+                    "  Run = pShare @ NewConsole = false\n}\nProcessConfig = uSimCurrent\n{\n  AppTick = 2\n}\n")
+    mission, _ = load_mission(str(moos))
+    assert mission is not None
+    plan, diags = compile_plan([mission], frozenset())
+    assert plan is not None
+    apps = {a.name: (a.status, a.app_tick) for a in plan.communities[0].apps}
+    assert apps == {"MOOSDB": ("database", 4.0), "uSimCurrent": ("not-simulated", 2.0),
+                    "pLogger": ("not-simulated", 4.0), "pShare": ("bridge", 4.0)}
+    # the logger is skipped silently; the unknown simulator gets a warning at its Run line
+    assert [(d.code, d.span.line if d.span else 0) for d in diags] == [("R150", 5)]
+    assert "uSimCurrent" in diags[0].message
