@@ -318,3 +318,42 @@ def test_finite_mode_versions_agree_with_the_evaluator(case: tuple[list[ModeEntr
         encoder.var(name)
     after = iterate_modes(entries, values)
     assert forced_value(encoder, formula, values) == evaluate(behavior_condition, after)
+
+
+@settings(max_examples=15, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(mode_sets())
+def test_checker_unreachable_modes_are_unreachable_over_many_iterations(entries: list[ModeEntry]) -> None:
+    """The checker's fixpoint vs a breadth-first simulation of helm iterations over small value sets."""
+    from ivpc.checker.semantic import ModeAnalysis
+
+    analysis = ModeAnalysis(entries, SolverConfig(timeout_ms=10_000))
+    domains = small_value_sets(entries)
+    inputs = ["A", "B"]
+    combos = list(itertools.product(*(domains[n] for n in inputs)))
+    mode_vars = sorted({e.var for e in entries})
+    start: tuple[tuple[str, str | None], ...] = tuple((v, None) for v in mode_vars)
+    seen_states = {start}
+    frontier = [start]
+    reached: set[tuple[str, str]] = set()
+    while frontier:
+        state = frontier.pop()
+        for combo in combos:
+            values: dict[str, Value] = {n: v for n, v in zip(inputs, combo, strict=True) if v is not None}
+            values.update({var: val for var, val in state if val is not None})
+            result = evaluate_modes(entries, values)
+            reached.update(result.items())
+            nxt = tuple((var, result.get(var)) for var in mode_vars)
+            if nxt not in seen_states:
+                seen_states.add(nxt)
+                frontier.append(nxt)
+    unknown = {(var, value) for var, value, _ in analysis.unknown}
+    for info in analysis.values:
+        key = (info.var, info.value)
+        if key in unknown:
+            continue
+        if info.value in analysis.reachable[info.var]:
+            witness = analysis.reachable[info.var][info.value]
+            values = {k: v for k, v in witness.items() if isinstance(v, str | float)}
+            assert evaluate_modes(entries, values).get(info.var) == info.value
+        else:
+            assert key not in reached, key
