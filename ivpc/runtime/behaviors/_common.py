@@ -1,10 +1,10 @@
 """What the runtime behaviors share: parameter tables, compass geometry, ZAIC shortcuts, contacts.
 
-Parameter messages use the same words as the checker's schema tables
-(`ivpc.checker.schemas.behaviors`): "`<param>`: <parser message>" for a bad value and
-"`<name>` is not a parameter of <KIND>" for an unknown name, so an `updates` post with a bad value
-gives the BHV_WARNING text a user already saw from `ivpc check`. The runtime may not import the
-checker (layer rule), so the values are parsed with `ivpc.ir.values` / `ivpc.geometry` directly.
+Parameter values are judged first by the schema tables the checker uses (`ivpc.schemas`, outside
+the checker, so the layer rule holds): a bad value gets the checker's message ("`<param>`:
+<why>", "`<name>` is not a parameter of <KIND>"), so an `updates` post with a bad value gives the
+text a user already saw from `ivpc check`. The behaviors' own setters (built from
+`ivpc.ir.values` / `ivpc.geometry` parsers, in the same words) then apply the value.
 """
 
 from __future__ import annotations
@@ -23,6 +23,7 @@ from ivpc.runtime.coupler import couple
 from ivpc.runtime.ivpfunction import IvPDomain, IvPFunction
 from ivpc.runtime.reflector import ReflectorSpec, UnderlyingFunction, reflect
 from ivpc.runtime.zaic import BuildError, PeakComponent, zaic_peak
+from ivpc.schemas.behaviors import BEHAVIOR_SCHEMAS, parse_behavior_param
 
 Setter = Callable[[str], str | None]
 T = TypeVar("T")
@@ -288,7 +289,13 @@ class ParamTableMixin(Behavior):
             self.unmodelled_set = []
 
     def set_param(self, name: str, value: str) -> str | None:
+        """The shared schema (`ivpc.schemas`, the checker's tables) judges the value first, so a
+        bad value gets exactly the checker's message; the behavior's setter then applies it."""
         key = name.strip().lower().removeprefix("_")
+        if self.KIND in BEHAVIOR_SCHEMAS:
+            _, problem = parse_behavior_param(self.KIND, key, value)
+            if problem is not None:
+                return problem
         table: dict[str, tuple[str, Setter]] = getattr(self, "params", {})
         entry = table.get(key)
         if entry is None:

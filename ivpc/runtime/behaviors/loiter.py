@@ -104,7 +104,7 @@ class Loiter(ParamTableMixin):
         self.accept("xcenter_assign", number_setter("xcenter_assign", self._assign_x))
         self.accept("ycenter_assign", number_setter("ycenter_assign", self._assign_y))
         self.accept("post_suffix", text_setter("post_suffix", self._set_suffix, allow_empty=True))
-        self.accept("visual_hints", text_setter("visual_hints", lambda _hints: None))
+        self.accept("visual_hints", text_setter("visual_hints", lambda _hints: None, allow_empty=True))
         # Today's helm (upstream-runtime.md §4.2).
         self.course_pct = 50.0
         self.speed_alt = -1.0

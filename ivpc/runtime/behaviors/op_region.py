@@ -94,7 +94,7 @@ class OpRegion(ParamTableMixin):
         self.accept("trigger_exit_time", number_setter("trigger_exit_time", self._set_exit, NONNEG))
         self.accept("soft_poly_breach", bool_setter("soft_poly_breach", self._set_soft))
         self.accept("reset_var", var_setter("reset_var", self._set_reset_var))
-        self.accept("visual_hints", text_setter("visual_hints", lambda _hints: None))
+        self.accept("visual_hints", text_setter("visual_hints", lambda _hints: None, allow_empty=True))
         for what in ("poly", "time", "depth", "altitude"):
             name = f"breached_{what}_flag"
             self.accept(name, flag_setter(name))

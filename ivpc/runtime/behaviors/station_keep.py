@@ -75,7 +75,7 @@ class StationKeep(ParamTableMixin):
         self.accept("hibernation_radius", number_setter("hibernation_radius", self._set_hibernation),
                     "passive_station_radius")
         self.accept("passive_station_variable", var_setter("passive_station_variable", self._set_mode_var))
-        self.accept("visual_hints", text_setter("visual_hints", lambda _hints: None))
+        self.accept("visual_hints", text_setter("visual_hints", lambda _hints: None, allow_empty=True))
 
     # --- setters -------------------------------------------------------------------------------
 

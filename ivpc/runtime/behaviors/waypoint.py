@@ -95,7 +95,7 @@ class Waypoint(ParamTableMixin):
         self.accept("cycleflag", flag_setter("cycleflag"), "cycle_flag")
         self.accept("wptflag", flag_setter("wptflag"), "wpt_flag")
         self.accept("post_suffix", text_setter("post_suffix", self._set_suffix, allow_empty=True))
-        self.accept("visual_hints", text_setter("visual_hints", lambda _hints: None))
+        self.accept("visual_hints", text_setter("visual_hints", lambda _hints: None, allow_empty=True))
         # Today's helm (upstream-runtime.md §4.1).
         self.course_pct = 50.0
         self.speed_alt = -1.0

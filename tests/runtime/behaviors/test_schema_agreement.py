@@ -46,14 +46,19 @@ def test_unknown_parameter_message_matches_the_checker(kind: str) -> None:
     assert _fresh(kind).set_param("no_such_param", "1") == checker
 
 
+SAMPLES = ("1", "-1", "0", "150", "abc", "true", "yes", "forever", "best", "present_position", "1,2", "3,1",
+           "x=1,y=2", "0,0:10,0:10,10", "0,0:50,20:100,0:100,100:0,100", "A=b", "", "lots")
+
+
 @pytest.mark.parametrize("kind", sorted(BEHAVIORS))
-def test_bad_numbers_get_the_checker_message(kind: str) -> None:
-    checked = 0
+def test_runtime_accepts_and_rejects_values_exactly_as_the_checker(kind: str) -> None:
+    differences = []
     for spec in BEHAVIOR_SCHEMAS[kind].params:
-        if spec.name in GENERAL_NAMES or type(spec.kind).__name__ != "Number":
+        if spec.name in GENERAL_NAMES:
             continue
-        _, checker = parse_behavior_param(kind, spec.name, "lots")
-        runtime = _fresh(kind).set_param(spec.name, "lots")
-        assert runtime == checker, (kind, spec.name)
-        checked += 1
-    del checked
+        for value in SAMPLES:
+            _, checker = parse_behavior_param(kind, spec.name, value)
+            runtime = _fresh(kind).set_param(spec.name, value)
+            if runtime != checker:
+                differences.append((spec.name, value, checker, runtime))
+    assert differences == []
