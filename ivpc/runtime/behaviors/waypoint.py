@@ -247,8 +247,12 @@ class Waypoint(ParamTableMixin):
         return None
 
     def leg_start(self) -> Point | None:
-        """Where the current leg starts: the previous waypoint, or where the behavior first ran."""
-        return self.engine.points[self.engine.index - 1] if self.engine.index > 0 else self.start_position
+        """Where the current leg starts: the previous waypoint, the last one after a pass, or
+        where the behavior first ran."""
+        engine = self.engine
+        if engine.index > 0:
+            return engine.points[engine.index - 1]
+        return engine.points[-1] if engine.cycles >= 1 else self.start_position
 
     def track_point(self, x: float, y: float) -> Point:
         target = self.engine.current
