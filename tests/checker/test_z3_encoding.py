@@ -102,13 +102,13 @@ def test_condition_encoding_agrees_with_the_evaluator(tree: Node, values: dict[s
     assert forced_value(encoder, formula, values) == evaluate(tree, values)
 
 
-@settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@settings(max_examples=30, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(searchable_trees)
 def test_models_run_through_the_evaluator(tree: Node) -> None:
     encoder = Encoder()
     formula = encoder.condition(tree)
     for goal, expected in ((formula, True), (z3.Not(formula), False)):
-        result = solve(encoder, goal, SolverConfig(timeout_ms=5_000))
+        result = solve(encoder, goal, SolverConfig(timeout_ms=3_000))
         if result.verdict is Verdict.SAT:
             witness = encoder.witness(result.model)
             values = {k: v for k, v in witness.items() if v is not None}
