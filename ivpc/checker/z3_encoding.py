@@ -63,6 +63,8 @@ matter.
 from __future__ import annotations
 
 import enum
+import itertools
+import time
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from fractions import Fraction
@@ -830,11 +832,40 @@ def solve(
     config: SolverConfig | None = None,
     tracked: Mapping[str, Any] | None = None,
 ) -> CheckResult:
-    """Is `goal` satisfiable together with the encoder's side constraints?"""
+    """Is `goal` satisfiable together with the encoder's side constraints?
+
+    When Z3 answers `unknown` and there are few input variables, the query is retried once per
+    combination of their type tags (unset / double / string), each with a share of the time
+    limit: Z3's string solver often gives up on a disjunction over types that it decides at once
+    when the types are fixed. The split covers every case, so it changes no answer, only whether
+    one is found. (Not for tracked queries: their cores would not combine.)
+    """
+    config = config or SolverConfig()
     solver = make_solver(config)
     solver.add(*encoder.constraints)
     solver.add(goal)
-    return check(solver, tracked)
+    result = check(solver, tracked)
+    if result.verdict is not Verdict.UNKNOWN or tracked or not 0 < len(encoder.inputs) <= _MAX_SPLIT_INPUTS:
+        return result
+    share = SolverConfig(timeout_ms=max(200, config.timeout_ms // 8), seed=config.seed)
+    started = time.monotonic()
+    undecided = False
+    names = sorted(encoder.inputs)
+    for tags in itertools.product((UNSET, DOUBLE, STRING), repeat=len(names)):
+        if time.monotonic() - started > 3 * config.timeout_ms / 1000:
+            return result
+        case = make_solver(share)
+        case.add(*encoder.constraints)
+        case.add(goal)
+        case.add(*[encoder.inputs[n].tag == t for n, t in zip(names, tags, strict=True)])
+        answer = check(case)
+        if answer.verdict is Verdict.SAT:
+            return answer
+        undecided = undecided or answer.verdict is Verdict.UNKNOWN
+    return result if undecided else CheckResult(Verdict.UNSAT)
+
+
+_MAX_SPLIT_INPUTS = 4
 
 
 def minimise_witness(witness: Witness, holds: Callable[[dict[str, str | float]], bool]) -> Witness:

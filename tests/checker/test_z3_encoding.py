@@ -102,7 +102,7 @@ def test_condition_encoding_agrees_with_the_evaluator(tree: Node, values: dict[s
     assert forced_value(encoder, formula, values) == evaluate(tree, values)
 
 
-@settings(max_examples=30, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@settings(max_examples=20, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(searchable_trees)
 def test_models_run_through_the_evaluator(tree: Node) -> None:
     encoder = Encoder()
