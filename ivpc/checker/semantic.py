@@ -25,7 +25,7 @@ from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any
 
 from ivpc.diagnostics import Code, Diagnostic, Related, Severity
-from ivpc.ir.condition import Condition, Node, Relation, StrLit
+from ivpc.ir.condition import Condition, NestedRelation, Node, Relation, StrLit
 from ivpc.ir.condition import Not as NotNode
 from ivpc.ir.evaluate import component_match
 from ivpc.ir.modes import ModeEntry
@@ -615,7 +615,11 @@ def behavior_findings(bhv: BehaviorFile, analysis: ModeAnalysis | None = None) -
             sat = solve(encoder, _and(formula, restriction), analysis.config)
             if sat.verdict is Verdict.UNSAT:
                 always_false.append(condition)
-                out.append(_always_false(behavior, condition))
+                nested = any(
+                    r.nested_left is not None or isinstance(r.right, NestedRelation) for r in _relations(condition.root)
+                )
+                if not nested:  # a nested relation is already reported by the parser (P120/P121)
+                    out.append(_always_false(behavior, condition))
                 continue
             if sat.verdict is Verdict.UNKNOWN:
                 out.append(M090_SOLVER_UNKNOWN(f"could not decide condition `{condition.text}` ({sat.reason})",

@@ -235,3 +235,9 @@ def test_every_behavior_of_a_clean_mission_has_a_witness_that_runs_it(mission: s
         assert witness is not None, b.name
         values = {k: v for k, v in witness.items() if isinstance(v, str | float)}
         assert all_hold(b.conditions, iterate_modes(bhv.modes, values)), (b.name, witness)
+
+
+def test_nested_relation_is_reported_once_by_the_parser() -> None:
+    bhv, parse_diagnostics = parse_bhv("initialize A = 1\n" + behavior("b", "A = 1 || B = 2"), path="fixture.bhv")
+    assert "P120" in [d.code for d in parse_diagnostics]
+    assert check_semantics(bhv) == []
