@@ -578,8 +578,11 @@ def undeclared_mode_values(bhv: BehaviorFile) -> list[Diagnostic]:
             if known:
                 continue
             names = values + sorted({p for v in values for p in v.split(":")})
-            close = difflib.get_close_matches(literal, names, n=1, cutoff=0.6)
+            same_but_case = [n for n in names if n.lower() == literal.lower()]
+            close = same_but_case or difflib.get_close_matches(literal, names, n=1, cutoff=0.6)
             hint = f"did you mean `{close[0]}`?" if close else f"declared values: {', '.join(values)}"
+            if same_but_case:
+                hint += " (today's helm compares case-sensitively; the manual's case-insensitive reading would match)"
             if rel.op == "=" and any(v.endswith(":" + literal) for v in values):
                 full = next(v for v in values if v.endswith(":" + literal))
                 hint = f"the mode value is `{full}`; use `{rel.var} == {literal}` or `{rel.var} = {full}`"

@@ -241,3 +241,10 @@ def test_nested_relation_is_reported_once_by_the_parser() -> None:
     bhv, parse_diagnostics = parse_bhv("initialize A = 1\n" + behavior("b", "A = 1 || B = 2"), path="fixture.bhv")
     assert "P120" in [d.code for d in parse_diagnostics]
     assert check_semantics(bhv) == []
+
+
+def test_mode_value_in_other_case_names_the_manuals_reading() -> None:
+    diagnostics = run(BRAVO_MODES + behavior("survey", "MODE == Surveying"))
+    m010 = next(d for d in diagnostics if d.code == "M010")
+    assert m010.hint is not None and m010.hint.startswith("did you mean `SURVEYING`?")
+    assert "case-insensitive" in m010.hint
