@@ -432,6 +432,7 @@ def _overwritten(
     from ivpc.checker.z3_encoding import Verdict, solve
 
     overwriters: list[ModeEntry] = []
+    overwriting_values: list[list[str]] = []
     for trace in encoding.traces[info.entry_index + 1 :]:
         if trace.entry.var != info.var:
             continue
@@ -451,21 +452,47 @@ def _overwritten(
         )
         if solve(encoder, _and(fires, restriction, their_fire), analysis.config).verdict is Verdict.SAT:
             overwriters.append(trace.entry)
+            overwriting_values.append(
+                [
+                    v
+                    for v, f in (
+                        (trace.entry.full_value, trace.fires_value),
+                        (trace.entry.full_else_value, trace.fires_else),
+                    )
+                    if v in outside
+                    and solve(encoder, _and(fires, restriction, f), analysis.config).verdict is Verdict.SAT
+                ]
+            )
     entry = entries[info.entry_index]
     first = overwriters[0] if overwriters else None
     how = ""
     if first is not None:
-        what = f"its else value `{first.full_else_value}`" if first.full_else_value else f"`{first.full_value}`"
+        assigned = overwriting_values[0]
+        what = " or ".join(
+            f"its else value `{v}`" if v == first.full_else_value and v != first.full_value else f"`{v}`"
+            for v in assigned
+        )
         gate = (
             "; a top-level block's else value applies whenever its own conditions fail"
-            if first.full_else_value and not first.modevar_conditions
+            if first.full_else_value in assigned and not first.modevar_conditions
             else ""
         )
         how = f": the later block {_entry_label(first)} then assigns {what}{gate}"
+        if entry.prefix is not None and entry.prefix in (first.full_value, first.full_else_value):
+            how += (
+                f". The parent block is declared after its child, so the child tests the previous "
+                f"iteration's mode and the parent then overwrites it; declare `{entry.prefix}` first"
+            )
+    child_first = "The parent block is declared after its child" in how
+    manual = (
+        "the manual requires a parent's block before its children's"
+        if child_first
+        else "the manual's reading (a block applies only below the current mode) differs"
+    )
     return M002_OVERWRITTEN_MODE(
         f"{info.var} = `{info.value}` is assigned by {_entry_label(entry)} but never survives the iteration"
         f"{how}. Under today's helm the last assignment wins, so `{info.value}` and everything below it is "
-        "unreachable; the manual's reading (a block applies only below the current mode) differs",
+        f"unreachable; {manual}",
         info.span,
         hint="make the later block's conditions exclude this case, or put both under one parent",
         related=_related(overwriters, "overwrites it"),

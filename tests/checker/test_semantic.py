@@ -248,3 +248,20 @@ def test_mode_value_in_other_case_names_the_manuals_reading() -> None:
     m010 = next(d for d in diagnostics if d.code == "M010")
     assert m010.hint is not None and m010.hint.startswith("did you mean `SURVEYING`?")
     assert "case-insensitive" in m010.hint
+
+
+def test_child_declared_before_its_parent_is_overwritten_by_the_parent() -> None:
+    text = """
+set MODE = SURVEYING {
+  MODE = ACTIVE
+  RETURN != true
+}
+
+set MODE = ACTIVE {
+  DEPLOY = true
+} INACTIVE
+"""
+    diagnostics = run(text)
+    assert codes(diagnostics) == ["M002"]
+    assert "declared after its child" in diagnostics[0].message
+    assert "`ACTIVE` or its else value `INACTIVE`" in diagnostics[0].message
