@@ -217,3 +217,13 @@ def test_canonical_text_round_trips(tree: Node) -> None:
     condition, diagnostics = parse_condition(render(tree))
     assert condition.root is not None, (render(tree), diagnostics)
     assert strip_spans(condition.root) == strip_spans(tree)
+
+
+@settings(max_examples=300, deadline=None)
+@given(st.text(alphabet='AB =!<>()$"&|:,\t 5.-oranOR', max_size=30), st.booleans())
+def test_any_text_gives_a_condition_or_an_error_never_an_exception(text: str, set_block: bool) -> None:
+    condition, diagnostics = parse_condition(text, span=SPAN, allow_root_double_equals=not set_block)
+    errors = [d for d in diagnostics if d.severity == "error"]
+    assert (condition.root is None) == bool(errors)
+    for d in diagnostics:
+        assert d.span is not None and d.span.line == 7 and 13 <= d.span.col <= 13 + max(len(text), 1)
