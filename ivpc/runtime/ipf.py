@@ -21,6 +21,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
+import numpy.typing as npt
 
 from ivpc.diagnostics import Code, Diagnostic, Related, Severity
 from ivpc.ioutil import write_atomic
@@ -233,6 +234,34 @@ def format_domain(domain: IvPDomain, *, var_sep: str = ":", field_sep: str = ","
 # --------------------------------------------------------------------------------------- encode
 
 
+# The fraction digits of `format_coefficient` for every value of the last four decimals, trailing
+# zeros dropped ("12." for an integer): a table lookup instead of string work per coefficient.
+_FRACTIONS: tuple[str, ...] = tuple(f"{k:04d}".rstrip("0") for k in range(10000))
+# Below this magnitude `value * 10000 + 0.5` fits an int64 exactly as Python's int() reads it.
+_VECTOR_LIMIT = 1e14
+
+
+def format_coefficients(values: npt.NDArray[np.float64]) -> list[str]:
+    """`format_coefficient` of every value (flattened, C order), computed for the whole array at
+    once: the helm encodes a function every iteration and most of a BHV_IPF string is numbers.
+    The rounding is the same float arithmetic, so the texts are the scalar function's."""
+    flat = np.asarray(values, dtype=np.float64).ravel()
+    magnitude = np.abs(flat)
+    if flat.size == 0 or not bool(np.all(magnitude < _VECTOR_LIMIT)):  # also false for NaN
+        return [format_coefficient(v) for v in flat.tolist()]
+    scaled = (magnitude * 10000 + 0.5).astype(np.int64)  # truncation toward zero, as int()
+    wholes = (scaled // 10000).tolist()
+    fractions = (scaled % 10000).tolist()
+    table = _FRACTIONS
+    texts = [f"{whole}.{table[fraction]}" for whole, fraction in zip(wholes, fractions, strict=True)]
+    # The rare cases, fixed up afterwards: a sign, an exact zero, a value that rounds to zero.
+    for k in np.flatnonzero(flat < 0).tolist():
+        texts[k] = "-" + texts[k]
+    for k in np.flatnonzero(scaled == 0).tolist():
+        texts[k] = "0" if flat[k] == 0 else ("-0.0000" if flat[k] < 0 else "0.0000")
+    return texts
+
+
 def encode_ipf(function: IvPFunction, *, context: str | None = None) -> str:
     """The `BHV_IPF` string of a function (§2). The priority weight goes in the header only;
     coefficients are written unweighted, as the helm does."""
@@ -253,14 +282,24 @@ def encode_ipf(function: IvPFunction, *, context: str | None = None) -> str:
         *(str(g) for g in grid),
         "F",
     ]
-    body: list[str] = []
-    for p in range(function.pieces):
-        for d in range(dim):
-            body.append(str(int(function.lo[p, d])))
-            body.append(str(int(function.hi[p, d])))
-        coefficients = function.coef[p] if function.degree == 1 else function.coef[p, -1:]
-        body.extend(format_coefficient(float(c)) for c in coefficients)
-    return ",".join(header + body)
+    pieces = function.pieces
+    if pieces == 0:
+        return ",".join(header)
+    # One row per piece: lo_1,hi_1,...,lo_dim,hi_dim, then the coefficients; joined in one go.
+    coefficients = function.coef if function.degree == 1 else function.coef[:, -1:]
+    per_piece = coefficients.shape[1]
+    bounds = np.empty((pieces, 2 * dim), dtype=np.int64)
+    bounds[:, 0::2] = function.lo
+    bounds[:, 1::2] = function.hi
+    width = 2 * dim + per_piece
+    fields: list[str] = [""] * (pieces * width)
+    bound_texts = list(map(str, bounds.ravel().tolist()))
+    coefficient_texts = format_coefficients(coefficients)
+    for j in range(2 * dim):
+        fields[j::width] = bound_texts[j :: 2 * dim]
+    for j in range(per_piece):
+        fields[2 * dim + j :: width] = coefficient_texts[j::per_piece]
+    return ",".join(header) + "," + ",".join(fields)
 
 
 # --------------------------------------------------------------------------------------- decode
