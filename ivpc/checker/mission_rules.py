@@ -7,7 +7,8 @@ Codes M100–M149 (the Z3-backed mode rules are M001–M099 in ivpc.checker.sema
 from __future__ import annotations
 
 import os
-from collections.abc import Iterable, Iterator
+from collections.abc import Callable, Iterable, Iterator
+from typing import TYPE_CHECKING, Any
 
 from ivpc.checker.engine import CheckOptions, RuleInput, load_cached
 from ivpc.diagnostics import Code, Diagnostic, Related, Severity
@@ -19,10 +20,15 @@ from ivpc.ir.xref import (
     behavior_kind,
     is_written,
     mission_accesses,
+    posted_values,
     relation_vars,
     shared_into_peers,
+    unmodelled_apps,
     written_by,
 )
+
+if TYPE_CHECKING:  # z3 is imported only when the semantic checks run
+    from ivpc.checker.z3_encoding import Encoder, ModeEncoding
 
 # Decision variables each behavior type builds its IvP function over (upstream-parsing.md §6.2).
 # A behavior whose variables are not all in the helm domain gets an empty domain and, when it
@@ -194,10 +200,13 @@ def _peer_communities(moos: MoosFile) -> list[MoosFile]:
     if moos.block("uFldNodeBroker") is None and moos.block("pShare") is None:
         return []
     folder = os.path.dirname(moos.path)
+    names = sorted(os.listdir(folder or "."))
+    # Beside templates, targ_* files are their outputs; in a folder of generated files they are the mission.
+    templates = any(n.startswith("meta_") and n.endswith(".moos") for n in names)
     peers = []
-    for name in sorted(os.listdir(folder or ".")):
+    for name in names:
         path = os.path.join(folder, name)
-        if not name.endswith(".moos") or name.startswith(("plug_", "targ_")):
+        if not name.endswith(".moos") or name.startswith("plug_") or (templates and name.startswith("targ_")):
             continue
         if os.path.abspath(path) == os.path.abspath(moos.path):
             continue
@@ -230,13 +239,21 @@ def _cond_vars(node: Node, default: Span | None) -> Iterable[tuple[str, Span | N
         yield var, rel.span or default
 
 
+def _mission_writers(inp: RuleInput) -> dict[str, list[Access]]:
+    """Who writes each variable: this community's behaviors and apps, and what other communities of
+    the mission share into it."""
+    moos = inp.context.moos if inp.context is not None else None
+    accesses = mission_accesses(inp.bhv, moos)
+    if moos is not None:
+        for peer in _peer_communities(moos):
+            accesses += shared_into_peers(peer)
+    return written_by(accesses)
+
+
 def check_unwritten(inp: RuleInput) -> list[Diagnostic]:
     if inp.context is None:
         return []
-    accesses = mission_accesses(inp.bhv, inp.context.moos)
-    for peer in _peer_communities(inp.context.moos):
-        accesses += shared_into_peers(peer)
-    writers = written_by(accesses)
+    writers = _mission_writers(inp)
     external = set(inp.config.external)
     out = []
     reported: set[str] = set()
@@ -313,4 +330,214 @@ def check_types(inp: RuleInput) -> list[Diagnostic]:
     return out
 
 
-BHV_RULES = (check_domain, check_unwritten, check_types)
+
+MISSING_DECISION = Code(
+    "M105",
+    Severity.ERROR,
+    "reachable situation with no behavior deciding a mandatory variable (MissingDecVars)",
+    doc="""\
+## What it detects
+A situation the mission can reach (the witness assignment of MOOS variables shows one) in which at
+least one behavior that produces an objective function runs, but no running behavior decides one
+of the helm's mandatory decision variables: a depth-domain helm whose only depth behavior runs in
+`LOITERING` while a waypoint behavior runs in `RETURNING`.
+
+## Why it matters
+Today's helm then posts `IVPHELM_ALLSTOP = MissingDecVars:depth` and, from the next iteration on,
+zero for every decision (`DESIRED_SPEED = 0`): the vehicle stops in the middle of the mission.
+
+## Example
+```
+domain = depth:0:100:101                      // mandatory
+Behavior = BHV_ConstantDepth { condition = MODE == LOITERING ... }
+Behavior = BHV_Waypoint      { condition = MODE == RETURNING ... }
+```
+witness: `MODE = ACTIVE:RETURNING`.
+
+## Fix
+Give the variable a behavior in that situation (a ConstantDepth whose condition covers it), or
+mark the domain variable optional (`domain = depth:0:100:101:optional`).
+""",
+)
+
+NOTHING_RUNS_IN_MODE = Code(
+    "M106",
+    Severity.WARNING,
+    "reachable mode in which no behavior can run (NothingToDo)",
+    doc="""\
+## What it detects
+A mode value that a `set` block produces (not an else value) and that is reachable, in which no
+behavior's conditions can hold.
+
+## Why it matters
+While the vehicle is in that mode the helm has no objective function: it posts
+`IVPHELM_ALLSTOP = NothingToDo` and then zero decisions, so the vehicle stops. Usually a behavior's
+condition names the mode wrongly, or the mode was declared and forgotten.
+
+## Example
+```
+set MODE = LOITERING { MODE = ACTIVE  LOITER = true }
+// no behavior has a condition that holds in ACTIVE:LOITERING
+```
+
+## Fix
+Add a behavior for the mode, or correct the conditions that should select it.
+""",
+)
+
+
+def _runs_formula(encoder: Encoder, encoding: ModeEncoding, behavior: Behavior) -> Any:
+    """Z3: the behavior's conditions hold after the mode set is evaluated (completion aside)."""
+    return encoder.conditions([c.root for c in behavior.conditions], dict(encoding.final))
+
+
+def _posted_value_constraints(inp: RuleInput, encoder: Encoder, mode_vars: set[str]) -> list[Any]:
+    """A variable whose every writer posts a known constant holds one of those constants (or is
+    still unset): `RETURN` posted only as `true` / `false` is never `A`. Variables written by
+    something that computes its value, declared external, or the helm's mode variables stay free."""
+    import z3
+
+    from ivpc.checker.z3_encoding import DOUBLE, STRING, UNSET, decimal_of
+    from ivpc.ir.condition import is_number
+
+    moos = inp.context.moos if inp.context is not None else None
+    if moos is None or any(unmodelled_apps(m) for m in (moos, *_peer_communities(moos))):
+        return []  # some app may post any value: the posted constants are not all there is
+    writers = _mission_writers(inp)
+    external = set(inp.config.external)
+    constraints = []
+    for name, value in list(encoder.inputs.items()):
+        if name in mode_vars or name in external:
+            continue
+        posted = posted_values(name, writers)
+        if posted is None:
+            continue
+        options = [value.tag == UNSET]
+        for constant in sorted(posted):
+            if is_number(constant):
+                options.append(z3.And(value.tag == DOUBLE, value.dbl == z3.RealVal(str(decimal_of(float(constant))))))
+            else:
+                options.append(z3.And(value.tag == STRING, value.s == z3.StringVal(constant)))
+        constraints.append(z3.Or(*options))
+    return constraints
+
+
+def _initial_values(inp: RuleInput) -> dict[str, str | float]:
+    """What `initialize` lines post at start-up (the first line for a variable wins, like MOOSDB's type)."""
+    values: dict[str, str | float] = {}
+    for init in inp.bhv.initializations:
+        if "$(" not in init.value:
+            values.setdefault(init.var, float(init.value) if init.numeric else init.value)
+    return values
+
+
+def _minimise_towards(
+    witness: dict[str, str | float],
+    start: dict[str, str | float],
+    holds: Callable[[dict[str, str | float]], bool],
+) -> dict[str, str | float]:
+    """The smallest change from the start-up state that still makes `holds` true: each variable, in
+    name order, goes back to its initial value (or unset, if it has none) when that keeps `holds`.
+    Returns only the variables that differ from the start-up state."""
+    current = {**start, **witness}
+    for name in sorted(witness):
+        trial = dict(current)
+        if name in start:
+            trial[name] = start[name]
+        else:
+            del trial[name]
+        if holds(trial):
+            current = trial
+    return {k: v for k, v in current.items() if start.get(k) != v}
+
+
+def check_decisions(inp: RuleInput) -> list[Diagnostic]:
+    """M105 (MissingDecVars) with a witness; M106 (a reachable mode where nothing can run)."""
+    import z3
+
+    from ivpc.checker.semantic import ModeAnalysis
+    from ivpc.checker.z3_encoding import DOUBLE, STRING, SolverConfig, Verdict, solve
+    from ivpc.ir.evaluate import all_hold, evaluate_modes, iterate_modes
+
+    behaviors = list(inp.bhv.behaviors)
+    if not behaviors:
+        return []
+    config = SolverConfig(timeout_ms=int(inp.config.z3_timeout_ms))
+    entries = list(inp.bhv.modes)
+    analysis = ModeAnalysis(entries, config)
+    encoder, encoding, restriction = analysis.fresh()
+    runs = {id(b): _runs_formula(encoder, encoding, b) for b in behaviors}
+    # A variable the helm initializes is posted at start-up and can never be unset again, nor change
+    # type (MOOSDB keeps the type of the first post); every other value is free.
+    start = _initial_values(inp)
+    restriction = z3.And(
+        restriction,
+        *[encoder.var(var).tag == (DOUBLE if isinstance(value, float) else STRING) for var, value in start.items()],
+        *_posted_value_constraints(inp, encoder, set(analysis.mode_vars)),
+    )
+
+    def running(values: dict[str, str | float], b: Behavior) -> bool:
+        return all_hold(b.conditions, iterate_modes(entries, {**start, **values}))
+
+    out: list[Diagnostic] = []
+    domain = inp.context.moos.helm_domain if inp.context is not None else ()
+    names = tuple(d.name for d in domain)
+    # A spawn template exists only once spawned: it may decide a variable, it is never counted on.
+    instances = [b for b in behaviors if b.templating != "spawn"]
+    producers = [b for b in instances if decided_variables(b.type, names)]
+    for d in domain:
+        if d.optional or not producers:
+            continue
+        deciders = [b for b in behaviors if d.name in decided_variables(b.type, names)]
+        goal = z3.And(
+            z3.Or(*[runs[id(b)] for b in producers]),
+            *[z3.Not(runs[id(b)]) for b in deciders],
+            restriction,
+        )
+        result = solve(encoder, goal, config)
+        if result.verdict is not Verdict.SAT:
+            continue
+
+        def missing(values: dict[str, str | float], var: str = d.name, deciders: list[Behavior] = deciders) -> bool:
+            return any(running(values, b) for b in producers) and not any(running(values, b) for b in deciders)
+
+        concrete = {k: v for k, v in encoder.witness(result.model).items() if v is not None}
+        if not missing(concrete):
+            continue  # the encoding's situation does not replay in the evaluator: claim nothing
+        witness = _minimise_towards(concrete, start, missing)
+        culprit = next(b for b in producers if running(witness, b))
+        shown = ", ".join(f"{k} = {v}" for k, v in sorted(witness.items())) or "nothing is posted"
+        modes = evaluate_modes(entries, {**start, **witness})
+        if modes:
+            shown += " (" + ", ".join(f"{k} = {v}" for k, v in sorted(modes.items())) + ")"
+        out.append(
+            MISSING_DECISION(
+                f"when {shown}, {culprit.type} '{culprit.name or '?'}' runs but no running behavior decides "
+                f"'{d.name}': the helm all-stops with MissingDecVars:{d.name}",
+                culprit.span,
+                related=(Related(span=d.span, message=f"'{d.name}' is a mandatory decision variable here"),),
+                hint=f"add a behavior that decides {d.name} in this situation, or mark the domain '{d.name}:...:optional'",
+                data={"witness": dict(witness), "modes": modes, "variable": d.name},
+            )
+        )
+    leaves = [v for v in analysis.values if not v.is_else and v.value in analysis.reachable.get(v.var, {})]
+    for info in leaves:
+        if any(other.var == info.var and other.value.startswith(info.value + ":") for other in analysis.values):
+            continue  # a parent mode: its children say what runs
+        in_mode = z3.And(analysis.assigned(encoding, info.var, info.value), restriction)
+        if solve(encoder, in_mode, config).verdict is not Verdict.SAT:
+            continue  # not reachable once the posted values are taken into account
+        if solve(encoder, z3.And(in_mode, z3.Or(*runs.values())), config).verdict is Verdict.UNSAT:
+            out.append(
+                NOTHING_RUNS_IN_MODE(
+                    f"{info.var} = {info.value} is reachable but no behavior can run in it: the helm posts "
+                    "NothingToDo and stops the vehicle",
+                    info.span,
+                    hint=f"add a behavior whose condition holds in {info.value}, or correct the conditions",
+                    data={"witness": analysis.reachable[info.var][info.value]},
+                )
+            )
+    return out
+
+
+BHV_RULES = (check_domain, check_unwritten, check_types, check_decisions)

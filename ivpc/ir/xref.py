@@ -33,6 +33,9 @@ class Access:
     source: str  # who: "initialize", "behavior waypt_survey (endflag)", "app uSimMarine", ...
     category: str  # initialize | flag | behavior | mode | helm | app | condition | updates | moosdb
     span: Span | None = None
+    # For a write: the constant it posts, when the file says it (`initialize X = 1`, `endflag =
+    # RETURN = true`, a viewer button's `DEPLOY=true`); None when the value is computed at run time.
+    value: str | None = None
 
 
 # Variables a behavior type publishes by itself (besides flags), by type name without "BHV_".
@@ -137,7 +140,9 @@ def _behavior_label(b: Behavior) -> str:
 def behavior_accesses(bhv: BehaviorFile) -> list[Access]:
     out: list[Access] = []
     for init in bhv.initializations:
-        out.append(Access(init.var, "write", f"{init.keyword} {init.var} = {init.value}", "initialize", init.span))
+        out.append(
+            Access(init.var, "write", f"{init.keyword} {init.var} = {init.value}", "initialize", init.span, init.value)
+        )
     for entry in bhv.modes:
         out.append(Access(entry.var, "write", f"set {entry.var} = {entry.full_value}", "mode", entry.span))
         for cond in entry.conditions:
@@ -148,7 +153,9 @@ def behavior_accesses(bhv: BehaviorFile) -> list[Access]:
         label = _behavior_label(b)
         for flag in b.flags:
             if flag.var:
-                out.append(Access(flag.var, "write", f"{label} ({flag.kind})", "flag", flag.span))
+                out.append(
+                    Access(flag.var, "write", f"{label} ({flag.kind})", "flag", flag.span, _constant(flag.value))
+                )
         for cond in b.conditions:
             if cond.root is not None:
                 for var, rel in relation_vars(cond.root):
@@ -175,15 +182,27 @@ def _param_span(b: Behavior, key: str) -> Span | None:
     return params[-1].value_span if params else None
 
 
-def _pairs_after_hash(value: str) -> list[str]:
-    """`DEPLOY # DEPLOY=true # RETURN=false` -> [DEPLOY, RETURN] (the components with `=`)."""
-    names = []
+def _constant(text: str) -> str | None:
+    """The value a post writes, if it is a constant: not a `$[MACRO]`, a `$(MACRO)` or a flag with an
+    `[if]`/post tag whose value the helm computes."""
+    value = text.strip()
+    if not value or "$[" in value or "$(" in value or "[if]" in value.lower():
+        return None
+    if len(value) >= 2 and value[0] == value[-1] == '"':
+        value = value[1:-1]
+    return value
+
+
+def _pairs_after_hash(value: str) -> list[tuple[str, str | None]]:
+    """`DEPLOY # DEPLOY=true # RETURN=false` -> [(DEPLOY, true), (RETURN, false)] (the `=` parts)."""
+    pairs = []
     for part in value.split("#"):
         if "=" in part:
-            name = part.split("=", 1)[0].strip()
+            name, posted = part.split("=", 1)
+            name = name.strip()
             if name and name.upper() != "MENU_KEY":
-                names.append(name)
-    return names
+                pairs.append((name, _constant(posted)))
+    return pairs
 
 
 def _kv(value: str, key: str) -> str | None:
@@ -201,9 +220,9 @@ def app_accesses(block: ProcessConfig) -> list[Access]:
     label = f"app {block.app}"
     out: list[Access] = []
 
-    def write(var: str, span: Span | None = None) -> None:
+    def write(var: str, span: Span | None = None, value: str | None = None) -> None:
         if var:
-            out.append(Access(var, "write", label, "app", span or block.span))
+            out.append(Access(var, "write", label, "app", span or block.span, value))
 
     def read(var: str, span: Span | None = None) -> None:
         if var:
@@ -234,16 +253,18 @@ def app_accesses(block: ProcessConfig) -> list[Access]:
             if key.startswith(("left_context", "right_context")):
                 # `left_context[key] = VAR = value`: the whole rest, `#` included, is the value.
                 if "=" in p.raw_value:
-                    write(p.raw_value.split("=", 1)[0].strip(), p.value_span)
+                    context_var, context_value = p.raw_value.split("=", 1)
+                    write(context_var.strip(), p.value_span, _constant(context_value))
             elif key.startswith("button_") or key in ("action", "action+"):
-                for var in _pairs_after_hash(p.raw_value):
-                    write(var, p.value_span)
+                for pair_var, pair_value in _pairs_after_hash(p.raw_value):
+                    write(pair_var, p.value_span, pair_value)
     elif app.startswith("utimerscript"):
         for p in block.params:
             if p.key == "event":
                 event_var = _kv(p.raw_value, "var")
                 if event_var:
-                    write(event_var, p.value_span)
+                    event_value = _kv(p.raw_value, "val")
+                    write(event_var, p.value_span, _constant(event_value) if event_value is not None else None)
         write("UTS_STATUS")
     elif app.startswith("pbasiccontactmgr") or app.startswith("pcontactmgr"):
         write("CONTACTS_LIST")
@@ -274,6 +295,21 @@ def app_accesses(block: ProcessConfig) -> list[Access]:
         write("PROC_WATCH_SUMMARY")
         write("PROC_WATCH_EVENT")
     return out
+
+
+# Apps whose writes app_accesses models, and apps known to write no mission variable. Any other app
+# launched in a community may post anything, so nothing can be concluded from the absence of writers.
+_MODELLED_APPS = (
+    "usimmarine", "pmarinepid", "pnodereporter", "pmarineviewer", "utimerscript", "pbasiccontactmgr",
+    "pcontactmgr", "ufldnodebroker", "ufldshorebroker", "pshare", "uprocesswatch", "phelmivp",
+)
+_SILENT_APPS = ("moosdb", "plogger", "pantler", "uxms", "ums", "ufldnodecomms", "ufldmessagehandler")
+
+
+def unmodelled_apps(moos: MoosFile) -> list[str]:
+    """Apps the community launches (its ANTLER block, or its config blocks) whose posts are unknown."""
+    names = [r.moos_name for r in moos.antler.runs] if moos.antler else [b.app for b in moos.blocks]
+    return [n for n in names if not n.lower().startswith(_MODELLED_APPS + _SILENT_APPS)]
 
 
 def shared_into_peers(peer: MoosFile) -> list[Access]:
@@ -311,6 +347,15 @@ def mission_accesses(bhv: BehaviorFile | None, moos: MoosFile | None) -> list[Ac
     for var in MOOSDB_PUBLISHES:
         out.append(Access(var, "write", "MOOSDB", "moosdb"))
     return out
+
+
+def posted_values(var: str, writers: dict[str, list[Access]]) -> frozenset[str] | None:
+    """Every value anything in the mission posts to `var`, when all of them are known constants;
+    None when some writer computes its value (or nothing writes it)."""
+    accesses = writers.get(var)
+    if not accesses or any(a.value is None for a in accesses):
+        return None
+    return frozenset(a.value for a in accesses if a.value is not None)
 
 
 def written_by(accesses: Iterable[Access]) -> dict[str, list[Access]]:
