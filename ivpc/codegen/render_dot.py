@@ -10,6 +10,7 @@ SVG and PNG are made by the `dot` program.
 
 from __future__ import annotations
 
+import html
 import shutil
 import subprocess
 from collections.abc import Sequence
@@ -23,21 +24,18 @@ DOT_MISSING = (
 )
 
 FILL = {"realizable": "#c8f0c8", "inner": "white", "unreachable": "#f2f2f2", "unknown": "#fff4c0"}
-STYLE = {"realizable": "filled", "inner": "solid", "unreachable": "dashed,filled", "unknown": "dotted,filled"}
+STYLE = {
+    "realizable": "rounded,filled",
+    "inner": "rounded,filled",
+    "unreachable": "rounded,dashed,filled",
+    "unknown": "rounded,dotted,filled",
+}
 COLOR = {"realizable": "#207020", "inner": "#206080", "unreachable": "#a0a0a0", "unknown": "#a08000"}
 
 
 def quote(text: str) -> str:
     """A DOT double-quoted string."""
     return '"' + text.replace("\\", "\\\\").replace('"', '\\"').replace("\n", "\\n") + '"'
-
-
-def _record_text(text: str) -> str:
-    """Text inside a record label: the record metacharacters escaped."""
-    out = text.replace("\\", "\\\\")
-    for ch in '{}|<>"':
-        out = out.replace(ch, "\\" + ch)
-    return out
 
 
 def _node_label(node: ModeNode, witness: bool) -> str:
@@ -94,17 +92,24 @@ def _variable(out: list[str], model_index: int, var_index: int, variable: ModeVa
             attrs.append('fontcolor="#707070"')
         out.append(f"    {ids[node.value]} [{', '.join(attrs)}];")
         if node.behaviors:
+            # An HTML-like table, not a `shape=record`: dot cannot lay out a flat edge to a record.
             rows = []
             for ref in node.behaviors:
                 mark = "" if ref.attachment == "direct" else " (inherited)"
-                never = " NEVER RUNS" if not ref.runs else ""
-                rows.append(_record_text(f"{ref.name}: {ref.type}{mark}{never}") + "\\l")
+                never = ' <FONT COLOR="#c00000">NEVER RUNS</FONT>' if not ref.runs else ""
+                rows.append(
+                    f'<TR><TD ALIGN="LEFT">{html.escape(ref.name)}: {html.escape(ref.type)}{mark}{never}</TD></TR>'
+                )
             record_id = f"{ids[node.value]}_b"
             klass = "behaviors" + ("" if all(r.runs for r in node.behaviors) else " never")
+            table = (
+                '<TABLE BORDER="0" CELLBORDER="1" CELLSPACING="0" CELLPADDING="3" BGCOLOR="#f4ecff" COLOR="#8060a0">'
+                + "".join(rows)
+                + "</TABLE>"
+            )
             out.append(
-                f"    {record_id} [shape=record, fontsize=10, style=filled, fillcolor=\"#f4ecff\", "
-                f"color=\"#8060a0\", label=\"{{{'|'.join(rows)}}}\", id={quote(record_id)}, class={quote(klass)}, "
-                f"tooltip={quote('behaviors in ' + node.value)}];"
+                f"    {record_id} [shape=plain, fontsize=10, label=<{table}>, id={quote(record_id)}, "
+                f"class={quote(klass)}, tooltip={quote('behaviors in ' + node.value)}];"
             )
             out.append(
                 f"    {ids[node.value]} -> {record_id} [style=dotted, arrowhead=none, color=\"#8060a0\", "
@@ -116,7 +121,12 @@ def _variable(out: list[str], model_index: int, var_index: int, variable: ModeVa
             out.append(f"    {ids[node.parent]} -> {ids[node.value]} [style={style}, class=\"child\"];")
     depths = sorted({n.depth for n in variable.nodes})
     for depth in depths:
-        same = " ".join(ids[n.value] + ";" for n in variable.nodes if n.depth == depth)
+        # A mode's behavior record sits beside it, so each rank is one level of the tree.
+        same = " ".join(
+            ids[n.value] + ";" + (f" {ids[n.value]}_b;" if n.behaviors else "")
+            for n in variable.nodes
+            if n.depth == depth
+        )
         out.append(f"    {{ rank=same; {same} }}")
     out.append("  }")
 
@@ -124,7 +134,7 @@ def _variable(out: list[str], model_index: int, var_index: int, variable: ModeVa
 def render_many(models: Sequence[ModeModel], *, witness: bool = False) -> str:
     out = [
         "digraph modes {",
-        '  graph [rankdir=TB, fontname=Helvetica, nodesep=0.3, ranksep=0.5];',
+        '  graph [rankdir=TB, ordering=out, fontname=Helvetica, nodesep=0.3, ranksep=0.5];',
         '  node [shape=box, style=rounded, fontname=Helvetica, fontsize=11];',
         '  edge [color="#606060"];',
     ]
