@@ -25,7 +25,7 @@ from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any
 
 from ivpc.diagnostics import Code, Diagnostic, Related, Severity
-from ivpc.ir.condition import Condition, NestedRelation, Node, Relation, StrLit
+from ivpc.ir.condition import Condition, NestedRelation, Node, NumLit, Relation, StrLit
 from ivpc.ir.condition import Not as NotNode
 from ivpc.ir.evaluate import component_match
 from ivpc.ir.modes import ModeEntry
@@ -280,8 +280,12 @@ class ModeAnalysis:
     reachable: dict[str, dict[str, dict[str, object]]] = field(default_factory=dict)
     unknown: list[tuple[str, str, str]] = field(default_factory=list)
     values: list[ValueInfo] = field(default_factory=list)
+    # Familiar values per variable for witnesses (initialize values, literals); see `candidates_of`.
+    preferred: dict[str, list[str | float]] = field(default_factory=dict)
 
     def __post_init__(self) -> None:
+        if not self.preferred:
+            self.preferred = candidates_of(self.entries, ())
         seen: set[tuple[str, str]] = set()
         for index, entry in enumerate(self.entries):
             for value, is_else, span in (
@@ -338,13 +342,13 @@ class ModeAnalysis:
 
     def _mode_witness(self, witness: dict[str, str | float | None], var: str, value: str) -> dict[str, object]:
         """The model's assignment, minimised with the evaluator to what is needed to reach `value`."""
-        from ivpc.checker.z3_encoding import minimise_witness
+        from ivpc.checker.z3_encoding import minimise_witness, prettify_witness
         from ivpc.ir.evaluate import evaluate_modes
 
         def reaches(values: dict[str, str | float]) -> bool:
             return evaluate_modes(self.entries, values).get(var) == value
 
-        return dict(minimise_witness(witness, reaches))
+        return dict(prettify_witness(minimise_witness(witness, reaches), reaches, self.preferred))
 
     def dead(self, var: str, value: str) -> bool:
         reach = self.reachable.get(var, {})
@@ -354,7 +358,7 @@ class ModeAnalysis:
 def behavior_witness(analysis: ModeAnalysis, behavior: Behavior) -> dict[str, object] | None:
     """An assignment (previous mode values included) under which the behavior's conditions hold
     after the mode set is evaluated, minimised with the evaluator; None if none was found."""
-    from ivpc.checker.z3_encoding import Verdict, minimise_witness, solve
+    from ivpc.checker.z3_encoding import Verdict, minimise_witness, prettify_witness, solve
     from ivpc.ir.evaluate import all_hold, iterate_modes
 
     encoder, encoding, restriction = analysis.fresh()
@@ -367,7 +371,41 @@ def behavior_witness(analysis: ModeAnalysis, behavior: Behavior) -> dict[str, ob
         return all_hold(behavior.conditions, iterate_modes(analysis.entries, values))
 
     witness = encoder.witness(result.model)
-    return dict(minimise_witness(witness, runs)) if runs({k: v for k, v in witness.items() if v is not None}) else None
+    if not runs({k: v for k, v in witness.items() if v is not None}):
+        return None
+    preferred = {**analysis.preferred}
+    for var, extra in candidates_of((), behavior.conditions).items():
+        preferred[var] = [*preferred.get(var, []), *[v for v in extra if v not in preferred.get(var, [])]]
+    return dict(prettify_witness(minimise_witness(witness, runs), runs, preferred))
+
+
+def candidates_of(
+    entries: Iterable[ModeEntry], conditions: Iterable[Condition], initializations: Iterable[Any] = ()
+) -> dict[str, list[str | float]]:
+    """Values a mission uses for each variable: initialize values, then compared literals."""
+    out: dict[str, list[str | float]] = {}
+
+    def add(var: str, value: str | float) -> None:
+        if value not in out.setdefault(var, []):
+            out[var].append(value)
+
+    for init in initializations:
+        add(init.var, float(init.value) if init.numeric else init.value)
+    all_conditions = [*conditions, *(c for e in entries for c in e.conditions)]
+    for condition in all_conditions:
+        for rel in _relations(condition.root):
+            if isinstance(rel.right, StrLit):
+                add(rel.var, rel.right.value)
+            elif isinstance(rel.right, NumLit):
+                add(rel.var, rel.right.value)
+    for entry in entries:
+        for mode_value in (entry.full_value, entry.full_else_value):
+            if mode_value:
+                add(entry.var, mode_value)
+    # For `!=` tests, a value the mission never compares with is often what is wanted.
+    for var in out:
+        add(var, "false" if "false" not in out[var] else "other")
+    return out
 
 
 def _and(*formulas: Any) -> Any:
@@ -745,7 +783,8 @@ def case_divergence(bhv: BehaviorFile) -> list[Diagnostic]:
 
 def check_semantics(bhv: BehaviorFile, config: SolverConfig | None = None) -> list[Diagnostic]:
     """Every semantic rule over one behavior file."""
-    analysis = ModeAnalysis(list(bhv.modes), config) if bhv.modes else ModeAnalysis([], config)
+    preferred = candidates_of(bhv.modes, [c for b in bhv.behaviors for c in b.conditions], bhv.initializations)
+    analysis = ModeAnalysis(list(bhv.modes), config, preferred=preferred)
     out = mode_findings(bhv, analysis)
     out += undeclared_mode_values(bhv)
     out += behavior_findings(bhv, analysis)

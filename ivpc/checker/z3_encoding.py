@@ -881,3 +881,26 @@ def minimise_witness(witness: Witness, holds: Callable[[dict[str, str | float]],
         if holds(trial):
             current = trial
     return dict(current)
+
+
+def prettify_witness(
+    witness: Witness,
+    holds: Callable[[dict[str, str | float]], bool],
+    candidates: Mapping[str, Sequence[str | float]],
+) -> Witness:
+    """Replace solver-chosen values (`""`, `"\\x12"`, 0.000001) by familiar ones where possible.
+
+    For each variable, in name order, the first candidate (values the mission itself uses for
+    it) that keeps `holds` true replaces the model's value. `holds` runs the evaluator, so the
+    result is still a witness.
+    """
+    current = {k: v for k, v in witness.items() if v is not None}
+    for name in sorted(current):
+        for candidate in candidates.get(name, ()):
+            if candidate == current[name]:
+                break
+            trial = {**current, name: candidate}
+            if holds(trial):
+                current = trial
+                break
+    return dict(current)

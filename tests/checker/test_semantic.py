@@ -221,7 +221,7 @@ def test_witnesses_are_minimal_and_follow_todays_semantics() -> None:
     # RETURN never posted: `RETURN != true` is false, so the else value RETURNING applies.
     assert reached["ACTIVE:RETURNING"] == {"DEPLOY": "true"}
     survey = reached["ACTIVE:SURVEYING"]
-    assert survey["DEPLOY"] == "true" and isinstance(survey["RETURN"], str) and survey["RETURN"] != "true"
+    assert survey == {"DEPLOY": "true", "RETURN": "false"}  # familiar values, not the solver's
     assert reached["INACTIVE"] == {}
 
 
