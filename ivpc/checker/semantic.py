@@ -568,6 +568,16 @@ def _never_assigned(
         why = f"its parent condition `{entry.var} = {entry.prefix}` never holds when it is evaluated"
     elif core:
         why = "its conditions never hold given the blocks before it"
+        plain_encoder, plain_encoding, plain_restriction = analysis.fresh()
+        plain_trace = plain_encoding.traces[info.entry_index]
+        never = [
+            condition.text
+            for condition, formula in zip(entry.conditions, plain_trace.conditions, strict=True)
+            if solve(plain_encoder, _and(formula, plain_restriction), analysis.config).verdict is Verdict.UNSAT
+        ]
+        if never:
+            listed = " and ".join(f"`{text}`" for text in never)
+            why = f"{listed} never {'holds' if len(never) == 1 else 'hold'} when this block is evaluated"
     else:
         why = "its conditions can never all hold"
     return M001_UNREACHABLE_MODE(
