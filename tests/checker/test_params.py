@@ -16,9 +16,9 @@ from ivpc.checker.params import (
     check_globals,
     parse_behavior_param,
 )
-from ivpc.schemas.behaviors import BEHAVIOR_SCHEMAS
 from ivpc.diagnostics import CODES, Diagnostic, Severity
 from ivpc.ir.span import Span
+from ivpc.schemas.behaviors import BEHAVIOR_SCHEMAS
 
 
 @dataclass(frozen=True)
@@ -641,8 +641,8 @@ def _all_schemas() -> list[object]:
 
 
 def test_every_default_parses_and_no_name_is_claimed_twice() -> None:
-    from ivpc.schemas import Schema
     from ivpc.ir.values import Invalid
+    from ivpc.schemas import Schema
 
     for schema in _all_schemas():
         assert isinstance(schema, Schema)

@@ -10,10 +10,10 @@ from pathlib import Path
 from conftest import shared_path
 
 from ivpc.checker.params import MOOS_RULES, check_behavior_params
-from ivpc.schemas.behaviors import BEHAVIOR_SCHEMAS
 from ivpc.diagnostics import Diagnostic
 from ivpc.grammar.load import load_file
 from ivpc.ir.models import BehaviorFile, MoosFile, Param
+from ivpc.schemas.behaviors import BEHAVIOR_SCHEMAS
 
 
 def _unexpanded(param: Param) -> bool:
