@@ -10,6 +10,14 @@ if [ ! -x .venv/bin/python ]; then
 fi
 .venv/bin/python -m pip install -q --upgrade pip
 .venv/bin/python -m pip install -q -e '.[dev]'
+# Graphviz's `dot` renders `ivpc modes` / `ivpc graph` SVG and PNG; rsvg-convert proves the SVG is
+# valid. Installed only where we may (apt-get as root); elsewhere the tests needing them skip.
+if { ! command -v dot >/dev/null || ! command -v rsvg-convert >/dev/null; } \
+  && command -v apt-get >/dev/null && [ "$(id -u)" = 0 ]; then
+  apt-get install -y -q graphviz librsvg2-bin >/dev/null \
+    || { apt-get update -q >/dev/null && apt-get install -y -q graphviz librsvg2-bin >/dev/null; } \
+    || echo "note: could not install graphviz/librsvg2-bin; the SVG/PNG tests will skip" >&2
+fi
 if [ -f solver_c/Makefile ]; then
   make -C solver_c test
 fi
