@@ -36,13 +36,13 @@ def _node_label(node: ModeNode, witness: bool) -> str:
         parts.append(f"[dim]{{{escape('; '.join(node.conditions))}}}[/dim]")
     if not node.declared:
         parts.append("[dim](not declared by any set block)[/dim]")
-    tag = f"[{style}]{word}[/{style}]"
-    if node.status == "unreachable" and node.reason is not None:
-        tag += f"[red]: {escape(node.reason.reason)}[/red]"
-    parts.append(tag)
+    parts.append(f"[{style}]{word}[/{style}]")
     if node.line is not None:
         parts.append(f"[dim]line {node.line}[/dim]")
     label = "  ".join(parts)
+    if node.status == "unreachable" and node.reason is not None:
+        # On its own line: the reason is a sentence, and the node line stays scannable.
+        label += f"\n[red]why: {escape(node.reason.reason)}[/red]"
     if witness and node.status in ("realizable", "inner"):
         via = f" (reaches {escape(node.witness_mode)})" if node.witness_mode and node.witness_mode != node.value else ""
         label += f"\n[dim]witness{via}:[/dim] {escape(format_witness(node.witness))}"

@@ -65,8 +65,10 @@ def test_snapshots(case: str) -> None:
 
 def test_tree_marks_unreachable_and_never_running() -> None:
     text = render_tree.render([_model(CASES["figure14"])], width=200)
-    alpha = next(line for line in text.splitlines() if "Alpha  {" in line)
-    assert "UNREACHABLE" in alpha and "set MODE = Bravo (line 33)" in alpha
+    lines = text.splitlines()
+    at = next(i for i, line in enumerate(lines) if "Alpha  {" in line)
+    assert "UNREACHABLE" in lines[at]
+    assert "why: overwritten" in lines[at + 1] and "set MODE = Bravo (line 33)" in lines[at + 1]
     assert "never run: spd_delta" in text
     bravo = next(line for line in text.splitlines() if "Bravo  {" in line)
     assert "reachable" in bravo and "UNREACHABLE" not in bravo
