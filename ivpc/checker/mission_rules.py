@@ -455,7 +455,7 @@ def check_decisions(inp: RuleInput) -> list[Diagnostic]:
     """M105 (MissingDecVars) with a witness; M106 (a reachable mode where nothing can run)."""
     import z3
 
-    from ivpc.checker.semantic import ModeAnalysis
+    from ivpc.checker.semantic import analysis_for
     from ivpc.checker.z3_encoding import DOUBLE, STRING, SolverConfig, Verdict, solve
     from ivpc.ir.evaluate import all_hold, evaluate_modes, iterate_modes
 
@@ -464,8 +464,8 @@ def check_decisions(inp: RuleInput) -> list[Diagnostic]:
         return []
     config = SolverConfig(timeout_ms=int(inp.config.z3_timeout_ms))
     entries = list(inp.bhv.modes)
-    analysis = ModeAnalysis(entries, config)
-    encoder, encoding, restriction = analysis.fresh()
+    analysis = analysis_for(inp.bhv, config)
+    encoder, encoding, restriction = analysis.shared()
     runs = {id(b): _runs_formula(encoder, encoding, b) for b in behaviors}
     # A variable the helm initializes is posted at start-up and can never be unset again, nor change
     # type (MOOSDB keeps the type of the first post); every other value is free.

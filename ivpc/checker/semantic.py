@@ -296,7 +296,17 @@ class ModeAnalysis:
                     seen.add((entry.var, value))
                     self.values.append(ValueInfo(entry.var, value, index, is_else, span))
         self.mode_vars = list(dict.fromkeys(e.var for e in self.entries))
+        self._shared: tuple[Encoder, ModeEncoding, Any] | None = None
         self._fixpoint()
+
+    def shared(self) -> tuple[Encoder, ModeEncoding, Any]:
+        """One encoding of the mode set for every query that only reads it (built on first use).
+
+        Encoding the mode set is most of a query's cost; formulas added for one behavior define
+        only their own auxiliary constants, so later queries can share the encoder."""
+        if self._shared is None:
+            self._shared = self.fresh()
+        return self._shared
 
     def fresh(self, track: bool = False) -> tuple[Encoder, ModeEncoding, Any]:
         """A new encoder with the mode set encoded, previous values restricted to reachable ones."""
@@ -685,7 +695,7 @@ def behavior_findings(bhv: BehaviorFile, analysis: ModeAnalysis | None = None) -
         parsed = [c for c in behavior.conditions if c.root is not None]
         if not parsed:
             continue
-        encoder, encoding, restriction = analysis.fresh()
+        encoder, encoding, restriction = analysis.shared()
         env = dict(encoding.final)
         formulas = [encoder.condition(c.root, env) for c in parsed if c.root is not None]
         always_false: list[Condition] = []
@@ -791,10 +801,26 @@ def case_divergence(bhv: BehaviorFile) -> list[Diagnostic]:
     return out
 
 
-def check_semantics(bhv: BehaviorFile, config: SolverConfig | None = None) -> list[Diagnostic]:
-    """Every semantic rule over one behavior file."""
+_ANALYSES: dict[int, tuple[BehaviorFile, SolverConfig | None, ModeAnalysis]] = {}
+
+
+def analysis_for(bhv: BehaviorFile, config: SolverConfig | None = None) -> ModeAnalysis:
+    """The mode analysis of a behavior file, computed once per file and solver configuration and
+    shared by every rule that needs it (the IR is immutable; the loader shares file objects)."""
+    cached = _ANALYSES.get(id(bhv))
+    if cached is not None and cached[0] is bhv and cached[1] == config:
+        return cached[2]
+    if len(_ANALYSES) > 64:
+        _ANALYSES.clear()
     preferred = candidates_of(bhv.modes, [c for b in bhv.behaviors for c in b.conditions], bhv.initializations)
     analysis = ModeAnalysis(list(bhv.modes), config, preferred=preferred)
+    _ANALYSES[id(bhv)] = (bhv, config, analysis)
+    return analysis
+
+
+def check_semantics(bhv: BehaviorFile, config: SolverConfig | None = None) -> list[Diagnostic]:
+    """Every semantic rule over one behavior file."""
+    analysis = analysis_for(bhv, config)
     out = mode_findings(bhv, analysis)
     out += undeclared_mode_values(bhv)
     out += behavior_findings(bhv, analysis)
