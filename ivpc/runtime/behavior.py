@@ -103,6 +103,9 @@ class Behavior:
         self.name: str = ""
         # The helm's default priority weight (seed-behaviors.md §2); behaviors may change it.
         self.pwt: float = 100.0
+        # Made from a `templating = spawn|clone` template by an update (set by the engine before
+        # any parameter is applied), not configured in the .bhv file.
+        self.spawned: bool = False
 
     # --- configuration -------------------------------------------------------------------------
 
@@ -145,6 +148,12 @@ class Behavior:
     def now(self) -> float:
         """Helm time: simulated seconds since the helm started, the same for every behavior."""
         return self.helm.now()
+
+    def vehicle_name(self) -> str:
+        """The vehicle's name: the helm's community (today's `m_us_name`); "" when it has none.
+        A services object without `community_name` (a test fake) gives ""."""
+        community = getattr(self.helm, "community_name", None)
+        return str(community()) if callable(community) else ""
 
     def get_double(self, var: str) -> float | None:
         """The latest double value of `var`, or None if it has none."""

@@ -461,11 +461,17 @@ class Helm(MoosApp):
         self._subscribe_slot(slot)
 
     def _instantiate(self, kind: str, cls: type[Behavior], spec: BehaviorSpec, params: Sequence[Param],
-                     extra: Sequence[tuple[str, str]]) -> tuple[_Slot | None, list[tuple[str, Span | None]]]:
+                     extra: Sequence[tuple[str, str]], *, spawned: bool = False,
+                     ) -> tuple[_Slot | None, list[tuple[str, Span | None]]]:
         sub = self.domain.sub(cls.DOMAIN_NEEDS) if cls.DOMAIN_NEEDS else self.domain
         domain = sub if sub is not None else IvPDomain(())
         behavior = cls(self, domain)
-        slot = _Slot(kind=kind, spec=spec, behavior=behavior)
+        behavior.spawned = spawned
+        # A kind may declare its own default duration (ConstantSpeed/Heading/Depth: 0, so they
+        # complete at once unless configured, as today's helm does); `duration` overrides it.
+        default_duration = getattr(cls, "DEFAULT_DURATION", None)
+        slot = _Slot(kind=kind, spec=spec, behavior=behavior,
+                     duration=float(default_duration) if isinstance(default_duration, (int, float)) else None)
         self._by_id[id(behavior)] = slot
         errors: list[tuple[str, Span | None]] = []
         for param in params:
@@ -644,6 +650,10 @@ class Helm(MoosApp):
         slot = self._by_id.get(id(behavior))
         if slot is not None:
             self._post_flags(slot, _flag_key(kind))
+
+    def community_name(self) -> str:
+        """The helm's community: the vehicle's name (today's `m_us_name`)."""
+        return self.config.community
 
     def register_info_vars(self, behavior: Behavior, names: tuple[str, ...]) -> None:
         for name in names:
@@ -1046,11 +1056,20 @@ class Helm(MoosApp):
                 continue  # routed to another behavior (or a spawn)
             slot.last_update = update
             slot.upd_total += 1
-            bad = [k for k, v in pairs.value
-                   if normalize_behavior_key(k) not in ("name", "descriptor") and self._set_param(slot, k, v) is not None]
+            bad: list[str] = []
+            reasons: list[str] = []
+            for k, v in pairs.value:
+                if normalize_behavior_key(k) in ("name", "descriptor"):
+                    continue
+                problem = self._set_param(slot, k, v)
+                if problem is not None:
+                    bad.append(k)
+                    reasons.append(problem)
             if bad:
+                # The behavior's own words say what is wrong with the value, not only which one.
                 self._queue_post(None, "BHV_WARNING",
-                                 f"Faulty update for behavior: {slot.name}. Bad parameter(s): {','.join(bad)}.", "", True)
+                                 f"Faulty update for behavior: {slot.name}. Bad parameter(s): {','.join(bad)}. "
+                                 + "; ".join(reasons), "", True)
             else:
                 slot.upd_ok += 1
             self._subscribe_slot(slot)
@@ -1089,7 +1108,7 @@ class Helm(MoosApp):
     def _spawn(self, template: _Template, name: str, update: str, pairs: tuple[tuple[str, str], ...]) -> None:
         cls = self.registry[template.kind]
         extra = [("name", name)] + [(k, v) for k, v in pairs if normalize_behavior_key(k) not in ("name", "descriptor")]
-        slot, errors = self._instantiate(template.kind, cls, template.spec, template.spec.params, extra)
+        slot, errors = self._instantiate(template.kind, cls, template.spec, template.spec.params, extra, spawned=True)
         if slot is None or errors:
             bad = next((m for m, _ in errors), update)
             self._queue_post(None, "BHV_WARNING", f"Failed to spawn {name}. Bad config: {bad}", "", True)

@@ -47,7 +47,9 @@ P = ParamSpec
 def _flags(name: str, doc: str, seed: str, extra: tuple[str, ...] = ()) -> ParamSpec:
     """A flag parameter; today's helm also takes the `_flag` spelling (`end_flag`, seed L11422)."""
     base = name[: -len("flag")]
-    return P(name, FlagKind(), doc, seed, aliases=(f"{base}_flag", *extra), repeatable=True)
+    # `breached_poly_flag` is already the `_flag` spelling: no `breached_poly__flag` alias.
+    spelling = () if "_flag" in name else (f"{base}_flag",)
+    return P(name, FlagKind(), doc, seed, aliases=(*spelling, *extra), repeatable=True)
 
 
 # ---------------------------------------------------------------------------------------------

@@ -400,7 +400,7 @@ def test_a_faulty_update_is_skipped_with_a_warning() -> None:
     script = NAV + ENGAGE + [{"t": 2.0, "var": "STEER_UPDATES", "value": "name=alpha # speed=fast # status=ok"}]
     helm, result = run(TWO_UPDATED, script, 2.0)
     warnings = [v for _, v in posts_of(result, "BHV_WARNING")]
-    assert warnings == ["Faulty update for behavior: alpha. Bad parameter(s): speed."]
+    assert warnings == ["Faulty update for behavior: alpha. Bad parameter(s): speed. `fast` is not a number"]
     assert {s.name: (s.upd_ok, s.upd_total) for s in helm.slots}["alpha"] == (0, 1)
 
 
