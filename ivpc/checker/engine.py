@@ -112,16 +112,15 @@ def _unknown_param(p: Param) -> bool:
 
 
 def behavior_params_rule(inp: RuleInput) -> list[Diagnostic]:
-    from ivpc.checker.params import check_behavior_params
+    from ivpc.checker.params import check_behavior_blocks
 
-    out: list[Diagnostic] = []
-    for b in inp.bhv.behaviors:
-        out += check_behavior_params(b.type, b.params, span=b.span, unknown_values=inp.unknown)
-    return out
+    # Every block against its schema, and (in a mission) spawned contact behaviors against the
+    # contact manager's alert range (S042).
+    return check_behavior_blocks(inp)
 
 
 def app_params_rule(moos: MoosFile, config: CheckConfig, unknown: Callable[[Param], bool]) -> list[Diagnostic]:
-    from ivpc.checker.params import check_app_params, check_globals
+    from ivpc.checker.params import check_app_params, check_datum, check_globals
 
     out: list[Diagnostic] = []
     base_dir = os.path.dirname(os.path.abspath(moos.path))
@@ -142,6 +141,7 @@ def app_params_rule(moos: MoosFile, config: CheckConfig, unknown: Callable[[Para
         or (moos.antler is None and not moos.globals)
     )
     out += check_globals(moos.globals, span=Span(file=moos.path, line=1), unknown_values=unknown, require=not fragment)
+    out += check_datum(moos, require=not fragment)
     return out
 
 

@@ -525,12 +525,17 @@ def check_moos_blocks(moos: MoosFile, _config: object, unknown: Callable[[Param]
                         require=require)
     for config in moos.blocks:
         out += check_app_params(config.app, config.params, span=config.span, base_dir=None, unknown_values=unknown)
+    return out + check_datum(moos, require=require)
+
+
+def check_datum(moos: MoosFile, *, require: bool) -> list[Diagnostic]:
+    """S111: a mission (`require`: not a fragment) that runs pNodeReporter without the datum globals."""
     reporter = next((b for b in moos.blocks if b.app.strip().lower() == "pnodereporter"), None)
     names = {g.name.strip().lower() for g in moos.globals}
-    if require and reporter is not None and not {"latorigin", "longorigin"} <= names:
-        out.append(S111("the mission runs pNodeReporter but has no LatOrigin/LongOrigin globals", reporter.span,
-                        hint="add the LatOrigin and LongOrigin globals (the local datum)"))
-    return out
+    if not require or reporter is None or {"latorigin", "longorigin"} <= names:
+        return []
+    return [S111("the mission runs pNodeReporter but has no LatOrigin/LongOrigin globals", reporter.span,
+                 hint="add the LatOrigin and LongOrigin globals (the local datum)")]
 
 
 BHV_RULES = (check_behavior_blocks,)

@@ -57,12 +57,7 @@ def _reported(folder: Path, codes: set[str]) -> set[tuple[str, str, int]]:
 
 # Cases whose rule does not fire through `ivpc check` today: bugs in the rule's wiring, kept visible.
 # strict=True: the day the rule is fixed the xfail fails, and the entry must go.
-KNOWN_BUGS = {
-    "S042_respawn_loop": "S042 lives in ivpc.checker.params.check_behavior_blocks, which the engine never runs "
-    "(engine.behavior_params_rule calls check_behavior_params only)",
-    "S111_missing_datum": "S111 lives in ivpc.checker.params.check_moos_blocks, which the engine never runs "
-    "(engine.app_params_rule calls check_app_params and check_globals only)",
-}
+KNOWN_BUGS: dict[str, str] = {}
 
 
 def case_names() -> list[str]:
