@@ -71,3 +71,130 @@ def model_document(model: ModeModel, *, matrix: bool = False) -> dict[str, objec
 def render(models: Sequence[ModeModel], *, matrix: bool = False) -> str:
     document = {"schema_version": SCHEMA_VERSION, "files": [model_document(m, matrix=matrix) for m in models]}
     return json.dumps(document, indent=2, sort_keys=False) + "\n"
+
+
+_WITNESS: dict[str, object] = {"type": ["object", "null"]}
+_REASON: dict[str, object] = {
+    "type": ["object", "null"],
+    "required": ["code", "reason", "message", "overwritten_by"],
+    "properties": {
+        "code": {"type": "string"},
+        "reason": {"type": "string"},
+        "message": {"type": "string"},
+        "overwritten_by": {"type": "array", "items": {"type": "string"}},
+    },
+}
+_NODE_BEHAVIOR: dict[str, object] = {
+    "type": "object",
+    "required": ["index", "name", "type", "attachment", "condition", "runs"],
+    "properties": {
+        "index": {"type": "integer"},
+        "name": {"type": "string"},
+        "type": {"type": "string"},
+        "attachment": {"enum": ["direct", "inherited"]},
+        "condition": {"type": "string"},
+        "runs": {"type": "boolean"},
+    },
+}
+_NODE: dict[str, object] = {
+    "type": "object",
+    "required": [
+        "id", "value", "name", "parent", "depth", "declared", "line", "via_else", "conditions", "status",
+        "reachable", "leaf", "reason", "witness", "witness_mode", "behaviors",
+    ],
+    "properties": {
+        "id": {"type": "string"},
+        "value": {"type": "string"},
+        "name": {"type": "string"},
+        "parent": {"type": ["string", "null"]},
+        "depth": {"type": "integer", "minimum": 1},
+        "declared": {"type": "boolean"},
+        "line": {"type": ["integer", "null"]},
+        "via_else": {"type": "boolean"},
+        "conditions": {"type": "array", "items": {"type": "string"}},
+        "status": {"enum": ["realizable", "inner", "unreachable", "unknown"]},
+        "reachable": {"type": "boolean"},
+        "leaf": {"type": "boolean"},
+        "reason": _REASON,
+        "witness": _WITNESS,
+        "witness_mode": {"type": ["string", "null"]},
+        "behaviors": {"type": "array", "items": _NODE_BEHAVIOR},
+    },
+}
+JSON_SCHEMA: dict[str, object] = {
+    "$schema": "https://json-schema.org/draft/2020-12/schema",
+    "title": "ivpc modes --format json",
+    "type": "object",
+    "required": ["schema_version", "files"],
+    "properties": {
+        "schema_version": {"const": SCHEMA_VERSION},
+        "files": {
+            "type": "array",
+            "items": {
+                "type": "object",
+                "required": ["file", "vehicle", "variables", "behaviors"],
+                "properties": {
+                    "file": {"type": "string"},
+                    "vehicle": {"type": ["string", "null"]},
+                    "variables": {
+                        "type": "array",
+                        "items": {
+                            "type": "object",
+                            "required": ["var", "roots", "notes", "nodes", "edges"],
+                            "properties": {
+                                "var": {"type": "string"},
+                                "roots": {"type": "array", "items": {"type": "string"}},
+                                "notes": {"type": "array", "items": {"type": "string"}},
+                                "nodes": {"type": "array", "items": _NODE},
+                                "edges": {
+                                    "type": "array",
+                                    "items": {
+                                        "type": "object",
+                                        "required": ["from", "to"],
+                                        "properties": {"from": {"type": "string"}, "to": {"type": "string"}},
+                                    },
+                                },
+                            },
+                        },
+                    },
+                    "behaviors": {
+                        "type": "array",
+                        "items": {
+                            "type": "object",
+                            "required": ["index", "name", "type", "line", "conditions", "runs", "witness", "modes"],
+                            "properties": {
+                                "index": {"type": "integer"},
+                                "name": {"type": "string"},
+                                "type": {"type": "string"},
+                                "line": {"type": ["integer", "null"]},
+                                "conditions": {"type": "array", "items": {"type": "string"}},
+                                "runs": {"type": "boolean"},
+                                "witness": _WITNESS,
+                                "modes": {"type": "array", "items": {"type": "string"}},
+                            },
+                        },
+                    },
+                    "matrix": {
+                        "type": "object",
+                        "required": ["leaves", "rows"],
+                        "properties": {
+                            "leaves": {"type": "array", "items": {"type": "string"}},
+                            "rows": {
+                                "type": "array",
+                                "items": {
+                                    "type": "object",
+                                    "required": ["behavior", "index", "runs"],
+                                    "properties": {
+                                        "behavior": {"type": "string"},
+                                        "index": {"type": "integer"},
+                                        "runs": {"type": "array", "items": {"type": "boolean"}},
+                                    },
+                                },
+                            },
+                        },
+                    },
+                },
+            },
+        },
+    },
+}

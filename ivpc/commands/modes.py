@@ -41,7 +41,7 @@ def build_parser() -> argparse.ArgumentParser:
         "template, or a fleet file): reachability proved with Z3 and the behaviors that run in each mode.",
         epilog="Exit codes: 0 rendered, 1 the file has errors (they are printed instead), 2 usage or I/O error.",
     )
-    p.add_argument("path", metavar="FILE", help="a .bhv, a .moos, a template, or a fleet file (fleet.toml)")
+    p.add_argument("path", metavar="FILE", nargs="?", help="a .bhv, a .moos, a template, or a fleet file (fleet.toml)")
     p.add_argument("-D", "--define", action="append", type=_parse_define, default=[], metavar="NAME=VALUE",
                    help="define an nsplug macro (repeatable)")
     p.add_argument("--vehicle", help="only this vehicle of the configuration or fleet")
@@ -53,6 +53,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--witness", action="store_true", help="show the assignment that reaches each node")
     p.add_argument("--matrix", action="store_true", help="a table of behaviors x leaf modes (runs / never)")
     p.add_argument("--color", choices=("auto", "always", "never"), default="auto")
+    p.add_argument("--schema", action="store_true", help="print the JSON Schema of --format json and exit")
     p.add_argument("--z3-timeout-ms", type=int, default=None, metavar="N", help="per-query Z3 limit")
     return p
 
@@ -69,6 +70,17 @@ def run(argv: list[str]) -> int:
         args = parser.parse_args(argv)
     except SystemExit as exc:
         return EXIT_OK if exc.code == 0 else EXIT_USAGE
+    if args.schema:
+        import json
+
+        from ivpc.codegen.render_json import JSON_SCHEMA
+
+        sys.stdout.write(json.dumps(JSON_SCHEMA, indent=2) + "\n")
+        return EXIT_OK
+    if args.path is None:
+        parser.print_usage(sys.stderr)
+        print("ivpc modes: FILE is required", file=sys.stderr)
+        return EXIT_USAGE
     if not os.path.exists(args.path):
         print(f"ivpc modes: {args.path}: no such file", file=sys.stderr)
         return EXIT_USAGE
@@ -83,7 +95,8 @@ def run(argv: list[str]) -> int:
 
     errors = [d for d in diagnostics if d.severity is Severity.ERROR]
     if errors or not targets:
-        _print_diagnostics(errors or diagnostics)
+        if errors or diagnostics:
+            _print_diagnostics(errors or diagnostics)
         if not targets and not errors:
             print(f"ivpc modes: {args.path}: no behavior file to render", file=sys.stderr)
         return EXIT_INPUT_ERRORS

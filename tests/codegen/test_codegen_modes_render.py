@@ -196,3 +196,13 @@ def test_template_renders_per_vehicle_from_the_fleet(capsys: pytest.CaptureFixtu
 def test_png_needs_an_output_file(capsys: pytest.CaptureFixture[str]) -> None:
     assert modes_command.run([CASES["bravo"], "--format", "png"]) == 2
     assert "-o" in capsys.readouterr().err
+
+
+def test_json_output_validates_against_the_published_schema(capsys: pytest.CaptureFixture[str]) -> None:
+    import jsonschema
+
+    assert modes_command.run(["--schema"]) == 0
+    schema = json.loads(capsys.readouterr().out)
+    assert schema == render_json.JSON_SCHEMA
+    assert modes_command.run([CASES["figure14"], "--format", "json", "--matrix"]) == 0
+    jsonschema.validate(json.loads(capsys.readouterr().out), schema)
