@@ -27,7 +27,6 @@ EXEMPT = {
     "N017": "bad line in an nsplug --macros file: only `ivpc nsplug --macros`, never `ivpc check`",
     "P016": "tokenizer failure: no input is known to cause it (a guard for a bug in the grammar)",
     "P017": "unreadable .moos/.bhv: needs an unreadable file, which git cannot store",
-    "P018": "not a .moos or .bhv file: only for a path named on the command line (folders yield .moos/.bhv)",
     "P072": "unparsable trailing text: no input is known to cause it (a guard for a bug in the grammar)",
     "M090": "solver timeout or cancel: depends on machine speed, a case would assert on wall time",
 }
