@@ -311,7 +311,17 @@ def _emit(models: list[ModeModel], args: argparse.Namespace) -> int:
     if fmt == "json":
         text = render_json.render(models, matrix=args.matrix)
     elif fmt == "mermaid":
-        text = "\n".join(render_mermaid.render(m, matrix=args.matrix) for m in models)
+        if len(models) == 1:
+            text = render_mermaid.render(models[0], matrix=args.matrix)
+        else:
+            # One diagram per vehicle: a Markdown page with one fenced block each (Mermaid takes one
+            # diagram per block).
+            text = "\n".join(
+                f"## {os.path.basename(m.file)}" + (f" (vehicle {m.vehicle})" if m.vehicle else "")
+                + f"\n\n```mermaid\n{render_mermaid.render(m)}```\n"
+                + (f"\n{render_mermaid.matrix_markdown(m)}" if args.matrix and m.variables else "")
+                for m in models
+            )
     elif fmt in ("dot", "svg", "png"):
         dot = render_dot.render_many(models, witness=args.witness)
         if fmt == "dot":

@@ -206,3 +206,9 @@ def test_json_output_validates_against_the_published_schema(capsys: pytest.Captu
     assert schema == render_json.JSON_SCHEMA
     assert modes_command.run([CASES["figure14"], "--format", "json", "--matrix"]) == 0
     jsonschema.validate(json.loads(capsys.readouterr().out), schema)
+
+
+def test_mermaid_for_several_vehicles_is_one_fenced_diagram_each(capsys: pytest.CaptureFixture[str]) -> None:
+    assert modes_command.run(["missions/berta/fleet.toml", "--format", "mermaid"]) == 0
+    page = capsys.readouterr().out
+    assert page.count("```mermaid\nflowchart TB") == page.count("## meta_vehicle.bhv (vehicle ") >= 2
