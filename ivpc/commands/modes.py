@@ -19,7 +19,9 @@ from ivpc.cli import EXIT_INPUT_ERRORS, EXIT_OK, EXIT_USAGE
 
 if TYPE_CHECKING:
     from ivpc.checker.config import CheckConfig
+    from ivpc.checker.engine import CheckOptions
     from ivpc.checker.semantic import ModeAnalysis
+    from ivpc.checker.z3_encoding import SolverConfig
     from ivpc.codegen.modes import ModeFacts, ModeModel, NodeReason
     from ivpc.diagnostics import Diagnostic
     from ivpc.ir.models import BehaviorFile
@@ -168,12 +170,10 @@ def load_targets(
 
 
 def _load_one(
-    path: str, defines: dict[str, str], options: object, unknown: bool, vehicle: str | None
+    path: str, defines: dict[str, str], options: CheckOptions, unknown: bool, vehicle: str | None
 ) -> tuple[list[Target], list[Diagnostic]]:
-    from ivpc.checker.engine import CheckOptions, _resolve_behavior_file, load_cached
+    from ivpc.checker.engine import _resolve_behavior_file, load_cached
     from ivpc.ir.models import BehaviorFile, MoosFile
-
-    assert isinstance(options, CheckOptions)
     ir, diags = load_cached(path, defines, options, unknown)
     if isinstance(ir, BehaviorFile):
         return [Target(vehicle, ir)], diags
@@ -195,14 +195,12 @@ def _load_one(
 # ---------------------------------------------------------------------------------------------
 
 
-def analyse(bhv: BehaviorFile, solver: object = None, *, matrix: bool = False) -> ModeFacts:
+def analyse(bhv: BehaviorFile, solver: SolverConfig | None = None, *, matrix: bool = False) -> ModeFacts:
     """Run the checker's mode analysis on one file and return what the renderers need."""
     from ivpc.checker.semantic import ModeAnalysis, behavior_witness, mode_findings
-    from ivpc.checker.z3_encoding import SolverConfig
     from ivpc.codegen.modes import ModeFacts
 
-    config = solver if isinstance(solver, SolverConfig) else None
-    analysis = ModeAnalysis(list(bhv.modes), config)
+    analysis = ModeAnalysis(list(bhv.modes), solver)
     findings = mode_findings(bhv, analysis) if bhv.modes else []
     witnesses = tuple(
         (behavior_witness(analysis, b) if any(c.root is not None for c in b.conditions) else {})
@@ -210,9 +208,10 @@ def analyse(bhv: BehaviorFile, solver: object = None, *, matrix: bool = False) -
     )
     notes: dict[str, tuple[str, ...]] = {}
     for d in findings:
-        if d.code == "M011":
-            var = d.message.split("`")[3] if d.message.count("`") >= 4 else ""
-            notes[var] = (*notes.get(var, ()), d.message)
+        if d.code == "M011":  # a mode variable spelled like another one but for case
+            entry = next((e for e in bhv.modes if e.span is not None and e.span == d.span), None)
+            if entry is not None:
+                notes[entry.var] = (*notes.get(entry.var, ()), d.message)
     return ModeFacts(
         reachable={var: {k: dict(v) for k, v in values.items()} for var, values in analysis.reachable.items()},
         unknown=tuple((var, value) for var, value, _ in analysis.unknown),
