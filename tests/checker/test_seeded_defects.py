@@ -19,6 +19,7 @@ its templates; configuration errors (C001) count as reported diagnostics.
 from __future__ import annotations
 
 import re
+import shutil
 from pathlib import Path
 
 import pytest
@@ -87,3 +88,31 @@ def test_rule_fires_exactly_on_the_defect(case: str) -> None:
 def test_next_line_marker_points_at_the_following_line(tmp_path: Path) -> None:
     (tmp_path / "m.bhv").write_text("a\n// expect-next-line: P068, N001\nb \\\n// expect: S001\n")
     assert _expected(tmp_path) == {("P068", "m.bhv", 3), ("N001", "m.bhv", 3), ("S001", "m.bhv", 4)}
+
+
+# Cases whose marker comment is itself the defect: `{ // ...` on a declaration line, and a `//`
+# inside an nsplug directive argument.
+_MARKER_IS_THE_DEFECT = {"P055_brace_then_comment", "N011_comment_in_directive"}
+
+
+def _without_markers(text: str) -> str:
+    # A next-line marker becomes an empty line (line numbers stay); an end-of-line marker goes.
+    lines = ["" if _EXPECT_NEXT.search(line) else re.sub(r"\s*//\s*expect:.*$", "", line) for line in text.split("\n")]
+    return "\n".join(lines)
+
+
+@pytest.mark.parametrize("case", [c for c in case_names() if c not in _MARKER_IS_THE_DEFECT])
+def test_markers_do_not_change_what_is_reported(case: str, tmp_path: Path) -> None:
+    """A marker is a comment; taking it out must leave every finding of the bad side as it was
+    (a `//` after a declaration's `{`, for example, would itself be a defect)."""
+    bad = CASES / case / "bad"
+    copy = tmp_path / "bad"
+    shutil.copytree(bad, copy)
+    for f in copy.rglob("*"):
+        if f.is_file():
+            f.write_text(_without_markers(f.read_text(errors="replace")))
+
+    def findings(folder: Path) -> set[tuple[str, str, int]]:
+        return {(d.code, Path(d.span.file).name, d.span.line) for d in _check(folder) if d.span}
+
+    assert findings(copy) == findings(bad)
