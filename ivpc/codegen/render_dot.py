@@ -3,8 +3,9 @@
 Like the manual's Figure 14: one cluster per mode variable, nodes of one level side by side
 (`rank = same`), parent above child. Realizable nodes are filled, reachable inner nodes are
 outlined, unreachable nodes are dashed and grey with the checker's reason in the label and the
-tooltip. The behaviors that run in a mode hang off it as a record. Every node carries an SVG
-`class` (`mode realizable`, `mode unreachable`, `behaviors`, ...) so a page can style or test it.
+tooltip. The behaviors that run in a mode are attached to it as a record (cells of its label).
+Every node carries an SVG `class` (`mode realizable leaf`, `mode unreachable never-runs`, ...)
+so a page can style or test it.
 SVG and PNG are made by the `dot` program.
 """
 
@@ -71,6 +72,36 @@ def _wrap(text: str, width: int = 40) -> str:
     return "\n".join(lines)
 
 
+def _node_class(node: ModeNode) -> str:
+    klass = ["mode", node.status]
+    if node.leaf:
+        klass.append("leaf")
+    if node.behaviors:
+        klass.append("has-behaviors")
+    if any(not b.runs for b in node.behaviors):
+        klass.append("never-runs")
+    return " ".join(klass)
+
+
+def _node_table(node: ModeNode, witness: bool) -> str:
+    """The node's HTML-like label: the mode and its facts, then its behaviors as an attached record
+    (one framed cell each). One graph node per mode keeps each rank exactly one tree level."""
+    font = ' COLOR="#707070"' if node.status == "unreachable" else ""
+    rows = [
+        f'<TR><TD><FONT POINT-SIZE="12"{font}><B>{html.escape(node.value)}</B></FONT></TD></TR>'
+    ]
+    for line in _node_label(node, witness).split("\n")[1:]:
+        rows.append(f"<TR><TD><FONT{font}>{html.escape(line)}</FONT></TD></TR>")
+    for ref in node.behaviors:
+        mark = "" if ref.attachment == "direct" else " (inherited)"
+        never = ' <FONT COLOR="#c00000">NEVER RUNS</FONT>' if not ref.runs else ""
+        rows.append(
+            f'<TR><TD ALIGN="LEFT" BORDER="1" COLOR="#8060a0" BGCOLOR="#f4ecff">'
+            f'<FONT POINT-SIZE="10">{html.escape(ref.name)}: {html.escape(ref.type)}{mark}</FONT>{never}</TD></TR>'
+        )
+    return '<TABLE BORDER="0" CELLBORDER="0" CELLSPACING="1" CELLPADDING="2">' + "".join(rows) + "</TABLE>"
+
+
 def _variable(out: list[str], model_index: int, var_index: int, variable: ModeVariable, witness: bool) -> None:
     prefix = f"m{model_index}_v{var_index}"
     ids = {n.value: f"{prefix}_n{i}" for i, n in enumerate(variable.nodes)}
@@ -80,54 +111,25 @@ def _variable(out: list[str], model_index: int, var_index: int, variable: ModeVa
     for node in variable.nodes:
         tooltip = node.reason.message if node.reason is not None else f"{node.var} = {node.value}: {node.status}"
         attrs = [
-            f"label={quote(_node_label(node, witness))}",
+            f"label=<{_node_table(node, witness)}>",
             f"style={quote(STYLE[node.status])}",
             f"fillcolor={quote(FILL[node.status])}",
             f"color={quote(COLOR[node.status])}",
             f"tooltip={quote(tooltip)}",
             f"id={quote(ids[node.value])}",
-            f"class={quote('mode ' + node.status + (' leaf' if node.leaf else ''))}",
+            f"class={quote(_node_class(node))}",
         ]
-        if node.status == "unreachable":
-            attrs.append('fontcolor="#707070"')
         out.append(f"    {ids[node.value]} [{', '.join(attrs)}];")
-        if node.behaviors:
-            # An HTML-like table, not a `shape=record`: dot cannot lay out a flat edge to a record.
-            rows = []
-            for ref in node.behaviors:
-                mark = "" if ref.attachment == "direct" else " (inherited)"
-                never = ' <FONT COLOR="#c00000">NEVER RUNS</FONT>' if not ref.runs else ""
-                rows.append(
-                    f'<TR><TD ALIGN="LEFT">{html.escape(ref.name)}: {html.escape(ref.type)}{mark}{never}</TD></TR>'
-                )
-            record_id = f"{ids[node.value]}_b"
-            klass = "behaviors" + ("" if all(r.runs for r in node.behaviors) else " never")
-            table = (
-                '<TABLE BORDER="0" CELLBORDER="1" CELLSPACING="0" CELLPADDING="3" BGCOLOR="#f4ecff" COLOR="#8060a0">'
-                + "".join(rows)
-                + "</TABLE>"
-            )
-            out.append(
-                f"    {record_id} [shape=plain, fontsize=10, label=<{table}>, id={quote(record_id)}, "
-                f"class={quote(klass)}, tooltip={quote('behaviors in ' + node.value)}];"
-            )
-            out.append(
-                f"    {ids[node.value]} -> {record_id} [style=dotted, arrowhead=none, color=\"#8060a0\", "
-                f"class=\"attach\"];"
-            )
     for node in variable.nodes:
         if node.parent is not None and node.parent in ids:
             style = "dashed" if node.status == "unreachable" else "solid"
             out.append(f"    {ids[node.parent]} -> {ids[node.value]} [style={style}, class=\"child\"];")
-    depths = sorted({n.depth for n in variable.nodes})
-    for depth in depths:
-        # A mode's behavior record sits beside it, so each rank is one level of the tree.
-        same = " ".join(
-            ids[n.value] + ";" + (f" {ids[n.value]}_b;" if n.behaviors else "")
-            for n in variable.nodes
-            if n.depth == depth
-        )
-        out.append(f"    {{ rank=same; {same} }}")
+    for depth in sorted({n.depth for n in variable.nodes}):
+        level = [ids[n.value] for n in variable.nodes if n.depth == depth]
+        out.append(f"    {{ rank=same; {' '.join(i + ';' for i in level)} }}")
+        # Invisible edges keep each level in declaration (depth-first) order, as the manual draws it.
+        for left, right in zip(level, level[1:], strict=False):
+            out.append(f"    {left} -> {right} [style=invis];")
     out.append("  }")
 
 

@@ -119,8 +119,12 @@ def test_svg_structure_figure14() -> None:
     assert "never survives" in tooltip.get("{http://www.w3.org/1999/xlink}title", "")
     edges = _classes(root, "edge")
     assert sum("child" in c.split() for c, _ in edges) == 4  # Alpha->Delta, Alpha->Echo, Charlie->Foxtrot, ->Golf
-    assert sum("attach" in c.split() for c, _ in edges) == 5  # the five behaviors on MODE nodes
-    assert sum(1 for c, _ in nodes if "never" in c.split()) == 2  # spd_delta and spd_echo records
+    # Behaviors are attached to their mode node (cells of its label), never-running ones marked.
+    with_behaviors = {_text(g).split()[0]: (c, _text(g)) for c, g in modes if "has-behaviors" in c.split()}
+    assert sorted(with_behaviors) == ["Alpha:Delta", "Alpha:Echo", "Bravo", "Charlie:Foxtrot", "Charlie:Golf"]
+    assert "spd_delta: BHV_ConstantSpeed" in with_behaviors["Alpha:Delta"][1]
+    assert "NEVER RUNS" in with_behaviors["Alpha:Delta"][1] and "never-runs" in with_behaviors["Alpha:Delta"][0]
+    assert "NEVER RUNS" not in with_behaviors["Bravo"][1] and "never-runs" not in with_behaviors["Bravo"][0]
 
 
 @needs_dot
