@@ -74,6 +74,36 @@ def _normalized_coef(
     return out
 
 
+# Normalized coefficients of read-only inputs (the ZAIC cache's shared arrays): a behavior couples
+# a new course function with the same speed function every iteration. Keyed by the arrays'
+# identities; each entry holds the arrays themselves, so an id cannot be reused while cached.
+_NORMALIZED_CACHE_SIZE = 256
+_NORMALIZED: dict[tuple[int, int, int, float, float, Quirks],
+                  tuple[tuple[npt.NDArray[np.int32], npt.NDArray[np.int32], FloatArray], FloatArray, tuple[str, ...]]] = {}
+
+
+def _normalized_shared(
+    lo: npt.NDArray[np.int32], hi: npt.NDArray[np.int32], coef: FloatArray, base: float, span: float,
+    quirks: Quirks, notes: list[str],
+) -> FloatArray:
+    """`_normalized_coef`, remembered when the inputs are read-only arrays (they cannot change)."""
+    if lo.flags.writeable or hi.flags.writeable or coef.flags.writeable:
+        return _normalized_coef(lo, hi, coef, base, span, quirks, notes)
+    key = (id(lo), id(hi), id(coef), base, span, quirks)
+    hit = _NORMALIZED.get(key)
+    if hit is not None and hit[0][0] is lo and hit[0][1] is hi and hit[0][2] is coef:
+        notes.extend(hit[2])
+        return hit[1]
+    added: list[str] = []
+    out = _normalized_coef(lo, hi, coef, base, span, quirks, added)
+    out.setflags(write=False)
+    if len(_NORMALIZED) >= _NORMALIZED_CACHE_SIZE:
+        del _NORMALIZED[next(iter(_NORMALIZED))]
+    _NORMALIZED[key] = ((lo, hi, coef), out, tuple(added))
+    notes.extend(added)
+    return out
+
+
 def normalize(
     f: IvPFunction, base: float = 0.0, span: float = 100.0, *, quirks: Quirks = Quirks.UPSTREAM
 ) -> IvPFunction:
@@ -189,8 +219,8 @@ def couple(
     if problem is not None:
         return problem
     notes = _notes_of(first) + _notes_of(second)
-    first_coef = _normalized_coef(first.lo, first.hi, first.coef, 0.0, first_weight, quirks, notes)
-    second_coef = _normalized_coef(second.lo, second.hi, second.coef, 0.0, second_weight, quirks, notes)
+    first_coef = _normalized_shared(first.lo, first.hi, first.coef, 0.0, first_weight, quirks, notes)
+    second_coef = _normalized_shared(second.lo, second.hi, second.coef, 0.0, second_weight, quirks, notes)
     lo, hi, coef = _product(first, first_coef, second, second_coef)
     if normalize_result:
         coef = _normalized_coef(lo, hi, coef, 0.0, 100.0, quirks, notes)

@@ -107,9 +107,9 @@ def one_var_function(
     """Pack 1-D pieces (inclusive index intervals, slope per index, intercept at index 0)."""
     lo_arr = np.asarray(lo, dtype=np.int32).reshape(-1, 1)
     hi_arr = np.asarray(hi, dtype=np.int32).reshape(-1, 1)
-    coef = np.column_stack(
-        [np.asarray(slope, dtype=np.float64).reshape(-1), np.asarray(intercept, dtype=np.float64).reshape(-1)]
-    ).reshape(-1, 2)
+    coef = np.empty((lo_arr.shape[0], 2), dtype=np.float64)
+    coef[:, 0] = slope
+    coef[:, 1] = intercept
     return IvPFunction(
         domain=IvPDomain((var,)),
         lo=lo_arr,
@@ -227,15 +227,16 @@ class _BreakFinder:
     ZAIC values are piecewise linear, so a run usually ends exactly at its first candidate.
     """
 
-    def __init__(self, values: FloatArray) -> None:
+    def __init__(self, values: FloatArray, plain: list[float] | None = None) -> None:
         n = int(values.shape[0])
         self.values = values
-        self.plain: list[float] = values.tolist()
+        self.plain: list[float] = values.tolist() if plain is None else plain
         bend = EXTRACTION_TOLERANCE / (n * n)
-        steps = np.diff(values)
+        steps = values[1:] - values[:-1]  # np.diff's arithmetic, without its overhead
         signs = np.sign(steps)
         # candidate point i (2 <= i < n): bend at i-1, or step i-1->i differs in sign from i-2->i-1
-        candidate = (np.abs(np.diff(steps)) > bend) | (signs[1:] != signs[:-1])
+        candidate = np.abs(steps[1:] - steps[:-1]) > bend
+        candidate |= signs[1:] != signs[:-1]
         self.bends: list[int] = (np.flatnonzero(candidate) + 2).tolist()
 
     def __call__(self, start: int) -> int:
@@ -284,7 +285,7 @@ def extract_pieces(values: FloatArray, quirks: Quirks = Quirks.UPSTREAM) -> Line
         if quirks is Quirks.FIXED:
             chord(0, 0)
     elif n > 1:
-        first_break = _BreakFinder(values)
+        first_break = _BreakFinder(values, plain)
         start = 0
         while True:
             if start >= n - 1:
@@ -317,7 +318,7 @@ def extract_pieces(values: FloatArray, quirks: Quirks = Quirks.UPSTREAM) -> Line
 def _finite_or_error(builder: str, f: IvPFunction) -> BuildResult:
     """Extreme parameters (utilities near the float limit, sub-normal widths) can overflow;
     such a function is useless to the solver, so it is reported instead of returned."""
-    if np.all(np.isfinite(f.coef)):
+    if np.isfinite(f.coef).all():
         return f
     return BuildError(builder, ("the parameters are too extreme to compute utilities (numeric overflow)",))
 
@@ -325,9 +326,12 @@ def _finite_or_error(builder: str, f: IvPFunction) -> BuildResult:
 def _function_from_values(
     builder: str, var: DomainVar, values: FloatArray, quirks: Quirks, context: str, notes: list[str]
 ) -> BuildResult:
-    if not np.all(np.isfinite(values)):
+    if not np.isfinite(values).all():
         return BuildError(builder, ("the parameters are too extreme to compute utilities (numeric overflow)",))
-    pieces = extract_pieces(values, quirks)
+    # Utilities near the float limit can overflow in the break tests; such a function is then
+    # reported by `_finite_or_error`, so numpy's warnings would only be noise on the terminal.
+    with np.errstate(over="ignore", invalid="ignore"):
+        pieces = extract_pieces(values, quirks)
     if pieces.out_of_order:
         notes.append("upstream quirk: the last grid point's piece is listed before its neighbour")
     if var.points == 1 and quirks is Quirks.UPSTREAM:
@@ -384,40 +388,55 @@ def _checked_peak(component: PeakComponent, notes: list[str], k: int) -> PeakCom
 
 
 def peak_component_values(var: DomainVar, c: PeakComponent, *, wrap: bool, summit_insist: bool) -> FloatArray:
-    """Utility of every grid point for one (already validated) ZAIC_PEAK component."""
+    """Utility of every grid point for one (already validated) ZAIC_PEAK component.
+
+    Written for few numpy calls (the helm builds several of these every iteration); each value
+    is the same float expression as the plain formula, only computed in place."""
     x, from_low, to_high = _grid_terms(var)
-    d = np.abs(x - c.summit)
+    summit = c.summit
+    d = x - summit
+    np.abs(d, out=d)
     if wrap:
-        around = np.where(
-            c.summit > x,
-            (from_low + (var.high - c.summit)) + var.delta,
-            (to_high + (c.summit - var.low)) + var.delta,
-        )
-        d = np.minimum(d, around)
+        # The way round the other side: summit > x holds for a prefix of the ascending grid.
+        split = int(np.searchsorted(x, summit, side="left"))
+        around = np.empty_like(d)
+        below, above = around[:split], around[split:]
+        np.add(from_low[:split], var.high - summit, out=below)
+        below += var.delta
+        np.add(to_high[split:], summit - var.low, out=above)
+        above += var.delta
+        np.minimum(d, around, out=d)
     pw, bw, mx, mn = c.peakwidth, c.basewidth, c.maxutil, c.minutil
     summitdelta = 0.0 if pw <= 0 else c.summitdelta
-    u = np.full(var.points, mn, dtype=np.float64)
     # Distances are clipped into each branch's own range before the arithmetic: identical
     # values where a branch applies, and no overflow from tiny widths where it does not.
     if bw > 0:
-        in_base = d <= pw + bw
-        d_base = np.clip(d, pw, pw + bw)
-        u = np.where(in_base, (mx - summitdelta) - ((mx - summitdelta - mn) / bw) * (d_base - pw), u)
+        ramp = np.maximum(d, pw)
+        np.minimum(ramp, pw + bw, out=ramp)
+        ramp -= pw
+        ramp *= (mx - summitdelta - mn) / bw
+        np.subtract(mx - summitdelta, ramp, out=ramp)
+        u = np.where(d <= pw + bw, ramp, mn)
+    else:
+        u = np.full(var.points, mn, dtype=np.float64)
     in_peak = d <= pw
     if pw > 0 and summitdelta != 0:
-        u = np.where(in_peak, mx - (summitdelta / pw) * np.minimum(d, pw), u)
+        top = np.minimum(d, pw)
+        top *= summitdelta / pw
+        np.subtract(mx, top, out=top)
+        u = np.where(in_peak, top, u)
     else:
-        u = np.where(in_peak, mx, u)
-    u = np.minimum(u, mx)
-    if summit_insist and bool(np.all(u == mn)):
+        u[in_peak] = mx
+    np.minimum(u, mx, out=u)
+    if summit_insist and not np.count_nonzero(u != mn):
         # A function that is flat at minutil says nothing; make the point nearest the summit
         # the single best one (this is what makes pw=0, bw=0 usable).
-        if c.summit < var.low:
+        if summit < var.low:
             u[0] = mx
-        elif c.summit > var.high:
+        elif summit > var.high:
             u[-1] = mx
         else:
-            u[int(np.argmin(np.abs(x - c.summit)))] = mx
+            u[int(np.argmin(np.abs(x - summit)))] = mx
     return u
 
 
@@ -468,11 +487,11 @@ def _combine(
         for component in components:
             u = peak_component_values(var, component, wrap=wrap, summit_insist=summit_insist)
             if total is None:
-                total = u
+                total = u  # a fresh array: the next components are combined into it in place
             elif combine == "max":
-                total = np.maximum(total, u)
+                np.maximum(total, u, out=total)
             else:
-                total = total + u  # component order, as upstream sums
+                total += u  # component order, as upstream sums
     assert total is not None
     return total
 
@@ -497,6 +516,10 @@ def zaic_peak(
     found = _find_var("ZAIC_PEAK", domain, var)
     if isinstance(found, BuildError):
         return found
+    key = (found, tuple(components), wrap, combine, summit_insist, quirks)
+    cached = _PEAK_CACHE.get(key)
+    if cached is not None:
+        return cached.function(context)
     if combine not in ("max", "sum"):
         return BuildError("ZAIC_PEAK", (f"combine must be 'max' or 'sum', got {combine!r}",))
     notes: list[str] = []
@@ -504,7 +527,47 @@ def zaic_peak(
     if isinstance(checked, BuildError):
         return checked
     values = _combine(found, checked, wrap=wrap, combine=combine, summit_insist=summit_insist)
-    return _function_from_values("ZAIC_PEAK", found, values, quirks, context, notes)
+    built = _function_from_values("ZAIC_PEAK", found, values, quirks, context, notes)
+    if isinstance(built, BuildError):
+        return built
+    entry = _CachedFunction.of(built)
+    if len(_PEAK_CACHE) >= PEAK_CACHE_SIZE:
+        del _PEAK_CACHE[next(iter(_PEAK_CACHE))]  # the oldest entry
+    _PEAK_CACHE[key] = entry
+    return entry.function(context)
+
+
+@dataclass(frozen=True)
+class _CachedFunction:
+    """A built function kept for reuse: its arrays are read-only and shared by every copy handed
+    out; each caller gets its own `IvPFunction` (behaviors set `pwt` and `context` on it) and its
+    own list of notes."""
+
+    domain: IvPDomain
+    lo: IntArray
+    hi: IntArray
+    coef: FloatArray
+    grid: tuple[int, ...] | None
+    notes: tuple[str, ...]
+
+    @classmethod
+    def of(cls, f: IvPFunction) -> _CachedFunction:
+        for array in (f.lo, f.hi, f.coef):
+            array.setflags(write=False)
+        notes = f.extra.get("notes")
+        return cls(f.domain, f.lo, f.hi, f.coef, f.grid, tuple(str(n) for n in notes) if isinstance(notes, list) else ())
+
+    def function(self, context: str) -> IvPFunction:
+        return IvPFunction(domain=self.domain, lo=self.lo, hi=self.hi, coef=self.coef, degree=1, context=context,
+                           grid=self.grid, extra={"notes": list(self.notes)})
+
+
+# ZAIC_PEAK functions by their inputs. Behaviors rebuild their functions every helm iteration and
+# many inputs never change (a waypoint's cruise speed, a constant heading), so a repeated build is
+# a dictionary lookup. Only successful builds are kept. A key cannot tell 0.0 from -0.0; the two
+# give functions that differ at most in the sign of a zero, which nothing downstream can see.
+PEAK_CACHE_SIZE = 512
+_PEAK_CACHE: dict[tuple[object, ...], _CachedFunction] = {}
 
 
 # ---------------------------------------------------------------------------------------------
@@ -813,6 +876,9 @@ def zaic_hdg_values(
         far_right = (
             hdelta_util - ((hdelta_util - hminutil) / (180 - hdelta)) * e_right if hdelta < 180 else e_right * 0 + hdelta_util
         )
+        # At the summit itself the near part is maxutil, also when a tiny delta makes its slope
+        # infinite (inf * 0 would be NaN); elsewhere the same values as the formula.
+        near_right = np.where(d_right == 0, maxutil, near_right)
         u_right = np.where(d_right == hdelta, hdelta_util, np.where(d_right < hdelta, near_right, far_right))
         # Left of the summit (counter-clockwise).
         d_left = summit - x
@@ -825,6 +891,7 @@ def zaic_hdg_values(
         far_left = (
             ldelta_util - ((ldelta_util - lminutil) / (180 - ldelta)) * e_left if ldelta < 180 else e_left * 0 + ldelta_util
         )
+        near_left = np.where(d_left == 0, maxutil, near_left)
         u_left = np.where(d_left == ldelta, ldelta_util, np.where(d_left < ldelta, near_left, far_left))
     return np.where(left, u_left, u_right).astype(np.float64)
 
