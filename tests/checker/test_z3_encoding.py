@@ -14,6 +14,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from ivpc.checker.z3_encoding import (
+    CheckResult,
     Encoder,
     SolverConfig,
     Verdict,
@@ -81,15 +82,27 @@ def forced_value(encoder: Encoder, formula: z3.BoolRef, values: dict[str, Value]
     """The value the encoding gives `formula` under `values`; asserts it is the only one."""
     pairs = encoder.substitution(values)
     formula = z3.simplify(z3.substitute(formula, *pairs))
-    solver = make_solver(SolverConfig(timeout_ms=60_000))
-    solver.add(*[z3.substitute(c, *pairs) for c in encoder.constraints])
-    first = check(solver)
+    constraints = [z3.substitute(c, *pairs) for c in encoder.constraints]
+    # Z3's string reasoning is randomised: a query that runs out of time with one seed is usually
+    # decided at once with another, so each query gets a few seeds before "unknown" fails the test.
+    first = _decide(constraints)
     assert first.verdict is Verdict.SAT, first.reason
     value = bool(z3.is_true(first.model.eval(formula, model_completion=True)))
-    solver.add(formula != z3.BoolVal(value))
-    second = check(solver)
+    second = _decide([*constraints, formula != z3.BoolVal(value)])
     assert second.verdict is Verdict.UNSAT, (second.verdict, values)
     return value
+
+
+def _decide(assertions: list[z3.BoolRef]) -> CheckResult:
+    result = None
+    for seed in (0, 1, 2):
+        solver = make_solver(SolverConfig(timeout_ms=20_000, seed=seed))
+        solver.add(*assertions)
+        result = check(solver)
+        if result.verdict is not Verdict.UNKNOWN:
+            break
+    assert result is not None
+    return result
 
 
 @SLOW
