@@ -129,7 +129,7 @@ def app_params_rule(moos: MoosFile, config: CheckConfig, unknown: Callable[[Para
         if block.app.lower() == "phelmivp":
             # A generated targ_*.bhv that is not there yet is fine when its meta_*.bhv template is.
             resolvable = {
-                p.value_span for p in block.get("behaviors") if os.path.isfile(_resolve_behavior_file(moos.path, p.value))
+                p.value_span for p in block.get("behaviors") if os.path.isfile(resolve_behavior_file(moos.path, p.value))
             }
             found = [d for d in found if not (d.code == "S101" and d.span in resolvable)]
         out += found
@@ -283,7 +283,7 @@ def _on_macro_line(d: Diagnostic) -> bool:
     return text is not None and _has_macro(text)
 
 
-def _resolve_behavior_file(moos_path: str, name: str) -> str:
+def resolve_behavior_file(moos_path: str, name: str) -> str:
     """The .bhv file a pHelmIvP `behaviors` line names, relative to the .moos file.
 
     A template .moos names the *generated* file (`targ_$(VNAME).bhv`, or `targ_henry.bhv` once
@@ -297,7 +297,7 @@ def _resolve_behavior_file(moos_path: str, name: str) -> str:
     return os.path.join(folder, metas[0]) if len(metas) == 1 else candidate
 
 
-def _find_context_moos(bhv_path: str) -> str | None:
+def find_context_moos(bhv_path: str) -> str | None:
     """The .moos file in the same folder whose pHelmIvP block uses this .bhv (to check it in context)."""
     from ivpc.checker.targets import behavior_files_of
 
@@ -305,7 +305,7 @@ def _find_context_moos(bhv_path: str) -> str | None:
     target = os.path.abspath(bhv_path)
     for moos in sorted(folder.glob("*.moos")):
         for name in behavior_files_of(moos):
-            if os.path.abspath(_resolve_behavior_file(str(moos), name)) == target:
+            if os.path.abspath(resolve_behavior_file(str(moos), name)) == target:
                 return str(moos)
     return None
 
@@ -337,7 +337,7 @@ def check_one(path: str, defines: Mapping[str, str], options: CheckOptions, unkn
             )
         context = MissionContext(moos=ir)
         for name in ir.behavior_files:
-            bhv_path = _resolve_behavior_file(path, name)
+            bhv_path = resolve_behavior_file(path, name)
             if not os.path.isfile(bhv_path):
                 continue  # reported by the pHelmIvP parameter check (S101)
             bhv, bdiags = load_cached(bhv_path, defines, options, unknown_macros)
@@ -346,7 +346,7 @@ def check_one(path: str, defines: Mapping[str, str], options: CheckOptions, unkn
             if isinstance(bhv, BehaviorFile):
                 diags += _check_bhv(bhv, context, options)
     elif isinstance(ir, BehaviorFile):
-        context_path = _find_context_moos(path)
+        context_path = find_context_moos(path)
         ctx: MissionContext | None = None
         if context_path is not None:
             moos, _ = load_cached(context_path, defines, options, unknown_macros)
@@ -356,7 +356,7 @@ def check_one(path: str, defines: Mapping[str, str], options: CheckOptions, unkn
     return diags, files
 
 
-def _define_sets(options: CheckOptions) -> list[tuple[str | None, dict[str, str], bool]]:
+def define_sets(options: CheckOptions) -> list[tuple[str | None, dict[str, str], bool]]:
     """(vehicle name, defines, unknown_macros) for each expansion to check."""
     base = dict(options.config.defines)
     if options.defines:
@@ -438,7 +438,7 @@ def check_paths(paths: Sequence[str], options: CheckOptions) -> CheckResult:
             all_diags += diags
             all_files += [f for f in files if f not in all_files]
             continue
-        for vehicle, defines, unknown in _define_sets(options):
+        for vehicle, defines, unknown in define_sets(options):
             diags, used = check_one(path, defines, options, unknown)
             per_vehicle.append((vehicle, diags))
             files += [f for f in used if f not in files]

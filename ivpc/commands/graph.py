@@ -43,7 +43,7 @@ def run(argv: list[str]) -> int:
         name, value = text.split("=", 1)
         defines[name] = value
 
-    from ivpc.checker.engine import CheckOptions, _find_context_moos, _resolve_behavior_file, load_cached
+    from ivpc.checker.engine import CheckOptions, find_context_moos, load_cached, resolve_behavior_file
     from ivpc.codegen import xref_graph
     from ivpc.diagnostics import Severity
     from ivpc.ir.models import BehaviorFile, MoosFile
@@ -55,13 +55,13 @@ def run(argv: list[str]) -> int:
     moos: MoosFile | None = ir if isinstance(ir, MoosFile) else None
     bhvs: list[BehaviorFile] = [ir] if isinstance(ir, BehaviorFile) else []
     if isinstance(ir, BehaviorFile):
-        context = _find_context_moos(args.path)
+        context = find_context_moos(args.path)
         if context is not None:
             loaded, _ = load_cached(context, defines, options, unknown)
             moos = loaded if isinstance(loaded, MoosFile) else None
     elif moos is not None:
         for name in moos.behavior_files:
-            bhv_path = _resolve_behavior_file(args.path, name)
+            bhv_path = resolve_behavior_file(args.path, name)
             if os.path.isfile(bhv_path):
                 bhv, bdiags = load_cached(bhv_path, defines, options, unknown)
                 diags += bdiags

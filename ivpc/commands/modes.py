@@ -142,7 +142,7 @@ def load_targets(
     """The behavior files to render, one per vehicle (or one), and every load diagnostic."""
     from dataclasses import replace
 
-    from ivpc.checker.engine import CheckOptions, _define_sets, is_fleet_file
+    from ivpc.checker.engine import CheckOptions, define_sets, is_fleet_file
 
     options = CheckOptions(defines=defines, vehicle=vehicle, include_paths=include_paths, config=config)
     targets: list[Target] = []
@@ -162,7 +162,7 @@ def load_targets(
             targets += [t for t in found if (t.vehicle, os.path.abspath(t.bhv.path)) not in seen]
             diagnostics += diags
         return targets, diagnostics
-    for name, define_set, unknown in _define_sets(options):
+    for name, define_set, unknown in define_sets(options):
         found, diags = _load_one(path, define_set, options, unknown, name)
         targets += found
         diagnostics += [d for d in diags if d not in diagnostics]
@@ -172,7 +172,7 @@ def load_targets(
 def _load_one(
     path: str, defines: dict[str, str], options: CheckOptions, unknown: bool, vehicle: str | None
 ) -> tuple[list[Target], list[Diagnostic]]:
-    from ivpc.checker.engine import _resolve_behavior_file, load_cached
+    from ivpc.checker.engine import load_cached, resolve_behavior_file
     from ivpc.ir.models import BehaviorFile, MoosFile
     ir, diags = load_cached(path, defines, options, unknown)
     if isinstance(ir, BehaviorFile):
@@ -180,7 +180,7 @@ def _load_one(
     targets: list[Target] = []
     if isinstance(ir, MoosFile):
         for name in ir.behavior_files:
-            bhv_path = _resolve_behavior_file(path, name)
+            bhv_path = resolve_behavior_file(path, name)
             if not os.path.isfile(bhv_path):
                 continue
             bhv, bdiags = load_cached(bhv_path, defines, options, unknown)
