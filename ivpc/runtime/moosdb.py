@@ -21,7 +21,7 @@ from __future__ import annotations
 
 import heapq
 from collections.abc import Callable, Iterable
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 Value = str | float
 
@@ -49,6 +49,24 @@ class Message:
         return {"t": self.time, "var": self.var, "value": self.value, "source": self.source}
 
 
+def _message_init(self: Message, var: str, value: Value, source: str, time: float, community: str = "",
+                  source_aux: str = "") -> None:
+    # The generated frozen __init__ goes through object.__setattr__ per field; a community posts
+    # ~175 messages per simulated second, so the slots are filled through their descriptors.
+    _SET_VAR(self, var)
+    _SET_VALUE(self, value)
+    _SET_SOURCE(self, source)
+    _SET_TIME(self, time)
+    _SET_COMMUNITY(self, community)
+    _SET_SOURCE_AUX(self, source_aux)
+
+
+_SET_VAR, _SET_VALUE, _SET_SOURCE, _SET_TIME, _SET_COMMUNITY, _SET_SOURCE_AUX = (
+    getattr(Message, name).__set__ for name in ("var", "value", "source", "time", "community", "source_aux")
+)
+Message.__init__ = _message_init  # type: ignore[method-assign]
+
+
 @dataclass(slots=True)
 class VarRecord:
     """The DB's view of one variable: its locked type and latest write."""
@@ -70,6 +88,8 @@ class MoosDB:
         self._subscribers: dict[str, list[str]] = {}
         self._queues: dict[str, list[Message]] = {}
         self._wildcard: list[str] = []
+        # Who gets a write of each variable, in delivery order; rebuilt after any registration.
+        self._targets: dict[str, tuple[str, ...]] = {}
         # Observers see every accepted message in publication order (logs, `ivpc helm` output).
         self.observers: list[Callable[[Message], None]] = []
         self.refused: list[Message] = []
@@ -80,6 +100,7 @@ class MoosDB:
     def register(self, client: str, var: str) -> None:
         """Subscribe `client` to every write of `var` (`*` = every variable)."""
         self.add_client(client)
+        self._targets.clear()
         if var == "*":
             if client not in self._wildcard:
                 self._wildcard.append(client)
@@ -90,11 +111,11 @@ class MoosDB:
 
     def publish(self, message: Message) -> bool:
         """Write a message; False when the DB refuses it (its type differs from the first write)."""
-        record = self.records.get(message.var)
+        var = message.var
+        record = self.records.get(var)
         is_double = isinstance(message.value, float)
         if record is None:
-            self.records[message.var] = VarRecord(is_double, message.value, message.source, message.time,
-                                                  message.community)
+            self.records[var] = VarRecord(is_double, message.value, message.source, message.time, message.community)
         else:
             if record.is_double != is_double:
                 self.refused.append(message)
@@ -106,11 +127,15 @@ class MoosDB:
             record.writes += 1
         for observer in self.observers:
             observer(message)
-        for client in self._subscribers.get(message.var, ()):
-            self._queues[client].append(message)
-        for client in self._wildcard:
-            if client not in self._subscribers.get(message.var, ()):
-                self._queues[client].append(message)
+        targets = self._targets.get(var)
+        if targets is None:
+            # Subscribers first, then wildcard clients that did not also subscribe by name.
+            subscribers = self._subscribers.get(var, [])
+            targets = (*subscribers, *(c for c in self._wildcard if c not in subscribers))
+            self._targets[var] = targets
+        queues = self._queues
+        for client in targets:
+            queues[client].append(message)
         return True
 
     def fetch(self, client: str) -> list[Message]:
@@ -160,11 +185,14 @@ class MoosApp:
 
     def notify(self, var: str, value: Value, source_aux: str = "") -> bool:
         """Publish `var = value` now (an int is published as a double)."""
-        if isinstance(value, bool):
-            raise TypeError("MOOS values are strings or doubles; post 'true'/'false' for a flag")
-        if isinstance(value, int):
-            value = float(value)
-        return self.db.publish(Message(var, value, self.name, self.now(), self.db.community, source_aux))
+        kind = value.__class__
+        if kind is not float and kind is not str:
+            if isinstance(value, bool):
+                raise TypeError("MOOS values are strings or doubles; post 'true'/'false' for a flag")
+            if isinstance(value, int):
+                value = float(value)
+        db = self.db
+        return db.publish(Message(var, value, self.name, self.now(), db.community, source_aux))
 
     def register(self, var: str) -> None:
         self.db.register(self.name, var)
@@ -188,14 +216,6 @@ class MoosApp:
     EVENT_DRIVEN = False
 
 
-@dataclass(order=True)
-class _Due:
-    time: float
-    order: int
-    ticks: int = field(compare=False)
-    app: MoosApp = field(compare=False)
-
-
 class Scheduler:
     """Steps apps at their AppTick in simulated time, deterministically.
 
@@ -211,7 +231,9 @@ class Scheduler:
         self.apps: list[MoosApp] = []
         self._start = float(start_time)
         self._time = float(start_time)
-        self._queue: list[_Due] = []
+        # (due time, order added, ticks so far, app): (time, order) is unique per app, so the
+        # heap never compares apps; plain tuples compare much faster than dataclasses.
+        self._queue: list[tuple[float, int, int, MoosApp]] = []
         self._fast_tick = fast_tick
         self._started = False
 
@@ -236,26 +258,26 @@ class Scheduler:
         for app in self.apps:
             app.on_startup()
         for order, app in enumerate(self.apps):
-            heapq.heappush(self._queue, _Due(self._start, order, 0, app))
+            heapq.heappush(self._queue, (self._start, order, 0, app))
 
     def run_until(self, end_time: float, *, stop: Callable[[], bool] | None = None) -> None:
         """Run every tick due at or before `end_time` (all apps started first)."""
         self.start()
         end = float(end_time)
         queue = self._queue
-        while queue and queue[0].time <= end:
-            due = heapq.heappop(queue)
-            self._time = due.time
-            app = due.app
-            app.on_new_mail(self.db.fetch(app.name))
+        fetch = self.db.fetch
+        while queue and queue[0][0] <= end:
+            due_time, order, ticks, app = heapq.heappop(queue)
+            self._time = due_time
+            app.on_new_mail(fetch(app.name))
             app.iterate()
-            ticks = due.ticks + 1
+            ticks += 1
             if app.EVENT_DRIVEN:
                 wake = app.next_wakeup(self._time)
                 if wake is not None:
-                    heapq.heappush(queue, _Due(max(wake, self._time), due.order, ticks, app))
+                    heapq.heappush(queue, (max(wake, self._time), order, ticks, app))
             else:
-                heapq.heappush(queue, _Due(self._start + ticks / self._rate(app), due.order, ticks, app))
+                heapq.heappush(queue, (self._start + ticks / self._rate(app), order, ticks, app))
             if stop is not None and stop():
                 return
         self._time = max(self._time, end)
