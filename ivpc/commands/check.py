@@ -9,18 +9,10 @@ from pathlib import Path
 from typing import TYPE_CHECKING
 
 from ivpc.cli import EXIT_INPUT_ERRORS, EXIT_OK, EXIT_USAGE
+from ivpc.commands._options import add_define_option, parse_args
 
 if TYPE_CHECKING:  # pydantic-based; imported after argument parsing so --help stays fast
     from ivpc.diagnostics import Diagnostic
-
-
-def _parse_define(text: str) -> tuple[str, str]:
-    if "=" not in text:
-        raise argparse.ArgumentTypeError(f"'{text}' is not NAME=VALUE")
-    name, value = text.split("=", 1)
-    if not name:
-        raise argparse.ArgumentTypeError(f"'{text}' has an empty macro name")
-    return name, value
 
 
 def _codes(text: str) -> tuple[str, ...]:
@@ -35,8 +27,7 @@ def build_parser() -> argparse.ArgumentParser:
     )
     p.add_argument("paths", nargs="+", metavar="PATH",
                    help="a .moos or .bhv file, a template, a fleet file (fleet.toml), or a folder")
-    p.add_argument("-D", "--define", action="append", type=_parse_define, default=[], metavar="NAME=VALUE",
-                   help="define an nsplug macro (repeatable)")
+    add_define_option(p, help="define an nsplug macro (repeatable)")
     p.add_argument("--vehicle", help="check only this vehicle of the configuration")
     p.add_argument("--no-expand", action="store_true", help="do not expand templates; macros are unknown values")
     p.add_argument("-I", "--path", action="append", default=[], metavar="DIR",
@@ -55,10 +46,10 @@ def build_parser() -> argparse.ArgumentParser:
 
 def run(argv: list[str]) -> int:
     parser = build_parser()
-    try:
-        args = parser.parse_args(argv)
-    except SystemExit as exc:
-        return EXIT_OK if exc.code == 0 else EXIT_USAGE
+    outcome = parse_args(parser, argv)
+    if isinstance(outcome, int):
+        return outcome
+    args = outcome
 
     from ivpc.checker.config import find_config, load_config_file
     from ivpc.checker.engine import CheckOptions, check_paths

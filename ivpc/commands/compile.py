@@ -15,6 +15,7 @@ import json
 import sys
 
 from ivpc.cli import EXIT_INPUT_ERRORS, EXIT_OK, EXIT_USAGE
+from ivpc.commands._options import add_define_option, parse_args
 
 
 def _parser() -> argparse.ArgumentParser:
@@ -22,17 +23,16 @@ def _parser() -> argparse.ArgumentParser:
                                 epilog="Exit codes: 0 written, 1 errors in the mission, 2 usage or I/O error.")
     p.add_argument("files", nargs="*", help=".moos files, one per community (vehicles, optionally the shoreside)")
     p.add_argument("-o", "--output", help="the plan file to write (default: print it)")
-    p.add_argument("-D", "--define", action="append", default=[], metavar="NAME=VALUE",
-                   help="an nsplug macro for template files (repeatable)")
+    add_define_option(p, help="an nsplug macro for template files (repeatable)")
     p.add_argument("--schema", action="store_true", help="print the plan's JSON schema and exit")
     return p
 
 
 def run(argv: list[str]) -> int:
-    try:
-        args = _parser().parse_args(argv)
-    except SystemExit as exc:
-        return EXIT_OK if exc.code == 0 else EXIT_USAGE
+    outcome = parse_args(_parser(), argv)
+    if isinstance(outcome, int):
+        return outcome
+    args = outcome
     if args.schema:
         from ivpc.runtime.plan import plan_json_schema
 
@@ -41,12 +41,10 @@ def run(argv: list[str]) -> int:
     if not args.files:
         print("ivpc compile: give at least one .moos file", file=sys.stderr)
         return EXIT_USAGE
-    from ivpc.commands.run import parse_defines, prepare_plan
+    from ivpc.commands.run import prepare_plan
     from ivpc.report import make_console, print_diagnostics, summary_line
 
-    defines = parse_defines(args.define, "ivpc compile")
-    if defines is None:
-        return EXIT_USAGE
+    defines: dict[str, str] = dict(args.define)
     for path in args.files:
         if path.lower().endswith(".json"):
             print(f"ivpc compile: {path} is already a plan; give the .moos files", file=sys.stderr)

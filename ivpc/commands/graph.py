@@ -8,6 +8,7 @@ import os
 import sys
 
 from ivpc.cli import EXIT_INPUT_ERRORS, EXIT_OK, EXIT_USAGE
+from ivpc.commands._options import add_define_option, parse_args
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -18,7 +19,7 @@ def build_parser() -> argparse.ArgumentParser:
         epilog="Exit codes: 0 rendered, 1 the file has errors (printed instead), 2 usage or I/O error.",
     )
     p.add_argument("path", metavar="FILE", help="a .moos (with its behavior files), a .bhv, or a template")
-    p.add_argument("-D", "--define", action="append", default=[], metavar="NAME=VALUE", help="nsplug macro")
+    add_define_option(p)
     p.add_argument("--format", choices=("tree", "dot", "svg", "json"), default="tree")
     p.add_argument("--var", metavar="NAME", help="only this variable, its writers and its readers")
     p.add_argument("--marked", action="store_true", help="tree: only variables read-never-written or written-never-read")
@@ -28,20 +29,14 @@ def build_parser() -> argparse.ArgumentParser:
 
 def run(argv: list[str]) -> int:
     parser = build_parser()
-    try:
-        args = parser.parse_args(argv)
-    except SystemExit as exc:
-        return EXIT_OK if exc.code == 0 else EXIT_USAGE
+    outcome = parse_args(parser, argv)
+    if isinstance(outcome, int):
+        return outcome
+    args = outcome
     if not os.path.isfile(args.path):
         print(f"ivpc graph: {args.path}: no such file", file=sys.stderr)
         return EXIT_USAGE
-    defines = {}
-    for text in args.define:
-        if "=" not in text or not text.split("=", 1)[0]:
-            print(f"ivpc graph: '{text}' is not NAME=VALUE", file=sys.stderr)
-            return EXIT_USAGE
-        name, value = text.split("=", 1)
-        defines[name] = value
+    defines: dict[str, str] = dict(args.define)
 
     from ivpc.checker.engine import CheckOptions, find_context_moos, load_cached, resolve_behavior_file
     from ivpc.codegen import xref_graph

@@ -19,6 +19,7 @@ import os
 import sys
 
 from ivpc.cli import EXIT_INPUT_ERRORS, EXIT_OK, EXIT_USAGE
+from ivpc.commands._options import add_define_option, parse_args
 
 
 def _parser() -> argparse.ArgumentParser:
@@ -36,29 +37,22 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--all", action="store_true", help="include the script's own posts")
     p.add_argument("--no-ipf", action="store_true", help="do not post BHV_IPF")
     p.add_argument("--cpu", action="store_true", help="post measured CPU times (makes runs non-deterministic)")
-    p.add_argument("-D", "--define", action="append", default=[], metavar="NAME=VALUE",
-                   help="an nsplug macro for template files (repeatable)")
+    add_define_option(p, help="an nsplug macro for template files (repeatable)")
     return p
 
 
 def run(argv: list[str]) -> int:
-    try:
-        args = _parser().parse_args(argv)
-    except SystemExit as exc:
-        return EXIT_OK if exc.code == 0 else EXIT_USAGE
+    outcome = parse_args(_parser(), argv)
+    if isinstance(outcome, int):
+        return outcome
+    args = outcome
     if not os.path.isfile(args.file):
         print(f"ivpc helm: cannot read '{args.file}': no such file", file=sys.stderr)
         return EXIT_USAGE
     if args.script and not os.path.isfile(args.script):
         print(f"ivpc helm: cannot read script '{args.script}': no such file", file=sys.stderr)
         return EXIT_USAGE
-    defines: dict[str, str] = {}
-    for item in args.define:
-        name, eq, value = item.partition("=")
-        if not eq or not name:
-            print(f"ivpc helm: -D needs NAME=VALUE, got '{item}'", file=sys.stderr)
-            return EXIT_USAGE
-        defines[name] = value
+    defines: dict[str, str] = dict(args.define)
     nav: list[float] | None = None
     if args.nav:
         try:

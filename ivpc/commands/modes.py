@@ -16,6 +16,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING
 
 from ivpc.cli import EXIT_INPUT_ERRORS, EXIT_OK, EXIT_USAGE
+from ivpc.commands._options import add_define_option, parse_args
 
 if TYPE_CHECKING:
     from ivpc.checker.config import CheckConfig
@@ -29,13 +30,6 @@ if TYPE_CHECKING:
 FORMATS = ("tree", "dot", "svg", "png", "mermaid", "json")
 
 
-def _parse_define(text: str) -> tuple[str, str]:
-    if "=" not in text or not text.split("=", 1)[0]:
-        raise argparse.ArgumentTypeError(f"'{text}' is not NAME=VALUE")
-    name, value = text.split("=", 1)
-    return name, value
-
-
 def build_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(
         prog="ivpc modes",
@@ -44,8 +38,7 @@ def build_parser() -> argparse.ArgumentParser:
         epilog="Exit codes: 0 rendered, 1 the file has errors (they are printed instead), 2 usage or I/O error.",
     )
     p.add_argument("path", metavar="FILE", nargs="?", help="a .bhv, a .moos, a template, or a fleet file (fleet.toml)")
-    p.add_argument("-D", "--define", action="append", type=_parse_define, default=[], metavar="NAME=VALUE",
-                   help="define an nsplug macro (repeatable)")
+    add_define_option(p, help="define an nsplug macro (repeatable)")
     p.add_argument("--vehicle", help="only this vehicle of the configuration or fleet")
     p.add_argument("-I", "--path", dest="include", action="append", default=[], metavar="DIR",
                    help="extra #include folder")
@@ -68,10 +61,10 @@ class Target:
 
 def run(argv: list[str]) -> int:
     parser = build_parser()
-    try:
-        args = parser.parse_args(argv)
-    except SystemExit as exc:
-        return EXIT_OK if exc.code == 0 else EXIT_USAGE
+    outcome = parse_args(parser, argv)
+    if isinstance(outcome, int):
+        return outcome
+    args = outcome
     if args.schema:
         import json
 

@@ -17,6 +17,7 @@ from typing import Literal
 
 from pydantic import BaseModel, ConfigDict
 
+from ivpc.commands._options import add_define_option, parse_args
 from ivpc.diagnostics import Diagnostic, has_errors, sort_key
 from ivpc.ir.models import IR_VERSION, BehaviorFile, Mission, MoosFile
 
@@ -51,14 +52,7 @@ def _parser() -> argparse.ArgumentParser:
         epilog="Exit codes: 0 ok, 1 errors in the input, 2 usage or I/O error.",
     )
     p.add_argument("file", nargs="?", help="the .moos or .bhv file")
-    p.add_argument(
-        "-D",
-        "--define",
-        action="append",
-        default=[],
-        metavar="NAME=VALUE",
-        help="an nsplug macro for the expansion (repeatable); undefined macros stay as written",
-    )
+    add_define_option(p, help="an nsplug macro for the expansion (repeatable); undefined macros stay as written")
     p.add_argument("--json", action="store_true", help="print the IR as JSON")
     p.add_argument("--mission", action="store_true", help="also parse the behavior files a .moos file names")
     p.add_argument("--schema", action="store_true", help="print the JSON schema of the --json output and exit")
@@ -67,20 +61,17 @@ def _parser() -> argparse.ArgumentParser:
 
 
 def run(argv: list[str]) -> int:
-    args = _parser().parse_args(argv)
+    outcome = parse_args(_parser(), argv)
+    if isinstance(outcome, int):
+        return outcome
+    args = outcome
     if args.schema:
         print(json.dumps(schema(), indent=2, sort_keys=True))
         return EXIT_OK
     if not args.file:
         print("ivpc parse: a FILE is required (or --schema); see 'ivpc parse --help'", file=sys.stderr)
         return EXIT_USAGE
-    defines: dict[str, str] = {}
-    for item in args.define:
-        name, eq, value = item.partition("=")
-        if not eq or not name:
-            print(f"ivpc parse: -D expects NAME=VALUE, got {item!r}", file=sys.stderr)
-            return EXIT_USAGE
-        defines[name] = value
+    defines: dict[str, str] = dict(args.define)
     path: str = args.file
     if not os.path.isfile(path) or not os.access(path, os.R_OK):
         reason = "no such file" if not os.path.exists(path) else "not a readable file"

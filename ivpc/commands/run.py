@@ -24,6 +24,7 @@ import sys
 from typing import TYPE_CHECKING
 
 from ivpc.cli import EXIT_INPUT_ERRORS, EXIT_INTERRUPTED, EXIT_OK, EXIT_USAGE
+from ivpc.commands._options import add_define_option, parse_args
 
 if TYPE_CHECKING:
     from ivpc.diagnostics import Diagnostic
@@ -35,8 +36,7 @@ def _parser() -> argparse.ArgumentParser:
                                 epilog="Exit codes: 0 ran, 1 errors in the mission, 2 usage or I/O error, "
                                        "130 interrupted (outputs kept).")
     p.add_argument("files", nargs="+", help="a plan.json, or .moos files (one per community)")
-    p.add_argument("-D", "--define", action="append", default=[], metavar="NAME=VALUE",
-                   help="an nsplug macro for template files (repeatable)")
+    add_define_option(p, help="an nsplug macro for template files (repeatable)")
     p.add_argument("--out", help="output directory (default: run_<mission> in the current directory)")
     p.add_argument("--poke", action="append", default=[], metavar="T:VAR=VALUE",
                    help="post VAR=VALUE at T seconds (T:COMMUNITY/VAR=VALUE for one community); repeatable")
@@ -50,17 +50,6 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--no-plot", action="store_true", help="do not write track.png / track.svg")
     p.add_argument("--quiet", "-q", action="store_true", help="no progress bar and no summary")
     return p
-
-
-def parse_defines(items: list[str], prog: str) -> dict[str, str] | None:
-    defines: dict[str, str] = {}
-    for item in items:
-        name, eq, value = item.partition("=")
-        if not eq or not name:
-            print(f"{prog}: -D needs NAME=VALUE, got '{item}'", file=sys.stderr)
-            return None
-        defines[name] = value
-    return defines
 
 
 def prepare_plan(files: list[str], defines: dict[str, str], prog: str
@@ -106,13 +95,11 @@ def prepare_plan(files: list[str], defines: dict[str, str], prog: str
 
 
 def run(argv: list[str]) -> int:
-    try:
-        args = _parser().parse_args(argv)
-    except SystemExit as exc:
-        return EXIT_OK if exc.code == 0 else EXIT_USAGE
-    defines = parse_defines(args.define, "ivpc run")
-    if defines is None:
-        return EXIT_USAGE
+    outcome = parse_args(_parser(), argv)
+    if isinstance(outcome, int):
+        return outcome
+    args = outcome
+    defines: dict[str, str] = dict(args.define)
     if args.duration is not None and not args.duration > 0:
         print("ivpc run: --duration must be > 0 seconds", file=sys.stderr)
         return EXIT_USAGE

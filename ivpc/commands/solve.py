@@ -16,6 +16,7 @@ import sys
 from typing import TYPE_CHECKING
 
 from ivpc.cli import EXIT_INPUT_ERRORS, EXIT_OK, EXIT_USAGE
+from ivpc.commands._options import parse_args
 
 if TYPE_CHECKING:
     from ivpc.diagnostics import Diagnostic
@@ -39,10 +40,10 @@ def run(argv: list[str]) -> int:
     parser.add_argument("--reps", type=int, default=1, help="solve this many times and report the median time")
     parser.add_argument("--exact-numbers", action="store_true",
                         help="read coefficients correctly rounded instead of the way the helm's decoder does")
-    try:
-        args = parser.parse_args(argv)
-    except SystemExit as exc:
-        return EXIT_OK if exc.code == 0 else EXIT_USAGE
+    outcome = parse_args(parser, argv)
+    if isinstance(outcome, int):
+        return outcome
+    args = outcome
     if args.reps < 1:
         print("ivpc solve: --reps must be at least 1", file=sys.stderr)
         return EXIT_USAGE

@@ -15,14 +15,8 @@ import os
 import sys
 
 from ivpc.cli import EXIT_INPUT_ERRORS, EXIT_OK, EXIT_USAGE
+from ivpc.commands._options import parse_args, parse_define
 from ivpc.diagnostics import Diagnostic, has_errors
-
-
-def _parse_set(text: str) -> tuple[str, str]:
-    name, sep, value = text.partition("=")
-    if not sep or not name:
-        raise argparse.ArgumentTypeError(f"'{text}' is not NAME=VALUE")
-    return name, value
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -41,12 +35,12 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--force", action="store_true", help="overwrite files ivpc did not write (or an existing fleet file)")
     p.add_argument("--dry-run", action="store_true", help="expand and report, write nothing")
     p.add_argument("--warp", metavar="N", help="time warp for this build: the warp macro (WARP) in every targ file")
-    p.add_argument("-D", "--define", action="append", type=_parse_set, default=[], metavar="NAME=VALUE",
+    p.add_argument("-D", "--define", action="append", type=parse_define, default=[], metavar="NAME=VALUE",
                    help="give every targ file this macro, over the fleet file (repeatable)")
     p.add_argument("--from-launch", metavar="SCRIPT", help="translate this launch script into a fleet file")
     p.add_argument("-o", "--output", metavar="FILE", help="with --from-launch: the fleet file to write "
                    "(default: fleet.toml next to the script; '-' prints it)")
-    p.add_argument("--set", action="append", type=_parse_set, default=[], metavar="NAME=VALUE",
+    p.add_argument("--set", action="append", type=parse_define, default=[], metavar="NAME=VALUE",
                    help="with --from-launch: fix a shell variable to VALUE (wins over the script's assignments)")
     p.add_argument("--color", choices=("auto", "always", "never"), default="auto")
     return p
@@ -65,10 +59,10 @@ def _print(diagnostics: list[Diagnostic], color_choice: str, stream: io.TextIOBa
 
 def run(argv: list[str]) -> int:
     parser = build_parser()
-    try:
-        args = parser.parse_args(argv)
-    except SystemExit as exc:
-        return EXIT_OK if exc.code == 0 else EXIT_USAGE
+    outcome = parse_args(parser, argv)
+    if isinstance(outcome, int):
+        return outcome
+    args = outcome
     if args.from_launch:
         if args.fleet:
             print("ivpc targ: give either FLEET or --from-launch SCRIPT, not both", file=sys.stderr)
