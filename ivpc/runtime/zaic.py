@@ -347,6 +347,16 @@ def _function_from_values(
 
 
 def _checked_peak(component: PeakComponent, notes: list[str], k: int) -> PeakComponent | str:
+    c = component
+    isfinite = math.isfinite
+    # The common case first: finite values that need no clipping are used as given (the full
+    # check below would make an equal component and note nothing).
+    if (isfinite(c.summit) and isfinite(c.minutil) and isfinite(c.maxutil) and c.minutil < c.maxutil
+            and isfinite(c.peakwidth) and isfinite(c.basewidth) and isfinite(c.summitdelta)
+            and c.peakwidth >= 0 and c.basewidth >= 0 and 0 <= c.summitdelta <= c.maxutil - c.minutil):
+        span = c.maxutil - c.minutil
+        if (c.peakwidth == 0 or isfinite(span / c.peakwidth)) and (c.basewidth == 0 or isfinite(span / c.basewidth)):
+            return c
     bad = _non_finite(
         {
             "summit": component.summit,
