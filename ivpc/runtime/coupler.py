@@ -98,7 +98,7 @@ def _normalized_shared(
     out = _normalized_coef(lo, hi, coef, base, span, quirks, added)
     out.setflags(write=False)
     if len(_NORMALIZED) >= _NORMALIZED_CACHE_SIZE:
-        del _NORMALIZED[next(iter(_NORMALIZED))]
+        _NORMALIZED.clear()  # start afresh (see zaic's cache)
     _NORMALIZED[key] = ((lo, hi, coef), out, tuple(added))
     notes.extend(added)
     return out

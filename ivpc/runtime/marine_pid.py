@@ -163,14 +163,22 @@ class MarinePID(SimApp):
         return helm, nav
 
     def has_control(self, now: float) -> bool:
+        """Every input known, the helm's no older than tardy_helm, the nav's no older than tardy_nav
+        (one pass, no generators: the PID runs at 20 Hz for the whole mission)."""
         if self.override:
             return False
         helm, nav = self._needed()
-        if any(v not in self.inputs for v in helm + nav):
-            return False
-        if any(now - self.inputs[v][1] > self.config.tardy_helm for v in helm):
-            return False
-        return all(now - self.inputs[v][1] <= self.config.tardy_nav for v in nav)
+        inputs = self.inputs
+        tardy_helm, tardy_nav = self.config.tardy_helm, self.config.tardy_nav
+        for var in helm:
+            entry = inputs.get(var)
+            if entry is None or now - entry[1] > tardy_helm:
+                return False
+        for var in nav:
+            entry = inputs.get(var)
+            if entry is None or not now - entry[1] <= tardy_nav:
+                return False
+        return True
 
     def _value(self, var: str, default: float = 0.0) -> float:
         entry = self.inputs.get(var)

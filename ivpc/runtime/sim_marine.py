@@ -333,18 +333,29 @@ class SimMarine(SimApp):
         speed = round(pose.speed, 2)
         if self.config.v22:
             speed = min(speed, self.config.max_speed)
-        self.notify(f"{prefix}_X", pose.x)
-        self.notify(f"{prefix}_Y", pose.y)
+        names = _NAV_NAMES.get(prefix)
+        if names is None:
+            names = _NAV_NAMES[prefix] = tuple(f"{prefix}_{n}" for n in _NAV_SUFFIXES)
+        x_var, y_var, lat_var, long_var, heading_var, speed_var, depth_var, pitch_var, hog_var, sog_var = names
+        notify = self.notify
+        notify(x_var, pose.x)
+        notify(y_var, pose.y)
         if self.origin is not None:
             lat, lon = local_to_latlon(self.origin, pose.x, pose.y)
-            self.notify(f"{prefix}_LAT", lat)
-            self.notify(f"{prefix}_LONG", lon)
-        self.notify(f"{prefix}_HEADING", pose.heading)
-        self.notify(f"{prefix}_SPEED", speed + 0.0)
-        self.notify(f"{prefix}_DEPTH", pose.depth)
-        self.notify(f"{prefix}_PITCH", pose.pitch)
-        self.notify(f"{prefix}_HEADING_OVER_GROUND", self.hog)
-        self.notify(f"{prefix}_SPEED_OVER_GROUND", self.sog)
+            notify(lat_var, lat)
+            notify(long_var, lon)
+        notify(heading_var, pose.heading)
+        notify(speed_var, speed + 0.0)
+        notify(depth_var, pose.depth)
+        notify(pitch_var, pose.pitch)
+        notify(hog_var, self.hog)
+        notify(sog_var, self.sog)
+
+
+# The names of the posts, per prefix (`NAV`, `NAV_GT`, ...), in the order `_post` uses them.
+_NAV_SUFFIXES = ("X", "Y", "LAT", "LONG", "HEADING", "SPEED", "DEPTH", "PITCH", "HEADING_OVER_GROUND",
+                 "SPEED_OVER_GROUND")
+_NAV_NAMES: dict[str, tuple[str, ...]] = {}
 
 
 # ------------------------------------------------------------------------------------ config

@@ -147,9 +147,10 @@ class PieceList:
 
 
 def _find_var(builder: str, domain: IvPDomain, var: str) -> DomainVar | BuildError:
-    if not domain.has(var):
+    # The first variable of that name, as `domain.index` finds it, without building name tuples.
+    found = next((v for v in domain.vars if v.name == var), None)
+    if found is None:
         return BuildError(builder, (f"variable {var!r} is not in the domain {list(domain.names)}",))
-    found = domain.vars[domain.index(var)]
     if found.points < 1:
         return BuildError(builder, (f"variable {var!r} has no grid points",))
     return found
@@ -542,7 +543,9 @@ def zaic_peak(
         return built
     entry = _CachedFunction.of(built)
     if len(_PEAK_CACHE) >= PEAK_CACHE_SIZE:
-        del _PEAK_CACHE[next(iter(_PEAK_CACHE))]  # the oldest entry
+        # Start afresh: constant inputs come back at once, and clearing is O(1) amortized where
+        # dropping the oldest entry of a dict one by one is not.
+        _PEAK_CACHE.clear()
     _PEAK_CACHE[key] = entry
     return entry.function(context)
 
