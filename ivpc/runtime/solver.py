@@ -122,7 +122,13 @@ class Solver:
         self._points = np.array([v.points for v in domain.vars], dtype=np.int32)
         self._counts = np.array([f.pieces for f in self.functions], dtype=np.int32)
         self._weights = np.array([f.pwt for f in self.functions], dtype=np.float64)
-        if self.functions:
+        if len(self.functions) == 1:
+            # One function (the usual helm problem): its arrays as they are, nothing to join.
+            only = self.functions[0]
+            self._lo = np.ascontiguousarray(only.lo, dtype=np.int32)
+            self._hi = np.ascontiguousarray(only.hi, dtype=np.int32)
+            self._coef = np.ascontiguousarray(self._degree_one(only), dtype=np.float64)
+        elif self.functions:
             self._lo = np.ascontiguousarray(np.concatenate([f.lo for f in self.functions]), dtype=np.int32)
             self._hi = np.ascontiguousarray(np.concatenate([f.hi for f in self.functions]), dtype=np.int32)
             coef = np.concatenate([self._degree_one(f) for f in self.functions])
