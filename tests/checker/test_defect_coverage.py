@@ -16,9 +16,8 @@ from ivpc.checker.registry import load_all_codes
 
 # Families `ivpc check` never reports on mission files: R codes come from the runtime
 # (`ivpc run`, the plan compiler, the solver), F codes from fleet files and launch scripts
-# (`ivpc targ`, a fleet .toml), not from .moos/.bhv files.
-# R: runtime, F: fleet files (not produced by `ivpc check` on mission files); T: codes that test
-# modules declare for themselves (demo rules of the format and suppression tests).
+# (`ivpc targ`, a fleet .toml), not from .moos/.bhv files; T codes are declared by test modules
+# for themselves (the demo rules of the format and suppression tests).
 EXEMPT_FAMILIES = ("R", "F", "T")
 
 EXEMPT = {
