@@ -1,6 +1,6 @@
 """Helm iterations per second: the Alpha behavior file (2 behaviors) and a 10-behavior file.
 
-Usage: .venv/bin/python benchmarks/helm.py [--seconds SIM_SECONDS]
+Usage: .venv/bin/python benchmarks/helm.py [--seconds SIM_SECONDS] [--repeat N]
 
 The helm runs in the in-process MOOS community at AppTick 4 against a toy kinematic ownship (the
 benchmark's own `Kinematics` app: it moves the vehicle along the helm's last decision, so the
@@ -10,7 +10,10 @@ and with/without BHV_IPF serialization: helm iterations per wall-clock second an
 helm loop time spent building functions (the behaviors' `on_run_state`, flags and posts) vs
 solving (sub-domain alignment, packing, C solver). Target: Alpha >= 2,000 iterations/s. The
 "engine only" case runs two behaviors that return one precomputed function (one active, one
-idle): what the helm itself costs per iteration, without any function building.
+idle): what the helm itself costs per iteration, without any function building. Each case runs
+`--repeat` times on a fresh helm and the best CPU rate is printed (the first run in a process
+also pays one-time costs such as lazy imports, and other jobs on a shared machine only ever slow
+a run down).
 """
 
 from __future__ import annotations
@@ -211,12 +214,14 @@ def build(case: str, post_ipf: bool) -> Helm:
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--seconds", type=float, default=300.0, help="simulated seconds per case (AppTick 4)")
+    parser.add_argument("--repeat", type=int, default=3, help="runs per case; the best CPU rate is printed")
     args = parser.parse_args()
-    print(f"helm benchmark: {args.seconds:.0f} simulated seconds per case, AppTick 4")
+    print(f"helm benchmark: {args.seconds:.0f} simulated seconds per case, AppTick 4, best of {args.repeat}")
     print(f"{'case':<22}{'iters':>7}{'iter/s wall':>13}{'iter/s cpu':>12}{'loop ms':>9}{'build':>8}{'solve':>8}")
     for case, label in (("alpha", "alpha (2 bhv)"), ("ten", "ten (10 bhv)"), ("fixed", "engine only")):
         for post_ipf in (True, False):
-            result = measure(build(case, post_ipf), args.seconds)
+            runs = [measure(build(case, post_ipf), args.seconds) for _ in range(max(1, args.repeat))]
+            result = max(runs, key=lambda r: r["per_cpu_s"])
             name = f"{label}{'' if post_ipf else ' no-IPF'}"
             print(f"{name:<22}{result['iterations']:>7.0f}{result['per_wall_s']:>13.0f}{result['per_cpu_s']:>12.0f}"
                   f"{result['loop_ms']:>9.3f}{100 * result['create_share']:>7.0f}%{100 * result['solve_share']:>7.0f}%")
