@@ -156,8 +156,11 @@ def test_post_suffix_and_report(make) -> None:
 @settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
 @given(st.integers(3, 12), st.floats(10, 200), st.floats(0, 359), st.floats(1.2, 5.0), st.booleans())
 def test_approach_from_outside_never_cuts_through_the_polygon(make, points, radius, side, away, clockwise) -> None:
+    # Tiny capture and slip radii: the vehicle may start within the default 3 m of the entry vertex,
+    # which would count it as reached at once and make the next vertex the target.
     bhv, helm = make(Loiter, {"polygon": f"format=radial, x=0, y=0, radius={radius}, pts={points}",
-                              "clockwise": "true" if clockwise else "false", "acquire_dist": "1"})
+                              "clockwise": "true" if clockwise else "false", "acquire_dist": "1",
+                              "capture_radius": "0.01", "slip_radius": "0.01"})
     start = project(0.0, 0.0, side, radius * away)
     helm.nav(*start, heading=0)
     helm.step(bhv)
