@@ -256,34 +256,6 @@ class Behavior(_Frozen):
     def flags_of(self, kind: FlagKind) -> tuple[Flag, ...]:
         return tuple(f for f in self.flags if f.kind == kind)
 
-    @property
-    def idleflags(self) -> tuple[Flag, ...]:
-        return self.flags_of("idleflag")
-
-    @property
-    def runflags(self) -> tuple[Flag, ...]:
-        return self.flags_of("runflag")
-
-    @property
-    def activeflags(self) -> tuple[Flag, ...]:
-        return self.flags_of("activeflag")
-
-    @property
-    def inactiveflags(self) -> tuple[Flag, ...]:
-        return self.flags_of("inactiveflag")
-
-    @property
-    def endflags(self) -> tuple[Flag, ...]:
-        return self.flags_of("endflag")
-
-    @property
-    def runxflags(self) -> tuple[Flag, ...]:
-        return self.flags_of("runxflag")
-
-    @property
-    def spawnxflags(self) -> tuple[Flag, ...]:
-        return self.flags_of("spawnxflag")
-
 
 def normalize_behavior_key(name: str) -> str:
     """How the helm matches a behavior parameter name: lower-case, one leading `_` dropped."""

@@ -84,7 +84,8 @@ def test_berta_like_file() -> None:
     wpt, loiter = bhv.behaviors
     assert (wpt.type, wpt.name, loiter.type, loiter.name) == ("BHV_Waypoint", "waypt_return", "BHV_Loiter", "loiter")
     assert [c.text for c in wpt.conditions] == ["MODE==RETURNING", "(DEPLOY = true) and (X < 3)"]
-    assert [f.var for f in wpt.endflags] == ["STATION_KEEP", "DONE"] and wpt.runflags[0].var == "RUNNING"
+    assert [f.var for f in wpt.flags_of("endflag")] == ["STATION_KEEP", "DONE"]
+    assert wpt.flags_of("runflag")[0].var == "RUNNING"
     assert [(f.kind, f.var, f.value) for f in wpt.flags] == [
         ("endflag", "STATION_KEEP", "true"),
         ("endflag", "DONE", "1"),
