@@ -32,3 +32,14 @@ def test_help_does_not_import_heavy_modules() -> None:
     code = "import sys; from ivpc.cli import main; main(['--help']); print(sorted(m for m in ('z3','numpy','lark') if m in sys.modules))"
     p = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
     assert p.stdout.strip().endswith("[]")
+
+
+def test_an_output_file_that_cannot_be_written_is_a_one_line_error(tmp_path: object, capsys: object) -> None:
+    from pathlib import Path
+
+    target = str(Path(str(tmp_path)) / "no-such-folder" / "report.json")
+    mission = str(Path(__file__).resolve().parent.parent / "missions" / "bravo")
+    for argv in (["check", mission, "--format", "json", "-o", target], ["modes", mission + "/bravo.bhv", "-o", target]):
+        assert main(argv) == 2
+        err = capsys.readouterr().err  # type: ignore[attr-defined]
+        assert err.count("\n") == 1 and "cannot write" in err and "report.json" in err

@@ -28,3 +28,25 @@ def parse_args(parser: argparse.ArgumentParser, argv: list[str]) -> argparse.Nam
         return parser.parse_args(argv)
     except SystemExit as exc:
         return EXIT_OK if exc.code == 0 else EXIT_USAGE
+
+
+def write_output(data: bytes, output: str | None, prog: str) -> int:
+    """Write a command's result to `output` (atomically) or to standard output; a file that cannot
+    be written is a one-line error and exit 2."""
+    import sys
+
+    if output:
+        from ivpc.ioutil import write_atomic
+
+        try:
+            write_atomic(output, data)
+        except OSError as exc:
+            print(f"{prog}: cannot write {output}: {exc.strerror or exc}", file=sys.stderr)
+            return EXIT_USAGE
+        return EXIT_OK
+    if hasattr(sys.stdout, "buffer"):
+        sys.stdout.buffer.write(data)
+    else:  # a text stream without bytes (captured output in tests)
+        sys.stdout.write(data.decode("utf-8"))
+    sys.stdout.flush()
+    return EXIT_OK

@@ -9,7 +9,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING
 
 from ivpc.cli import EXIT_INPUT_ERRORS, EXIT_OK, EXIT_USAGE
-from ivpc.commands._options import add_define_option, parse_args
+from ivpc.commands._options import add_define_option, parse_args, write_output
 
 if TYPE_CHECKING:  # pydantic-based; imported after argument parsing so --help stays fast
     from ivpc.diagnostics import Diagnostic
@@ -91,9 +91,9 @@ def run(argv: list[str]) -> int:
     report = _render(diagnostics, result.files, args)
     if report is not None:
         if args.output:
-            from ivpc.ioutil import write_atomic
-
-            write_atomic(args.output, report)
+            written = write_output(report.encode("utf-8"), args.output, "ivpc check")
+            if written != EXIT_OK:
+                return written
         else:
             sys.stdout.write(report)
     fail_on = Severity(args.fail_on) if args.fail_on else config.fail_on

@@ -7,8 +7,8 @@ import argparse
 import os
 import sys
 
-from ivpc.cli import EXIT_INPUT_ERRORS, EXIT_OK, EXIT_USAGE
-from ivpc.commands._options import add_define_option, parse_args
+from ivpc.cli import EXIT_INPUT_ERRORS, EXIT_USAGE
+from ivpc.commands._options import add_define_option, parse_args, write_output
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -99,15 +99,4 @@ def run(argv: list[str]) -> int:
                 print(f"ivpc graph: {problem}", file=sys.stderr)
                 return EXIT_USAGE
             data = image
-    if args.output:
-        from ivpc.ioutil import write_atomic
-
-        try:
-            write_atomic(args.output, data)
-        except OSError as exc:
-            print(f"ivpc graph: cannot write {args.output}: {exc.strerror or exc}", file=sys.stderr)
-            return EXIT_USAGE
-        return EXIT_OK
-    sys.stdout.buffer.write(data)
-    sys.stdout.flush()
-    return EXIT_OK
+    return write_output(data, args.output, "ivpc graph")

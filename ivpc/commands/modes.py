@@ -16,7 +16,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING
 
 from ivpc.cli import EXIT_INPUT_ERRORS, EXIT_OK, EXIT_USAGE
-from ivpc.commands._options import add_define_option, parse_args
+from ivpc.commands._options import add_define_option, parse_args, write_output
 
 if TYPE_CHECKING:
     from ivpc.checker.config import CheckConfig
@@ -334,15 +334,7 @@ def _emit(models: list[ModeModel], args: argparse.Namespace) -> int:
 
 
 def _write_bytes(data: bytes, args: argparse.Namespace) -> int:
-    if args.output:
-        from ivpc.ioutil import write_atomic
-
-        try:
-            write_atomic(args.output, data)
-        except OSError as exc:
-            print(f"ivpc modes: cannot write {args.output}: {exc.strerror or exc}", file=sys.stderr)
-            return EXIT_USAGE
-        return EXIT_OK
+    return write_output(data, args.output, "ivpc modes")
     sys.stdout.buffer.write(data) if hasattr(sys.stdout, "buffer") else sys.stdout.write(data.decode("utf-8"))
     sys.stdout.flush()
     return EXIT_OK
