@@ -25,8 +25,7 @@ from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any
 
 from ivpc.diagnostics import Code, Diagnostic, Related, Severity
-from ivpc.ir.condition import Condition, NestedRelation, Node, NumLit, Relation, StrLit
-from ivpc.ir.condition import Not as NotNode
+from ivpc.ir.condition import Condition, NestedRelation, NumLit, StrLit, relations
 from ivpc.ir.evaluate import component_match
 from ivpc.ir.modes import ModeEntry
 from ivpc.ir.span import Span
@@ -403,7 +402,7 @@ def candidates_of(
         add(init.var, float(init.value) if init.numeric else init.value)
     all_conditions = [*conditions, *(c for e in entries for c in e.conditions)]
     for condition in all_conditions:
-        for rel in _relations(condition.root):
+        for rel in relations(condition.root):
             if isinstance(rel.right, StrLit):
                 add(rel.var, rel.right.value)
             elif isinstance(rel.right, NumLit):
@@ -624,16 +623,6 @@ def _mode_variable_case(entries: Sequence[ModeEntry]) -> list[Diagnostic]:
 # ---------------------------------------------------------------------------------------------
 
 
-def _relations(node: Node | None) -> Iterable[Relation]:
-    if node is None:
-        return
-    if isinstance(node, Relation):
-        yield node
-    elif isinstance(node, NotNode):
-        yield from _relations(node.child)
-    else:
-        yield from _relations(node.left)
-        yield from _relations(node.right)
 
 
 def undeclared_mode_values(bhv: BehaviorFile) -> list[Diagnostic]:
@@ -649,7 +638,7 @@ def undeclared_mode_values(bhv: BehaviorFile) -> list[Diagnostic]:
     conditions += [c for e in bhv.modes for c in e.conditions]
     out: list[Diagnostic] = []
     for condition in conditions:
-        for rel in _relations(condition.root):
+        for rel in relations(condition.root):
             values = declared.get(rel.var)
             if values is None or not isinstance(rel.right, StrLit) or rel.nested_left is not None:
                 continue
@@ -704,7 +693,7 @@ def behavior_findings(bhv: BehaviorFile, analysis: ModeAnalysis | None = None) -
             if sat.verdict is Verdict.UNSAT:
                 always_false.append(condition)
                 nested = any(
-                    r.nested_left is not None or isinstance(r.right, NestedRelation) for r in _relations(condition.root)
+                    r.nested_left is not None or isinstance(r.right, NestedRelation) for r in relations(condition.root)
                 )
                 if not nested:  # a nested relation is already reported by the parser (P120/P121)
                     out.append(_always_false(behavior, condition))
@@ -749,7 +738,7 @@ def _behavior_label(behavior: Behavior) -> str:
 
 def _always_false(behavior: Behavior, condition: Condition) -> Diagnostic:
     hint = "check the variable and the value it is compared with"
-    for rel in _relations(condition.root):
+    for rel in relations(condition.root):
         if rel.op == "=" and isinstance(rel.right, StrLit):
             hint = (
                 f"`=` is an exact match of the whole value; for a mode below another use "
@@ -781,7 +770,7 @@ def case_divergence(bhv: BehaviorFile) -> list[Diagnostic]:
     conditions += [c for e in bhv.modes for c in e.conditions]
     out: list[Diagnostic] = []
     for condition in conditions:
-        for rel in _relations(condition.root):
+        for rel in relations(condition.root):
             if rel.op not in ("=", "!=", "==") or not isinstance(rel.right, StrLit):
                 continue
             values = posted.get(rel.var, set())

@@ -11,7 +11,7 @@ import re
 from collections.abc import Iterator
 
 from ivpc.diagnostics import Code, Diagnostic, Related, Severity
-from ivpc.ir.condition import Condition, Node, Not, Relation, StrLit
+from ivpc.ir.condition import Condition, StrLit, relations
 from ivpc.ir.models import Behavior, BehaviorFile
 from ivpc.ir.modes import ModeEntry
 
@@ -139,14 +139,6 @@ _NAME_CHARS = re.compile(r"^[A-Za-z0-9_\-\[\]()#@+]+$")
 _NEGATIVE_TOKENS = {"false", "off", "no"}
 
 
-def _relations(node: Node) -> Iterator[Relation]:
-    if isinstance(node, Relation):
-        yield node
-    elif isinstance(node, Not):
-        yield from _relations(node.child)
-    else:
-        yield from _relations(node.left)
-        yield from _relations(node.right)
 
 
 def _all_conditions(bhv: BehaviorFile) -> Iterator[tuple[Condition, Behavior | ModeEntry]]:
@@ -207,7 +199,7 @@ def check_exact_string_tests(bhv: BehaviorFile) -> list[Diagnostic]:
     for condition, _owner in _all_conditions(bhv):
         if condition.root is None:
             continue
-        for rel in _relations(condition.root):
+        for rel in relations(condition.root):
             span = rel.span or condition.span
             if rel.op == "=" and isinstance(rel.right, StrLit) and rel.right.value.lower() in _NEGATIVE_TOKENS:
                 out.append(
@@ -258,7 +250,7 @@ def check_mode_equality(bhv: BehaviorFile) -> list[Diagnostic]:
     for condition, owner in _all_conditions(bhv):
         if condition.root is None:
             continue
-        for rel in _relations(condition.root):
+        for rel in relations(condition.root):
             values = produced.get(rel.var)
             if rel.op != "=" or values is None or not isinstance(rel.right, StrLit):
                 continue

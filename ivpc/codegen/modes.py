@@ -20,12 +20,12 @@ also holds in `Alpha:Echo`, through `==`'s component match).
 
 from __future__ import annotations
 
-from collections.abc import Iterable, Mapping, Sequence
+from collections.abc import Mapping, Sequence
 from typing import Literal
 
 from pydantic import BaseModel, ConfigDict, Field
 
-from ivpc.ir.condition import Condition, Node, Not, Relation, StrLit
+from ivpc.ir.condition import Condition, StrLit, relations
 from ivpc.ir.evaluate import component_match, holds
 from ivpc.ir.models import Behavior, BehaviorFile
 from ivpc.ir.modes import ModeEntry
@@ -162,25 +162,15 @@ def parent_of(value: str) -> str | None:
     return value.rsplit(":", 1)[0] if ":" in value else None
 
 
-def _relations(node: Node | None) -> Iterable[Relation]:
-    if node is None:
-        return
-    if isinstance(node, Relation):
-        yield node
-    elif isinstance(node, Not):
-        yield from _relations(node.child)
-    else:
-        yield from _relations(node.left)
-        yield from _relations(node.right)
 
 
 def _mode_conditions(behavior: Behavior, var: str) -> list[Condition]:
     """The behavior's condition lines that read only `var` (and name it with a string literal)."""
     out = []
     for condition in behavior.conditions:
-        relations = list(_relations(condition.root))
-        if relations and all(r.var == var and r.nested_left is None for r in relations):
-            if any(isinstance(r.right, StrLit) and r.op in ("=", "==") for r in relations):
+        found = list(relations(condition.root))
+        if found and all(r.var == var and r.nested_left is None for r in found):
+            if any(isinstance(r.right, StrLit) and r.op in ("=", "==") for r in found):
                 out.append(condition)
     return out
 
@@ -189,7 +179,7 @@ def _names_node(conditions: Sequence[Condition], value: str) -> bool:
     """Whether a positive relation names this very node (not one of its ancestors)."""
     name = value.rsplit(":", 1)[-1]
     for condition in conditions:
-        for rel in _relations(condition.root):
+        for rel in relations(condition.root):
             if not isinstance(rel.right, StrLit):
                 continue
             literal = rel.right.value

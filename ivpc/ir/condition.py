@@ -12,6 +12,7 @@ One evaluator (ivpc.ir.evaluate) and one Z3 encoding (ivpc.checker) give these n
 from __future__ import annotations
 
 import re
+from collections.abc import Iterator
 from typing import Annotated, Literal
 
 from pydantic import BaseModel, ConfigDict, Field
@@ -118,23 +119,27 @@ class Condition(BaseModel):
     span: Span | None = None
 
 
+def relations(node: Node | None) -> Iterator[Relation]:
+    """Every relation of a condition, left to right (nothing for an unparsed condition)."""
+    if node is None:
+        return
+    if isinstance(node, Relation):
+        yield node
+    elif isinstance(node, Not):
+        yield from relations(node.child)
+    else:
+        yield from relations(node.left)
+        yield from relations(node.right)
+
+
 def variables(node: Node) -> list[str]:
     """Every variable a condition reads, left sides and `$(VAR)` right sides, in order, no repeats."""
     seen: dict[str, None] = {}
-
-    def walk(n: Node) -> None:
-        if isinstance(n, Relation):
-            if n.nested_left is None:
-                seen.setdefault(n.var)
-            if isinstance(n.right, VarOperand):
-                seen.setdefault(n.right.name)
-        elif isinstance(n, Not):
-            walk(n.child)
-        else:
-            walk(n.left)
-            walk(n.right)
-
-    walk(node)
+    for rel in relations(node):
+        if rel.nested_left is None:
+            seen.setdefault(rel.var)
+        if isinstance(rel.right, VarOperand):
+            seen.setdefault(rel.right.name)
     return list(seen)
 
 

@@ -19,7 +19,7 @@ from collections.abc import Iterable
 from dataclasses import dataclass
 from typing import Literal
 
-from ivpc.ir.condition import Node, Not, Relation, VarOperand
+from ivpc.ir.condition import Node, Relation, VarOperand, relations
 from ivpc.ir.models import Behavior, BehaviorFile, MoosFile, ProcessConfig
 from ivpc.ir.span import Span
 
@@ -117,15 +117,11 @@ _PAIR = re.compile(r"([A-Za-z_][A-Za-z0-9_\-]*)\s*=")
 
 
 def relation_vars(node: Node) -> Iterable[tuple[str, Relation]]:
-    if isinstance(node, Relation):
-        yield node.var, node
-        if isinstance(node.right, VarOperand):
-            yield node.right.name, node
-    elif isinstance(node, Not):
-        yield from relation_vars(node.child)
-    else:
-        yield from relation_vars(node.left)
-        yield from relation_vars(node.right)
+    """(variable, relation) for each variable a relation reads: its left side and a `$(VAR)` right side."""
+    for rel in relations(node):
+        yield rel.var, rel
+        if isinstance(rel.right, VarOperand):
+            yield rel.right.name, rel
 
 
 def behavior_kind(behavior_type: str) -> str:
