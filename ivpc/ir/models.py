@@ -15,7 +15,7 @@ Two rules hold throughout:
 from __future__ import annotations
 
 import posixpath
-from typing import Literal
+from typing import Literal, get_args
 
 from pydantic import BaseModel, ConfigDict
 
@@ -191,17 +191,7 @@ FlagKind = Literal[
     "spawnxflag",
     "configflag",
 ]
-FLAG_KINDS: tuple[str, ...] = (
-    "idleflag",
-    "runflag",
-    "activeflag",
-    "inactiveflag",
-    "endflag",
-    "runxflag",
-    "spawnflag",
-    "spawnxflag",
-    "configflag",
-)
+FLAG_KINDS: tuple[str, ...] = get_args(FlagKind)  # the same names, for membership tests
 
 
 class Flag(_Frozen):
