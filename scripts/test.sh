@@ -23,4 +23,4 @@ if [ -f solver_c/Makefile ]; then
 fi
 .venv/bin/ruff check ivpc tests benchmarks
 .venv/bin/mypy
-.venv/bin/python -m pytest "$@"
+.venv/bin/python -m pytest --hypothesis-profile=seeded "$@"

@@ -7,6 +7,13 @@ import os
 from pathlib import Path
 
 import pytest
+from hypothesis import settings
+
+# The test command (scripts/test.sh, hence CI) runs the property tests seeded: the same examples on
+# every run, so a red CI always reproduces. Exploring new examples is a deliberate act:
+#   .venv/bin/python -m pytest --hypothesis-profile=explore tests/...
+settings.register_profile("seeded", derandomize=True, print_blob=True)
+settings.register_profile("explore", derandomize=False, print_blob=True)
 
 ROOT = Path(__file__).resolve().parent.parent
 SHARED = Path(os.environ.get("IVPC_SHARED", ROOT.parent / "shared"))

@@ -1246,6 +1246,8 @@ class Interpreter:
             if isinstance(expanded, Unknown):
                 return expanded
             words += expanded
+        if not words:  # every word expanded to nothing, as in $( $UNSET ): the shell prints nothing
+            return ""
         command, args = words[0], words[1:]
         if command == "dirname" and len(args) == 1:
             return os.path.dirname(args[0].rstrip("/")) or "."

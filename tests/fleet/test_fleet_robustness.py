@@ -5,7 +5,7 @@ from __future__ import annotations
 import tomllib
 from pathlib import Path
 
-from hypothesis import HealthCheck, given, settings
+from hypothesis import HealthCheck, example, given, settings
 from hypothesis import strategies as st
 
 from ivpc.fleet.checks import check_fleet
@@ -24,6 +24,7 @@ SHELL_PIECES = st.sampled_from(
 
 @settings(max_examples=300, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
 @given(pieces=st.lists(SHELL_PIECES, max_size=40))
+@example(pieces=["$(", "${X#*}"])  # a substitution whose only word expands to nothing (CI found it)
 def test_any_launch_script_translates_without_raising(tmp_path: Path, pieces: list[str]) -> None:
     script = tmp_path / "launch.sh"
     script.write_text(" ".join(pieces))
