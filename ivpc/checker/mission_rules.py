@@ -397,7 +397,7 @@ def _posted_value_constraints(inp: RuleInput, encoder: Encoder, mode_vars: set[s
     something that computes its value, declared external, or the helm's mode variables stay free."""
     import z3
 
-    from ivpc.checker.z3_encoding import DOUBLE, STRING, UNSET, decimal_of
+    from ivpc.checker.z3_encoding import DOUBLE, STRING, UNSET, decimal_of, raw_equals
     from ivpc.ir.condition import is_number
 
     moos = inp.context.moos if inp.context is not None else None
@@ -417,7 +417,7 @@ def _posted_value_constraints(inp: RuleInput, encoder: Encoder, mode_vars: set[s
             if is_number(constant):
                 options.append(z3.And(value.tag == DOUBLE, value.dbl == z3.RealVal(str(decimal_of(float(constant))))))
             else:
-                options.append(z3.And(value.tag == STRING, value.s == z3.StringVal(constant)))
+                options.append(z3.And(value.tag == STRING, raw_equals(value, constant)))
         constraints.append(z3.Or(*options))
     return constraints
 

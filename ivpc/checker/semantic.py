@@ -25,7 +25,7 @@ from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any
 
 from ivpc.diagnostics import Code, Diagnostic, Related, Severity
-from ivpc.ir.condition import Condition, NestedRelation, NumLit, StrLit, relations
+from ivpc.ir.condition import Condition, NestedRelation, Node, NumLit, StrLit, meaning_key, relations
 from ivpc.ir.evaluate import component_match
 from ivpc.ir.modes import ModeEntry
 from ivpc.ir.span import Span
@@ -321,9 +321,11 @@ class ModeAnalysis:
     def assigned(self, encoding: ModeEncoding, var: str, value: str) -> Any:
         import z3
 
+        from ivpc.checker.z3_encoding import raw_equals
+
         fires = [t.fires_value if not is_else else t.fires_else for t in encoding.traces for is_else in (False, True)
                  if t.entry.var == var and (t.entry.full_else_value if is_else else t.entry.full_value) is not None]
-        return z3.And(z3.Or(*fires), encoding.final[var].s == z3.StringVal(value))
+        return z3.And(z3.Or(*fires), raw_equals(encoding.final[var], value))
 
     def _fixpoint(self) -> None:
         from ivpc.checker.z3_encoding import Verdict, solve
@@ -675,21 +677,35 @@ def behavior_findings(bhv: BehaviorFile, analysis: ModeAnalysis | None = None) -
     """M020 never runs (unsat core), M021 always-true / M022 always-false conditions, M090."""
     import z3
 
-    from ivpc.checker.z3_encoding import Verdict, solve
+    from ivpc.checker.z3_encoding import CheckResult, Verdict, solve
 
     entries = list(bhv.modes)
     analysis = analysis or ModeAnalysis(entries)
     out: list[Diagnostic] = []
+    # Behaviors repeat the same conditions (`MODE==SURVEYING` in five of them): each distinct one
+    # is encoded and decided once, as (formula, can hold, can fail).
+    decided: dict[tuple[object, ...], tuple[Any, CheckResult, CheckResult | None]] = {}
+
+    def decide(root: Node) -> tuple[Any, CheckResult, CheckResult | None]:
+        key = meaning_key(root)
+        if key not in decided:
+            formula = encoder.condition(root, env)
+            sat = solve(encoder, _and(formula, restriction), analysis.config)
+            never = solve(encoder, _and(z3.Not(formula), restriction), analysis.config) \
+                if sat.verdict is Verdict.SAT else None
+            decided[key] = (formula, sat, never)
+        return decided[key]
+
     for behavior in bhv.behaviors:
         parsed = [c for c in behavior.conditions if c.root is not None]
         if not parsed:
             continue
         encoder, encoding, restriction = analysis.shared()
         env = dict(encoding.final)
-        formulas = [encoder.condition(c.root, env) for c in parsed if c.root is not None]
+        verdicts = [decide(c.root) for c in parsed if c.root is not None]
+        formulas = [formula for formula, _, _ in verdicts]
         always_false: list[Condition] = []
-        for condition, formula in zip(parsed, formulas, strict=True):
-            sat = solve(encoder, _and(formula, restriction), analysis.config)
+        for condition, (_, sat, never) in zip(parsed, verdicts, strict=True):
             if sat.verdict is Verdict.UNSAT:
                 always_false.append(condition)
                 nested = any(
@@ -702,8 +718,7 @@ def behavior_findings(bhv: BehaviorFile, analysis: ModeAnalysis | None = None) -
                 out.append(M090_SOLVER_UNKNOWN(f"could not decide condition `{condition.text}` ({sat.reason})",
                                                condition.span))
                 continue
-            never = solve(encoder, _and(z3.Not(formula), restriction), analysis.config)
-            if never.verdict is Verdict.UNSAT:
+            if never is not None and never.verdict is Verdict.UNSAT:
                 out.append(
                     M021_CONDITION_ALWAYS_TRUE(
                         f"condition `{condition.text}` of {_behavior_label(behavior)} is always true",

@@ -6,9 +6,14 @@ hypothesis. This module imports z3 at its top, so only checker functions import 
 
 The model of a MOOS variable
 ----------------------------
-Each variable X is a symbolic value with three Z3 constants: a type tag `X#t` (0 unset, 1 double,
-2 string), a double `X#d` (Float64, never NaN or infinite for an input variable) and a string
-`X#s`. Only the part the tag selects means anything.
+Each variable X is a symbolic value with four Z3 constants: a type tag `X#t` (0 unset, 1 double,
+2 string), a double `X#d` (never NaN or infinite for an input variable), and the string as the
+helm compares it: `X#u`, the string with one enclosing pair of `"` removed, and `X#q`, whether
+there was such a pair. The raw string is the term `X#q ? "\"" ++ X#u ++ "\"" : X#u`; a side
+constraint (`X#q` false implies `X#u` is not itself enclosed in quotes) makes the pair unique
+for every raw string, so the model space is unchanged. Every relation reads only `X#u`: no
+`ite` over substrings, which is most of what Z3's string solver spent its time on.
+Only the part the tag selects means anything.
 
 Literals are typed as today's helm types them: a `NumLit` is the double `atof(text)` (exactly the
 helm's double, so `X = 0.1` compares the same binary value), a `StrLit` is a string constant
@@ -16,7 +21,7 @@ helm's double, so `X = 0.1` compares the same binary value), a `StrLit` is a str
 
 Relations, exactly as the evaluator (upstream-parsing.md §4.2):
 * any unset side, or a nested relation, gives false for every operator, `!=` included;
-* string/string: both sides unquoted (one enclosing pair of `"`, an `ite` on the string); `=`,
+* string/string: both sides unquoted (one enclosing pair of `"`, that is `X#u`); `=`,
   `!=` are string (dis)equality; `< <= > >=` are Z3's lexicographic `str.<`/`str.<=`; `==` is the
   component match below;
 * string/double: the unquoted string must be in the regular language of the helm's `isNumber`,
@@ -53,8 +58,9 @@ encoded over the current versions, and an entry that fires (all conditions, or e
 its modevar conditions) creates a new version holding its constant full value. The final version
 is the value after the iteration; it is stale (the previous value) when no entry fires.
 
-Solving: `make_solver` builds a solver with a fixed random seed and a per-query time limit;
-`check` is the one place a solver is run. `unknown` is a result (`Verdict.UNKNOWN`, with Z3's
+Solving: `make_solver` builds a solver with a fixed random seed and a per-query time limit; each
+encoder keeps one such solver incrementally (`Encoder.solver`: side constraints asserted once,
+each query in its own push/pop scope); `check` is the one place a solver is run. `unknown` is a result (`Verdict.UNKNOWN`, with Z3's
 reason) that the caller turns into an info diagnostic, never an exception. Models become witness
 assignments (`dict[str, str | float | None]`), minimised with the evaluator to the variables that
 matter.
@@ -89,6 +95,7 @@ from ivpc.ir.condition import (
     is_number,
     unquote,
 )
+from ivpc.ir.evaluate import compare as evaluate_compare
 from ivpc.ir.modes import ModeEntry
 
 UNSET, DOUBLE, STRING = 0, 1, 2
@@ -170,14 +177,41 @@ class SymValue:
     label: str
     tag: Any
     dbl: Any
-    s: Any
+    # The unquoted string and whether the raw string had an enclosing pair of quotes.
+    u: Any
+    quoted: Any
     # When set, the string value (if the value is a string) is one of these constants; relations
     # with a literal are then a case split over them, which the solver decides at once.
     finite: tuple[str, ...] | None = None
-    # Lazily built views, cached: unquoted string, numeric view, parts.
-    _unquoted: Any = None
+    # Lazily built views, cached: numeric view, parts.
     _numeric: tuple[Any, Any] | None = None
     _parts: tuple[Any, list[Any]] | None = None
+
+
+    @property
+    def s(self) -> Any:
+        """The raw string, as a term (a witness shows it; relations read `u`)."""
+        return z3.If(self.quoted, z3.Concat(_QUOTE, self.u, _QUOTE), self.u)
+
+
+_QUOTE = z3.StringVal('"')
+
+
+def _enclosed(u: Any) -> Any:
+    """`u` has at least two characters and starts and ends with `"` (the helm would unquote it)."""
+    return z3.And(z3.Length(u) >= 2, z3.PrefixOf(_QUOTE, u), z3.SuffixOf(_QUOTE, u))
+
+
+def _canonical(raw: str) -> tuple[Any, Any]:
+    """(quoted, u) of a raw string constant."""
+    inner = unquote(raw)
+    return z3.BoolVal(inner != raw), z3.StringVal(inner)
+
+
+def raw_equals(v: SymValue, raw: str) -> Any:
+    """`v`'s raw string is `raw` (whatever its tag)."""
+    quoted, inner = _canonical(raw)
+    return z3.And(v.quoted == quoted, v.u == inner)
 
 
 @dataclass(frozen=True)
@@ -214,7 +248,7 @@ class ModeEncoding:
 class Encoder:
     """Builds formulas plus the side constraints that define the auxiliary constants.
 
-    Every formula returned is meaningful only together with `self.constraints`.
+    Every formula returned is meaningful only together with `self.all_constraints`.
     """
 
     def __init__(self, bounds: Bounds | None = None, *, unparsed_is_free: bool = False) -> None:
@@ -223,9 +257,39 @@ class Encoder:
         # a checker that must not draw conclusions from it makes it a free Boolean instead.
         self.unparsed_is_free = unparsed_is_free
         self.constraints: list[Any] = []
+        # What a numeric string's value is (`_numeric`): kept apart, because Z3's string solver is
+        # slow on it even when no value is numeric, and most queries never need it (see `solve`).
+        self.numeric_definitions: list[Any] = []
+        # The "this string is a number" formula of every numeric view, for `solve`'s first try.
+        self.numeric_views: list[Any] = []
         self.inputs: dict[str, SymValue] = {}
         self._fresh = 0
         self._trim_cache: dict[str, Any] = {}
+        # One incremental solver per configuration holds the side constraints asserted so far;
+        # each query is a push/pop scope on it, so Z3 keeps what it learnt about them.
+        self._solvers: dict[tuple[int, int, bool], tuple[Any, list[int]]] = {}
+
+    @property
+    def all_constraints(self) -> list[Any]:
+        """Every side constraint: a formula means exactly what the evaluator says together with these."""
+        return [*self.constraints, *self.numeric_definitions]
+
+    def solver(self, config: SolverConfig, *, numeric: bool = True) -> Any:
+        """The incremental solver for `config`, with every side constraint built so far asserted
+        (without the numeric-string definitions unless `numeric`).
+
+        Side constraints only define auxiliary constants, so asserting them at the base level, for
+        all later queries, changes no answer.
+        """
+        key = (config.timeout_ms, config.seed, numeric)
+        if key not in self._solvers:
+            self._solvers[key] = (make_solver(config), [0, 0])
+        solver, asserted = self._solvers[key]
+        for k, constraints in enumerate([self.constraints, self.numeric_definitions] if numeric else [self.constraints]):
+            if asserted[k] < len(constraints):
+                solver.add(*constraints[asserted[k] :])
+                asserted[k] = len(constraints)
+        return solver
 
     # -- values --
 
@@ -234,7 +298,8 @@ class Encoder:
             label=label,
             tag=z3.Int(f"{label}#t"),
             dbl=z3.Real(f"{label}#d"),
-            s=z3.String(f"{label}#s"),
+            u=z3.String(f"{label}#u"),
+            quoted=z3.Bool(f"{label}#q"),
         )
 
     def var(self, name: str) -> SymValue:
@@ -246,6 +311,7 @@ class Encoder:
                 value.tag >= UNSET,
                 value.tag <= STRING,
                 *self._short_decimal(value.dbl, f"{name}#k"),
+                z3.Implies(z3.Not(value.quoted), z3.Not(_enclosed(value.u))),
             ]
             self.inputs[name] = value
         return value
@@ -266,27 +332,17 @@ class Encoder:
 
     # -- views of a side --
 
-    def _unquoted(self, v: SymValue) -> Any:
-        if v._unquoted is None:
-            n = z3.Length(v.s)
-            quoted = z3.And(
-                n >= 2,
-                z3.SubString(v.s, 0, 1) == z3.StringVal('"'),
-                z3.SubString(v.s, n - 1, 1) == z3.StringVal('"'),
-            )
-            v._unquoted = z3.If(quoted, z3.SubString(v.s, 1, n - 2), v.s)
-        return v._unquoted
-
     def _numeric(self, v: SymValue) -> tuple[Any, Any]:
         """(is a number, its double) for the unquoted string of `v`."""
         if v._numeric is None:
-            u = self._unquoted(v)
+            u = v.u
             base = self._fresh_name(v.label)
             lead, sign, whole, dot, frac, trail = (
                 z3.String(f"{base}#num{k}") for k in ("lead", "sign", "int", "dot", "frac", "trail")
             )
             ok = z3.InRe(u, _IS_NUMBER)
-            self.constraints.append(
+            definitions = self.numeric_definitions
+            definitions.append(
                 z3.Implies(
                     ok,
                     z3.And(
@@ -310,14 +366,17 @@ class Encoder:
                 magnitude = magnitude + z3.If(
                     z3.Length(frac) == k, z3.ToReal(frac_value) / z3.RealVal(10**k), z3.RealVal(0)
                 )
-            self.constraints.append(z3.Implies(ok, magnitude < self.bounds.max_magnitude))
+            definitions.append(z3.Implies(ok, magnitude < self.bounds.max_magnitude))
             # C atof: one optional sign; a second sign character stops the conversion at 0.
             value = z3.If(
                 z3.Length(sign) >= 2,
                 z3.RealVal(0),
                 z3.If(sign == z3.StringVal("-"), -magnitude, magnitude),
             )
-            v._numeric = (ok, value)
+            number = z3.Real(f"{base}#num")
+            definitions.append(z3.Implies(ok, number == value))
+            self.numeric_views.append(ok)
+            v._numeric = (ok, number)
         return v._numeric
 
     def _parts(self, v: SymValue) -> tuple[Any, list[Any]]:
@@ -327,7 +386,7 @@ class Encoder:
         At most `max_parts` parts (a side constraint, only when `v` is a string).
         """
         if v._parts is None:
-            u = self._unquoted(v)
+            u = v.u
             k_max = self.bounds.max_parts
             colon = z3.StringVal(":")
             # q[i] is the index of the i-th colon (q[0] = -1 stands for "before the start").
@@ -389,7 +448,7 @@ class Encoder:
         if isinstance(side, Const):
             assert isinstance(side.value, str)
             return z3.StringVal(unquote(side.value))
-        return self._unquoted(side)
+        return side.u
 
     def _compare_strings(self, op: RelOp, a: Side, b: Side) -> Any:
         if op == "==":
@@ -432,7 +491,7 @@ class Encoder:
 
     def restrict_strings(self, v: SymValue, values: Sequence[str]) -> None:
         """Constrain `v`, when it is a string, to one of `values` (and remember it for case splits)."""
-        self.constraints.append(z3.Implies(v.tag == STRING, z3.Or(*[v.s == z3.StringVal(c) for c in values])))
+        self.constraints.append(z3.Implies(v.tag == STRING, z3.Or(*[raw_equals(v, c) for c in values])))
         v.finite = tuple(dict.fromkeys(values))
 
     def _finite_compare(self, op: RelOp, a: Side, b: Side) -> Any | None:
@@ -451,9 +510,9 @@ class Encoder:
         string_cases = []
         for c in sym.finite or ():
             pair = (other, Const(c)) if swap else (Const(c), other)
-            holds = z3.simplify(self.compare(op, *pair))
+            holds = self.compare(op, *pair)
             if not z3.is_false(holds):
-                string_cases.append(z3.And(sym.s == z3.StringVal(c), holds))
+                string_cases.append(z3.And(raw_equals(sym, c), holds))
         as_string = z3.And(sym.tag == STRING, z3.Or(*string_cases)) if string_cases else z3.BoolVal(False)
         as_double = z3.And(sym.tag == DOUBLE, self._typed_compare(op, a, b, only_a=DOUBLE if not swap else None,
                                                                  only_b=DOUBLE if swap else None))
@@ -461,6 +520,10 @@ class Encoder:
 
     def compare(self, op: RelOp, a: Side, b: Side) -> Any:
         """The relation `a op b` over two typed sides, exactly as `ivpc.ir.evaluate.compare`."""
+        if isinstance(a, Const) and isinstance(b, Const):
+            # Two constants (the cases of a finite-valued variable): the evaluator's answer is the
+            # formula's value, and costs nothing to build. The soundness tests hold both to it.
+            return z3.BoolVal(evaluate_compare(op, a.value, b.value))
         finite = self._finite_compare(op, a, b)
         if finite is not None:
             return finite
@@ -569,7 +632,7 @@ class Encoder:
         if not alternatives:
             return z3.BoolVal(False)
         language = z3.Union(*alternatives) if len(alternatives) > 1 else alternatives[0]
-        return z3.InRe(self._unquoted(var_side), language)
+        return z3.InRe(var_side.u, language)
 
     # -- conditions --
 
@@ -652,11 +715,12 @@ class Encoder:
             if before.finite is not None:
                 produced = [v for v in (entry.full_value, else_value) if v]
                 self.restrict_strings(after, [*before.finite, *produced])
-            value_s = z3.StringVal(entry.full_value)
-            else_s = z3.StringVal(else_value or "")
+            value_q, value_u = _canonical(entry.full_value)
+            else_q, else_u = _canonical(else_value or "")
             definition = [
                 after.tag == z3.If(z3.Or(fires_value, fires_else), STRING, before.tag),
-                after.s == z3.If(fires_value, value_s, z3.If(fires_else, else_s, before.s)),
+                after.u == z3.If(fires_value, value_u, z3.If(fires_else, else_u, before.u)),
+                after.quoted == z3.If(fires_value, value_q, z3.If(fires_else, else_q, before.quoted)),
                 after.dbl == before.dbl,
             ]
             if not track:
@@ -682,7 +746,8 @@ class Encoder:
             if value is None:
                 pairs.append((sym.tag, z3.IntVal(UNSET)))
             elif isinstance(value, str):
-                pairs += [(sym.tag, z3.IntVal(STRING)), (sym.s, z3.StringVal(value))]
+                quoted, inner = _canonical(value)
+                pairs += [(sym.tag, z3.IntVal(STRING)), (sym.quoted, quoted), (sym.u, inner)]
             else:
                 pairs += [(sym.tag, z3.IntVal(DOUBLE)), (sym.dbl, _num_const(float(value)))]
         return pairs
@@ -695,7 +760,7 @@ class Encoder:
             if value is None:
                 pins.append(sym.tag == UNSET)
             elif isinstance(value, str):
-                pins += [sym.tag == STRING, sym.s == z3.StringVal(value)]
+                pins += [sym.tag == STRING, raw_equals(sym, value)]
             else:
                 pins += [sym.tag == DOUBLE, sym.dbl == _num_const(float(value))]
         return z3.And(*pins)
@@ -839,12 +904,22 @@ def solve(
     limit: Z3's string solver often gives up on a disjunction over types that it decides at once
     when the types are fixed. The split covers every case, so it changes no answer, only whether
     one is found. (Not for tracked queries: their cores would not combine.)
+
+    First try, when the goal reads a string as a number somewhere: the query without the
+    numeric-string definitions, assuming no such string is a number. That is exact for the
+    models it finds (a non-numeric string never needs its value), and without the definitions the
+    problem is a relaxation, so `unsat` is final when the assumptions are not in the core. Only
+    otherwise is the full query run; each of the two has the time limit.
     """
     config = config or SolverConfig()
-    solver = make_solver(config)
-    solver.add(*encoder.constraints)
-    solver.add(goal)
-    result = check(solver, tracked)
+    if encoder.numeric_views:
+        assumed = {f"{_NON_NUMERIC}{i}": z3.Not(ok) for i, ok in enumerate(encoder.numeric_views)}
+        relaxed = _check_scoped(encoder.solver(config, numeric=False), [goal], {**(tracked or {}), **assumed})
+        if relaxed.verdict is Verdict.SAT:
+            return relaxed
+        if relaxed.verdict is Verdict.UNSAT and not any(name.startswith(_NON_NUMERIC) for name in relaxed.core):
+            return relaxed
+    result = _check_scoped(encoder.solver(config), [goal], tracked)
     if result.verdict is not Verdict.UNKNOWN or tracked or not 0 < len(encoder.inputs) <= _MAX_SPLIT_INPUTS:
         return result
     share = SolverConfig(timeout_ms=max(200, config.timeout_ms // 8), seed=config.seed)
@@ -854,18 +929,26 @@ def solve(
     for tags in itertools.product((UNSET, DOUBLE, STRING), repeat=len(names)):
         if time.monotonic() - started > 3 * config.timeout_ms / 1000:
             return result
-        case = make_solver(share)
-        case.add(*encoder.constraints)
-        case.add(goal)
-        case.add(*[encoder.inputs[n].tag == t for n, t in zip(names, tags, strict=True)])
-        answer = check(case)
+        fixed_types = [encoder.inputs[n].tag == t for n, t in zip(names, tags, strict=True)]
+        answer = _check_scoped(encoder.solver(share), [goal, *fixed_types])
         if answer.verdict is Verdict.SAT:
             return answer
         undecided = undecided or answer.verdict is Verdict.UNKNOWN
     return result if undecided else CheckResult(Verdict.UNSAT)
 
 
+def _check_scoped(solver: Any, formulas: Sequence[Any], tracked: Mapping[str, Any] | None = None) -> CheckResult:
+    """`check` with `formulas` (and the tracked assumptions) asserted only for this query."""
+    solver.push()
+    try:
+        solver.add(*formulas)
+        return check(solver, tracked)
+    finally:
+        solver.pop()
+
+
 _MAX_SPLIT_INPUTS = 4
+_NON_NUMERIC = "non-numeric#"
 
 
 def minimise_witness(witness: Witness, holds: Callable[[dict[str, str | float]], bool]) -> Witness:

@@ -132,6 +132,27 @@ def relations(node: Node | None) -> Iterator[Relation]:
         yield from relations(node.right)
 
 
+def meaning_key(node: Node) -> tuple[object, ...]:
+    """A hashable key, equal for two conditions exactly when they are the same AST apart from
+    source positions and the spelling of number literals: conditions with equal keys always
+    have the same truth value."""
+    if isinstance(node, Relation):
+        right = node.right
+        operand: tuple[object, ...]
+        if isinstance(right, StrLit):
+            operand = ("str", right.value)
+        elif isinstance(right, NumLit):
+            operand = ("num", right.value)
+        elif isinstance(right, VarOperand):
+            operand = ("var", right.name)
+        else:
+            operand = ("nested", right.text)
+        return ("rel", node.op, node.var, operand, node.nested_left is not None)
+    if isinstance(node, Not):
+        return ("not", meaning_key(node.child))
+    return (node.kind, meaning_key(node.left), meaning_key(node.right))
+
+
 def variables(node: Node) -> list[str]:
     """Every variable a condition reads, left sides and `$(VAR)` right sides, in order, no repeats."""
     seen: dict[str, None] = {}

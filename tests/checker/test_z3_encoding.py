@@ -82,7 +82,7 @@ def forced_value(encoder: Encoder, formula: z3.BoolRef, values: dict[str, Value]
     """The value the encoding gives `formula` under `values`; asserts it is the only one."""
     pairs = encoder.substitution(values)
     formula = z3.simplify(z3.substitute(formula, *pairs))
-    constraints = [z3.substitute(c, *pairs) for c in encoder.constraints]
+    constraints = [z3.substitute(c, *pairs) for c in encoder.all_constraints]
     # Z3's string reasoning is randomised: a query that runs out of time with one seed is usually
     # decided at once with another, so each query gets a few seeds before "unknown" fails the test.
     first = _decide(constraints)
@@ -227,7 +227,7 @@ def mode_result(encoder: Encoder, entries: list[ModeEntry], values: dict[str, Va
         encoder.var(name)
     pairs = encoder.substitution(values)
     solver = make_solver(SolverConfig(timeout_ms=60_000))
-    solver.add(*[z3.substitute(c, *pairs) for c in encoder.constraints])
+    solver.add(*[z3.substitute(c, *pairs) for c in encoder.all_constraints])
     result = check(solver)
     assert result.verdict is Verdict.SAT, result.reason
     out: dict[str, str] = {}
