@@ -197,9 +197,14 @@ class SymValue:
 _QUOTE = z3.StringVal('"')
 
 
+# Two or more characters, the first and the last `"`. As a regular language, not prefix/suffix
+# predicates: Z3's string solver takes a hundred times longer on those next to a finite restriction.
+_ENCLOSED = z3.Concat(z3.Re(_QUOTE), z3.Star(z3.AllChar(z3.ReSort(z3.StringSort()))), z3.Re(_QUOTE))
+
+
 def _enclosed(u: Any) -> Any:
     """`u` has at least two characters and starts and ends with `"` (the helm would unquote it)."""
-    return z3.And(z3.Length(u) >= 2, z3.PrefixOf(_QUOTE, u), z3.SuffixOf(_QUOTE, u))
+    return z3.InRe(u, _ENCLOSED)
 
 
 def _canonical(raw: str) -> tuple[Any, Any]:
