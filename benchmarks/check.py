@@ -3,7 +3,8 @@ structural rules and for the semantic (Z3) pass separately; and `ivpc check --he
 
 Usage: .venv/bin/python benchmarks/check.py [CORPUS_DIR]
 Targets (issues 3 and 4): p95 under 100 ms per file without the semantic pass, p95 of the
-semantic pass under 200 ms per file, `ivpc check --help` under 300 ms.
+semantic pass under 200 ms per file with the per-query Z3 limit never reached (M090 count and the
+slowest single query are printed), `ivpc check --help` under 300 ms.
 """
 
 from __future__ import annotations
@@ -13,8 +14,11 @@ import statistics
 import subprocess
 import sys
 import time
+from collections.abc import Mapping
 from pathlib import Path
+from typing import Any
 
+import ivpc.checker.z3_encoding as z3_encoding
 from ivpc.checker.engine import CheckOptions, check_paths, clear_load_cache
 from ivpc.checker.targets import collect_targets
 
@@ -26,14 +30,33 @@ def _percentile(values: list[float], q: float) -> float:
     return ordered[min(len(ordered) - 1, int(round(q * (len(ordered) - 1))))]
 
 
-def _time_each(targets: list[Path], semantic: bool) -> list[float]:
+def _time_each(targets: list[Path], semantic: bool) -> tuple[list[float], int]:
+    """Seconds per file, and how many M090 (solver gave up) findings there were."""
     times = []
+    gave_up = 0
     for t in targets:
         clear_load_cache()  # each file as a fresh `ivpc check FILE` would see it
         start = time.perf_counter()
-        check_paths([str(t)], CheckOptions(semantic=semantic))
+        result = check_paths([str(t)], CheckOptions(semantic=semantic))
         times.append(time.perf_counter() - start)
-    return times
+        gave_up += sum(1 for d in result.diagnostics if d.code == "M090")
+    return times, gave_up
+
+
+def _timed_queries() -> list[float]:
+    """Wrap the checker's one solver choke point to record each query's seconds."""
+    durations: list[float] = []
+    original = z3_encoding.check
+
+    def timed(solver: Any, tracked: Mapping[str, Any] | None = None) -> z3_encoding.CheckResult:
+        start = time.perf_counter()
+        try:
+            return original(solver, tracked)
+        finally:
+            durations.append(time.perf_counter() - start)
+
+    z3_encoding.check = timed
+    return durations
 
 
 def main() -> None:
@@ -42,8 +65,9 @@ def main() -> None:
         sys.exit(f"benchmarks/check.py: {corpus} not found (pass the corpus folder)")
     targets = collect_targets([str(corpus)])
     check_paths([str(targets[0])], CheckOptions())  # warm imports (lark grammars, z3)
-    base = _time_each(targets, semantic=False)
-    full = _time_each(targets, semantic=True)
+    base, _ = _time_each(targets, semantic=False)
+    queries = _timed_queries()
+    full, gave_up = _time_each(targets, semantic=True)
     semantic = [max(f - b, 0.0) for f, b in zip(full, base, strict=True)]
     print(f"files checked: {len(targets)} (entry points; their includes and behavior files with them)")
     for label, times in (("parse+schema+structural", base), ("semantic pass (Z3)", semantic), ("total", full)):
@@ -52,6 +76,11 @@ def main() -> None:
             f"{label:<26} total {sum(times):7.2f} s   p50 {statistics.median(ms):7.1f} ms   "
             f"p95 {_percentile(ms, 0.95):7.1f} ms   max {max(ms):7.1f} ms"
         )
+    limit_ms = z3_encoding.SolverConfig().timeout_ms
+    print(
+        f"Z3 queries                 {len(queries)}, slowest {max(queries, default=0) * 1000:.1f} ms "
+        f"(per-query limit {limit_ms} ms); solver gave up (M090): {gave_up}"
+    )
     help_ms = _median_run([sys.executable, "-m", "ivpc", "check", "--help"])
     bare_ms = _median_run([sys.executable, "-c", "pass"])
     print(
