@@ -6,10 +6,13 @@ evaluator means; z3 is imported inside the functions, never when ivpc starts.
 What "reachable" means. The helm evaluates the set blocks once per iteration; every variable
 other than the mode variables can take any value at any iteration, and the only state carried
 from one iteration to the next is each mode variable's previous value. So the set of values a
-mode variable can hold is the least fixpoint of: start unset; a value is reachable when some
-iteration, starting from unset or a reachable previous value, ends with an entry assigning it.
+mode variable can hold is the least fixpoint of: start unset or with a value something else
+writes to it (`initialize MODE = BOOT`, a flag posting `MODE = …`); a value is reachable when some
+iteration, starting from such a previous value, ends with an entry assigning it. When one of those
+other writers posts a value the file does not state, the previous value is left free.
 `ModeAnalysis` computes that fixpoint with one query per candidate value and round. (Mode
-variables are treated independently; `initialize MODE = …` is not modelled.) A value whose
+variables are treated independently, which can only add reachable values; writers of the mode
+variable outside the behavior file, such as a viewer button, are not seen.) A value whose
 subtree (the value and every value below it, `v:…`) is unreachable is *dead*; an inner node that
 is never the final value but has reachable children (ACTIVE in Bravo) is fine.
 
@@ -25,7 +28,16 @@ from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any
 
 from ivpc.diagnostics import Code, Diagnostic, Related, Severity
-from ivpc.ir.condition import Condition, NestedRelation, Node, NumLit, StrLit, meaning_key, relations
+from ivpc.ir.condition import (
+    Condition,
+    NestedRelation,
+    Node,
+    NumLit,
+    StrLit,
+    is_number,
+    meaning_key,
+    relations,
+)
 from ivpc.ir.evaluate import component_match
 from ivpc.ir.modes import ModeEntry
 from ivpc.ir.span import Span
@@ -281,6 +293,9 @@ class ModeAnalysis:
     values: list[ValueInfo] = field(default_factory=list)
     # Familiar values per variable for witnesses (initialize values, literals); see `candidates_of`.
     preferred: dict[str, list[str | float]] = field(default_factory=dict)
+    # What writers other than the set blocks post to each mode variable (see `written_outside`):
+    # strings a previous value can also be; None when some such value is unknown or a number.
+    outside: dict[str, frozenset[str] | None] = field(default_factory=dict)
 
     def __post_init__(self) -> None:
         if not self.preferred:
@@ -314,7 +329,11 @@ class ModeAnalysis:
         from ivpc.checker.z3_encoding import Encoder
 
         encoder = Encoder(unparsed_is_free=True)
-        previous = {var: sorted(self.reachable.get(var, {})) for var in self.mode_vars}
+        previous = {}
+        for var in self.mode_vars:
+            outside = self.outside.get(var, frozenset())
+            if outside is not None:
+                previous[var] = sorted({*self.reachable.get(var, {}), *outside})
         encoding = encoder.modes(self.entries, track=track, previous_values=previous)
         return encoder, encoding, z3.BoolVal(True)
 
@@ -636,6 +655,13 @@ def undeclared_mode_values(bhv: BehaviorFile) -> list[Diagnostic]:
                 declared[entry.var].append(value)
     if not declared:
         return []
+    # Values an `initialize` or a flag posts to a mode variable are declared too; a writer whose
+    # value is not known leaves nothing to compare with.
+    for var, posted in written_outside(bhv).items():
+        if posted is None:
+            del declared[var]
+        else:
+            declared[var] += sorted(posted - set(declared[var]))
     conditions: list[Condition] = [c for b in bhv.behaviors for c in b.conditions]
     conditions += [c for e in bhv.modes for c in e.conditions]
     out: list[Diagnostic] = []
@@ -817,9 +843,27 @@ def analysis_for(bhv: BehaviorFile, config: SolverConfig | None = None) -> ModeA
     if len(_ANALYSES) > 64:
         _ANALYSES.clear()
     preferred = candidates_of(bhv.modes, [c for b in bhv.behaviors for c in b.conditions], bhv.initializations)
-    analysis = ModeAnalysis(list(bhv.modes), config, preferred=preferred)
+    analysis = ModeAnalysis(list(bhv.modes), config, preferred=preferred, outside=written_outside(bhv))
     _ANALYSES[id(bhv)] = (bhv, config, analysis)
     return analysis
+
+
+def written_outside(bhv: BehaviorFile) -> dict[str, frozenset[str] | None]:
+    """Per mode variable that something besides the set blocks writes: the strings it posts, or
+    None when one of them is not a known constant or is a number (posted as a double)."""
+    from ivpc.ir.xref import behavior_accesses
+
+    mode_vars = {entry.var for entry in bhv.modes}
+    out: dict[str, frozenset[str] | None] = {}
+    for access in behavior_accesses(bhv):
+        if access.kind != "write" or access.category == "mode" or access.var not in mode_vars:
+            continue
+        known = out.get(access.var, frozenset())
+        if known is None or access.value is None or is_number(access.value):
+            out[access.var] = None
+        else:
+            out[access.var] = known | {access.value}
+    return out
 
 
 def check_semantics(bhv: BehaviorFile, config: SolverConfig | None = None) -> list[Diagnostic]:

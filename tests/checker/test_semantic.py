@@ -265,3 +265,43 @@ set MODE = ACTIVE {
     assert codes(diagnostics) == ["M002"]
     assert "declared after its child" in diagnostics[0].message
     assert "`ACTIVE` or its else value `INACTIVE`" in diagnostics[0].message
+
+
+BOOT_MODES = """
+initialize DEPLOY = false
+initialize MODE = BOOT
+
+set MODE = READY {
+  MODE = BOOT
+  DEPLOY = true
+}
+"""
+
+
+def test_initialized_mode_value_is_a_previous_value() -> None:
+    # The helm's first iteration reads MODE = BOOT from `initialize`, so the entry fires.
+    text = BOOT_MODES + behavior("go", "MODE == READY")
+    assert run(text) == []
+    bhv, _ = parse_bhv(text, path="fixture.bhv")
+    assert evaluate_modes(list(bhv.modes), {"MODE": "BOOT", "DEPLOY": "true"}) == {"MODE": "BOOT:READY"}
+
+
+def test_mode_value_a_flag_posts_counts_as_declared() -> None:
+    text = BOOT_MODES.replace("initialize MODE = BOOT\n", "") + behavior("go", "MODE == READY").replace(
+        "  speed = 1", "  speed = 1\n  endflag = MODE = BOOT"
+    )
+    assert "M010" not in codes(run(text))  # BOOT is posted by the endflag
+    assert "M001" not in codes(run(text))
+
+
+def test_mode_variable_written_with_an_unknown_value_is_left_free() -> None:
+    text = BOOT_MODES.replace("initialize MODE = BOOT\n", "") + behavior("go", "MODE == READY").replace(
+        "  speed = 1", "  speed = 1\n  endflag = MODE = $[OWNSHIP]"
+    )
+    found = codes(run(text))
+    assert "M001" not in found and "M010" not in found
+
+
+def test_uninitialized_parent_value_is_still_unreachable() -> None:
+    text = BOOT_MODES.replace("initialize MODE = BOOT\n", "") + behavior("go", "MODE == READY")
+    assert "M001" in codes(run(text))
