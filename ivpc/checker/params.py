@@ -55,164 +55,164 @@ def _doc(detects: str, matters: str, example: str, fix: str) -> str:
             f"## Example\n```\n{example}\n```\n\n## Fix\n{fix}\n")
 
 
-S001 = Code("S001", Severity.ERROR, "unknown-behavior-parameter", _doc(
+S001 = Code("S001", Severity.ERROR, "unknown behavior parameter", _doc(
     "A parameter name that the behavior type does not accept (names are case-insensitive).",
     "The helm refuses to launch when any behavior line is rejected (seed L4090-4092); at run time an "
     "`updates` post with it is ignored with a BHV_WARNING.",
     "Behavior = BHV_Loiter\n{\n  aquire_dist = 25   // S001: did you mean `acquire_dist`?\n}",
     "Use the spelling the did-you-mean suggests, or remove the line."))
-S002 = Code("S002", Severity.INFO, "behavior-type-not-modelled", _doc(
+S002 = Code("S002", Severity.INFO, "behavior type not modelled by the runtime", _doc(
     "A behavior type of today's MOOS-IvP that the manual does not describe, so ivpc does not check its "
     "parameters.",
     "Its parameters are passed through unchecked; mistakes in them are found only when the helm starts.",
     "Behavior = BHV_AvoidObstacleV21   // S002",
     "Nothing to fix; check the behavior's parameters against its own documentation."))
-S003 = Code("S003", Severity.ERROR, "behavior-type-case", _doc(
+S003 = Code("S003", Severity.ERROR, "behavior type in the wrong case", _doc(
     "A behavior type that matches a known type only when case is ignored.",
     "The helm looks types up case-sensitively; `BHV_waypoint` is not found and the helm does not start.",
     "Behavior = BHV_waypoint   // S003: did you mean `BHV_Waypoint`?",
     "Spell the type exactly as listed."))
-S004 = Code("S004", Severity.WARNING, "unknown-behavior-type", _doc(
+S004 = Code("S004", Severity.WARNING, "unknown behavior type", _doc(
     "A behavior type that is neither in the manual nor in today's helm (an error when it is close to a "
     "known type, which suggests a typo).",
     "The helm can only load it from a dynamic behavior library (IVP_BEHAVIOR_DIRS); otherwise it fails to start.",
     "Behavior = BHV_Waypiont   // S004: did you mean `BHV_Waypoint`?",
     "Fix the spelling, or make sure the behavior library is on IVP_BEHAVIOR_DIRS."))
-S005 = Code("S005", Severity.WARNING, "deprecated-parameter-name", _doc(
+S005 = Code("S005", Severity.WARNING, "deprecated parameter name", _doc(
     "An old or manual-only spelling of a parameter, such as `period_length` for `period_busy`.",
     "Old names are kept for compatibility and may not be accepted by every release of the helm.",
     "Behavior = BHV_PeriodicSpeed\n{\n  period_length = 30   // S005: use `period_busy`\n}",
     "Use the canonical name given in the message."))
-S006 = Code("S006", Severity.WARNING, "duplicate-parameter", _doc(
+S006 = Code("S006", Severity.WARNING, "parameter set twice", _doc(
     "A single-valued parameter set more than once in one block.",
     "Only the last line takes effect; the earlier ones are silently overwritten.",
     "speed = 2.0\nspeed = 1.0   // S006: only 1.0 is used",
     "Delete the line that should not apply."))
-S010 = Code("S010", Severity.ERROR, "not-a-number", _doc(
+S010 = Code("S010", Severity.ERROR, "value is not a number", _doc(
     "A numeric parameter whose value is not a number.",
     "The helm rejects it (it must not silently read it as 0, seed L3608-3647) and does not start.",
     "speed = fast   // S010",
     "Write a plain number such as 2.5."))
-S011 = Code("S011", Severity.ERROR, "not-an-integer", _doc(
+S011 = Code("S011", Severity.ERROR, "value is not an integer", _doc(
     "An integer parameter whose value is not a whole number.",
     "The value is rejected.",
     "repeat = 1.5   // S011",
     "Write a whole number."))
-S012 = Code("S012", Severity.ERROR, "not-a-boolean", _doc(
+S012 = Code("S012", Severity.ERROR, "value is not a boolean", _doc(
     "A boolean parameter whose value is not true/false (on/off, yes/no). For `perpetual`, which today's helm "
     "reads as false unless it is exactly `true`, this is a warning.",
     "The value is rejected, or read as false when the user meant something else.",
     "center_activate = ture   // S012: did you mean `true`?",
     "Write true or false."))
-S013 = Code("S013", Severity.ERROR, "value-not-allowed", _doc(
+S013 = Code("S013", Severity.ERROR, "value not allowed", _doc(
     "A parameter whose value must be one of a few words and is not.",
     "The behavior or app rejects the line.",
     "order = backwards   // S013: allowed normal, reverse, toggle",
     "Use one of the listed values."))
-S014 = Code("S014", Severity.ERROR, "out-of-range", _doc(
+S014 = Code("S014", Severity.ERROR, "value out of range", _doc(
     "A number outside the range the parameter allows (a warning when the tool clips it into range).",
     "The value is rejected, or silently changed.",
     "turn_range = 270   // S014: allowed [0, 180]",
     "Use a value inside the range given in the message."))
-S015 = Code("S015", Severity.ERROR, "bad-flag", _doc(
+S015 = Code("S015", Severity.ERROR, "malformed flag", _doc(
     "A flag (runflag, endflag, ...) or `duration_reset` that is not `VAR=value`. The manual's "
     "`VAR, value` comma form is a warning.",
     "The helm rejects the line, or posts nothing when the flag should fire.",
     "endflag = RETURN   // S015: no `=value`",
     "Write `endflag = RETURN = true`."))
-S016 = Code("S016", Severity.ERROR, "bad-variable-name", _doc(
+S016 = Code("S016", Severity.ERROR, "invalid variable name", _doc(
     "A MOOS variable name that contains whitespace, `=`, `,` or `#`.",
     "No process can post or subscribe to it as written; for `updates` the helm silently turns spawning off.",
     "updates = LOITER UPDATES   // S016",
     "Use one word, e.g. LOITER_UPDATES."))
-S017 = Code("S017", Severity.ERROR, "bad-duration", _doc(
+S017 = Code("S017", Severity.ERROR, "malformed duration", _doc(
     "A `duration` that is neither seconds >= 0 nor `no-time-limit`.",
     "The behavior is rejected.",
     "duration = forever   // S017",
     "Write a number of seconds or `no-time-limit`."))
-S018 = Code("S018", Severity.ERROR, "bad-list", _doc(
+S018 = Code("S018", Severity.ERROR, "malformed list", _doc(
     "A list or pair value (decay `start,end`, nostarve, post_mapping, depth levels, key=value hints) that "
     "does not have the required shape, or a pair whose first value exceeds the second.",
     "The line is rejected, or the behavior works over an empty interval.",
     "decay = 30,15   // S018: start is after end",
     "Follow the shape given in the message."))
-S019 = Code("S019", Severity.ERROR, "bad-point", _doc(
+S019 = Code("S019", Severity.ERROR, "malformed point", _doc(
     "A point value that is not `x,y` or `x=..,y=..`.",
     "The behavior is rejected.",
     "station_pt = 100;250   // S019",
     "Write `station_pt = 100,250`."))
-S020 = Code("S020", Severity.ERROR, "bad-seglist", _doc(
+S020 = Code("S020", Severity.ERROR, "malformed segment list", _doc(
     "A waypoint list (plain, `pts={...}` or `format=lawnmower`) that does not parse.",
     "The behavior is rejected at startup; in an `updates` post the change is discarded with a warning "
     "(seed L4280-4283).",
     "points = 0,0:abc,0   // S020",
     "Write vertices as `x,y` pairs separated by `:`."))
-S021 = Code("S021", Severity.ERROR, "bad-polygon", _doc(
+S021 = Code("S021", Severity.ERROR, "malformed polygon", _doc(
     "A polygon value (plain, `pts={...}`, radial or ellipse) that does not parse or has fewer than 3 vertices.",
     "The behavior is not created and the helm does not start.",
     "polygon = pts={0,0:100,0}   // S021: 2 vertices",
     "Give at least three vertices, or fix the pattern's fields."))
-S022 = Code("S022", Severity.ERROR, "non-convex-polygon", _doc(
+S022 = Code("S022", Severity.ERROR, "polygon is not convex", _doc(
     "A polygon whose vertices do not form a convex shape (including self-crossing vertex orders).",
     "Loiter, OpRegion and the contact filters accept convex polygons only; a concave one fails "
     "initialisation (seed L4501-4504).",
     "polygon = 0,0:100,0:50,50:100,100:0,100   // S022",
     "Reorder the vertices around the boundary, or use a convex region."))
-S025 = Code("S025", Severity.ERROR, "bad-value", _doc(
+S025 = Code("S025", Severity.ERROR, "malformed value", _doc(
     "A value the parameter's kind does not accept, not covered by a more specific code (for example an "
     "empty value).",
     "The line is rejected.",
     "contact =   // S025",
     "Give a value of the kind named in the message."))
-S030 = Code("S030", Severity.ERROR, "missing-mandatory-parameter", _doc(
+S030 = Code("S030", Severity.ERROR, "mandatory parameter missing", _doc(
     "A parameter that a behavior or app requires is not set.",
     "The app or behavior refuses to start, or starts without doing its job.",
     "ProcessConfig = pMarinePID\n{\n  // S030: no YAW_PID_KP\n}",
     "Add the parameter."))
-S031 = Code("S031", Severity.WARNING, "block-does-nothing", _doc(
+S031 = Code("S031", Severity.WARNING, "block does nothing", _doc(
     "A block that lacks a setting it needs to do anything: a Constant* behavior with no duration "
     "(completes at once), MemoryTurnLimit without memory_time/turn_range, StationKeep without a station "
     "point, a contact behavior without a contact that is not a spawn template.",
     "The helm starts, but the behavior never produces a function, or completes on its first iteration.",
     "Behavior = BHV_ConstantSpeed\n{\n  speed = 1.5   // S031: no duration\n}",
     "Set the parameter named in the message."))
-S040 = Code("S040", Severity.ERROR, "parameter-order", _doc(
+S040 = Code("S040", Severity.ERROR, "paired limits in the wrong order", _doc(
     "Two parameters that must be ordered are not: pwt_inner_dist <= pwt_outer_dist, min_util_cpa_dist <= "
     "max_util_cpa_dist, inner_radius <= outer_radius, radius <= nm_radius.",
     "The weight or utility ramp is reversed or empty; the behavior does not do what its numbers suggest.",
     "pwt_inner_dist = 300\npwt_outer_dist = 200   // S040",
     "Swap the values or fix the one that is wrong."))
-S041 = Code("S041", Severity.WARNING, "setting-has-no-effect", _doc(
+S041 = Code("S041", Severity.WARNING, "setting has no effect", _doc(
     "A combination of parameters under which one of them has no effect: slip_radius <= capture_radius, "
     "completed_dist < pwt_outer_dist, `perpetual = false` with repeat > 0, station_pt with "
     "center_activate = true, ALERT_CPA_RANGE <= ALERT_RANGE.",
     "The user configured behavior that never happens.",
     "capture_radius = 10\nslip_radius = 5   // S041",
     "Use the relation given in the hint (e.g. slip_radius about 2 x capture_radius)."))
-S042 = Code("S042", Severity.WARNING, "respawn-loop", _doc(
+S042 = Code("S042", Severity.WARNING, "contact behavior respawns in a loop", _doc(
     "A contact behavior spawned by pBasicContactMgr alerts whose `completed_dist` is not larger than the "
     "manager's ALERT_RANGE (default 1000 m; the behavior's default completed_dist is 500 m).",
     "The behavior completes and dies while the contact is still inside the alert range, and the next alert "
     "spawns it again at once (seed L7440-7456).",
     "// pBasicContactMgr: ALERT_RANGE = 55\nBehavior = BHV_AvoidCollision\n{\n  completed_dist = 50   // S042\n}",
     "Make completed_dist larger than ALERT_RANGE (Berta uses 75 against 55)."))
-S100 = Code("S100", Severity.WARNING, "unknown-app-parameter", _doc(
+S100 = Code("S100", Severity.WARNING, "unknown app parameter", _doc(
     "A parameter a modelled app does not know (an error for pHelmIvP, which refuses to run with it).",
     "The app ignores it and reports `Unhandled config line` in its appcast; pHelmIvP goes MALCONFIG.",
     "ProcessConfig = uSimMarine\n{\n  STRAT_X = 0   // S100: did you mean `START_X`?\n}",
     "Fix the spelling or remove the line."))
-S101 = Code("S101", Severity.ERROR, "behavior-file-not-found", _doc(
+S101 = Code("S101", Severity.ERROR, "behavior file not found", _doc(
     "A pHelmIvP `Behaviors` file that does not exist next to the mission file.",
     "The helm has no behaviors and does not start.",
     "Behaviors = alpah.bhv   // S101",
     "Fix the path (relative to the .moos file)."))
-S110 = Code("S110", Severity.ERROR, "missing-global", _doc(
+S110 = Code("S110", Severity.ERROR, "global parameter missing", _doc(
     "A mission file without one of the globals ServerHost, ServerPort or Community.",
     "Processes cannot find the MOOSDB, and the helm has no ownship name.",
     "// S110: no Community = alpha",
     "Add the global at the top of the .moos file."))
 
-S111 = Code("S111", Severity.WARNING, "missing-datum", _doc(
+S111 = Code("S111", Severity.WARNING, "datum missing", _doc(
     "A mission that runs pNodeReporter without the LatOrigin/LongOrigin globals.",
     "pNodeReporter needs the datum to fill LAT/LON in NODE_REPORT (seed-platform.md §11.4); uSimMarine "
     "publishes no NAV_LAT/NAV_LONG without it.",
