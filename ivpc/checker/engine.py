@@ -409,8 +409,20 @@ def is_fleet_file(path: str) -> bool:
     return name.endswith(".toml") and name not in ("pyproject.toml", "ivpc.toml")
 
 
+def vehicle_names(path: str, config: CheckConfig) -> list[str]:
+    """What `--vehicle` may name for this input: a fleet file's communities, else the vehicles of
+    the configuration."""
+    if is_fleet_file(path):
+        from ivpc.fleet.checks import fleet_check_runs
+
+        runs, _ = fleet_check_runs(path)
+        return list(dict.fromkeys(run.community for run in runs if run.community))
+    return list(config.vehicles)
+
+
 def _check_fleet(path: str, options: CheckOptions) -> tuple[list[Diagnostic], list[str]]:
-    """A fleet file: each template checked with the macros of each run that expands it."""
+    """A fleet file: each template checked with the macros of each run that expands it (only the
+    runs of `options.vehicle` when it is set)."""
     from dataclasses import replace
 
     from ivpc.fleet.checks import fleet_check_runs
@@ -419,6 +431,8 @@ def _check_fleet(path: str, options: CheckOptions) -> tuple[list[Diagnostic], li
     files = [path]
     per_run: list[tuple[str | None, list[Diagnostic]]] = []
     for run in runs:
+        if options.vehicle is not None and run.community != options.vehicle:
+            continue
         run_options = replace(options, include_paths=options.include_paths + run.include_paths)
         diags, used = check_one(run.template, run.macros, run_options, False)
         per_run.append((run.community, diags))

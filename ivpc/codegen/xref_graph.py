@@ -90,8 +90,8 @@ def _sources(graph: nx.DiGraph, node: str, direction: str) -> list[tuple[str, li
     return sorted(out)
 
 
-def render_json(graph: nx.DiGraph) -> str:
-    """`{"schema_version": 1, "variables": [{name, written_by, read_by, marks}], "sources": [...]}`."""
+def graph_document(graph: nx.DiGraph) -> dict[str, object]:
+    """`{"variables": [{name, written_by, read_by, marks}], "sources": [...]}` (see `render_json`)."""
     doc_vars = []
     for node in variables(graph):
         attrs = graph.nodes[node]
@@ -108,7 +108,20 @@ def render_json(graph: nx.DiGraph) -> str:
         ({"name": d["name"], "category": d["category"]} for _, d in graph.nodes(data=True) if d["kind"] == "source"),
         key=lambda s: (s["category"], s["name"]),
     )
-    return json.dumps({"schema_version": 1, "variables": doc_vars, "sources": sources}, indent=2) + "\n"
+    return {"variables": doc_vars, "sources": sources}
+
+
+def render_json(graphs: Sequence[tuple[str | None, nx.DiGraph]]) -> str:
+    """One mission: `{"schema_version": 1, "variables": [...], "sources": [...]}`. Several vehicles:
+    `{"schema_version": 1, "vehicles": [{"vehicle": NAME, "variables": [...], "sources": [...]}]}`."""
+    if len(graphs) == 1:
+        document: dict[str, object] = {"schema_version": 1, **graph_document(graphs[0][1])}
+    else:
+        document = {
+            "schema_version": 1,
+            "vehicles": [{"vehicle": vehicle, **graph_document(graph)} for vehicle, graph in graphs],
+        }
+    return json.dumps(document, indent=2) + "\n"
 
 
 def render_tree(graph: nx.DiGraph, *, only_marked: bool = False) -> str:
@@ -132,6 +145,14 @@ def render_tree(graph: nx.DiGraph, *, only_marked: bool = False) -> str:
     return "\n".join(lines) + ("\n" if lines else "")
 
 
+def render_trees(graphs: Sequence[tuple[str | None, nx.DiGraph]], *, only_marked: bool = False) -> str:
+    """`render_tree` of one mission, or of each vehicle under a `== vehicle NAME ==` heading."""
+    if len(graphs) == 1:
+        return render_tree(graphs[0][1], only_marked=only_marked)
+    parts = [f"== vehicle {vehicle} ==\n" + render_tree(graph, only_marked=only_marked) for vehicle, graph in graphs]
+    return "\n".join(parts)
+
+
 _CATEGORY_COLOR = {
     "initialize": "#fff0c0",
     "flag": "#ffe0d0",
@@ -145,15 +166,31 @@ _CATEGORY_COLOR = {
 }
 
 
-def render_dot(graph: nx.DiGraph) -> str:
+def render_dot(graphs: Sequence[tuple[str | None, nx.DiGraph]]) -> str:
     """Variables as ellipses (red when read but never written, orange when written but never read),
-    sources as boxes coloured by category; writes and reads as arrows."""
-    ids = {n: f"n{i}" for i, n in enumerate(sorted(graph.nodes))}
+    sources as boxes coloured by category; writes and reads as arrows. Several vehicles: one
+    cluster each (each vehicle is its own MOOS community)."""
     out = [
         "digraph xref {",
         "  graph [rankdir=LR, fontname=Helvetica];",
         "  node [fontname=Helvetica, fontsize=10];",
     ]
+    if len(graphs) == 1:
+        out += _dot_body(graphs[0][1], "n", "  ", "")
+    else:
+        for index, (vehicle, graph) in enumerate(graphs):
+            out.append(f"  subgraph cluster_{index} {{")
+            out.append(f"    label={_quote(f'vehicle {vehicle}')};")
+            out += _dot_body(graph, f"v{index}n", "    ", f"{vehicle}/")
+            out.append("  }")
+    out.append("}")
+    return "\n".join(out) + "\n"
+
+
+def _dot_body(graph: nx.DiGraph, prefix: str, indent: str, id_prefix: str) -> list[str]:
+    """Node and edge lines; `prefix` keeps node names apart, `id_prefix` the SVG element ids."""
+    ids = {n: f"{prefix}{i}" for i, n in enumerate(sorted(graph.nodes))}
+    out = []
     for node in sorted(graph.nodes):
         attrs = graph.nodes[node]
         label = _quote(attrs["name"])
@@ -165,20 +202,19 @@ def render_dot(graph: nx.DiGraph) -> str:
             elif attrs["written_never_read"]:
                 klass, color = "var written-never-read", "#d07000"
             out.append(
-                f"  {ids[node]} [shape=ellipse, label={label}, color=\"{color}\", fontcolor=\"{color}\", "
-                f"class=\"{klass}\", id=\"{html.escape(node, quote=True)}\"];"
+                f"{indent}{ids[node]} [shape=ellipse, label={label}, color=\"{color}\", fontcolor=\"{color}\", "
+                f"class=\"{klass}\", id=\"{html.escape(id_prefix + node, quote=True)}\"];"
             )
         else:
             fill = _CATEGORY_COLOR.get(attrs["category"], "white")
             out.append(
-                f"  {ids[node]} [shape=box, style=\"rounded,filled\", fillcolor=\"{fill}\", label={label}, "
+                f"{indent}{ids[node]} [shape=box, style=\"rounded,filled\", fillcolor=\"{fill}\", label={label}, "
                 f"class=\"source {attrs['category']}\"];"
             )
     for a, b, data in sorted(graph.edges(data=True)):
         style = "solid" if data["kind"] == "write" else "dashed"
-        out.append(f"  {ids[a]} -> {ids[b]} [style={style}, class=\"{data['kind']}\"];")
-    out.append("}")
-    return "\n".join(out) + "\n"
+        out.append(f"{indent}{ids[a]} -> {ids[b]} [style={style}, class=\"{data['kind']}\"];")
+    return out
 
 
 def _quote(text: str) -> str:

@@ -72,10 +72,14 @@ def run(argv: list[str]) -> int:
         config = CheckConfig()
     if args.z3_timeout_ms is not None:
         config = config.model_copy(update={"z3_timeout_ms": args.z3_timeout_ms})
-    if args.vehicle and args.vehicle not in config.vehicles:
-        known = ", ".join(config.vehicles) or "none configured"
-        print(f"ivpc check: unknown vehicle '{args.vehicle}' (vehicles: {known})", file=sys.stderr)
-        return EXIT_USAGE
+    if args.vehicle:
+        from ivpc.checker.engine import vehicle_names
+
+        names = sorted({n for p in args.paths for n in vehicle_names(p, config)})
+        if args.vehicle not in names:
+            known = ", ".join(names) or "none configured"
+            print(f"ivpc check: unknown vehicle '{args.vehicle}' (vehicles: {known})", file=sys.stderr)
+            return EXIT_USAGE
     options = CheckOptions(
         defines=dict(args.define),
         vehicle=args.vehicle,

@@ -12,7 +12,6 @@ import argparse
 import os
 import sys
 from dataclasses import dataclass
-from pathlib import Path
 from typing import TYPE_CHECKING
 
 from ivpc.cli import EXIT_INPUT_ERRORS, EXIT_OK, EXIT_USAGE
@@ -20,7 +19,6 @@ from ivpc.commands._options import add_define_option, parse_args, write_output
 
 if TYPE_CHECKING:
     from ivpc.checker.config import CheckConfig
-    from ivpc.checker.engine import CheckOptions
     from ivpc.checker.semantic import ModeAnalysis
     from ivpc.checker.z3_encoding import SolverConfig
     from ivpc.codegen.modes import ModeFacts, ModeModel, NodeReason
@@ -82,7 +80,9 @@ def run(argv: list[str]) -> int:
     if args.format == "png" and not args.output:
         print("ivpc modes: --format png needs -o FILE.png (PNG is binary)", file=sys.stderr)
         return EXIT_USAGE
-    config = _config(args)
+    from ivpc.commands._missions import resolve_config
+
+    config = resolve_config(args, "ivpc modes")
     if config is None:
         return EXIT_USAGE
     targets, diagnostics = load_targets(args.path, dict(args.define), args.vehicle, tuple(args.include), config)
@@ -107,24 +107,6 @@ def run(argv: list[str]) -> int:
     return _emit(models, args)
 
 
-def _config(args: argparse.Namespace) -> CheckConfig | None:
-    from ivpc.checker.config import CheckConfig, find_config, load_config_file
-
-    if args.config:
-        config, _ = load_config_file(Path(args.config))
-        if config is None:
-            print(f"ivpc modes: {args.config} has no [tool.ivpc] table", file=sys.stderr)
-            return None
-    else:
-        config, _ = find_config(args.path)
-    config = config or CheckConfig()
-    if args.vehicle and not args.path.endswith(".toml") and args.vehicle not in config.vehicles:
-        known = ", ".join(config.vehicles) or "none configured"
-        print(f"ivpc modes: unknown vehicle '{args.vehicle}' (vehicles: {known})", file=sys.stderr)
-        return None
-    return config
-
-
 def load_targets(
     path: str,
     defines: dict[str, str],
@@ -133,54 +115,10 @@ def load_targets(
     config: CheckConfig,
 ) -> tuple[list[Target], list[Diagnostic]]:
     """The behavior files to render, one per vehicle (or one), and every load diagnostic."""
-    from dataclasses import replace
+    from ivpc.commands._missions import load_missions
 
-    from ivpc.checker.engine import CheckOptions, define_sets, is_fleet_file
-
-    options = CheckOptions(defines=defines, vehicle=vehicle, include_paths=include_paths, config=config)
-    targets: list[Target] = []
-    diagnostics: list[Diagnostic] = []
-    if is_fleet_file(path):
-        from ivpc.fleet.checks import fleet_check_runs
-
-        runs, fleet_diags = fleet_check_runs(path)
-        diagnostics += fleet_diags
-        for run in runs:
-            if vehicle is not None and run.community != vehicle:
-                continue
-            run_options = replace(options, include_paths=include_paths + run.include_paths)
-            found, diags = _load_one(run.template, run.macros, run_options, False, run.community or None)
-            # The vehicle's .moos run and its .bhv run name the same behavior file: render it once.
-            seen = {(t.vehicle, os.path.abspath(t.bhv.path)) for t in targets}
-            targets += [t for t in found if (t.vehicle, os.path.abspath(t.bhv.path)) not in seen]
-            diagnostics += diags
-        return targets, diagnostics
-    for name, define_set, unknown in define_sets(options):
-        found, diags = _load_one(path, define_set, options, unknown, name)
-        targets += found
-        diagnostics += [d for d in diags if d not in diagnostics]
-    return targets, diagnostics
-
-
-def _load_one(
-    path: str, defines: dict[str, str], options: CheckOptions, unknown: bool, vehicle: str | None
-) -> tuple[list[Target], list[Diagnostic]]:
-    from ivpc.checker.engine import load_cached, resolve_behavior_file
-    from ivpc.ir.models import BehaviorFile, MoosFile
-    ir, diags = load_cached(path, defines, options, unknown)
-    if isinstance(ir, BehaviorFile):
-        return [Target(vehicle, ir)], diags
-    targets: list[Target] = []
-    if isinstance(ir, MoosFile):
-        for name in ir.behavior_files:
-            bhv_path = resolve_behavior_file(path, name)
-            if not os.path.isfile(bhv_path):
-                continue
-            bhv, bdiags = load_cached(bhv_path, defines, options, unknown)
-            diags += bdiags
-            if isinstance(bhv, BehaviorFile):
-                targets.append(Target(vehicle, bhv))
-    return targets, diags
+    missions, diagnostics = load_missions(path, defines, vehicle, include_paths, config)
+    return [Target(m.vehicle, bhv) for m in missions for bhv in m.bhvs], diagnostics
 
 
 # ---------------------------------------------------------------------------------------------
@@ -190,10 +128,10 @@ def _load_one(
 
 def analyse(bhv: BehaviorFile, solver: SolverConfig | None = None, *, matrix: bool = False) -> ModeFacts:
     """Run the checker's mode analysis on one file and return what the renderers need."""
-    from ivpc.checker.semantic import ModeAnalysis, behavior_witness, mode_findings
+    from ivpc.checker.semantic import analysis_for, behavior_witness, mode_findings
     from ivpc.codegen.modes import ModeFacts
 
-    analysis = ModeAnalysis(list(bhv.modes), solver)
+    analysis = analysis_for(bhv, solver)
     findings = mode_findings(bhv, analysis) if bhv.modes else []
     witnesses = tuple(
         (behavior_witness(analysis, b) if any(c.root is not None for c in b.conditions) else {})

@@ -3,6 +3,8 @@ from __future__ import annotations
 import shutil
 from pathlib import Path
 
+import pytest
+
 from ivpc.checker.engine import CheckOptions, check_paths
 
 BERTA = Path(__file__).resolve().parents[2] / "missions" / "berta"
@@ -42,3 +44,18 @@ def test_broken_fleet_and_template_are_reported_per_vehicle(tmp_path: Path) -> N
     assert unwritten[0].span is not None and unwritten[0].span.line == at + 2
     assert Path(unwritten[0].span.file).name == "meta_vehicle.bhv"
     assert "F012" in codes, codes
+
+
+def test_vehicle_option_checks_only_that_community(tmp_path: Path) -> None:
+    berta = _copy(tmp_path)
+    result = check_paths([str(berta / "fleet.toml")], CheckOptions(vehicle="shoreside"))
+    names = {Path(f).name for f in result.files}
+    assert "meta_shoreside.moos" in names
+    assert "meta_vehicle.moos" not in names and "meta_vehicle.bhv" not in names
+
+
+def test_unknown_fleet_vehicle_is_a_usage_error(capsys: pytest.CaptureFixture[str]) -> None:
+    from ivpc.commands import check as check_command
+
+    assert check_command.run([str(BERTA / "fleet.toml"), "--vehicle", "nobody"]) == 2
+    assert "unknown vehicle 'nobody' (vehicles: gilda, henry, shoreside)" in capsys.readouterr().err

@@ -98,3 +98,50 @@ def test_dot_and_tree_formats(capsys: pytest.CaptureFixture[str]) -> None:
     assert graph_command.run([BRAVO]) == 0
     tree = capsys.readouterr().out
     assert "DEPLOY\n" in tree and "  read by: set MODE = ACTIVE" in tree
+
+
+BERTA_FLEET = str(ROOT / "missions" / "berta" / "fleet.toml")
+
+
+def test_fleet_file_gives_one_graph_per_community(capsys: pytest.CaptureFixture[str]) -> None:
+    assert graph_command.run([BERTA_FLEET, "--format", "json"]) == 0
+    doc = json.loads(capsys.readouterr().out)
+    by_vehicle = {v["vehicle"]: {var["name"] for var in v["variables"]} for v in doc["vehicles"]}
+    assert set(by_vehicle) == {"henry", "gilda", "shoreside"}
+    assert "DEPLOY" in by_vehicle["henry"] and "DEPLOY" in by_vehicle["gilda"]
+    assert "DEPLOY_ALL" in by_vehicle["shoreside"]  # the viewer's button, shared to the vehicles
+    assert graph_command.run([BERTA_FLEET, "--var", "DEPLOY"]) == 0
+    tree = capsys.readouterr().out
+    assert "== vehicle henry ==" in tree and "== vehicle gilda ==" in tree
+    assert "== vehicle shoreside ==" not in tree  # no DEPLOY in the shoreside community
+
+
+def test_fleet_vehicle_option_keeps_one_community(capsys: pytest.CaptureFixture[str]) -> None:
+    assert graph_command.run([BERTA_FLEET, "--vehicle", "gilda", "--format", "json"]) == 0
+    doc = json.loads(capsys.readouterr().out)
+    assert "vehicles" not in doc and any(v["name"] == "DEPLOY" for v in doc["variables"])
+    assert graph_command.run([BERTA_FLEET, "--vehicle", "nobody"]) == 2
+    assert "unknown vehicle 'nobody' (vehicles: henry, gilda, shoreside)" in capsys.readouterr().err
+
+
+def test_template_is_expanded_per_configured_vehicle(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    (tmp_path / "ivpc.toml").write_text(
+        '[vehicles.alder]\nSTART = "ALDER_GO"\n[vehicles.birch]\nSTART = "BIRCH_GO"\n'
+    )
+    (tmp_path / "meta.bhv").write_text(textwrap.dedent("""\
+        initialize $(START) = false
+        Behavior = BHV_ConstantSpeed
+        {
+          name = go
+          condition = $(START) = true
+          speed = 1
+        }
+        """))
+    assert graph_command.run([str(tmp_path / "meta.bhv"), "--format", "json"]) == 0
+    doc = json.loads(capsys.readouterr().out)
+    names = {v["vehicle"]: {var["name"] for var in v["variables"]} for v in doc["vehicles"]}
+    assert "ALDER_GO" in names["alder"] and "ALDER_GO" not in names["birch"]
+    assert "BIRCH_GO" in names["birch"]
+    dot_exit = graph_command.run([str(tmp_path / "meta.bhv"), "--format", "dot"])
+    dot = capsys.readouterr().out
+    assert dot_exit == 0 and "subgraph cluster_0" in dot and 'label="vehicle birch"' in dot
