@@ -112,15 +112,16 @@ class MoosDB:
     def publish(self, message: Message) -> bool:
         """Write a message; False when the DB refuses it (its type differs from the first write)."""
         var = message.var
+        value = message.value
         record = self.records.get(var)
-        is_double = isinstance(message.value, float)
+        is_double = isinstance(value, float)
         if record is None:
-            self.records[var] = VarRecord(is_double, message.value, message.source, message.time, message.community)
+            self.records[var] = VarRecord(is_double, value, message.source, message.time, message.community)
         else:
             if record.is_double != is_double:
                 self.refused.append(message)
                 return False
-            record.value = message.value
+            record.value = value
             record.source = message.source
             record.time = message.time
             record.community = message.community
@@ -129,14 +130,19 @@ class MoosDB:
             observer(message)
         targets = self._targets.get(var)
         if targets is None:
-            # Subscribers first, then wildcard clients that did not also subscribe by name.
-            subscribers = self._subscribers.get(var, [])
-            targets = (*subscribers, *(c for c in self._wildcard if c not in subscribers))
-            self._targets[var] = targets
-        queues = self._queues
-        for client in targets:
-            queues[client].append(message)
+            targets = self._delivery_targets(var)
+        if targets:
+            queues = self._queues
+            for client in targets:
+                queues[client].append(message)
         return True
+
+    def _delivery_targets(self, var: str) -> tuple[str, ...]:
+        # Subscribers first, then wildcard clients that did not also subscribe by name.
+        subscribers = self._subscribers.get(var, [])
+        targets = (*subscribers, *(c for c in self._wildcard if c not in subscribers))
+        self._targets[var] = targets
+        return targets
 
     def fetch(self, client: str) -> list[Message]:
         """Take the client's queued mail, oldest first."""
@@ -191,8 +197,11 @@ class MoosApp:
                 raise TypeError("MOOS values are strings or doubles; post 'true'/'false' for a flag")
             if isinstance(value, int):
                 value = float(value)
-        db = self.db
-        return db.publish(Message(var, value, self.name, self.now(), db.community, source_aux))
+        # `db` and `now()` inlined: every post of every app comes through here.
+        db = self._db
+        if db is None:
+            raise RuntimeError(f"app {self.name} is not connected to a MOOSDB")
+        return db.publish(Message(var, value, self.name, self._clock(), db.community, source_aux))
 
     def register(self, var: str) -> None:
         self.db.register(self.name, var)

@@ -506,10 +506,14 @@ class Runner:
         outbox = self._outbox
         is_comms_hub = self.plan.node_comms is not None and self.plan.node_comms.community == own
         node_reports = self._node_reports
+        # Most messages are only recorded: one set lookup tells the few that need more.
+        noteworthy = frozenset(routes) | _WATCHED | ({"NODE_REPORT"} if is_comms_hub else set())
 
         def observe(message: Message) -> None:
             messages.append(message)
             var = message.var
+            if var not in noteworthy:
+                return
             local = message.community == own
             if local and var in routes:
                 for route in routes[var]:
