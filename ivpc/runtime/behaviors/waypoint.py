@@ -82,6 +82,8 @@ class Waypoint(ParamTableMixin):
         self.post_suffix = ""
         self.start_position: Point | None = None
         self.configured_points: list[Point] = []
+        self._seglist_key: tuple[tuple[Point, ...], str] | None = None
+        self._seglist = ""
         self.accept("points", parsed_setter("points", parse_points, self.set_points), "polygon")
         self.accept("point", parsed_setter("point", parse_single_point, self.set_points))
         self.accept("order", enum_setter("order", ("normal", "reverse", "toggle"), self._set_order))
@@ -294,5 +296,13 @@ class Waypoint(ParamTableMixin):
                   f"{prefix}behavior-name={self.name},index={engine.index},hits={engine.capture_hits}/{engine.hits},"
                   f"cycles={engine.cycles},dist={fmt(distance, 0)},eta={fmt(eta, 0)}")
         self.post(self.suffixed(self.index_var, self.post_suffix), float(engine.index))
-        seglist = ":".join(f"{fmt(px)},{fmt(py)}" for px, py in engine.points)
-        self.post("VIEW_SEGLIST", f"{seglist}:label,{self.name}")
+        self.post("VIEW_SEGLIST", self._seglist_spec())
+
+    def _seglist_spec(self) -> str:
+        """VIEW_SEGLIST of the points: posted every iteration, changed only when the points (or
+        their order) do, so the formatted text is kept until then."""
+        key = (tuple(self.engine.points), self.name)
+        if key != self._seglist_key:
+            seglist = ":".join(f"{fmt(px)},{fmt(py)}" for px, py in key[0])
+            self._seglist_key, self._seglist = key, f"{seglist}:label,{self.name}"
+        return self._seglist
