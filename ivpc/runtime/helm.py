@@ -398,7 +398,9 @@ class Helm(MoosApp):
         self._template_spawns: dict[str, int] = {}
         self._helm_names = frozenset(self.domain.names)
         self._sub_domains: dict[frozenset[str], IvPDomain] = {}
-        self._permutations: dict[tuple[IvPDomain, IvPDomain], list[int] | None] = {}
+        # Columns of lo/hi and of coef (the intercept last) per (function domain, problem domain).
+        self._permutations: dict[tuple[IvPDomain, IvPDomain], tuple[list[int], list[int]] | None] = {}
+        self._solver_workspace = bytearray()
 
     # --- construction -------------------------------------------------------------------------
 
@@ -1171,7 +1173,7 @@ class Helm(MoosApp):
             aligned.append(expanded)
         index = self._decision_index
         seed = [index[v.name] for v in sub.vars] if all(v.name in index for v in sub.vars) else None
-        result = Solver(sub, aligned).solve(seed)
+        result = Solver(sub, aligned, workspace=self._solver_workspace).solve(seed)
         decision: dict[str, float] = {}
         for k, var in enumerate(sub.vars):
             if result.found:
@@ -1193,15 +1195,14 @@ class Helm(MoosApp):
             order = self._permutations.get(key)
             if order is None and key not in self._permutations:
                 same = sorted(f.domain.vars, key=lambda v: v.name) == sorted(sub.vars, key=lambda v: v.name)
-                order = [f.domain.index(v.name) for v in sub.vars] if same else None
+                columns = [f.domain.index(v.name) for v in sub.vars]
+                order = (columns, [*columns, len(columns)]) if same else None
                 self._permutations[key] = order
             if order is not None:
-                coef = np.empty_like(f.coef)
-                coef[:, :-1] = f.coef[:, order]
-                coef[:, -1] = f.coef[:, -1]
-                grid = None if f.grid is None else tuple(f.grid[k] for k in order)
-                return IvPFunction(domain=sub, lo=f.lo[:, order], hi=f.hi[:, order], coef=coef, degree=f.degree,
-                                   pwt=f.pwt, context=f.context, grid=grid, extra=dict(f.extra))
+                columns, coef_columns = order
+                grid = None if f.grid is None else tuple(f.grid[k] for k in columns)
+                return IvPFunction(domain=sub, lo=f.lo[:, columns], hi=f.hi[:, columns], coef=f.coef[:, coef_columns],
+                                   degree=f.degree, pwt=f.pwt, context=f.context, grid=grid, extra=dict(f.extra))
         return expand_to_domain(f, sub)
 
     # --- publications ------------------------------------------------------------------------------

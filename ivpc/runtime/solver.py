@@ -108,8 +108,12 @@ class Solver:
     """
 
     def __init__(
-        self, domain: IvPDomain, functions: Sequence[IvPFunction], *, add_of: bool = True, align: bool = False
+        self, domain: IvPDomain, functions: Sequence[IvPFunction], *, add_of: bool = True, align: bool = False,
+        workspace: bytearray | None = None,
     ) -> None:
+        """`workspace`: a buffer to solve in, grown in place when too small; a caller that solves
+        a new problem every step (the helm) passes the same one each time, so nothing is
+        allocated per solve."""
         prepared = [prepare_function(f) for f in functions] if add_of else list(functions)
         if align:
             prepared = [None if f is None else align_function(f, domain) for f in prepared]
@@ -137,7 +141,7 @@ class Solver:
             self._lo = np.zeros((0, dim), dtype=np.int32)
             self._hi = np.zeros((0, dim), dtype=np.int32)
             self._coef = np.zeros((0, dim + 1), dtype=np.float64)
-        self._workspace = bytearray()
+        self._workspace = bytearray() if workspace is None else workspace
         self._needed: dict[tuple[int, tuple[int, ...] | None], int] = {}  # bytes per (method, widths)
 
     @staticmethod
@@ -171,8 +175,9 @@ class Solver:
             needed = self._needed[key] = _solver.workspace_size(
                 self._points, self._counts, self._weights, self._lo, self._hi, self._coef, code, widths
             )
-        if len(self._workspace) < needed:
-            self._workspace = bytearray(needed)
+        missing = needed - len(self._workspace)
+        if missing > 0:
+            self._workspace.extend(bytes(missing))
         found, index, value, used, nodes, leaves, cells, searched, times = _solver.solve(
             self._points, self._counts, self._weights, self._lo, self._hi, self._coef, seed_arr, code, widths,
             self._workspace, reps,
