@@ -241,6 +241,8 @@ def parse_range(text: str) -> tuple[float, float] | None:
 
 def split_outside_quotes(text: str, sep: str = ",") -> list[str]:
     """Split at `sep` except inside double quotes (MOOS strings quote values with commas)."""
+    if len(sep) == 1 and '"' not in text:
+        return text.split(sep)  # nothing quoted (the usual case): the same parts, without the walk
     parts: list[str] = []
     current: list[str] = []
     quoted = False
