@@ -76,15 +76,15 @@ CONSTRUCT_NOT_TRANSLATED = Code(
     "launch script construct not translated",
     doc="""\
 ## What it detects
-A `while`/`until` loop, a `case` statement, a subshell, or a `[[ ... =~ ... ]]` test outside the
-argument-parsing loop: ivpc does not evaluate these.
+A `while`/`until` loop, a subshell, a `case` statement ivpc cannot read, or a `[[ ... =~ ... ]]`
+test: ivpc does not evaluate these (a `case` statement is evaluated).
 
 ## Why it matters
 Assignments or nsplug commands inside it are not in the translation.
 
 ## Example
 ```sh
-case $VROLE in chaser) SPD=2;; esac
+while read -r NAME; do VNAMES="$VNAMES $NAME"; done < vehicles.txt
 ```
 
 ## Fix
@@ -381,6 +381,13 @@ class For:
 
 
 @dataclass
+class Case:
+    subject: Token
+    arms: list[tuple[list[Token], list[Node]]]  # (patterns, body)
+    line: int
+
+
+@dataclass
 class FunctionDef:
     name: str
     body: list[Node]
@@ -394,7 +401,7 @@ class Unsupported:
     body: list[Node] = field(default_factory=list)
 
 
-Node = Simple | AndOr | If | For | FunctionDef | Unsupported
+Node = Simple | AndOr | If | For | Case | FunctionDef | Unsupported
 
 _SEPARATORS = (";", "\n", "&")
 _RESERVED = ("then", "do", "done", "fi", "else", "elif", "esac", "}", "in")
@@ -435,7 +442,7 @@ class _Parser:
                 return nodes
             if token.kind == "word" and token.text in stops:
                 return nodes
-            if token.kind == "op" and token.text == ")" and ")" in stops:
+            if token.kind == "op" and token.text in (")", ";;") and token.text in stops:
                 return nodes
             node = self.parse_and_or()
             if node is not None:
@@ -559,17 +566,42 @@ class _Parser:
         return For(name=name, items=items, arith=None, body=body, line=start.line)
 
     def parse_case(self) -> Node:
+        """`case WORD in [(]PATTERN[|PATTERN]...) LIST ;; ... esac`."""
         start = self.next()
-        depth = 1
-        while (t := self.peek()) is not None:
-            self.i += 1
-            if t.kind == "word" and t.text == "case":
-                depth += 1
-            elif t.kind == "word" and t.text == "esac":
-                depth -= 1
-                if depth == 0:
+        subject = self.peek()
+        if subject is None or subject.kind != "word":
+            return Unsupported("a case statement", start.line)
+        self.i += 1
+        self.expect_word("in")
+        arms: list[tuple[list[Token], list[Node]]] = []
+        while True:
+            self.skip_separators()
+            token = self.peek()
+            if token is None:
+                break
+            if token.kind == "word" and token.text == "esac":
+                self.i += 1
+                break
+            if token.kind == "op" and token.text == "(":
+                self.i += 1
+            patterns: list[Token] = []
+            closed = False
+            while (t := self.peek()) is not None:
+                self.i += 1
+                if t.kind == "word":
+                    patterns.append(t)
+                elif t.text == ")":
+                    closed = True
                     break
-        return Unsupported("a case statement", start.line)
+                elif t.text != "|":
+                    break
+            if not closed or not patterns:
+                return Unsupported("a case statement", start.line)
+            body = self.parse_list(("esac", ";;"))
+            if (t := self.peek()) is not None and t.kind == "op" and t.text == ";;":
+                self.i += 1
+            arms.append((patterns, body))
+        return Case(subject=subject, arms=arms, line=start.line)
 
     def parse_function(self) -> Node:
         start = self.next()
@@ -614,6 +646,12 @@ Value = str | Unknown
 class _Piece:
     text: str
     quoted: bool  # inside quotes (no field splitting)
+    # The text as a glob pattern (a `case` arm): quoted or escaped characters match literally.
+    pattern: str | None = None
+
+
+def _literal_glob(text: str) -> str:
+    return re.sub(r"([*?\[])", r"[\1]", text)
 
 
 @dataclass
@@ -727,6 +765,8 @@ class Interpreter:
         if isinstance(node, For):
             self.run_for(node)
             return 0
+        if isinstance(node, Case):
+            return self.run_case(node)
         if isinstance(node, FunctionDef):
             self.functions[node.name] = node.body
             return 0
@@ -738,6 +778,34 @@ class Interpreter:
                 "check the generated fleet file and pin values with --set NAME=VALUE",
             )
         return None
+
+    def run_case(self, node: Case) -> int | None:
+        """The first arm with a pattern that matches the word runs (bash's glob matching; quoted
+        parts of a pattern match literally). A word or pattern that cannot be evaluated stops
+        the statement, reported when an arm would have changed the translation."""
+        subject = self.expand_word(node.subject)
+        for patterns, body in node.arms:
+            for token in patterns:
+                pattern = self.case_pattern(token)
+                if isinstance(subject, Unknown) or isinstance(pattern, Unknown):
+                    if any(_has_effects(n) for _, arm in node.arms for n in arm):
+                        self.report(
+                            CONDITION_NOT_DECIDED,
+                            node.line if isinstance(subject, Unknown) else token.line,
+                            "cannot decide which branch of this case statement runs; none is translated",
+                            "pin the values the case word and patterns read with --set NAME=VALUE",
+                        )
+                    return None
+                if fnmatch.fnmatchcase(subject, pattern):
+                    self.run_nodes(body)
+                    return 0
+        return 0
+
+    def case_pattern(self, token: Token) -> str | Unknown:
+        pieces = self.expand_pieces(token.text, token.line)
+        if isinstance(pieces, Unknown):
+            return pieces
+        return "".join(p.text if p.pattern is None else p.pattern for p in pieces)
 
     def run_condition(self, condition: list[Node]) -> int | None:
         status: int | None = 0
@@ -1082,23 +1150,26 @@ class Interpreter:
         i = 0
         n = len(raw)
         literal = ""
+        literal_pattern = ""
 
         def flush(quoted: bool = False) -> None:
-            nonlocal literal
+            nonlocal literal, literal_pattern
             if literal:
-                pieces.append(_Piece(literal, True))
-                literal = ""
+                pieces.append(_Piece(literal, True, literal_pattern))
+                literal = literal_pattern = ""
 
         while i < n:
             c = raw[i]
             if c == "\\" and i + 1 < n:
                 literal += raw[i + 1]
+                literal_pattern += _literal_glob(raw[i + 1])
                 i += 2
                 continue
             if c == "'":
                 j = raw.find("'", i + 1)
                 j = n if j < 0 else j
                 literal += raw[i + 1 : j]
+                literal_pattern += _literal_glob(raw[i + 1 : j])
                 i = j + 1
                 continue
             if c == '"':
@@ -1108,7 +1179,7 @@ class Interpreter:
                 expanded = self.expand_double(inner, line)
                 if isinstance(expanded, Unknown):
                     return expanded
-                pieces.append(_Piece(expanded, True))
+                pieces.append(_Piece(expanded, True, _literal_glob(expanded)))
                 i = j
                 continue
             if c == "$" or c == "`":
@@ -1121,6 +1192,7 @@ class Interpreter:
             if c == "~" and i == 0:
                 return Unknown("a ~ home folder")
             literal += c
+            literal_pattern += c
             i += 1
         flush()
         return pieces
@@ -1359,6 +1431,8 @@ def _has_effects(node: Node) -> bool:
         )
     if isinstance(node, (For, FunctionDef)):
         return any(_has_effects(n) for n in node.body)
+    if isinstance(node, Case):
+        return any(_has_effects(n) for _, body in node.arms for n in body)
     return any(_has_effects(n) for n in node.body)
 
 

@@ -155,7 +155,7 @@ def test_what_cannot_be_translated_is_reported_line_by_line(tmp_path: Path) -> N
     script = tmp_path / "launch.sh"
     script.write_text(
         "N=$(ls tmp | wc -l)\n"  # 1: F031
-        "case $1 in x) Y=1;; esac\n"  # 2: F032
+        "while true; do Y=1; done\n"  # 2: F032
         "if ping -c1 host; then Z=1; fi\n"  # 3: F033 (and ping itself: F034)
         "gen_obstacles > obs.txt\n"  # 4: F034
         "nsplug meta_vehicle.moos targ_a.moos -f VNAME=a NUM=$N\n"  # 5: F038
@@ -233,3 +233,30 @@ def test_fleet_file_written_elsewhere_still_builds_in_the_mission_folder(tmp_pat
     assert targ([str(elsewhere)]) == 0
     for name, data in expected.items():
         assert (mission / name).read_bytes() == data, name
+
+
+def test_case_statements_are_evaluated(tmp_path: Path) -> None:
+    script = _mission(
+        tmp_path,
+        "VROLE=chaser\n"
+        "case $VROLE in\n"
+        "  evader) SPD=1 ;;\n"
+        "  chase*|hunter) SPD=2 ;;\n"
+        "  *) SPD=3 ;;\n"
+        "esac\n"
+        "for ARGI; do\n"
+        "  case $ARGI in --help|-h) exit 0 ;; esac\n"
+        "done\n"
+        "nsplug meta_vehicle.bhv targ_a.bhv -f VNAME=a START_POS=$SPD\n",
+    )
+    translation = translate(str(script))
+    assert not [d for d in translation.diagnostics if d.code in ("F032", "F033")]
+    assert tomllib.loads(translation.toml)["vehicles"][0]["macros"]["START_POS"] == "2"
+
+
+def test_undecidable_case_statement_is_reported(tmp_path: Path) -> None:
+    script = _mission(
+        tmp_path,
+        "case $(hostname) in\n  boat*) SPD=2 ;;\nesac\nnsplug meta_vehicle.bhv targ_a.bhv -f VNAME=a START_POS=1\n",
+    )
+    assert ("F033", 1) in {(d.code, d.span.line) for d in translate(str(script)).diagnostics if d.span}

@@ -98,3 +98,26 @@ def test_reader_expands_words_as_bash_does(tmp_path: Path, text: str) -> None:
     calls = run_script(str(path)).calls
     ours = [word for call in calls for word in (*call.words, "<end>")]
     assert ours == _bash_args(text, tmp_path), text
+
+
+CASE_WORDS = st.sampled_from(["abe", "ben", "a*", '""', "$A", '"$A"', '"x y"', "'a*'"])
+CASE_PATTERNS = st.sampled_from(["abe", "a*", '"a*"', "'a*'", "a\\*", "*", "?en", "[ab]*", "$A", '"$A"', "ben|abe", "x*"])
+
+
+@st.composite
+def case_script(draw: st.DrawFn) -> str:
+    lines = [f"A={draw(st.sampled_from(['abe', 'a*', 'ben', '']))}", f"case {draw(CASE_WORDS)} in"]
+    for k, pattern in enumerate(draw(st.lists(CASE_PATTERNS, min_size=1, max_size=4))):
+        lines.append(f"  {pattern}) V=arm{k} ;;")
+    lines += ["esac", "nsplug in.moos out.moos -f V=${V:-none}"]
+    return "\n".join(lines) + "\n"
+
+
+@settings(max_examples=150, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+@given(text=case_script())
+def test_case_statement_picks_the_arm_bash_picks(tmp_path: Path, text: str) -> None:
+    path = tmp_path / "launch.sh"
+    path.write_text(text)
+    calls = run_script(str(path)).calls
+    ours = [word for call in calls for word in (*call.words, "<end>")]
+    assert ours == _bash_args(text, tmp_path), text
