@@ -93,6 +93,10 @@ def _bash_args(text: str, folder: Path) -> list[str]:
 @settings(max_examples=150, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
 @given(text=script())
 def test_reader_expands_words_as_bash_does(tmp_path: Path, text: str) -> None:
+    _assert_nsplug_args_as_bash(tmp_path, text)
+
+
+def _assert_nsplug_args_as_bash(tmp_path: Path, text: str) -> None:
     path = tmp_path / "launch.sh"
     path.write_text(text)
     calls = run_script(str(path)).calls
@@ -116,8 +120,4 @@ def case_script(draw: st.DrawFn) -> str:
 @settings(max_examples=150, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
 @given(text=case_script())
 def test_case_statement_picks_the_arm_bash_picks(tmp_path: Path, text: str) -> None:
-    path = tmp_path / "launch.sh"
-    path.write_text(text)
-    calls = run_script(str(path)).calls
-    ours = [word for call in calls for word in (*call.words, "<end>")]
-    assert ours == _bash_args(text, tmp_path), text
+    _assert_nsplug_args_as_bash(tmp_path, text)
