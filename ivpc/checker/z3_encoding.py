@@ -60,8 +60,9 @@ is the value after the iteration; it is stale (the previous value) when no entry
 
 Solving: `make_solver` builds a solver with a fixed random seed and a per-query time limit; each
 encoder keeps one such solver incrementally (`Encoder.solver`: side constraints asserted once,
-each query in its own push/pop scope); `check` is the one place a solver is run. `unknown` is a result (`Verdict.UNKNOWN`, with Z3's
-reason) that the caller turns into an info diagnostic, never an exception. Models become witness
+each query in its own push/pop scope); `check` is the one place a solver is run. `unknown` is a
+result (`Verdict.UNKNOWN`, with Z3's reason) that the caller turns into an info diagnostic, never
+an exception. Models become witness
 assignments (`dict[str, str | float | None]`), minimised with the evaluator to the variables that
 matter.
 """
@@ -186,7 +187,6 @@ class SymValue:
     # Lazily built views, cached: numeric view, parts.
     _numeric: tuple[Any, Any] | None = None
     _parts: tuple[Any, list[Any]] | None = None
-
 
     @property
     def s(self) -> Any:
