@@ -62,9 +62,9 @@ Solving: `make_solver` builds a solver with a fixed random seed and a per-query 
 encoder keeps one such solver incrementally (`Encoder.solver`: side constraints asserted once,
 each query in its own push/pop scope); `check` is the one place a solver is run. `unknown` is a
 result (`Verdict.UNKNOWN`, with Z3's reason) that the caller turns into an info diagnostic, never
-an exception. Models become witness
-assignments (`dict[str, str | float | None]`), minimised with the evaluator to the variables that
-matter.
+an exception. Models become witness assignments (`dict[str, str | float | None]`), minimised with
+the evaluator to the variables that matter. Numeric strings are costly for Z3 even where no value
+is numeric, so `solve` first asks without their definitions (see there).
 """
 
 from __future__ import annotations
