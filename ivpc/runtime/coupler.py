@@ -35,8 +35,9 @@ def _extremes(lo: npt.NDArray[np.int32], hi: npt.NDArray[np.int32], coef: FloatA
     at_lo = slopes * lo
     at_hi = slopes * hi
     intercept = coef[:, -1]
-    highest: FloatArray = np.where(negative, at_lo, at_hi).sum(axis=1) + intercept
-    lowest: FloatArray = np.where(negative, at_hi, at_lo).sum(axis=1) + intercept
+    # np.add.reduce is what ndarray.sum runs, without the Python wrapper around it.
+    highest: FloatArray = np.add.reduce(np.where(negative, at_lo, at_hi), axis=1) + intercept
+    lowest: FloatArray = np.add.reduce(np.where(negative, at_hi, at_lo), axis=1) + intercept
     return lowest, highest
 
 

@@ -36,6 +36,7 @@ from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
+import numpy.typing as npt
 
 from ivpc.diagnostics import Code, Diagnostic, Severity
 from ivpc.grammar.logic import parse_behavior_condition
@@ -399,7 +400,8 @@ class Helm(MoosApp):
         self._helm_names = frozenset(self.domain.names)
         self._sub_domains: dict[frozenset[str], IvPDomain] = {}
         # Columns of lo/hi and of coef (the intercept last) per (function domain, problem domain).
-        self._permutations: dict[tuple[IvPDomain, IvPDomain], tuple[list[int], list[int]] | None] = {}
+        self._permutations: dict[tuple[IvPDomain, IvPDomain],
+                                 tuple[npt.NDArray[np.intp], npt.NDArray[np.intp], list[int]] | None] = {}
         self._solver_workspace = bytearray()
 
     # --- construction -------------------------------------------------------------------------
@@ -1196,12 +1198,15 @@ class Helm(MoosApp):
             if order is None and key not in self._permutations:
                 same = sorted(f.domain.vars, key=lambda v: v.name) == sorted(sub.vars, key=lambda v: v.name)
                 columns = [f.domain.index(v.name) for v in sub.vars]
-                order = (columns, [*columns, len(columns)]) if same else None
+                # numpy index arrays: indexing with a list would convert it on every call
+                order = (np.array(columns, dtype=np.intp), np.array([*columns, len(columns)], dtype=np.intp),
+                         columns) if same else None
                 self._permutations[key] = order
             if order is not None:
-                columns, coef_columns = order
-                grid = None if f.grid is None else tuple(f.grid[k] for k in columns)
-                return IvPFunction(domain=sub, lo=f.lo[:, columns], hi=f.hi[:, columns], coef=f.coef[:, coef_columns],
+                bound_columns, coef_columns, columns = order
+                grid = None if f.grid is None else tuple([f.grid[k] for k in columns])
+                return IvPFunction(domain=sub, lo=f.lo[:, bound_columns], hi=f.hi[:, bound_columns],
+                                   coef=f.coef[:, coef_columns],
                                    degree=f.degree, pwt=f.pwt, context=f.context, grid=grid, extra=dict(f.extra))
         return expand_to_domain(f, sub)
 

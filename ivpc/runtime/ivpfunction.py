@@ -45,7 +45,12 @@ class IvPDomain:
 
     @property
     def names(self) -> tuple[str, ...]:
-        return tuple(v.name for v in self.vars)
+        # Asked several times per helm iteration (has, index, the solver's checks); kept in the
+        # instance dict on first use (not a field: equality and hashing are untouched).
+        cached = self.__dict__.get("_names")
+        if cached is None:
+            cached = self.__dict__["_names"] = tuple([v.name for v in self.vars])
+        return cached
 
     @property
     def size(self) -> int:

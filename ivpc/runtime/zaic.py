@@ -238,7 +238,7 @@ class _BreakFinder:
         # candidate point i (2 <= i < n): bend at i-1, or step i-1->i differs in sign from i-2->i-1
         candidate = np.abs(steps[1:] - steps[:-1]) > bend
         candidate |= signs[1:] != signs[:-1]
-        self.bends: list[int] = (np.flatnonzero(candidate) + 2).tolist()
+        self.bends: list[int] = (candidate.nonzero()[0] + 2).tolist()  # np.flatnonzero without its wrapper
 
     def __call__(self, start: int) -> int:
         v = self.plain
@@ -409,7 +409,7 @@ def peak_component_values(var: DomainVar, c: PeakComponent, *, wrap: bool, summi
     np.abs(d, out=d)
     if wrap:
         # The way round the other side: summit > x holds for a prefix of the ascending grid.
-        split = int(np.searchsorted(x, summit, side="left"))
+        split = int(x.searchsorted(summit, side="left"))
         around = np.empty_like(d)
         below, above = around[:split], around[split:]
         np.add(from_low[:split], var.high - summit, out=below)
