@@ -400,9 +400,14 @@ class Helm(MoosApp):
         self._helm_names = frozenset(self.domain.names)
         self._sub_domains: dict[frozenset[str], IvPDomain] = {}
         # Columns of lo/hi and of coef (the intercept last) per (function domain, problem domain).
-        self._permutations: dict[tuple[IvPDomain, IvPDomain],
-                                 tuple[npt.NDArray[np.intp], npt.NDArray[np.intp], list[int]] | None] = {}
+        self._permutations: dict[
+            tuple[tuple[str, ...], tuple[str, ...]],
+            tuple[tuple[DomainVar, ...], tuple[DomainVar, ...],
+                  tuple[npt.NDArray[np.intp], npt.NDArray[np.intp], list[int]] | None],
+        ] = {}
         self._solver_workspace = bytearray()
+        # PWT_BHV_<NAME> and STATE_BHV_<NAME> per behavior name (posted every iteration)
+        self._status_vars: dict[str, tuple[str, str]] = {}
 
     # --- construction -------------------------------------------------------------------------
 
@@ -980,10 +985,14 @@ class Helm(MoosApp):
         self._post_status(slot)
 
     def _post_status(self, slot: _Slot) -> None:
-        tag = "BHV_" + slot.name.upper()
+        name = slot.name
+        names = self._status_vars.get(name)
+        if names is None:
+            tag = "BHV_" + name.upper()
+            names = self._status_vars[name] = ("PWT_" + tag, "STATE_" + tag)
         active = slot.state == "active"
-        self._queue_post(slot, "PWT_" + tag, slot.behavior.pwt if active else 0.0, "", False)
-        self._queue_post(slot, "STATE_" + tag, STATE_CODES.get(slot.state, 0.0), "", False)
+        self._queue_post(slot, names[0], slot.behavior.pwt if active else 0.0, "", False)
+        self._queue_post(slot, names[1], STATE_CODES.get(slot.state, 0.0), "", False)
 
     def _run_state(self, slot: _Slot, now: float) -> str:
         """isRunnable: conditions, then duration, then domain and nostarve."""
@@ -1026,7 +1035,7 @@ class Helm(MoosApp):
         self._queue_post(slot, slot.duration_status, shown, "", False)
 
     def _checked_ipf(self, slot: _Slot, ipf: IvPFunction) -> IvPFunction | None:
-        if not bool(np.all(np.isfinite(ipf.coef))):
+        if not np.isfinite(ipf.coef).all():
             self.behavior_error(slot.behavior, "NaN detected in IvP Function")
             return None
         ipf.pwt = slot.behavior.pwt
@@ -1193,20 +1202,24 @@ class Helm(MoosApp):
         if f.domain == sub:
             return f
         if f.domain.size == sub.size and "written_lo" not in f.extra:
-            key = (f.domain, sub)
-            order = self._permutations.get(key)
-            if order is None and key not in self._permutations:
+            # Keyed by the names (hashing the domains' dataclasses costs more than the rest);
+            # the plan is used only if both domains are the ones it was made for.
+            key = (f.domain.names, sub.names)
+            plan = self._permutations.get(key)
+            if plan is None or plan[0] != f.domain.vars or plan[1] != sub.vars:
                 same = sorted(f.domain.vars, key=lambda v: v.name) == sorted(sub.vars, key=lambda v: v.name)
                 columns = [f.domain.index(v.name) for v in sub.vars]
-                # numpy index arrays: indexing with a list would convert it on every call
+                # numpy index arrays: a list would be converted on every call
                 order = (np.array(columns, dtype=np.intp), np.array([*columns, len(columns)], dtype=np.intp),
                          columns) if same else None
-                self._permutations[key] = order
+                plan = self._permutations[key] = (f.domain.vars, sub.vars, order)
+            order = plan[2]
             if order is not None:
                 bound_columns, coef_columns, columns = order
                 grid = None if f.grid is None else tuple([f.grid[k] for k in columns])
-                return IvPFunction(domain=sub, lo=f.lo[:, bound_columns], hi=f.hi[:, bound_columns],
-                                   coef=f.coef[:, coef_columns],
+                # take() gives the same contiguous copies as f.lo[:, columns], a few times faster
+                return IvPFunction(domain=sub, lo=f.lo.take(bound_columns, axis=1),
+                                   hi=f.hi.take(bound_columns, axis=1), coef=f.coef.take(coef_columns, axis=1),
                                    degree=f.degree, pwt=f.pwt, context=f.context, grid=grid, extra=dict(f.extra))
         return expand_to_domain(f, sub)
 

@@ -120,10 +120,11 @@ class Solver:
         self.domain = domain
         self.functions: list[IvPFunction] = [f for f in prepared if f is not None]
         dim = domain.size
+        grid = [v.points for v in domain.vars]
         for f in self.functions:
-            if f.domain.size != dim or tuple(v.points for v in f.domain.vars) != tuple(v.points for v in domain.vars):
+            if f.domain.size != dim or [v.points for v in f.domain.vars] != grid:
                 raise ValueError("every function must be defined over the problem's domain grid")
-        self._points = np.array([v.points for v in domain.vars], dtype=np.int32)
+        self._points = np.array(grid, dtype=np.int32)
         self._counts = np.array([f.pieces for f in self.functions], dtype=np.int32)
         self._weights = np.array([f.pwt for f in self.functions], dtype=np.float64)
         if len(self.functions) == 1:
@@ -182,7 +183,7 @@ class Solver:
             self._points, self._counts, self._weights, self._lo, self._hi, self._coef, seed_arr, code, widths,
             self._workspace, reps,
         )
-        point = tuple(v.value(i) for v, i in zip(self.domain.vars, index, strict=True)) if found else ()
+        point = tuple([v.value(i) for v, i in zip(self.domain.vars, index, strict=True)]) if found else ()
         return SolveResult(
             found=bool(found),
             index=tuple(index) if found else (),
