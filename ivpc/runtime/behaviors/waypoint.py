@@ -84,6 +84,8 @@ class Waypoint(ParamTableMixin):
         self.configured_points: list[Point] = []
         self._seglist_key: tuple[tuple[Point, ...], str] | None = None
         self._seglist = ""
+        self._target_key: tuple[Point, str] | None = None
+        self._target_text = ""
         self.accept("points", parsed_setter("points", parse_points, self.set_points), "polygon")
         self.accept("point", parsed_setter("point", parse_single_point, self.set_points))
         self.accept("order", enum_setter("order", ("normal", "reverse", "toggle"), self._set_order))
@@ -229,7 +231,7 @@ class Waypoint(ParamTableMixin):
         assert target is not None
         track = self.track_point(pose.x, pose.y)
         self._post_status(pose.x, pose.y)
-        self.post("VIEW_POINT", point_spec(target[0], target[1], f"{self.name}_wpt"))
+        self.post("VIEW_POINT", self._target_spec(target))
         if track != target:
             self.post("VIEW_POINT", point_spec(track[0], track[1], f"{self.name}_trk"), key="track")
         return self.build(pose.x, pose.y, pose.heading, track)
@@ -297,6 +299,13 @@ class Waypoint(ParamTableMixin):
                   f"cycles={engine.cycles},dist={fmt(distance, 0)},eta={fmt(eta, 0)}")
         self.post(self.suffixed(self.index_var, self.post_suffix), float(engine.index))
         self.post("VIEW_SEGLIST", self._seglist_spec())
+
+    def _target_spec(self, target: Point) -> str:
+        """VIEW_POINT of the current waypoint, kept while the waypoint stays the same."""
+        key = (target, self.name)
+        if key != self._target_key:
+            self._target_key, self._target_text = key, point_spec(target[0], target[1], f"{self.name}_wpt")
+        return self._target_text
 
     def _seglist_spec(self) -> str:
         """VIEW_SEGLIST of the points: posted every iteration, changed only when the points (or
