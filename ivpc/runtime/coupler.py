@@ -63,7 +63,8 @@ def _normalized_coef(
     if coef.shape[0] == 0:
         return out
     lowest, highest = _extremes(lo, hi, coef)
-    low, high = float(lowest.min()), float(highest.max())
+    # minimum/maximum.reduce: what .min()/.max() run, without their Python wrappers
+    low, high = float(np.minimum.reduce(lowest)), float(np.maximum.reduce(highest))
     if high - low > 0:
         out[:, -1] += base - low
         out *= span / (high - low)

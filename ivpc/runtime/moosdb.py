@@ -286,7 +286,8 @@ class Scheduler:
                 if wake is not None:
                     heapq.heappush(queue, (max(wake, self._time), order, ticks, app))
             else:
-                heapq.heappush(queue, (self._start + ticks / self._rate(app), order, ticks, app))
+                rate = app.app_tick if app.app_tick > 0 else self._fast_tick  # _rate, inlined
+                heapq.heappush(queue, (self._start + ticks / rate, order, ticks, app))
             if stop is not None and stop():
                 return
         self._time = max(self._time, end)
