@@ -257,9 +257,6 @@ class Scheduler:
         self.apps.append(app)
         return app
 
-    def _rate(self, app: MoosApp) -> float:
-        return app.app_tick if app.app_tick > 0 else self._fast_tick
-
     def start(self) -> None:
         if self._started:
             return
@@ -286,7 +283,7 @@ class Scheduler:
                 if wake is not None:
                     heapq.heappush(queue, (max(wake, self._time), order, ticks, app))
             else:
-                rate = app.app_tick if app.app_tick > 0 else self._fast_tick  # _rate, inlined
+                rate = app.app_tick if app.app_tick > 0 else self._fast_tick
                 heapq.heappush(queue, (self._start + ticks / rate, order, ticks, app))
             if stop is not None and stop():
                 return
