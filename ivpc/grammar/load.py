@@ -16,6 +16,7 @@ from typing import Literal
 from ivpc.diagnostics import Code, Diagnostic, Severity
 from ivpc.grammar.bhv_parser import parse_bhv
 from ivpc.grammar.moos_parser import parse_moos
+from ivpc.grammar.moos_vars import expand_moos_variables
 from ivpc.ir.models import BehaviorFile, Mission, MoosFile
 from ivpc.ir.sourcemap import SourceMap
 from ivpc.ir.span import Span
@@ -117,8 +118,9 @@ def load_file(
         # Spans name files the way nsplug's source map does (normalised), expanded or not.
         source_map = SourceMap.identity(os.path.normpath(path), text.count("\n") + 1)
     if kind == "moos":
+        text, variable_diags = expand_moos_variables(text, source_map)
         moos, parse_diags = parse_moos(text, source_map, path=path)
-        return moos, diags + parse_diags
+        return moos, diags + variable_diags + parse_diags
     bhv, parse_diags = parse_bhv(text, source_map, path=path, ends_with_newline=ends_with_newline)
     return bhv, diags + parse_diags
 
