@@ -217,6 +217,10 @@ def _scan_for_break(values: FloatArray, start: int, begin: int) -> int:
     return n
 
 
+# Points past a non-breaking candidate that _BreakFinder tests one by one before scanning with numpy.
+_SCALAR_LOOKAHEAD = 4
+
+
 class _BreakFinder:
     """First break of a run, found mostly without scanning; same answer as a full scan.
 
@@ -249,13 +253,17 @@ class _BreakFinder:
         k = self.bends[at]
         first_val = v[start]
         trend_slope = v[start + 1] - first_val
-        here = v[k]
-        step = here - v[k - 1]
-        off_line = abs(first_val + trend_slope * (k - start) - here) > EXTRACTION_TOLERANCE
-        against = (trend_slope > 0 and step < 0) or (trend_slope < 0 and step > 0)
-        if off_line or against:
-            return k
-        return _scan_for_break(self.values, start, k + 1)
+        # The candidate, then (a bend that did not break the run usually breaks it a point or two
+        # later) the next few points, each by the scan's own test, before the numpy scan.
+        last = min(n, k + 1 + _SCALAR_LOOKAHEAD)
+        for i in range(k, last):
+            here = v[i]
+            step = here - v[i - 1]
+            off_line = abs(first_val + trend_slope * (i - start) - here) > EXTRACTION_TOLERANCE
+            against = (trend_slope > 0 and step < 0) or (trend_slope < 0 and step > 0)
+            if off_line or against:
+                return i
+        return _scan_for_break(self.values, start, last) if last < n else n
 
 
 def extract_pieces(values: FloatArray, quirks: Quirks = Quirks.UPSTREAM) -> LinearPieces:
