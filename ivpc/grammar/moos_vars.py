@@ -79,10 +79,11 @@ def expand_moos_variables(
     diags: list[Diagnostic] = []
     from_environment: set[str] = set()
     for index, line in enumerate(lines):
-        if "${" not in line or line.strip().startswith("//"):
+        code, comment_mark, comment = line.partition("//")  # a comment is cut, never expanded
+        if "${" not in code:
             continue
         for _ in range(_MAX_PASSES):
-            match = _REFERENCE.search(line)
+            match = _REFERENCE.search(code)
             if match is None:
                 break
             name = match.group(1)
@@ -106,6 +107,6 @@ def expand_moos_variables(
                     source_map.span(index + 1, match.start() + 1, index + 1, match.end() + 1),
                     hint=f"add `define: {name} = VALUE` to the file, or export {name} before launching",
                 ))
-            line = line[: match.start()] + value + line[match.end() :]
-        lines[index] = line
+            code = code[: match.start()] + value + code[match.end() :]
+        lines[index] = code + comment_mark + comment
     return "\n".join(lines), diags

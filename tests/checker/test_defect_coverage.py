@@ -26,6 +26,8 @@ EXEMPT = {
     "C900": "internal error of a rule: a bug in ivpc, not a defect a mission can be seeded with",
     "N015": "template that cannot be opened: needs an unreadable file, which git cannot store",
     "N017": "bad line in an nsplug --macros file: only `ivpc nsplug --macros`, never `ivpc check`",
+    "P020": "`${NAME}` filled from the environment: depends on the shell the tests run in "
+            "(tests/grammar/test_moos_vars.py sets it)",
     "P016": "tokenizer failure: no input is known to cause it (a guard for a bug in the grammar)",
     "P017": "unreadable .moos/.bhv: needs an unreadable file, which git cannot store",
     "P072": "unparsable trailing text: no input is known to cause it (a guard for a bug in the grammar)",

@@ -84,3 +84,9 @@ def test_check_reads_the_substituted_value(tmp_path: Path, monkeypatch: pytest.M
     path.write_text(MISSION)
     found = {d.code for d in check_paths([str(path)], CheckOptions(semantic=False)).diagnostics}
     assert "S010" not in found  # START_SPEED = 2.5 after substitution, not `${SPEED}`
+
+
+def test_a_reference_inside_a_trailing_comment_is_not_expanded() -> None:
+    text = "A = 1   // see ${NOPE}\n"
+    expanded, diags = expand_moos_variables(text, SourceMap.identity("f.moos", 2), {})
+    assert expanded == text and diags == []
