@@ -420,10 +420,11 @@ def peak_component_values(var: DomainVar, c: PeakComponent, *, wrap: bool, summi
         split = int(x.searchsorted(summit, side="left"))
         around = np.empty_like(d)
         below, above = around[:split], around[split:]
+        delta = var.delta
         np.add(from_low[:split], var.high - summit, out=below)
-        below += var.delta
+        below += delta
         np.add(to_high[split:], summit - var.low, out=above)
-        above += var.delta
+        above += delta
         np.minimum(d, around, out=d)
     pw, bw, mx, mn = c.peakwidth, c.basewidth, c.maxutil, c.minutil
     summitdelta = 0.0 if pw <= 0 else c.summitdelta
