@@ -421,7 +421,7 @@ def check_globals(
     Unknown globals are fine (apps may read their own). `require=False` skips the mandatory-globals
     check, e.g. for included plug files that are not missions on their own.
     """
-    out = _check_block(GLOBALS, params, span=span, where="the mission globals", unknown_values=unknown_values,
+    out = _check_block(GLOBALS, params, span=span, where="the mission file", unknown_values=unknown_values,
                        on_unknown=lambda _p, _n: None)
     if not require:
         return [d for d in out if d.code != S030.code]

@@ -60,6 +60,14 @@ def prepare_plan(files: list[str], defines: dict[str, str], prog: str
         if not os.path.isfile(path):
             print(f"{prog}: cannot read '{path}': no such file", file=sys.stderr)
             return EXIT_USAGE
+    for path in files:
+        if path.lower().endswith(".bhv"):
+            from ivpc.checker.engine import find_context_moos
+
+            beside = find_context_moos(path)
+            hint = f"run {beside}, whose pHelmIvP block uses it" if beside else "run the .moos file whose pHelmIvP block names it"
+            print(f"{prog}: {path}:1:1: a behavior file does not run by itself; {hint}", file=sys.stderr)
+            return EXIT_USAGE
     plans = [p for p in files if p.lower().endswith(".json")]
     if plans:
         if len(files) != 1:

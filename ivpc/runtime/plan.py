@@ -83,6 +83,22 @@ Fix: add the community that listens on that port to the run (`ivpc run a.moos b.
 or ignore the warning when the route is not needed.""",
 )
 
+R154 = Code(
+    "R154",
+    Severity.ERROR,
+    "community runs nothing",
+    """What it detects: a mission file whose ANTLER block launches no app the runtime runs (no helm,
+no simulator, no bridge): no ANTLER block, or one with only the MOOSDB and viewers or loggers.
+
+Why it matters: the run would only let simulated time pass; pAntler would launch nothing useful
+either.
+
+Example: `ivpc run notes.moos` on a file with no `ProcessConfig = ANTLER` block.
+
+Fix: run the mission's .moos file, or add `Run = uSimMarine @ NewConsole = false` and
+`Run = pHelmIvP @ NewConsole = false` to its ANTLER block.""",
+)
+
 AppStatus = Literal["simulated", "helm", "bridge", "not-simulated", "database"]
 
 # Apps whose absence changes nothing the helm sees: skipped and listed once as "not simulated".
@@ -396,7 +412,14 @@ def compile_plan(missions: Sequence[Mission], simulated: frozenset[str], defines
         diags.extend(app_diags)
         plans.append(CommunityPlan(name=name, source=mission.moos.path, mission=mission, apps=tuple(apps),
                                    behaviors=behavior_set(mission)))
-    if any(d.code == "R152" for d in diags):
+    for plan in plans:
+        if not any(app.status in ("simulated", "helm", "bridge") for app in plan.apps):
+            antler = plan.mission.moos.block("ANTLER")
+            where = antler.span if antler is not None else Span(file=plan.source, line=1)
+            diags.append(R154(f"community {plan.name} launches no app that the runtime runs (helm, simulator or "
+                              "bridge)", where, hint="add `Run = uSimMarine @ NewConsole = false` and "
+                              "`Run = pHelmIvP @ NewConsole = false` to the ANTLER block"))
+    if any(d.code in ("R152", "R154") for d in diags):
         return None, diags
     routes, node_comms, route_diags = build_routes(plans)
     diags.extend(route_diags)

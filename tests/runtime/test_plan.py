@@ -94,6 +94,22 @@ def test_usage_errors(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> Non
     assert json.loads(capsys.readouterr().out)["title"] == "CompiledPlan"
 
 
+def test_a_behavior_file_is_pointed_at_its_mission(capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(["run", str(ALPHA.with_suffix(".bhv"))]) == 2
+    err = capsys.readouterr().err
+    assert "a behavior file does not run by itself" in err and str(ALPHA) in err
+
+
+def test_a_mission_that_launches_nothing_does_not_run(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    moos = tmp_path / "notes.moos"
+    moos.write_text("ServerHost = localhost\nServerPort = 9000\nCommunity = notes\nProcessConfig = ANTLER\n{\n"
+                    "  Run = MOOSDB @ NewConsole = false\n  Run = pMarineViewer @ NewConsole = false\n}\n")
+    out = tmp_path / "out"
+    assert main(["run", str(moos), "--out", str(out)]) == 1
+    assert not out.exists()
+    assert "[R154]" in capsys.readouterr().err
+
+
 def test_apps_the_runtime_does_not_know_are_listed_and_warned_about(tmp_path: Path) -> None:
     moos = tmp_path / "m.moos"
     moos.write_text("Community = m\nProcessConfig = ANTLER\n{\n  Run = MOOSDB @ NewConsole = false\n"
