@@ -2,6 +2,9 @@ from __future__ import annotations
 
 import subprocess
 import sys
+from pathlib import Path
+
+import pytest
 
 from ivpc.cli import COMMANDS, main
 
@@ -43,3 +46,12 @@ def test_an_output_file_that_cannot_be_written_is_a_one_line_error(tmp_path: obj
         assert main(argv) == 2
         err = capsys.readouterr().err  # type: ignore[attr-defined]
         assert err.count("\n") == 1 and "cannot write" in err and "report.json" in err
+
+
+def test_a_folder_with_nothing_to_check_is_a_usage_error(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    # A mistyped folder in CI must not pass as "no problems found".
+    assert main(["check", str(tmp_path)]) == 2
+    assert "no .moos, .bhv or fleet file in this folder" in capsys.readouterr().err
+    for command in ("modes", "graph"):
+        assert main([command, str(tmp_path)]) == 2
+        assert "is a folder; give a .bhv, .moos or fleet file" in capsys.readouterr().err

@@ -59,6 +59,13 @@ def run(argv: list[str]) -> int:
     if missing:
         print(f"ivpc check: {missing[0]}: no such file or folder", file=sys.stderr)
         return EXIT_USAGE
+    from ivpc.checker.targets import collect_targets
+
+    empty = [p for p in args.paths if os.path.isdir(p) and not collect_targets([p])]
+    if empty:
+        # A wrong folder in CI must not pass as "no problems".
+        print(f"ivpc check: {empty[0]}: no .moos, .bhv or fleet file in this folder", file=sys.stderr)
+        return EXIT_USAGE
     if args.config:
         config, config_diags = load_config_file(Path(args.config))
         if config is None and not config_diags:

@@ -40,6 +40,9 @@ def run(argv: list[str]) -> int:
     if isinstance(outcome, int):
         return outcome
     args = outcome
+    if os.path.isdir(args.path):
+        print(f"ivpc graph: {args.path} is a folder; give a .bhv, .moos or fleet file", file=sys.stderr)
+        return EXIT_USAGE
     if not os.path.isfile(args.path):
         print(f"ivpc graph: {args.path}: no such file", file=sys.stderr)
         return EXIT_USAGE

@@ -74,7 +74,10 @@ def run(argv: list[str]) -> int:
         parser.print_usage(sys.stderr)
         print("ivpc modes: FILE is required", file=sys.stderr)
         return EXIT_USAGE
-    if not os.path.exists(args.path):
+    if os.path.isdir(args.path):
+        print(f"ivpc modes: {args.path} is a folder; give a .bhv, .moos or fleet file", file=sys.stderr)
+        return EXIT_USAGE
+    if not os.path.isfile(args.path):
         print(f"ivpc modes: {args.path}: no such file", file=sys.stderr)
         return EXIT_USAGE
     if args.format == "png" and not args.output:
