@@ -76,15 +76,16 @@ CONSTRUCT_NOT_TRANSLATED = Code(
     "launch script construct not translated",
     doc="""\
 ## What it detects
-A `while`/`until` loop, a subshell, a `case` statement ivpc cannot read, or a `[[ ... =~ ... ]]`
-test: ivpc does not evaluate these (a `case` statement is evaluated).
+A subshell, a `case` statement ivpc cannot read, a `[[ ... =~ ... ]]` test, or a `while`/`until`
+loop still running after 1000 rounds: ivpc does not evaluate these (`case`, `while` and `until`
+are evaluated).
 
 ## Why it matters
 Assignments or nsplug commands inside it are not in the translation.
 
 ## Example
 ```sh
-while read -r NAME; do VNAMES="$VNAMES $NAME"; done < vehicles.txt
+( cd sub && nsplug meta_vehicle.moos targ_a.moos )
 ```
 
 ## Fix
@@ -381,6 +382,14 @@ class For:
 
 
 @dataclass
+class While:
+    condition: list[Node]
+    body: list[Node]
+    until: bool  # `until`: the body runs while the condition fails
+    line: int
+
+
+@dataclass
 class Case:
     subject: Token
     arms: list[tuple[list[Token], list[Node]]]  # (patterns, body)
@@ -401,7 +410,7 @@ class Unsupported:
     body: list[Node] = field(default_factory=list)
 
 
-Node = Simple | AndOr | If | For | Case | FunctionDef | Unsupported
+Node = Simple | AndOr | If | For | While | Case | FunctionDef | Unsupported
 
 _SEPARATORS = (";", "\n", "&")
 _RESERVED = ("then", "do", "done", "fi", "else", "elif", "esac", "}", "in")
@@ -487,7 +496,7 @@ class _Parser:
             self.expect_word("do")
             body = self.parse_list(("done",))
             self.expect_word("done")
-            return Unsupported(f"a {word} loop", token.line, condition + body)
+            return While(condition=condition, body=body, until=word == "until", line=token.line)
         if word == "case":
             return self.parse_case()
         if word == "{":
@@ -767,6 +776,8 @@ class Interpreter:
             return 0
         if isinstance(node, Case):
             return self.run_case(node)
+        if isinstance(node, While):
+            return self.run_while(node)
         if isinstance(node, FunctionDef):
             self.functions[node.name] = node.body
             return 0
@@ -777,6 +788,34 @@ class Interpreter:
                 f"{node.what} is not evaluated; what it sets or runs is not translated",
                 "check the generated fleet file and pin values with --set NAME=VALUE",
             )
+        return None
+
+    def run_while(self, node: While) -> int | None:
+        """Run the loop as bash would, at most MAX_LOOP_ITERATIONS times; a condition that cannot
+        be decided (`while read LINE`, a value ivpc does not evaluate) stops it, reported when the
+        loop would change the translation."""
+        keyword = "until" if node.until else "while"
+        for _ in range(MAX_LOOP_ITERATIONS):
+            status = self.run_condition(node.condition)
+            if status is None:
+                if any(_has_effects(n) for n in node.body):
+                    self.report(
+                        CONDITION_NOT_DECIDED,
+                        node.line,
+                        f"cannot decide whether this {keyword} loop runs (again); what it sets or runs from "
+                        "here on is not translated",
+                        "pin the values the condition reads with --set NAME=VALUE",
+                    )
+                return None
+            if (status == 0) == node.until:
+                return 0
+            self.run_nodes(node.body)
+        self.report(
+            CONSTRUCT_NOT_TRANSLATED,
+            node.line,
+            f"this {keyword} loop is still running after {MAX_LOOP_ITERATIONS} rounds; it is translated that far",
+            "check the loop's condition",
+        )
         return None
 
     def run_case(self, node: Case) -> int | None:
@@ -965,6 +1004,10 @@ class Interpreter:
                 self.depth -= 1
                 self.positional = saved
             return 0
+        if command == "false":
+            return 1
+        if command == "read":
+            return None  # what it reads (and whether input has ended) is not known
         if command in LAUNCH_ONLY or os.path.basename(command) in LAUNCH_ONLY:
             return 0
         self.report(
@@ -1433,6 +1476,8 @@ def _has_effects(node: Node) -> bool:
         return any(_has_effects(n) for n in node.body)
     if isinstance(node, Case):
         return any(_has_effects(n) for _, body in node.arms for n in body)
+    if isinstance(node, While):
+        return any(_has_effects(n) for n in (*node.condition, *node.body))
     return any(_has_effects(n) for n in node.body)
 
 

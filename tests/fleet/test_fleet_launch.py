@@ -260,3 +260,19 @@ def test_undecidable_case_statement_is_reported(tmp_path: Path) -> None:
         "case $(hostname) in\n  boat*) SPD=2 ;;\nesac\nnsplug meta_vehicle.bhv targ_a.bhv -f VNAME=a START_POS=1\n",
     )
     assert ("F033", 1) in {(d.code, d.span.line) for d in translate(str(script)).diagnostics if d.span}
+
+
+def test_while_loops_are_evaluated_and_undecidable_ones_reported(tmp_path: Path) -> None:
+    script = _mission(
+        tmp_path,
+        "I=1\n"
+        "while [ $I -le 2 ]; do\n"
+        "  nsplug meta_vehicle.bhv targ_v$I.bhv -f VNAME=v$I START_POS=$I\n"
+        "  I=$((I+1))\n"
+        "done\n"
+        "while read -r LINE; do nsplug meta_vehicle.bhv targ_x.bhv -f VNAME=x; done\n",
+    )
+    translation = translate(str(script))
+    names = [v["name"] for v in tomllib.loads(translation.toml)["vehicles"]]
+    assert names == ["v1", "v2"]
+    assert ("F033", 6) in {(d.code, d.span.line) for d in translation.diagnostics if d.span}

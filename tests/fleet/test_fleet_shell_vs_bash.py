@@ -121,3 +121,21 @@ def case_script(draw: st.DrawFn) -> str:
 @given(text=case_script())
 def test_case_statement_picks_the_arm_bash_picks(tmp_path: Path, text: str) -> None:
     _assert_nsplug_args_as_bash(tmp_path, text)
+
+
+@st.composite
+def while_script(draw: st.DrawFn) -> str:
+    start, stop = draw(st.integers(-3, 5)), draw(st.integers(-3, 8))
+    step = draw(st.integers(1, 3))
+    keyword, test = draw(st.sampled_from([("while", "-lt"), ("while", "-le"), ("until", "-ge"), ("until", "-gt")]))
+    return (
+        f"I={start}\n{keyword} [ $I {test} {stop} ]; do\n"
+        f"  nsplug in.moos targ_$I.moos -f VNAME=v$I\n  I=$((I + {step}))\ndone\n"
+        "nsplug in.moos last.moos -f LAST=$I\n"
+    )
+
+
+@settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+@given(text=while_script())
+def test_while_and_until_loops_run_as_bash_runs_them(tmp_path: Path, text: str) -> None:
+    _assert_nsplug_args_as_bash(tmp_path, text)
