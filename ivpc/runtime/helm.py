@@ -278,7 +278,7 @@ class FlagPost:
     condition: Condition | None = None
 
 
-@dataclass
+@dataclass(slots=True)  # ~9 per helm iteration
 class _Outgoing:
     var: str
     value: Value

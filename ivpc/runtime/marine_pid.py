@@ -119,6 +119,7 @@ class MarinePID(SimApp):
         self.rudder = 0.0
         self.elevator = 0.0
         self._zeros_posted = False
+        self._inputs_needed = self._needed()  # fixed by the configuration; checked at 20 Hz
 
     def on_startup(self) -> None:
         for var in ("NAV_HEADING", "NAV_YAW", "NAV_SPEED", "NAV_DEPTH", "NAV_PITCH", "DESIRED_HEADING",
@@ -167,7 +168,7 @@ class MarinePID(SimApp):
         (one pass, no generators: the PID runs at 20 Hz for the whole mission)."""
         if self.override:
             return False
-        helm, nav = self._needed()
+        helm, nav = self._inputs_needed
         inputs = self.inputs
         tardy_helm, tardy_nav = self.config.tardy_helm, self.config.tardy_nav
         for var in helm:
