@@ -197,7 +197,8 @@ class MoosApp:
                 raise TypeError("MOOS values are strings or doubles; post 'true'/'false' for a flag")
             if isinstance(value, int):
                 value = float(value)
-        # `db` and `now()` inlined: every post of every app comes through here.
+        # `db` and `now()` inlined, since every post of every app comes through here: a post is
+        # stamped with the scheduler's clock even if a subclass overrides `now()`.
         db = self._db
         if db is None:
             raise RuntimeError(f"app {self.name} is not connected to a MOOSDB")
