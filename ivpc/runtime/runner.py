@@ -27,6 +27,7 @@ Runs are pure functions of the plan, the options and the seed.
 
 from __future__ import annotations
 
+import gc
 import math
 import random
 from collections.abc import Callable, Iterator, Mapping, Sequence
@@ -624,6 +625,11 @@ class Runner:
         now = 0.0
         reason = "limit" if options.duration is None else "duration"
         interrupted = False
+        # A run keeps every message it records (about 90,000 for Alpha), so with the default
+        # thresholds the cycle collector keeps re-walking a young generation full of records that
+        # will live to the end: about 8% of a run. Collections are rarer, not off, while it runs.
+        thresholds = gc.get_threshold()
+        gc.set_threshold(max(thresholds[0], _RUN_GC_THRESHOLD), *thresholds[1:])
         try:
             while True:
                 step += 1
@@ -645,9 +651,15 @@ class Runner:
         except KeyboardInterrupt:
             interrupted = True
             reason = "interrupted"
+        finally:
+            gc.set_threshold(*thresholds)
         if progress is not None:
             progress(now, end)
         return RunResult(now, reason, interrupted, [c.record for c in self.communities], list(self.pokes))
+
+
+# Allocations between young-generation collections during a run (Python's default is 700).
+_RUN_GC_THRESHOLD = 50_000
 
 
 def _distance(a: MoosDB, b: MoosDB) -> float:
