@@ -354,9 +354,6 @@ class ModeAnalysis:
         while changed:
             changed = False
             encoder, encoding, restriction = self.fresh()
-            # The round that adds nothing was encoded with the final reachable values: exactly
-            # what `shared` would build, so it becomes the shared encoding.
-            self._shared = (encoder, encoding, restriction)
             for info in self.values:
                 if info.value in self.reachable[info.var]:
                     continue
