@@ -23,6 +23,7 @@ from ivpc.checker.engine import CheckOptions, check_paths, clear_load_cache
 from ivpc.checker.targets import collect_targets
 
 ROOT = Path(__file__).resolve().parent.parent
+REPEAT = 3
 
 
 def _percentile(values: list[float], q: float) -> float:
@@ -30,17 +31,21 @@ def _percentile(values: list[float], q: float) -> float:
     return ordered[min(len(ordered) - 1, int(round(q * (len(ordered) - 1))))]
 
 
-def _time_each(targets: list[Path], semantic: bool) -> tuple[list[float], int]:
-    """Seconds per file, and how many M090 (solver gave up) findings there were."""
-    times = []
+def _time_each(targets: list[Path], semantic: bool, repeat: int) -> tuple[list[float], int]:
+    """Seconds per file, the best of `repeat` passes over the corpus (noise only ever adds time;
+    Z3's timing also depends on what the process solved before), and how many M090 (solver gave
+    up) findings the last pass had."""
+    best = [float("inf")] * len(targets)
     gave_up = 0
-    for t in targets:
-        clear_load_cache()  # each file as a fresh `ivpc check FILE` would see it
-        start = time.perf_counter()
-        result = check_paths([str(t)], CheckOptions(semantic=semantic))
-        times.append(time.perf_counter() - start)
-        gave_up += sum(1 for d in result.diagnostics if d.code == "M090")
-    return times, gave_up
+    for _ in range(repeat):
+        gave_up = 0
+        for i, t in enumerate(targets):
+            clear_load_cache()  # each file as a fresh `ivpc check FILE` would see it
+            start = time.perf_counter()
+            result = check_paths([str(t)], CheckOptions(semantic=semantic))
+            best[i] = min(best[i], time.perf_counter() - start)
+            gave_up += sum(1 for d in result.diagnostics if d.code == "M090")
+    return best, gave_up
 
 
 def _timed_queries() -> list[float]:
@@ -65,11 +70,12 @@ def main() -> None:
         sys.exit(f"benchmarks/check.py: {corpus} not found (pass the corpus folder)")
     targets = collect_targets([str(corpus)])
     check_paths([str(targets[0])], CheckOptions())  # warm imports (lark grammars, z3)
-    base, _ = _time_each(targets, semantic=False)
+    base, _ = _time_each(targets, semantic=False, repeat=REPEAT)
     queries = _timed_queries()
-    full, gave_up = _time_each(targets, semantic=True)
+    full, gave_up = _time_each(targets, semantic=True, repeat=REPEAT)
     semantic = [max(f - b, 0.0) for f, b in zip(full, base, strict=True)]
-    print(f"files checked: {len(targets)} (entry points; their includes and behavior files with them)")
+    print(f"files checked: {len(targets)} (entry points; their includes and behavior files with them); "
+          f"per file the best of {REPEAT} passes")
     for label, times in (("parse+schema+structural", base), ("semantic pass (Z3)", semantic), ("total", full)):
         ms = [t * 1000 for t in times]
         print(
@@ -78,7 +84,7 @@ def main() -> None:
         )
     limit_ms = z3_encoding.SolverConfig().timeout_ms
     print(
-        f"Z3 queries                 {len(queries)}, slowest {max(queries, default=0) * 1000:.1f} ms "
+        f"Z3 queries                 {len(queries) // REPEAT} a pass, slowest {max(queries, default=0) * 1000:.1f} ms "
         f"(per-query limit {limit_ms} ms); solver gave up (M090): {gave_up}"
     )
     help_ms = _median_run([sys.executable, "-m", "ivpc", "check", "--help"])

@@ -7,12 +7,12 @@ Codes M100–M149 (the Z3-backed mode rules are M001–M099 in ivpc.checker.sema
 from __future__ import annotations
 
 import os
-from collections.abc import Callable, Iterable, Iterator
+from collections.abc import Callable, Iterable, Iterator, Mapping
 from typing import TYPE_CHECKING, Any
 
 from ivpc.checker.engine import CheckOptions, RuleInput, load_cached
 from ivpc.diagnostics import Code, Diagnostic, Related, Severity
-from ivpc.ir.condition import Node, NumLit, Relation, StrLit
+from ivpc.ir.condition import Node, NumLit, Relation, StrLit, atof, is_number
 from ivpc.ir.models import Behavior, MoosFile
 from ivpc.ir.span import Span
 from ivpc.ir.xref import (
@@ -391,31 +391,40 @@ def _runs_formula(encoder: Encoder, encoding: ModeEncoding, behavior: Behavior) 
     return encoder.conditions([c.root for c in behavior.conditions], dict(encoding.final))
 
 
-def _posted_value_constraints(inp: RuleInput, encoder: Encoder, mode_vars: set[str]) -> list[Any]:
-    """A variable whose every writer posts a known constant holds one of those constants (or is
-    still unset): `RETURN` posted only as `true` / `false` is never `A`. Variables written by
-    something that computes its value, declared external, or the helm's mode variables stay free."""
-    import z3
-
-    from ivpc.checker.z3_encoding import DOUBLE, STRING, UNSET, decimal_of, raw_equals
-    from ivpc.ir.condition import is_number
-
+def _posted_value_sets(inp: RuleInput, mode_vars: set[str]) -> dict[str, frozenset[str]]:
+    """Per variable whose every writer posts a known constant, those constants: `RETURN` posted
+    only as `true` / `false` is never `A`. Variables written by something that computes its value,
+    declared external, or the helm's mode variables are not listed (they stay free); nothing is
+    listed when some app ivpc does not model may post anything."""
     moos = inp.context.moos if inp.context is not None else None
     if moos is None or any(unmodelled_apps(m) for m in (moos, *_peer_communities(moos))):
-        return []  # some app may post any value: the posted constants are not all there is
+        return {}
     writers = _mission_writers(inp)
     external = set(inp.config.external)
-    constraints = []
-    for name, value in list(encoder.inputs.items()):
+    out: dict[str, frozenset[str]] = {}
+    for name in writers:
         if name in mode_vars or name in external:
             continue
         posted = posted_values(name, writers)
-        if posted is None:
+        if posted is not None:
+            out[name] = posted
+    return out
+
+
+def _posted_value_constraints(encoder: Encoder, posted: Mapping[str, frozenset[str]]) -> list[Any]:
+    """`_posted_value_sets` as Z3 constraints on the encoder's input variables (or unset)."""
+    import z3
+
+    from ivpc.checker.z3_encoding import DOUBLE, STRING, UNSET, decimal_of, raw_equals
+
+    constraints = []
+    for name, value in list(encoder.inputs.items()):
+        if name not in posted:
             continue
         options = [value.tag == UNSET]
-        for constant in sorted(posted):
+        for constant in sorted(posted[name]):
             if is_number(constant):
-                options.append(z3.And(value.tag == DOUBLE, value.dbl == z3.RealVal(str(decimal_of(float(constant))))))
+                options.append(z3.And(value.tag == DOUBLE, value.dbl == z3.RealVal(str(decimal_of(atof(constant))))))
             else:
                 options.append(z3.And(value.tag == STRING, raw_equals(value, constant)))
         constraints.append(z3.Or(*options))
@@ -470,14 +479,33 @@ def check_decisions(inp: RuleInput) -> list[Diagnostic]:
     # A variable the helm initializes is posted at start-up and can never be unset again, nor change
     # type (MOOSDB keeps the type of the first post); every other value is free.
     start = _initial_values(inp)
+    posted = _posted_value_sets(inp, set(analysis.mode_vars))
     restriction = z3.And(
         restriction,
         *[encoder.var(var).tag == (DOUBLE if isinstance(value, float) else STRING) for var, value in start.items()],
-        *_posted_value_constraints(inp, encoder, set(analysis.mode_vars)),
+        *_posted_value_constraints(encoder, posted),
     )
 
     def running(values: dict[str, str | float], b: Behavior) -> bool:
         return all_hold(b.conditions, iterate_modes(entries, {**start, **values}))
+
+    def admissible(values: dict[str, str | float]) -> bool:
+        """`restriction` in the evaluator's terms: initialized variables keep their type, and a
+        variable posted only as known constants holds one of them (or is unset)."""
+        for var, initial in start.items():
+            value = values.get(var)
+            if value is None or isinstance(value, float) != isinstance(initial, float):
+                return False
+        for var, constants in posted.items():
+            value = values.get(var)
+            if value is None:
+                continue
+            if isinstance(value, float):
+                if not any(is_number(c) and atof(c) == value for c in constants):
+                    return False
+            elif not any(not is_number(c) and c == value for c in constants):
+                return False
+        return True
 
     out: list[Diagnostic] = []
     domain = inp.context.moos.helm_domain if inp.context is not None else ()
@@ -524,6 +552,15 @@ def check_decisions(inp: RuleInput) -> list[Diagnostic]:
     for info in leaves:
         if any(other.var == info.var and other.value.startswith(info.value + ":") for other in analysis.values):
             continue  # a parent mode: its children say what runs
+        witness = {k: v for k, v in analysis.reachable[info.var][info.value].items() if isinstance(v, (str, float))}
+        example = {**start, **witness}
+        if (
+            witness.get(info.var) != info.value  # assigned this iteration, not a stale previous value
+            and evaluate_modes(entries, example).get(info.var) == info.value
+            and admissible(example)
+            and any(running(witness, b) for b in behaviors)
+        ):
+            continue  # the mode's own witness runs a behavior: no solver needed
         in_mode = z3.And(analysis.assigned(encoding, info.var, info.value), restriction)
         if solve(encoder, in_mode, config).verdict is not Verdict.SAT:
             continue  # not reachable once the posted values are taken into account

@@ -23,7 +23,7 @@ mode values restricted to reachable ones, exactly as the helm runs behaviors aft
 from __future__ import annotations
 
 import difflib
-from collections.abc import Iterable, Sequence
+from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any
 
@@ -380,6 +380,29 @@ class ModeAnalysis:
 
         return dict(prettify_witness(minimise_witness(witness, reaches), reaches, self.preferred))
 
+    def candidates(self) -> list[dict[str, str | float]]:
+        """Concrete input assignments inside the encoding's model space: nothing posted, and each
+        mode value's witness. A question one of them answers needs no solver (they are run through
+        the evaluator, which the soundness tests hold equal to the encoding)."""
+        out: list[dict[str, str | float]] = [{}]
+        for values in self.reachable.values():
+            for witness in values.values():
+                candidate = {k: v for k, v in witness.items() if isinstance(v, (str, float))}
+                if candidate not in out and self._admissible(candidate):
+                    out.append(candidate)
+        return out
+
+    def _admissible(self, values: Mapping[str, str | float]) -> bool:
+        """Whether every mode variable's previous value is one `fresh` allows (see there)."""
+        for var in self.mode_vars:
+            value = values.get(var)
+            outside = self.outside.get(var, frozenset())
+            if value is None or outside is None:
+                continue
+            if not isinstance(value, str) or (value not in self.reachable.get(var, {}) and value not in outside):
+                return False
+        return True
+
     def dead(self, var: str, value: str) -> bool:
         reach = self.reachable.get(var, {})
         return value not in reach and not any(r.startswith(value + ":") for r in reach)
@@ -704,34 +727,43 @@ def behavior_findings(bhv: BehaviorFile, analysis: ModeAnalysis | None = None) -
     import z3
 
     from ivpc.checker.z3_encoding import CheckResult, Verdict, solve
+    from ivpc.ir.evaluate import evaluate, iterate_modes
 
     entries = list(bhv.modes)
     analysis = analysis or ModeAnalysis(entries)
     out: list[Diagnostic] = []
     # Behaviors repeat the same conditions (`MODE==SURVEYING` in five of them): each distinct one
     # is encoded and decided once, as (formula, can hold, can fail).
-    decided: dict[tuple[object, ...], tuple[Any, CheckResult, CheckResult | None]] = {}
+    decided: dict[tuple[object, ...], tuple[CheckResult, CheckResult | None]] = {}
+    # The values after one iteration from each candidate assignment: a condition that holds in one
+    # can hold, one that fails in one can fail, with no solver query.
+    after = [iterate_modes(entries, c) for c in analysis.candidates()]
+    sat_by_example = CheckResult(Verdict.SAT)
 
-    def decide(root: Node) -> tuple[Any, CheckResult, CheckResult | None]:
+    def decide(root: Node) -> tuple[CheckResult, CheckResult | None]:
         key = meaning_key(root)
         if key not in decided:
-            formula = encoder.condition(root, env)
-            sat = solve(encoder, _and(formula, restriction), analysis.config)
-            never = solve(encoder, _and(z3.Not(formula), restriction), analysis.config) \
-                if sat.verdict is Verdict.SAT else None
-            decided[key] = (formula, sat, never)
+            outcomes = {evaluate(root, values) for values in after}
+            sat = sat_by_example if True in outcomes else solve(encoder, _and(formula(root), restriction),
+                                                                analysis.config)
+            never = None
+            if sat.verdict is Verdict.SAT:
+                never = sat_by_example if False in outcomes else solve(
+                    encoder, _and(z3.Not(formula(root)), restriction), analysis.config)
+            decided[key] = (sat, never)
         return decided[key]
+
+    def formula(root: Node) -> Any:
+        return encoder.condition(root, dict(encoding.final))
 
     for behavior in bhv.behaviors:
         parsed = [c for c in behavior.conditions if c.root is not None]
         if not parsed:
             continue
         encoder, encoding, restriction = analysis.shared()
-        env = dict(encoding.final)
         verdicts = [decide(c.root) for c in parsed if c.root is not None]
-        formulas = [formula for formula, _, _ in verdicts]
         always_false: list[Condition] = []
-        for condition, (_, sat, never) in zip(parsed, verdicts, strict=True):
+        for condition, (sat, never) in zip(parsed, verdicts, strict=True):
             if sat.verdict is Verdict.UNSAT:
                 always_false.append(condition)
                 nested = any(
@@ -752,9 +784,11 @@ def behavior_findings(bhv: BehaviorFile, analysis: ModeAnalysis | None = None) -
                         hint="remove it or correct what it compares",
                     )
                 )
-        if always_false or len(formulas) < 2:
+        if always_false or len(parsed) < 2:
             continue
-        tracked = {f"cond{i}": f for i, f in enumerate(formulas)}
+        if any(all(evaluate(c.root, values) for c in parsed if c.root is not None) for values in after):
+            continue  # an example runs it
+        tracked = {f"cond{i}": formula(c.root) for i, c in enumerate(parsed) if c.root is not None}
         result = solve(encoder, restriction, analysis.config, tracked=tracked)
         if result.verdict is Verdict.UNSAT:
             core = [parsed[int(name.removeprefix("cond"))] for name in result.core]
