@@ -733,34 +733,37 @@ def behavior_findings(bhv: BehaviorFile, analysis: ModeAnalysis | None = None) -
     analysis = analysis or ModeAnalysis(entries)
     out: list[Diagnostic] = []
     # Behaviors repeat the same conditions (`MODE==SURVEYING` in five of them): each distinct one
-    # is encoded and decided once, as (formula, can hold, can fail).
+    # is decided once, as (can hold, can fail).
     decided: dict[tuple[object, ...], tuple[CheckResult, CheckResult | None]] = {}
     # The values after one iteration from each candidate assignment: a condition that holds in one
     # can hold, one that fails in one can fail, with no solver query.
     after = [iterate_modes(entries, c) for c in analysis.candidates()]
     sat_by_example = CheckResult(Verdict.SAT)
 
+    # The shared encoding is built on the first query that needs it, not before.
+    def formula(root: Node) -> Any:
+        encoder, encoding, _ = analysis.shared()
+        return encoder.condition(root, dict(encoding.final))
+
+    def query(goal: Any, tracked: Mapping[str, Any] | None = None) -> CheckResult:
+        encoder, _, restriction = analysis.shared()
+        return solve(encoder, _and(goal, restriction), analysis.config, tracked=tracked)
+
     def decide(root: Node) -> tuple[CheckResult, CheckResult | None]:
         key = meaning_key(root)
         if key not in decided:
             outcomes = {evaluate(root, values) for values in after}
-            sat = sat_by_example if True in outcomes else solve(encoder, _and(formula(root), restriction),
-                                                                analysis.config)
+            sat = sat_by_example if True in outcomes else query(formula(root))
             never = None
             if sat.verdict is Verdict.SAT:
-                never = sat_by_example if False in outcomes else solve(
-                    encoder, _and(z3.Not(formula(root)), restriction), analysis.config)
+                never = sat_by_example if False in outcomes else query(z3.Not(formula(root)))
             decided[key] = (sat, never)
         return decided[key]
-
-    def formula(root: Node) -> Any:
-        return encoder.condition(root, dict(encoding.final))
 
     for behavior in bhv.behaviors:
         parsed = [c for c in behavior.conditions if c.root is not None]
         if not parsed:
             continue
-        encoder, encoding, restriction = analysis.shared()
         verdicts = [decide(c.root) for c in parsed if c.root is not None]
         always_false: list[Condition] = []
         for condition, (sat, never) in zip(parsed, verdicts, strict=True):
@@ -788,8 +791,7 @@ def behavior_findings(bhv: BehaviorFile, analysis: ModeAnalysis | None = None) -
             continue
         if any(all(evaluate(c.root, values) for c in parsed if c.root is not None) for values in after):
             continue  # an example runs it
-        tracked = {f"cond{i}": formula(c.root) for i, c in enumerate(parsed) if c.root is not None}
-        result = solve(encoder, restriction, analysis.config, tracked=tracked)
+        result = query(z3.BoolVal(True), {f"cond{i}": formula(c.root) for i, c in enumerate(parsed) if c.root is not None})
         if result.verdict is Verdict.UNSAT:
             core = [parsed[int(name.removeprefix("cond"))] for name in result.core]
             listed = " and ".join(f"`{c.text}`" for c in core)
