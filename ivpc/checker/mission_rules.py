@@ -555,7 +555,7 @@ def check_decisions(inp: RuleInput) -> list[Diagnostic]:
         witness = {k: v for k, v in analysis.reachable[info.var][info.value].items() if isinstance(v, (str, float))}
         example = {**start, **witness}
         if (
-            witness.get(info.var) != info.value  # assigned this iteration, not a stale previous value
+            example.get(info.var) != info.value  # assigned this iteration, not a stale previous value
             and evaluate_modes(entries, example).get(info.var) == info.value
             and admissible(example)
             and any(running(witness, b) for b in behaviors)
