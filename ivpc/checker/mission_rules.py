@@ -194,7 +194,7 @@ def check_domain(inp: RuleInput) -> list[Diagnostic]:
     return out
 
 
-def _peer_communities(moos: MoosFile) -> list[MoosFile]:
+def peer_communities(moos: MoosFile) -> list[MoosFile]:
     """The other communities of a multi-community mission: the other .moos files in the folder that
     share variables (uFldShoreBroker, pShare), when this one receives shared variables."""
     if moos.block("uFldNodeBroker") is None and moos.block("pShare") is None:
@@ -245,7 +245,7 @@ def _mission_writers(inp: RuleInput) -> dict[str, list[Access]]:
     moos = inp.context.moos if inp.context is not None else None
     accesses = mission_accesses(inp.bhv, moos)
     if moos is not None:
-        for peer in _peer_communities(moos):
+        for peer in peer_communities(moos):
             accesses += shared_into_peers(peer)
     return written_by(accesses)
 
@@ -397,7 +397,7 @@ def _posted_value_sets(inp: RuleInput, mode_vars: set[str]) -> dict[str, frozens
     declared external, or the helm's mode variables are not listed (they stay free); nothing is
     listed when some app ivpc does not model may post anything."""
     moos = inp.context.moos if inp.context is not None else None
-    if moos is None or any(unmodelled_apps(m) for m in (moos, *_peer_communities(moos))):
+    if moos is None or any(unmodelled_apps(m) for m in (moos, *peer_communities(moos))):
         return {}
     writers = _mission_writers(inp)
     external = set(inp.config.external)

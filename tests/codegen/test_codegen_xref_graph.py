@@ -110,6 +110,9 @@ def test_fleet_file_gives_one_graph_per_community(capsys: pytest.CaptureFixture[
     assert set(by_vehicle) == {"henry", "gilda", "shoreside"}
     assert "DEPLOY" in by_vehicle["henry"] and "DEPLOY" in by_vehicle["gilda"]
     assert "DEPLOY_ALL" in by_vehicle["shoreside"]  # the viewer's button, shared to the vehicles
+    henry = next(v for v in doc["vehicles"] if v["vehicle"] == "henry")
+    deploy = next(var for var in henry["variables"] if var["name"] == "DEPLOY")
+    assert "pShare of meta_shoreside.moos" in {w["source"] for w in deploy["written_by"]}
     assert graph_command.run([BERTA_FLEET, "--var", "DEPLOY"]) == 0
     tree = capsys.readouterr().out
     assert "== vehicle henry ==" in tree and "== vehicle gilda ==" in tree
