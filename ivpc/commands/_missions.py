@@ -31,6 +31,37 @@ class Mission:
             self.bhvs.append(bhv)
 
 
+def add_mission_options(parser: argparse.ArgumentParser) -> None:
+    """-D, --vehicle, -I and --config: how the input is expanded, as `ivpc check` expands it."""
+    from ivpc.commands._options import add_define_option
+
+    add_define_option(parser)
+    parser.add_argument("--vehicle", help="only this vehicle of the configuration or fleet")
+    parser.add_argument("-I", "--path", dest="include", action="append", default=[], metavar="DIR",
+                        help="extra #include folder")
+    parser.add_argument("--config", metavar="FILE", help="an ivpc.toml to use instead of searching for one")
+
+
+def usable_input(path: str, command: str) -> bool:
+    """Whether `path` is a file; otherwise (after a one-line error) False."""
+    if os.path.isdir(path):
+        print(f"{command}: {path} is a folder; give a .bhv, .moos or fleet file", file=sys.stderr)
+        return False
+    if not os.path.isfile(path):
+        print(f"{command}: {path}: no such file", file=sys.stderr)
+        return False
+    return True
+
+
+def known_vehicle(command: str, vehicle: str, names: list[str]) -> bool:
+    """Whether `--vehicle` names one of `names`; otherwise (after a one-line error) False."""
+    if vehicle in names:
+        return True
+    known = ", ".join(names) or "none configured"
+    print(f"{command}: unknown vehicle '{vehicle}' (vehicles: {known})", file=sys.stderr)
+    return False
+
+
 def resolve_config(args: argparse.Namespace, command: str) -> CheckConfig | None:
     """`--config FILE`, else the ivpc.toml / pyproject.toml found from the input; None (after a
     one-line error) when the file has no ivpc table or `--vehicle` names no vehicle of the
@@ -48,10 +79,7 @@ def resolve_config(args: argparse.Namespace, command: str) -> CheckConfig | None
     if args.vehicle:
         from ivpc.checker.engine import vehicle_names
 
-        names = vehicle_names(args.path, config)
-        if args.vehicle not in names:
-            known = ", ".join(names) or "none configured"
-            print(f"{command}: unknown vehicle '{args.vehicle}' (vehicles: {known})", file=sys.stderr)
+        if not known_vehicle(command, args.vehicle, vehicle_names(args.path, config)):
             return None
     return config
 

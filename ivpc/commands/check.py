@@ -81,11 +81,10 @@ def run(argv: list[str]) -> int:
         config = config.model_copy(update={"z3_timeout_ms": args.z3_timeout_ms})
     if args.vehicle:
         from ivpc.checker.engine import vehicle_names
+        from ivpc.commands._missions import known_vehicle
 
         names = sorted({n for p in args.paths for n in vehicle_names(p, config)})
-        if args.vehicle not in names:
-            known = ", ".join(names) or "none configured"
-            print(f"ivpc check: unknown vehicle '{args.vehicle}' (vehicles: {known})", file=sys.stderr)
+        if not known_vehicle("ivpc check", args.vehicle, names):
             return EXIT_USAGE
     options = CheckOptions(
         defines=dict(args.define),

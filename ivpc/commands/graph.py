@@ -4,12 +4,12 @@ variable of a mission (see docs/modes.md, "ivpc graph")."""
 from __future__ import annotations
 
 import argparse
-import os
 import sys
 from typing import TYPE_CHECKING
 
 from ivpc.cli import EXIT_INPUT_ERRORS, EXIT_USAGE
-from ivpc.commands._options import add_define_option, parse_args, write_output
+from ivpc.commands._missions import add_mission_options
+from ivpc.commands._options import parse_args, write_output
 
 if TYPE_CHECKING:
     from ivpc.commands._missions import Mission
@@ -27,11 +27,7 @@ def build_parser() -> argparse.ArgumentParser:
     )
     p.add_argument("path", metavar="FILE", help="a .moos (with its behavior files), a .bhv, a template, or a "
                    "fleet file (fleet.toml)")
-    add_define_option(p)
-    p.add_argument("--vehicle", help="only this vehicle of the configuration or fleet")
-    p.add_argument("-I", "--path", dest="include", action="append", default=[], metavar="DIR",
-                   help="extra #include folder")
-    p.add_argument("--config", metavar="FILE", help="an ivpc.toml to use instead of searching for one")
+    add_mission_options(p)
     p.add_argument("--format", choices=("tree", "dot", "svg", "json"), default="tree")
     p.add_argument("--var", metavar="NAME", help="only this variable, its writers and its readers")
     p.add_argument("--marked", action="store_true", help="tree: only variables read-never-written or written-never-read")
@@ -45,15 +41,11 @@ def run(argv: list[str]) -> int:
     if isinstance(outcome, int):
         return outcome
     args = outcome
-    if os.path.isdir(args.path):
-        print(f"ivpc graph: {args.path} is a folder; give a .bhv, .moos or fleet file", file=sys.stderr)
-        return EXIT_USAGE
-    if not os.path.isfile(args.path):
-        print(f"ivpc graph: {args.path}: no such file", file=sys.stderr)
-        return EXIT_USAGE
+    from ivpc.commands._missions import load_missions, resolve_config, usable_input
 
+    if not usable_input(args.path, "ivpc graph"):
+        return EXIT_USAGE
     from ivpc.codegen import xref_graph
-    from ivpc.commands._missions import load_missions, resolve_config
     from ivpc.diagnostics import Severity
     from ivpc.ir.xref import behavior_accesses, mission_accesses, shared_into_peers
 

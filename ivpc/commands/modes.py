@@ -15,7 +15,8 @@ from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
 from ivpc.cli import EXIT_INPUT_ERRORS, EXIT_OK, EXIT_USAGE
-from ivpc.commands._options import add_define_option, parse_args, write_output
+from ivpc.commands._missions import add_mission_options
+from ivpc.commands._options import parse_args, write_output
 
 if TYPE_CHECKING:
     from ivpc.checker.config import CheckConfig
@@ -36,11 +37,7 @@ def build_parser() -> argparse.ArgumentParser:
         epilog="Exit codes: 0 rendered, 1 the file has errors (they are printed instead), 2 usage or I/O error.",
     )
     p.add_argument("path", metavar="FILE", nargs="?", help="a .bhv, a .moos, a template, or a fleet file (fleet.toml)")
-    add_define_option(p, help="define an nsplug macro (repeatable)")
-    p.add_argument("--vehicle", help="only this vehicle of the configuration or fleet")
-    p.add_argument("-I", "--path", dest="include", action="append", default=[], metavar="DIR",
-                   help="extra #include folder")
-    p.add_argument("--config", metavar="FILE", help="an ivpc.toml to use instead of searching for one")
+    add_mission_options(p)
     p.add_argument("--format", choices=FORMATS, default="tree")
     p.add_argument("-o", "--output", metavar="OUT", help="write to OUT (atomically) instead of standard output")
     p.add_argument("--witness", action="store_true", help="show the assignment that reaches each node")
@@ -74,17 +71,13 @@ def run(argv: list[str]) -> int:
         parser.print_usage(sys.stderr)
         print("ivpc modes: FILE is required", file=sys.stderr)
         return EXIT_USAGE
-    if os.path.isdir(args.path):
-        print(f"ivpc modes: {args.path} is a folder; give a .bhv, .moos or fleet file", file=sys.stderr)
-        return EXIT_USAGE
-    if not os.path.isfile(args.path):
-        print(f"ivpc modes: {args.path}: no such file", file=sys.stderr)
+    from ivpc.commands._missions import resolve_config, usable_input
+
+    if not usable_input(args.path, "ivpc modes"):
         return EXIT_USAGE
     if args.format == "png" and not args.output:
         print("ivpc modes: --format png needs -o FILE.png (PNG is binary)", file=sys.stderr)
         return EXIT_USAGE
-    from ivpc.commands._missions import resolve_config
-
     config = resolve_config(args, "ivpc modes")
     if config is None:
         return EXIT_USAGE
