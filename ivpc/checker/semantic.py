@@ -331,9 +331,9 @@ class ModeAnalysis:
         encoder = Encoder(unparsed_is_free=True)
         previous = {}
         for var in self.mode_vars:
-            outside = self.outside.get(var, frozenset())
-            if outside is not None:
-                previous[var] = sorted({*self.reachable.get(var, {}), *outside})
+            allowed = self.previous_values(var)
+            if allowed is not None:
+                previous[var] = sorted(allowed)
         encoding = encoder.modes(self.entries, track=track, previous_values=previous)
         return encoder, encoding, z3.BoolVal(True)
 
@@ -392,14 +392,18 @@ class ModeAnalysis:
                     out.append(candidate)
         return out
 
+    def previous_values(self, var: str) -> set[str] | None:
+        """The strings a mode variable's previous value can be (besides unset): the reachable values
+        and what other writers post; None (free) when one of those writers' values is unknown."""
+        outside = self.outside.get(var, frozenset())
+        return None if outside is None else {*self.reachable.get(var, {}), *outside}
+
     def _admissible(self, values: Mapping[str, str | float]) -> bool:
-        """Whether every mode variable's previous value is one `fresh` allows (see there)."""
+        """Whether every mode variable's previous value is one `fresh` allows."""
         for var in self.mode_vars:
             value = values.get(var)
-            outside = self.outside.get(var, frozenset())
-            if value is None or outside is None:
-                continue
-            if not isinstance(value, str) or (value not in self.reachable.get(var, {}) and value not in outside):
+            allowed = self.previous_values(var)
+            if value is not None and allowed is not None and not (isinstance(value, str) and value in allowed):
                 return False
         return True
 
