@@ -8,8 +8,9 @@ PY=${PYTHON:-python3}
 if [ ! -x .venv/bin/python ]; then
   "$PY" -m venv .venv
 fi
-.venv/bin/python -m pip install -q --upgrade pip
-.venv/bin/python -m pip install -q -e '.[dev]'
+.venv/bin/python -m pip install -q --upgrade pip -c constraints.txt
+# constraints.txt: the exact versions this suite was run green with (scripts/lock.sh makes it).
+.venv/bin/python -m pip install -q -e '.[dev]' -c constraints.txt
 # Graphviz's `dot` renders `ivpc modes` / `ivpc graph` SVG and PNG; rsvg-convert proves the SVG is
 # valid. Installed only where we may (apt-get as root); elsewhere the tests needing them skip.
 if { ! command -v dot >/dev/null || ! command -v rsvg-convert >/dev/null; } \

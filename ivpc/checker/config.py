@@ -10,7 +10,8 @@ the same folder). Keys (all optional; `-` and `_` are interchangeable):
     enable = ["M050"]                # opt-in codes
     severity = { S012 = "warning" }  # severity overrides
     fail-on = "warning"              # exit 1 on warnings too
-    z3-timeout-ms = 2000             # per-query limit of the semantic checks
+    z3-rlimit = 10000000             # per-query Z3 resource limit of the semantic checks
+    z3-timeout-ms = 60000            # wall-clock guard per query (the rlimit decides first)
 
     [vehicles.henry]                 # each vehicle's defines; each vehicle is checked
     VNAME = "henry"
@@ -48,7 +49,7 @@ disabel = ["M007"]
 
 ## Fix
 Use the keys documented in `docs/check.md` (`include-paths`, `defines`, `external`, `disable`,
-`enable`, `severity`, `fail-on`, `z3-timeout-ms`, `vehicles`).
+`enable`, `severity`, `fail-on`, `z3-rlimit`, `z3-timeout-ms`, `vehicles`).
 """,
 )
 
@@ -63,7 +64,10 @@ class CheckConfig(BaseModel):
     enable: tuple[str, ...] = ()
     severity: dict[str, Severity] = {}
     fail_on: Severity = Field(default=Severity.ERROR, alias="fail-on")
-    z3_timeout_ms: int = Field(default=2000, alias="z3-timeout-ms", gt=0)
+    # Z3 is bounded by its resource counter, which stops at the same point on every machine; the
+    # wall clock is a guard far above it, so a busy machine never changes an answer.
+    z3_rlimit: int = Field(default=10_000_000, alias="z3-rlimit", gt=0)
+    z3_timeout_ms: int = Field(default=60_000, alias="z3-timeout-ms", gt=0)
     vehicles: dict[str, dict[str, str]] = {}
     # Where the configuration came from (set by `find_config`; not a key users write).
     source: str | None = Field(default=None, exclude=True)
@@ -78,7 +82,7 @@ class CheckConfig(BaseModel):
 
 
 def _normalise(table: dict[str, Any]) -> dict[str, Any]:
-    return {k.replace("_", "-") if k in ("include_paths", "fail_on", "z3_timeout_ms") else k: v for k, v in table.items()}
+    return {k.replace("_", "-") if k in ("include_paths", "fail_on", "z3_rlimit", "z3_timeout_ms") else k: v for k, v in table.items()}
 
 
 def _key_line(path: Path, key: str) -> int:

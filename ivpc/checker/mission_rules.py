@@ -471,7 +471,7 @@ def check_decisions(inp: RuleInput) -> list[Diagnostic]:
     behaviors = list(inp.bhv.behaviors)
     if not behaviors:
         return []
-    config = SolverConfig(timeout_ms=int(inp.config.z3_timeout_ms))
+    config = SolverConfig.from_settings(inp.config.z3_rlimit, inp.config.z3_timeout_ms)
     entries = list(inp.bhv.modes)
     analysis = analysis_for(inp.bhv, config)
     encoder, encoding, restriction = analysis.shared()

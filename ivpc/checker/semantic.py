@@ -254,7 +254,7 @@ M090_SOLVER_UNKNOWN = Code(
     "semantic check gave no answer",
     doc="""## What it detects
 A semantic question (is this mode reachable, can this behavior run) that Z3 could not answer
-within the time limit, or that lies outside the encoding's model space.
+within its resource limit (`z3-rlimit`), or that lies outside the encoding's model space.
 
 ## Why it matters
 Nothing is claimed about that item; other findings are unaffected.
@@ -263,7 +263,7 @@ Nothing is claimed about that item; other findings are unaffected.
 A `==` between two variables (`MODE == $(OTHER)`) over free strings.
 
 ## Fix
-None needed; raise the time limit to try harder.
+None needed; raise the resource limit (`--z3-rlimit`, `z3-rlimit` in `ivpc.toml`) to try harder.
 """,
 )
 
@@ -920,8 +920,8 @@ def semantic_rule(inp: RuleInput) -> list[Diagnostic]:
     """The engine's entry point (`BHV_RULES`): every semantic rule, with the configured Z3 limit."""
     from ivpc.checker.z3_encoding import SolverConfig
 
-    timeout = getattr(inp.config, "z3_timeout_ms", None) or SolverConfig().timeout_ms
-    return check_semantics(inp.bhv, SolverConfig(timeout_ms=int(timeout)))
+    config = SolverConfig.from_settings(getattr(inp.config, "z3_rlimit", None), getattr(inp.config, "z3_timeout_ms", None))
+    return check_semantics(inp.bhv, config)
 
 
 BHV_RULES = (semantic_rule,)

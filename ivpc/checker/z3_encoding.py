@@ -71,7 +71,6 @@ from __future__ import annotations
 
 import enum
 import itertools
-import time
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from fractions import Fraction
@@ -117,9 +116,22 @@ class Bounds:
 
 @dataclass(frozen=True)
 class SolverConfig:
-    """Per-query limits. A fixed seed makes results reproducible from run to run."""
+    """Per-query limits. A fixed seed makes results reproducible from run to run.
 
-    timeout_ms: int = 10_000
+    A query is bounded by `rlimit`, Z3's resource counter (steps of its procedures): it stops at
+    the same point on a quiet and on a busy machine, so the same input always gets the same
+    answer. `timeout_ms` is only a last-resort guard against a query that would run for minutes;
+    it is far above what any `rlimit`-bounded query needs on a machine under load.
+    """
+
+    @classmethod
+    def from_settings(cls, rlimit: int | None, timeout_ms: int | None) -> SolverConfig:
+        """The limits a user configured (`z3-rlimit`, `z3-timeout-ms`), the defaults elsewhere."""
+        default = cls()
+        return cls(rlimit=rlimit or default.rlimit, timeout_ms=timeout_ms or default.timeout_ms)
+
+    rlimit: int = 20_000_000
+    timeout_ms: int = 120_000
     seed: int = 0
 
 
@@ -272,7 +284,7 @@ class Encoder:
         self._trim_cache: dict[str, Any] = {}
         # One incremental solver per configuration holds the side constraints asserted so far;
         # each query is a push/pop scope on it, so Z3 keeps what it learnt about them.
-        self._solvers: dict[tuple[int, int, bool], tuple[Any, list[int]]] = {}
+        self._solvers: dict[tuple[int, int, int, bool], tuple[Any, list[int]]] = {}
 
     @property
     def all_constraints(self) -> list[Any]:
@@ -286,7 +298,7 @@ class Encoder:
         Side constraints only define auxiliary constants, so asserting them at the base level, for
         all later queries, changes no answer.
         """
-        key = (config.timeout_ms, config.seed, numeric)
+        key = (config.rlimit, config.timeout_ms, config.seed, numeric)
         if key not in self._solvers:
             self._solvers[key] = (make_solver(config), [0, 0])
         solver, asserted = self._solvers[key]
@@ -868,10 +880,19 @@ class CheckResult:
     reason: str = ""
 
 
+# Z3 5.x made its new sequence solver (`nseq`) the default; on this encoding's side constraints
+# (numeric views of free strings) it runs out of resources where the classic `seq` solver, the
+# default of every 4.x release, answers in milliseconds. The choice is explicit so that the answer
+# does not depend on the installed release's default.
+STRING_SOLVER = "seq"
+
+
 def make_solver(config: SolverConfig | None = None) -> Any:
-    """A solver with a fixed seed and a per-query time limit."""
+    """A solver with a fixed seed, the explicit string solver and the per-query limits."""
     config = config or SolverConfig()
     solver = z3.Solver()
+    solver.set("string_solver", STRING_SOLVER)
+    solver.set("rlimit", config.rlimit)
     solver.set("timeout", config.timeout_ms)
     solver.set("random_seed", config.seed)
     return solver
@@ -905,16 +926,16 @@ def solve(
     """Is `goal` satisfiable together with the encoder's side constraints?
 
     When Z3 answers `unknown` and there are few input variables, the query is retried once per
-    combination of their type tags (unset / double / string), each with a share of the time
-    limit: Z3's string solver often gives up on a disjunction over types that it decides at once
-    when the types are fixed. The split covers every case, so it changes no answer, only whether
+    combination of their type tags (unset / double / string), each with an eighth of the resource
+    limit (at most `_MAX_SPLIT_QUERIES` of them): Z3's string solver often gives up on a
+    disjunction over types that it decides at once when the types are fixed. The split covers every case, so it changes no answer, only whether
     one is found. (Not for tracked queries: their cores would not combine.)
 
     First try, when the goal reads a string as a number somewhere: the query without the
     numeric-string definitions, assuming no such string is a number. That is exact for the
     models it finds (a non-numeric string never needs its value), and without the definitions the
     problem is a relaxation, so `unsat` is final when the assumptions are not in the core. Only
-    otherwise is the full query run; each of the two has the time limit.
+    otherwise is the full query run; each of the two has the resource limit.
     """
     config = config or SolverConfig()
     if encoder.numeric_views:
@@ -927,18 +948,19 @@ def solve(
     result = _check_scoped(encoder.solver(config), [goal], tracked)
     if result.verdict is not Verdict.UNKNOWN or tracked or not 0 < len(encoder.inputs) <= _MAX_SPLIT_INPUTS:
         return result
-    share = SolverConfig(timeout_ms=max(200, config.timeout_ms // 8), seed=config.seed)
-    started = time.monotonic()
+    share = SolverConfig(rlimit=max(1, config.rlimit // 8), timeout_ms=config.timeout_ms, seed=config.seed)
     undecided = False
     names = sorted(encoder.inputs)
-    for tags in itertools.product((UNSET, DOUBLE, STRING), repeat=len(names)):
-        if time.monotonic() - started > 3 * config.timeout_ms / 1000:
-            return result
+    combinations = itertools.product((UNSET, DOUBLE, STRING), repeat=len(names))
+    # At most three full limits' worth of shares, counted, not timed: the same answer everywhere.
+    for tags in itertools.islice(combinations, _MAX_SPLIT_QUERIES):
         fixed_types = [encoder.inputs[n].tag == t for n, t in zip(names, tags, strict=True)]
         answer = _check_scoped(encoder.solver(share), [goal, *fixed_types])
         if answer.verdict is Verdict.SAT:
             return answer
         undecided = undecided or answer.verdict is Verdict.UNKNOWN
+    if len(names) > 0 and 3 ** len(names) > _MAX_SPLIT_QUERIES:
+        return result
     return result if undecided else CheckResult(Verdict.UNSAT)
 
 
@@ -953,6 +975,7 @@ def _check_scoped(solver: Any, formulas: Sequence[Any], tracked: Mapping[str, An
 
 
 _MAX_SPLIT_INPUTS = 4
+_MAX_SPLIT_QUERIES = 24
 _NON_NUMERIC = "non-numeric#"
 
 

@@ -38,7 +38,10 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--select", type=_codes, default=(), metavar="CODES", help="only these codes or prefixes")
     p.add_argument("--ignore", type=_codes, default=(), metavar="CODES", help="never these codes or prefixes")
     p.add_argument("--config", metavar="FILE", help="an ivpc.toml to use instead of searching for one")
-    p.add_argument("--z3-timeout-ms", type=int, default=None, metavar="N", help="per-query Z3 limit")
+    p.add_argument("--z3-rlimit", type=int, default=None, metavar="N",
+                   help="per-query Z3 resource limit (the same answer on every machine)")
+    p.add_argument("--z3-timeout-ms", type=int, default=None, metavar="N",
+                   help="per-query wall-clock guard (only for queries that would run for minutes)")
     p.add_argument("--no-semantic", action="store_true", help="skip the Z3 checks (faster)")
     p.add_argument("-o", "--output", metavar="FILE", help="write the report to FILE (atomically)")
     return p
@@ -77,8 +80,9 @@ def run(argv: list[str]) -> int:
         from ivpc.checker.config import CheckConfig
 
         config = CheckConfig()
-    if args.z3_timeout_ms is not None:
-        config = config.model_copy(update={"z3_timeout_ms": args.z3_timeout_ms})
+    for key in ("z3_rlimit", "z3_timeout_ms"):
+        if getattr(args, key) is not None:
+            config = config.model_copy(update={key: getattr(args, key)})
     if args.vehicle:
         from ivpc.checker.engine import vehicle_names
         from ivpc.commands._missions import known_vehicle

@@ -44,7 +44,10 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--matrix", action="store_true", help="a table of behaviors x leaf modes (runs / never)")
     p.add_argument("--color", choices=("auto", "always", "never"), default="auto")
     p.add_argument("--schema", action="store_true", help="print the JSON Schema of --format json and exit")
-    p.add_argument("--z3-timeout-ms", type=int, default=None, metavar="N", help="per-query Z3 limit")
+    p.add_argument("--z3-rlimit", type=int, default=None, metavar="N",
+                   help="per-query Z3 resource limit (the same answer on every machine)")
+    p.add_argument("--z3-timeout-ms", type=int, default=None, metavar="N",
+                   help="per-query wall-clock guard (only for queries that would run for minutes)")
     return p
 
 
@@ -93,8 +96,10 @@ def run(argv: list[str]) -> int:
         return EXIT_INPUT_ERRORS
     from ivpc.checker.z3_encoding import SolverConfig
 
-    timeout = args.z3_timeout_ms or getattr(config, "z3_timeout_ms", None) or SolverConfig().timeout_ms
-    solver = SolverConfig(timeout_ms=int(timeout))
+    solver = SolverConfig.from_settings(
+        args.z3_rlimit or getattr(config, "z3_rlimit", None),
+        args.z3_timeout_ms or getattr(config, "z3_timeout_ms", None),
+    )
     from ivpc.codegen.modes import build_mode_model
 
     models = [
