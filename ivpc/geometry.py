@@ -1,4 +1,5 @@
-"""Geometry strings of MOOS-IvP: points, seglists and (convex) polygons, shared by checker and runtime.
+"""Geometry of MOOS-IvP, shared by checker and runtime: the local x/y <-> lat/lon projection about
+the mission's datum (`GeoOrigin`), and the geometry strings: points, seglists and (convex) polygons.
 
 Formats (shared/notes/seed-platform.md §14, seed-behaviors.md §13; manual §12, L7917-8260):
 
@@ -22,12 +23,44 @@ from __future__ import annotations
 
 import math
 from collections.abc import Iterable
+from typing import NamedTuple
 
 from pydantic import BaseModel, ConfigDict
 
 from ivpc.ir.values import Invalid, Parsed, ParseResult, is_number, parse_enum, strip_quotes
 
 Vertex = tuple[float, float]
+
+
+# ------------------------------------------------------------------------------------ geo projection
+
+
+class GeoOrigin(NamedTuple):
+    """`LatOrigin` / `LongOrigin` of the mission, in degrees."""
+
+    lat: float
+    lon: float
+
+
+# Metres per degree of latitude on the WGS-84 mean sphere; local x/y <-> lat/lon uses a local
+# equirectangular projection about the origin (accurate to centimetres over a few km, which is
+# the scale of every mission; today's tools use UTM, which differs by far less than a GPS fix).
+_EARTH_RADIUS = 6371008.8
+
+
+def local_to_latlon(origin: GeoOrigin, x: float, y: float) -> tuple[float, float]:
+    lat = origin.lat + math.degrees(y / _EARTH_RADIUS)
+    lon = origin.lon + math.degrees(x / (_EARTH_RADIUS * math.cos(math.radians(origin.lat))))
+    return lat, lon
+
+
+def latlon_to_local(origin: GeoOrigin, lat: float, lon: float) -> tuple[float, float]:
+    y = math.radians(lat - origin.lat) * _EARTH_RADIUS
+    x = math.radians(lon - origin.lon) * _EARTH_RADIUS * math.cos(math.radians(origin.lat))
+    return x, y
+
+
+# ------------------------------------------------------------------------------------ shapes
 
 # Properties every geometry object may carry (XYObject, seed-platform.md §14.1).
 PROPERTY_KEYS = frozenset({

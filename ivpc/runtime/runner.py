@@ -32,17 +32,20 @@ import math
 import random
 from collections.abc import Callable, Iterator, Mapping, Sequence
 from dataclasses import dataclass, field
-from typing import Any
 
 from ivpc.diagnostics import Code, Diagnostic, Severity
+from ivpc.geometry import GeoOrigin
+from ivpc.grammar.load import load_mission
 from ivpc.ir.condition import Condition
 from ivpc.ir.evaluate import holds
-from ivpc.ir.models import MoosFile
+from ivpc.ir.models import MoosFile, ProcessConfig
 from ivpc.ir.span import Span
 from ivpc.ir.values import is_number
+from ivpc.runtime.apps import APPS, factory_for, mission_origin
+from ivpc.runtime.apps.base import AppFactory, SimApp
 from ivpc.runtime.helm import Helm, helm_config_from_moos
 from ivpc.runtime.moosdb import Message, MoosApp, MoosDB, Scheduler, Value, VarRecord
-from ivpc.runtime.plan import AppPlan, CommunityPlan, CompiledPlan, RoutePlan
+from ivpc.runtime.plan import AppPlan, CommunityPlan, CompiledPlan, RoutePlan, compile_plan
 
 R160 = Code(
     "R160",
@@ -98,7 +101,7 @@ _BUTTONS = tuple(f"button_{n}" for n in ("one", "two", "three", "four", "five", 
 _WATCHED = frozenset({"MODE", "IVPHELM_ALLSTOP", "IVPHELM_ENGAGED", "WPT_INDEX", "VIEW_SEGLIST",
                       "VIEW_POLYGON", "VIEW_POINT", "BHV_ERROR"})
 
-AppFactoryLookup = Callable[[str], Any]
+AppFactoryLookup = Callable[[str], AppFactory | None]
 # One simulator step: t, x, y, heading, speed, depth, desired heading/speed/depth, mode.
 TrajectoryRow = tuple[float, float, float, float, float, float, float, float, float, str]
 
@@ -418,9 +421,11 @@ class Runner:
 
     @classmethod
     def build(cls, plan: CompiledPlan, options: RunOptions | None = None,
-              factory_lookup: AppFactoryLookup | None = None) -> tuple[Runner | None, list[Diagnostic]]:
+              factory_lookup: AppFactoryLookup = factory_for) -> tuple[Runner | None, list[Diagnostic]]:
+        """The runner of a plan; `factory_lookup` finds the factory of a program (the app registry's
+        `factory_for` unless a test brings its own apps)."""
         runner = cls(plan, options or RunOptions())
-        diags = runner._build(factory_lookup or _registry_lookup)
+        diags = runner._build(factory_lookup)
         return (None if any(d.severity == Severity.ERROR for d in diags) else runner), diags
 
     def _build(self, lookup: AppFactoryLookup) -> list[Diagnostic]:
@@ -462,7 +467,7 @@ class Runner:
         community = _Community(cplan, db, scheduler, record)
         self.communities.append(community)
         rng = random.Random(f"{self.options.seed}:{cplan.name}")
-        origin = _origin(cplan.mission.moos)
+        origin = mission_origin(cplan.mission.moos)
         scheduler.add(PokeApp([p for p in self.pokes if p.community == cplan.name]))
         for app in cplan.apps:
             if app.status == "not-simulated":
@@ -669,71 +674,30 @@ def _distance(a: MoosDB, b: MoosDB) -> float:
     return math.hypot(float(ax) - float(bx), float(ay) - float(by))  # type: ignore[arg-type]
 
 
-def _origin(moos: MoosFile) -> Any:
-    lat = moos.global_value("LatOrigin")
-    lon = moos.global_value("LongOrigin")
-    if lat is None or lon is None or not is_number(lat.value) or not is_number(lon.value):
-        return None
-    try:
-        from ivpc.runtime.apps import GeoOrigin
-    except ImportError:
-        return None
-    return GeoOrigin(float(lat.value), float(lon.value))
-
-
-def _registry_lookup(program: str) -> Any:
-    from ivpc.runtime.apps import factory_for
-
-    return factory_for(program)
-
-
 def simulated_app_names() -> frozenset[str]:
     """Every program name (aliases included, lower case) the app registry simulates."""
-    try:
-        from ivpc.runtime.apps import APPS
-    except ImportError:
-        return frozenset()
     return frozenset(name for entry in APPS for name in entry.names)
 
 
 def _build_app(cplan: CommunityPlan, app: AppPlan, lookup: AppFactoryLookup, rng: random.Random,
-               origin: Any) -> tuple[MoosApp | None, list[Diagnostic]]:
+               origin: GeoOrigin | None) -> tuple[MoosApp | None, list[Diagnostic]]:
     block = cplan.block(app)
     where = block.span if block is not None else Span(file=cplan.source, line=1)
     factory = lookup(app.program)
     if factory is None:
         return None, []
     if block is None:
-        from ivpc.ir.models import ProcessConfig
-
         block = ProcessConfig(app=app.name, span=where)
-    try:
-        built = factory(block, cplan.name, rng, origin=origin)
-    except ImportError as exc:
-        return None, [R160(f"{app.program} is not available in this installation ({exc}); it is not simulated",
-                           where, hint="reinstall ivpc")]
+    built = factory(block, cplan.name, rng, origin=origin)
     if isinstance(built, MoosApp):
         if app.name != built.name:
             built.name = app.name  # the MOOS name from the ANTLER block (`~ alias`) is the client name
-        problems = getattr(built, "config_problems", ())
-        return built, [_problem_diagnostic(p, block) for p in problems]
-    problems = list(built) if isinstance(built, list) else []
-    diags = [_problem_diagnostic(p, block, refused=True) for p in problems]
+        problems = built.config_problems if isinstance(built, SimApp) else []
+        return built, [p.diagnostic(block) for p in problems]
+    diags = [p.diagnostic(block) for p in built]
     if not diags:
         diags = [R161(f"{app.program} refused its configuration", where, hint="check the block")]
     return None, diags
-
-
-def _problem_diagnostic(problem: Any, block: Any, refused: bool = False) -> Diagnostic:
-    make = getattr(problem, "diagnostic", None)
-    if callable(make):
-        made = make(block)
-        if isinstance(made, Diagnostic):
-            return made
-    if isinstance(problem, Diagnostic):
-        return problem
-    severity = Severity.ERROR if refused else Severity.WARNING
-    return R161(str(problem), getattr(block, "span", None), severity=severity, hint="check the block")
 
 
 def closest_approaches(records: Sequence[CommunityRecord]) -> list[tuple[str, str, float, float]]:
@@ -765,9 +729,6 @@ def run_missions(paths: Sequence[str], options: RunOptions | None = None, define
                  ) -> tuple[RunResult | None, list[Diagnostic]]:
     """Load, compile and run `.moos` files (one per community) without the checker: for tests,
     benchmarks and scripts. None (with the diagnostics) when loading or building fails."""
-    from ivpc.grammar.load import load_mission
-    from ivpc.runtime.plan import compile_plan
-
     diags: list[Diagnostic] = []
     missions = []
     for path in paths:

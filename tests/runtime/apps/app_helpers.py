@@ -8,7 +8,8 @@ import pytest
 
 from ivpc.grammar.moos_parser import parse_moos
 from ivpc.ir.models import ProcessConfig
-from ivpc.runtime.apps import ConfigProblem, SimApp, factory_for
+from ivpc.runtime.apps import factory_for
+from ivpc.runtime.apps.base import ConfigProblem, SimApp
 from ivpc.runtime.moosdb import MoosApp
 
 

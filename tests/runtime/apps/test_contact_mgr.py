@@ -9,7 +9,7 @@ from app_helpers import build, problems_of
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from ivpc.runtime.contact_mgr import ContactMgr, cpa_distance
+from ivpc.runtime.apps.contact_mgr import ContactMgr, cpa_distance
 from ivpc.runtime.moosdb import Message, MoosApp, Scheduler
 
 BERTA = """AppTick = 2

@@ -7,7 +7,7 @@ import math
 import pytest
 from app_helpers import build, problems_of
 
-from ivpc.runtime.marine_pid import Gains, MarinePID, ScalarPID, angle180
+from ivpc.runtime.apps.marine_pid import Gains, MarinePID, ScalarPID, angle180
 from ivpc.runtime.moosdb import Message, MoosApp, Scheduler
 
 GAINS = """AppTick = 20

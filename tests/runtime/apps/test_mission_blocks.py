@@ -7,20 +7,20 @@ from pathlib import Path
 
 import pytest
 
+from ivpc.geometry import GeoOrigin
 from ivpc.grammar.load import load_file
 from ivpc.grammar.moos_parser import parse_moos
 from ivpc.ir.models import MoosFile
 from ivpc.runtime.apps import (
-    GeoOrigin,
-    SimApp,
     build_registered_apps,
     entry_for,
     factory_for,
     known_apps,
     mission_origin,
 )
+from ivpc.runtime.apps.base import SimApp
+from ivpc.runtime.apps.timer_script import TimerScript
 from ivpc.runtime.moosdb import Message, MoosApp, Scheduler
-from ivpc.runtime.timer_script import TimerScript
 
 MISSIONS = Path(__file__).resolve().parents[3] / "missions"
 PLAIN = ["alpha/alpha.moos", "bravo/bravo.moos", "charlie/charlie.moos", "delta/delta.moos", "echo/echo.moos",

@@ -7,9 +7,9 @@ from app_helpers import build
 from hypothesis import given
 from hypothesis import strategies as st
 
-from ivpc.runtime.apps import GeoOrigin
+from ivpc.geometry import GeoOrigin
+from ivpc.runtime.apps.node_reporter import parse_node_report
 from ivpc.runtime.moosdb import Message, MoosApp, Scheduler
-from ivpc.runtime.node_reporter import parse_node_report
 
 FOREST_LAKE = GeoOrigin(43.825300, -70.330400)
 

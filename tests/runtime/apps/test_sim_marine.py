@@ -9,8 +9,8 @@ from app_helpers import build, problems_of
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from ivpc.runtime.apps.sim_marine import SimMarine, ThrustMap
 from ivpc.runtime.moosdb import MoosApp, Scheduler
-from ivpc.runtime.sim_marine import SimMarine, ThrustMap
 
 
 class Actuator(MoosApp):
@@ -208,7 +208,7 @@ def test_start_pos_forms_and_reset() -> None:
 
 
 def test_lat_lon_published_with_an_origin() -> None:
-    from ivpc.runtime.apps import GeoOrigin
+    from ivpc.geometry import GeoOrigin
 
     sched = Scheduler()
     sched.add(build("uSimMarine", "PREFIX = NAV\nSTART_Y = 1000", origin=GeoOrigin(43.8253, -70.3304)))

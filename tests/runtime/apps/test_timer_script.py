@@ -10,9 +10,9 @@ from app_helpers import block_from, build, problems_of
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from ivpc.runtime.apps.sim_marine import SimMarine, force_from_vector
+from ivpc.runtime.apps.timer_script import TimerScript, build_timer_script, expand_arithmetic
 from ivpc.runtime.moosdb import Message, MoosApp, Scheduler
-from ivpc.runtime.sim_marine import SimMarine, force_from_vector
-from ivpc.runtime.timer_script import TimerScript, build_timer_script, expand_arithmetic
 
 Post = tuple[float, str, str | float]
 

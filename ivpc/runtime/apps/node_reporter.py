@@ -23,9 +23,10 @@ import math
 import random
 from dataclasses import dataclass
 
+from ivpc.geometry import GeoOrigin, local_to_latlon
 from ivpc.ir.models import ProcessConfig
 from ivpc.ir.values import is_number, strip_quotes
-from ivpc.runtime.apps import ConfigProblem, ConfigReader, GeoOrigin, SimApp, key_values, local_to_latlon
+from ivpc.runtime.apps.base import ConfigProblem, ConfigReader, SimApp, key_values
 from ivpc.runtime.moosdb import Message
 
 

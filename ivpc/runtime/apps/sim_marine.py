@@ -29,9 +29,10 @@ import random
 from collections.abc import Sequence
 from dataclasses import dataclass, replace
 
+from ivpc.geometry import GeoOrigin, latlon_to_local, local_to_latlon
 from ivpc.ir.models import Param, ProcessConfig
 from ivpc.ir.values import is_number, strip_quotes
-from ivpc.runtime.apps import ConfigProblem, ConfigReader, GeoOrigin, SimApp, latlon_to_local, local_to_latlon
+from ivpc.runtime.apps.base import ConfigProblem, ConfigReader, SimApp
 from ivpc.runtime.moosdb import Message
 
 

@@ -34,16 +34,16 @@ import random
 import re
 from dataclasses import dataclass, field
 
+from ivpc.geometry import GeoOrigin
 from ivpc.grammar.logic import parse_condition
 from ivpc.ir.condition import Condition, variables
 from ivpc.ir.evaluate import holds
 from ivpc.ir.models import Param, ProcessConfig
 from ivpc.ir.values import is_number, strip_quotes
-from ivpc.runtime.apps import (
+from ivpc.runtime.apps.base import (
     R102,
     ConfigProblem,
     ConfigReader,
-    GeoOrigin,
     SimApp,
     format_value,
     key_values,

@@ -1,346 +1,53 @@
-"""The helm engine: today's pHelmIvP iterate loop, as an in-process MOOS app in simulated time.
+"""The iteration engine: pHelmIvP's startup, mail, iterate loop and solving, as an in-process app.
 
-Facts implemented (shared/notes/upstream-runtime.md §5, seed-platform.md §9-§10,
-seed-behaviors.md §1-§8, upstream-parsing.md §3.4-§3.6, §5, §6); where the manual and today's
-helm differ, this follows today's helm (DESIGN.md, "Semantics policy"):
-
-* Startup: `initialize` pairs are posted (to the DB and the info buffer); `initialize_` pairs are
-  deferred until the helm has seen its own first IVPHELM_ENGAGED post, then posted only when the
-  variable is still unknown. IVPHELM_DOMAIN (reverse file order, as today's helm iterates its
-  block) and IVPHELM_MODESET are posted once.
-* Each tick: IVPHELM_STATE, IVPHELM_ENGAGED (on change or once a second); hold until NAV_X/Y/
-  HEADING/SPEED (and NAV_DEPTH when depth is decided) are known; deferred initialization;
-  disengaged -> all-stop `ManualOverride` and no behavior runs; no decision in the first second.
-* An iteration: spawn requests, the mode set (`ivpc.ir.evaluate.evaluate_modes`, the evaluator
-  the checker's Z3 encoding is held equal to), every behavior in configuration order (updates,
-  duration reset, run state, hooks, flags as today's helm posts them: idle/inactive flags on
-  entering idle, runflags on entering running, runxflags every running iteration, activeflags on
-  becoming active, inactiveflags on leaving active, endflags at completion), then the C solver
-  over the sub-domain the functions use, in behavior-name order, seeded with the last decision.
-* Publication: behavior posts through `post_mapping` and the duplication filter (flags,
-  warnings and errors are posted repeatable, as today), removal of completed behaviors and life
-  events, mode variables on change, IVPHELM_SUMMARY (journaled), IVPHELM_IPF_CNT, the all-stop
-  decision (`BehaviorError`, `NothingToDo`, `MissingDecVars:<vars>`, first one tolerated for an
-  iteration) or DESIRED_* (course as DESIRED_HEADING, never filtered), CREATE_CPU and LOOP_CPU.
-
-CPU figures are measured but posted as 0 unless `HelmConfig.report_cpu`, so runs are
-deterministic by default (the same inputs give the same posts, byte for byte).
+The behavior settings it keeps per behavior are in `ivpc.runtime.helm.settings`, what it posts
+and how in `ivpc.runtime.helm.publish`, its own configuration in `ivpc.runtime.helm.config`; the
+facts it implements are listed in `ivpc.runtime.helm`.
 """
 
 from __future__ import annotations
 
-import importlib
-import math
 import time as wallclock
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 import numpy.typing as npt
 
-from ivpc.diagnostics import Code, Diagnostic, Severity
-from ivpc.grammar.logic import parse_behavior_condition
-from ivpc.ir.condition import Condition, variables
-from ivpc.ir.condition import is_number as helm_is_number
+from ivpc.diagnostics import Diagnostic
 from ivpc.ir.evaluate import all_hold, evaluate_modes, holds
-from ivpc.ir.models import FLAG_KINDS, BehaviorFile, Initialization, MoosFile, Param, normalize_behavior_key
 from ivpc.ir.models import Behavior as BehaviorSpec
+from ivpc.ir.models import BehaviorFile, Initialization, Param, normalize_behavior_key
 from ivpc.ir.modes import ModeEntry
 from ivpc.ir.span import Span
-from ivpc.ir.values import (
-    Invalid,
-    NoStarve,
-    is_number,
-    parse_behavior_name,
-    parse_bool,
-    parse_duration,
-    parse_flag,
-    parse_nostarve,
-    parse_number,
-    parse_post_mapping,
-    parse_var_name,
-    split_updates,
-    strip_quotes,
-)
+from ivpc.ir.values import Invalid, is_number, parse_number, split_updates, strip_quotes
 from ivpc.runtime.behavior import Behavior
+from ivpc.runtime.behaviors import BEHAVIORS
 from ivpc.runtime.coupler import expand_to_domain
+from ivpc.runtime.helm.config import R005, HelmConfig
+from ivpc.runtime.helm.publish import Publication, desired_name, modeset_description
+from ivpc.runtime.helm.settings import (
+    R001,
+    R002,
+    R003,
+    R004,
+    Slot,
+    Template,
+    condition_vars,
+    flag_key,
+    set_param,
+    update_short_name,
+)
 from ivpc.runtime.infobuffer import InfoBuffer
 from ivpc.runtime.ipf import encode_ipf, format_domain, helm_packet_id, ipf_to_packets
 from ivpc.runtime.ivpfunction import DomainVar, IvPDomain, IvPFunction
-from ivpc.runtime.moosdb import Message, MoosApp
+from ivpc.runtime.moosdb import Message, MoosApp, Value
 from ivpc.runtime.solver import Solver
 from ivpc.runtime.zaic import BuildError
 
-Value = str | float
 Registry = Mapping[str, type[Behavior]]
-
-# ------------------------------------------------------------------------------------ codes
-
-R001 = Code(
-    "R001",
-    Severity.ERROR,
-    "unknown behavior kind",
-    """What it detects: a `Behavior = KIND` block whose kind the runtime has no implementation of.
-
-Why it matters: today's helm refuses to start (MALCONFIG) when a kind is unknown; the runtime
-cannot run the mission either.
-
-Example: `Behavior = BHV_WayPoint` (the kind is case-sensitive: `BHV_Waypoint`).
-
-Fix: spell the kind exactly as the helm does, or remove the block.""",
-)
-R002 = Code(
-    "R002",
-    Severity.ERROR,
-    "behavior parameter rejected",
-    """What it detects: a behavior parameter that neither the generic behavior parameters nor the
-behavior itself accept, or whose value does not parse.
-
-Why it matters: today's helm rejects the whole behavior set and does not start.
-
-Example: `speed = fast` in a BHV_Waypoint block.
-
-Fix: correct the value as the message says, or remove the line.""",
-)
-R003 = Code(
-    "R003",
-    Severity.ERROR,
-    "behavior configuration incomplete",
-    """What it detects: a behavior whose parameters are each fine but fail its collective check
-(for example a Loiter without a polygon).
-
-Why it matters: today's helm does not start with such a behavior.
-
-Example: `Behavior = BHV_Loiter { name = l }` with no `polygon`.
-
-Fix: add the missing parameters the message names.""",
-)
-R004 = Code(
-    "R004",
-    Severity.ERROR,
-    "duplicate behavior name",
-    """What it detects: two behaviors with the same name, or one name a prefix of another
-(`loiter` and `loiter_b`), as today's helm's uniqueness test sees them.
-
-Why it matters: the helm refuses the behavior set (`Duplicate behavior name found`).
-
-Example: two blocks both named `waypt`.
-
-Fix: give every behavior a name that is not a prefix of another.""",
-)
-R005 = Code(
-    "R005",
-    Severity.ERROR,
-    "helm has no decision domain",
-    """What it detects: a helm configuration with no usable `domain` line.
-
-Why it matters: with an empty domain today's helm builds no behavior at all.
-
-Example: a pHelmIvP block without `Domain = course:0:359:360`.
-
-Fix: add the domain lines, e.g. `Domain = course:0:359:360` and `Domain = speed:0:4:21`.""",
-)
-R006 = Code(
-    "R006",
-    Severity.WARNING,
-    "helm parameter ignored",
-    """What it detects: a pHelmIvP parameter the runtime reads whose value it cannot use (for example
-`start_engaged = maybe`).
-
-Why it matters: the default is used instead, which may not be what you meant.
-
-Example: `START_ENGAGED = yes please`.
-
-Fix: use `true` or `false`.""",
-)
-
-FLAG_POST_KINDS = frozenset(FLAG_KINDS)
-STATE_CODES = {"idle": 0.0, "running": 1.0, "active": 2.0, "complete": 3.0}
 NAV_VARS = ("NAV_X", "NAV_Y", "NAV_HEADING", "NAV_SPEED")
 OVERRIDE_VARS = ("MOOS_MANUAL_OVERIDE", "MOOS_MANUAL_OVERRIDE")
-TOLERATED_ALLSTOPS = ("NothingToDo", "MissingDecVars")
-INCOMPLETE = "IncompleteOrEmptyDecision"
-GENERIC_ACCEPTED_SILENTLY = frozenset({"us", "comms_policy", "build_info", "precision", "max_spawnings", "templating"})
-
-
-def default_registry() -> dict[str, type[Behavior]]:
-    """The behaviors package's KIND -> class table (empty while the package is not there yet)."""
-    try:
-        module = importlib.import_module("ivpc.runtime.behaviors")
-    except ImportError:
-        return {}
-    for attribute in ("REGISTRY", "BEHAVIORS", "KINDS"):
-        table = getattr(module, attribute, None)
-        if isinstance(table, dict):
-            return dict(table)
-    found: dict[str, type[Behavior]] = {}
-    for value in vars(module).values():
-        if isinstance(value, type) and issubclass(value, Behavior) and value.KIND:
-            found[value.KIND] = value
-    return found
-
-
-# ------------------------------------------------------------------------------------ config
-
-
-@dataclass(frozen=True)
-class HelmConfig:
-    """What the engine needs from the pHelmIvP block (or from the command line for a lone .bhv)."""
-
-    domain: IvPDomain
-    start_engaged: bool = False
-    allow_disengage: bool = True
-    disengage_on_allstop: bool = False
-    other_override_var: str | None = None
-    community: str = ""
-    app_tick: float = 4.0
-    post_ipf: bool = True
-    report_cpu: bool = False
-    # Today's helm makes no decision in the first second after startup (HelmIvP.cpp:410-411).
-    startup_hold: float = 1.0
-    name: str = "pHelmIvP"
-
-    @property
-    def optional(self) -> frozenset[str]:
-        return frozenset(v.name for v in self.domain.vars if v.optional)
-
-
-DEFAULT_DOMAIN = IvPDomain((DomainVar("speed", 0.0, 4.0, 21), DomainVar("course", 0.0, 359.0, 360)))
-
-
-def _bool_param(text: str, what: str, default: bool, span: Span, diags: list[Diagnostic]) -> bool:
-    parsed = parse_bool(text)
-    if isinstance(parsed, Invalid):
-        diags.append(R006(f"{what}: {parsed.message}; using {str(default).lower()}", span, hint="use true or false"))
-        return default
-    return parsed.value
-
-
-def helm_config_from_moos(moos: MoosFile, *, report_cpu: bool = False, post_ipf: bool = True) -> tuple[HelmConfig | None, list[Diagnostic]]:
-    """The helm configuration of a mission's pHelmIvP block."""
-    diags: list[Diagnostic] = []
-    block = moos.block("pHelmIvP")
-    file_span = Span(file=moos.path, line=1)
-    if block is None:
-        return None, [R005(f"{moos.path} has no ProcessConfig = pHelmIvP block", file_span,
-                           hint="add a pHelmIvP block with domain and behaviors lines")]
-    # Today's helm walks its block in reverse file order, so the domain comes out reversed (§6.1).
-    variables = tuple(DomainVar(d.name, d.low, d.high, d.points, d.optional) for d in reversed(moos.helm_domain))
-    if not variables:
-        return None, [R005("the pHelmIvP block has no usable domain line", block.span,
-                           hint="add e.g. `Domain = course:0:359:360` and `Domain = speed:0:4:21`")]
-    values: dict[str, Param] = {}
-    for param in block.params:
-        # The helm reads its block in reverse file order, each line overwriting the last, so the
-        # first line in the file is the one that sticks.
-        values.setdefault(param.key, param)
-    kwargs: dict[str, object] = {}
-    for keys, attribute in ((("start_engaged", "active_start", "start_in_drive"), "start_engaged"),
-                            (("allow_disengage", "allow_disengaged"), "allow_disengage"),
-                            (("disengage_on_allstop", "disengaged_on_allstop"), "disengage_on_allstop")):
-        for key in keys:
-            if key in values:
-                default = attribute == "allow_disengage"
-                kwargs[attribute] = _bool_param(values[key].value, key, default, values[key].value_span, diags)
-    if "other_override_var" in values:
-        kwargs["other_override_var"] = values["other_override_var"].value
-    tick = 4.0
-    if "apptick" in values:
-        number = parse_number(values["apptick"].value)
-        if isinstance(number, Invalid) or number.value < 0:
-            diags.append(R006(f"AppTick {values['apptick'].value!r} is not a rate; using 4", values["apptick"].value_span,
-                              hint="AppTick is in Hz, e.g. 4"))
-        else:
-            tick = number.value
-    community = moos.global_value("community")
-    return HelmConfig(
-        domain=IvPDomain(variables),
-        start_engaged=bool(kwargs.get("start_engaged", False)),
-        allow_disengage=bool(kwargs.get("allow_disengage", True)),
-        disengage_on_allstop=bool(kwargs.get("disengage_on_allstop", False)),
-        other_override_var=str(kwargs["other_override_var"]) if "other_override_var" in kwargs else None,
-        community=community.value if community else "",
-        app_tick=tick,
-        report_cpu=report_cpu,
-        post_ipf=post_ipf,
-    ), diags
-
-
-# ------------------------------------------------------------------------------------ per-behavior state
-
-
-@dataclass
-class FlagPost:
-    """One flag: post `var = value` (auto-typed) when its event happens and `condition` holds."""
-
-    var: str
-    value: Value
-    condition: Condition | None = None
-
-
-@dataclass(slots=True)  # ~9 per helm iteration
-class _Outgoing:
-    var: str
-    value: Value
-    filter_key: str | None  # None: repeatable, never filtered
-    slot: _Slot | None
-
-
-@dataclass
-class _Slot:
-    """The engine's record of one live behavior: the generic IvPBehavior state around it."""
-
-    kind: str
-    spec: BehaviorSpec
-    behavior: Behavior
-    seed: str = "helm startup"
-    conditions: list[Condition] = field(default_factory=list)
-    flags: dict[str, list[FlagPost]] = field(default_factory=dict)
-    updates_var: str | None = None
-    duration: float | None = None
-    duration_status: str | None = None
-    duration_reset: tuple[str, str] | None = None
-    duration_idle_decay: bool = True
-    perpetual: bool = False
-    nostarve: NoStarve | None = None
-    post_mapping: dict[str, str] = field(default_factory=dict)
-    state: str = ""
-    state_since: float = 0.0
-    clock_start: float | None = None
-    paused_total: float = 0.0
-    pause_start: float | None = None
-    completed: bool = False
-    state_ok: bool = True
-    iterations: int = 0
-    upd_ok: int = 0
-    upd_total: int = 0
-    last_update: str | None = None
-    # The template name a spawned behavior's name was prefixed with (so `name=<short>` reaches it).
-    spawn_prefix: str = ""
-    ipf: IvPFunction | None = None
-    pieces: int = 0
-    started: bool = False
-
-    @property
-    def name(self) -> str:
-        return self.behavior.name
-
-    def elapsed(self, now: float) -> float:
-        if self.clock_start is None:
-            return 0.0
-        paused = self.paused_total + (now - self.pause_start if self.pause_start is not None else 0.0)
-        return now - self.clock_start - paused
-
-
-@dataclass(frozen=True)
-class _Template:
-    """A `templating = clone|spawn` block: spawned on `name=` updates to its `updates` variable."""
-
-    kind: str
-    spec: BehaviorSpec
-    updates_var: str
-    prefix: str
-    max_spawnings: int = 0
 
 
 @dataclass
@@ -364,10 +71,11 @@ class Helm(MoosApp):
         super().__init__(config.name, config.app_tick)
         self.config = config
         self.domain = config.domain
-        self.registry: Registry = registry if registry is not None else default_registry()
+        self.registry: Registry = registry if registry is not None else BEHAVIORS
         self.buffer = InfoBuffer()
-        self.slots: list[_Slot] = []
-        self.templates: list[_Template] = []
+        self.posts = Publication(self.notify, self.buffer, self.domain)
+        self.slots: list[Slot] = []
+        self.templates: list[Template] = []
         self.mode_entries: list[ModeEntry] = []
         self.initializations: list[Initialization] = []
         self.diagnostics: list[Diagnostic] = []
@@ -375,13 +83,7 @@ class Helm(MoosApp):
         self.engaged = config.start_engaged
         self.iteration = 0
         self.spawn_count = 0
-        self.warning_count = 0
-        self._by_id: dict[int, _Slot] = {}
-        self._outbox: list[_Outgoing] = []
-        self._filter: dict[str, Value] = {}
-        self._refresh_pending = False
-        self._last_refresh: float | None = None
-        self._allstop_last = ""
+        self._by_id: dict[int, Slot] = {}
         self._pending_clear = False
         self._engaged_posted: tuple[str, float] | None = None
         self._phase2_ready = False
@@ -389,10 +91,8 @@ class Helm(MoosApp):
         self._started_iterating = False
         self._start_time = 0.0
         self._life_events: list[str] = []
-        self._mode_posted: dict[str, str] = {}
         self._decision: dict[str, float] = {}
         self._decision_index: dict[str, int] = {}
-        self._summary_fields: dict[str, str] = {}
         self._halt_messages: list[str] = []
         self._registered: set[str] = set()
         self._pending_registrations: list[str] = []
@@ -406,8 +106,6 @@ class Helm(MoosApp):
                   tuple[npt.NDArray[np.intp], npt.NDArray[np.intp], list[int]] | None],
         ] = {}
         self._solver_workspace = bytearray()
-        # PWT_BHV_<NAME> and STATE_BHV_<NAME> per behavior name (posted every iteration)
-        self._status_vars: dict[str, tuple[str, str]] = {}
 
     # --- construction -------------------------------------------------------------------------
 
@@ -459,19 +157,19 @@ class Helm(MoosApp):
                 number = parse_number(param.value)
                 if not isinstance(number, Invalid):
                     max_spawn = int(number.value)
-            self.templates.append(_Template(spec.type, spec, slot.updates_var, slot.name or prefix, max_spawn))
+            self.templates.append(Template(spec.type, spec, slot.updates_var, slot.name or prefix, max_spawn))
         if templating == "spawn":
             return  # built only to validate the configuration, then dropped (BehaviorSet.cpp:284-285)
         self._add_slot(slot)
 
-    def _add_slot(self, slot: _Slot) -> None:
+    def _add_slot(self, slot: Slot) -> None:
         self.slots.append(slot)
         self._by_id[id(slot.behavior)] = slot
         self._subscribe_slot(slot)
 
     def _instantiate(self, kind: str, cls: type[Behavior], spec: BehaviorSpec, params: Sequence[Param],
                      extra: Sequence[tuple[str, str]], *, spawned: bool = False,
-                     ) -> tuple[_Slot | None, list[tuple[str, Span | None]]]:
+                     ) -> tuple[Slot | None, list[tuple[str, Span | None]]]:
         sub = self.domain.sub(cls.DOMAIN_NEEDS) if cls.DOMAIN_NEEDS else self.domain
         domain = sub if sub is not None else IvPDomain(())
         behavior = cls(self, domain)
@@ -479,16 +177,16 @@ class Helm(MoosApp):
         # A kind may declare its own default duration (ConstantSpeed/Heading/Depth: 0, so they
         # complete at once unless configured, as today's helm does); `duration` overrides it.
         default_duration = getattr(cls, "DEFAULT_DURATION", None)
-        slot = _Slot(kind=kind, spec=spec, behavior=behavior,
+        slot = Slot(kind=kind, spec=spec, behavior=behavior,
                      duration=float(default_duration) if isinstance(default_duration, (int, float)) else None)
         self._by_id[id(behavior)] = slot
         errors: list[tuple[str, Span | None]] = []
         for param in params:
-            problem = self._set_param(slot, param.name, param.value)
+            problem = set_param(slot, param.name, param.value, self._register_later)
             if problem is not None:
                 errors.append((f"{param.name} = {param.value}: {problem}", param.span))
         for name, value in extra:
-            problem = self._set_param(slot, name, value)
+            problem = set_param(slot, name, value, self._register_later)
             if problem is not None:
                 errors.append((f"{name}={value}", None))
         if not errors:
@@ -498,111 +196,6 @@ class Helm(MoosApp):
         self._by_id.pop(id(behavior), None)
         return slot, errors
 
-    # --- generic parameters (IvPBehavior::setParam) --------------------------------------------
-
-    def _set_param(self, slot: _Slot, raw_name: str, raw_value: str) -> str | None:
-        """Apply one parameter; None if accepted, else the reason."""
-        key = normalize_behavior_key(raw_name)
-        value = raw_value.strip()
-        bhv = slot.behavior
-        if key in ("name", "descriptor"):
-            name = parse_behavior_name(value)
-            if isinstance(name, Invalid):
-                return name.message
-            bhv.name = name.value
-            return None
-        if key in ("pwt", "priwt", "priority"):
-            number = parse_number(value)
-            if isinstance(number, Invalid):
-                return number.message
-            if number.value < 0:
-                return f"priority weight {value} is negative"
-            bhv.pwt = number.value
-            return None
-        if key == "condition":
-            condition, diags = parse_behavior_condition(value)
-            if condition.root is None:
-                bad = next((d.message for d in diags if d.severity is Severity.ERROR), "does not parse")
-                return f"bad condition: {bad}"
-            slot.conditions.append(condition)
-            self._register_later(*_condition_vars(condition))
-            return None
-        flag_kind = key.replace("_flag", "flag")
-        if flag_kind in FLAG_POST_KINDS:
-            return self._add_flag(slot, flag_kind, value)
-        if key == "updates":
-            slot.updates_var = value
-            self._register_later(value)
-            return None
-        if key == "duration":
-            duration = parse_duration(value)
-            if isinstance(duration, Invalid):
-                return duration.message
-            slot.duration = duration.value
-            return None
-        if key == "duration_status":
-            var = parse_var_name(value)
-            if isinstance(var, Invalid):
-                return var.message
-            slot.duration_status = var.value
-            return None
-        if key == "duration_reset":
-            pair = parse_flag(value)
-            if isinstance(pair, Invalid):
-                return pair.message
-            slot.duration_reset = (pair.value.var, pair.value.value)
-            self._register_later(pair.value.var)
-            return None
-        if key == "duration_idle_decay":
-            flag = parse_bool(value)
-            if isinstance(flag, Invalid):
-                return flag.message
-            slot.duration_idle_decay = flag.value
-            return None
-        if key == "perpetual":
-            # Anything but `true` means false, never an error (upstream-parsing.md §3.5).
-            slot.perpetual = value.lower() == "true"
-            return None
-        if key in ("nostarve", "no_starve"):
-            starve = parse_nostarve(value)
-            if isinstance(starve, Invalid):
-                return starve.message
-            slot.nostarve = starve.value
-            self._register_later(*starve.value.variables)
-            return None
-        if key == "post_mapping":
-            mapping = parse_post_mapping(value)
-            if isinstance(mapping, Invalid):
-                return mapping.message
-            slot.post_mapping[mapping.value[0]] = mapping.value[1]
-            return None
-        if key in GENERIC_ACCEPTED_SILENTLY:
-            return None
-        problem = bhv.set_param(key, value)
-        if problem is None and key.endswith(("flag", "flags")) and ("=" in value or value.lower() == "clearall"):
-            # A behavior-specific flag (cycleflag, wptflag) the behavior accepted: kept, with its
-            # [if] clause, for `post_flags(kind)`. A value the engine cannot read as a flag is the
-            # behavior's business (it accepted it), so it is simply not kept.
-            self._add_flag(slot, _flag_key(key), value)
-        return problem
-
-    def _add_flag(self, slot: _Slot, kind: str, value: str) -> str | None:
-        if value.lower() == "clearall":
-            slot.flags[kind] = []
-            return None
-        text, _, clause = value.partition("[if]")
-        condition: Condition | None = None
-        if clause.strip():
-            condition, diags = parse_behavior_condition(clause.strip())
-            if condition.root is None:
-                return "the [if] clause does not parse"
-            self._register_later(*_condition_vars(condition))
-        pair = parse_flag(text)
-        if isinstance(pair, Invalid):
-            return pair.message
-        slot.flags.setdefault(kind, []).append(FlagPost(pair.value.var, _auto(pair.value.value), condition))
-        return None
-
     # --- subscriptions ---------------------------------------------------------------------------
 
     def _register_later(self, *names: str) -> None:
@@ -611,7 +204,7 @@ class Helm(MoosApp):
                 self._registered.add(name)
                 self._pending_registrations.append(name)
 
-    def _subscribe_slot(self, slot: _Slot) -> None:
+    def _subscribe_slot(self, slot: Slot) -> None:
         self._register_later(*slot.behavior.info_vars())
 
     def _flush_registrations(self) -> None:
@@ -658,7 +251,7 @@ class Helm(MoosApp):
     def behavior_post_flags(self, behavior: Behavior, kind: str) -> None:
         slot = self._by_id.get(id(behavior))
         if slot is not None:
-            self._post_flags(slot, _flag_key(kind))
+            self._post_flags(slot, flag_key(kind))
 
     def community_name(self) -> str:
         """The helm's community: the vehicle's name (today's `m_us_name`)."""
@@ -671,21 +264,10 @@ class Helm(MoosApp):
 
     # --- posting ---------------------------------------------------------------------------------
 
-    def _queue_post(self, slot: _Slot | None, var: str, value: Value, key: str, repeatable: bool) -> None:
-        if isinstance(value, bool):
-            value = "true" if value else "false"
-        elif isinstance(value, int):
-            value = float(value)
-        if slot is not None:
-            mapped = slot.post_mapping.get(var)
-            if mapped is not None:
-                if mapped.upper() == "SILENT":
-                    return
-                var = mapped
-        filter_key = None if repeatable else f"{slot.name if slot else ''}\x1f{var}\x1f{key}"
-        self._outbox.append(_Outgoing(var, value, filter_key, slot))
+    def _queue_post(self, slot: Slot | None, var: str, value: Value, key: str, repeatable: bool) -> None:
+        self.posts.queue(slot, var, value, key, repeatable)
 
-    def _post_flags(self, slot: _Slot, kind: str) -> None:
+    def _post_flags(self, slot: Slot, kind: str) -> None:
         for flag in slot.flags.get(kind, ()):
             if flag.condition is not None and not holds(flag.condition, self.buffer.values):
                 continue
@@ -696,7 +278,7 @@ class Helm(MoosApp):
             self._queue_post(slot, flag.var, value, "", True)
 
     @staticmethod
-    def _expand_macros(slot: _Slot, text: str) -> str:
+    def _expand_macros(slot: Slot, text: str) -> str:
         if "$[" not in text:
             return text
         expand = getattr(slot.behavior, "expand_macros", None)
@@ -721,7 +303,7 @@ class Helm(MoosApp):
             self._register_later(self.config.other_override_var)
         for entry in self.mode_entries:
             for condition in entry.conditions:
-                self._register_later(*_condition_vars(condition))
+                self._register_later(*condition_vars(condition))
         for template in self.templates:
             self._register_later(template.updates_var)
         for init in self.initializations:
@@ -759,7 +341,7 @@ class Helm(MoosApp):
                     self._phase2_ready = True
                 continue
             if var == "HELM_MAP_CLEAR":
-                self._refresh_pending = True
+                self.posts.refresh_pending = True
                 continue
             if var in ("NODE_REPORT", "NODE_REPORT_LOCAL") and isinstance(msg.value, str):
                 self._node_report(msg.value, msg.time)
@@ -798,7 +380,7 @@ class Helm(MoosApp):
             self._engaged_posted = (engaged_word, now)
         needed = NAV_VARS + (("NAV_DEPTH",) if self.domain.has("depth") else ())
         if not all(self.buffer.has(v) for v in needed):
-            self._flush_outbox()
+            self.posts.flush()
             return
         if self._phase2_ready and not self._phase2_done:
             self._phase2_done = True
@@ -808,16 +390,14 @@ class Helm(MoosApp):
                     self.buffer.set(init.var, value)
                     self._publish(init.var, value, "HELM_VAR_INIT")
         if not self.engaged:
-            self._flush_outbox()
-            self._post_all_stop("ManualOverride")
+            self.posts.flush()
+            self.posts.all_stop("ManualOverride")
             return
         if self._pending_clear:
             self._pending_clear = False
-            if self._allstop_last != "clear":
-                self._allstop_last = "clear"
-                self._publish("IVPHELM_ALLSTOP", "clear")
+            self.posts.clear_all_stop()
         if now - self._start_time < self.config.startup_hold:
-            self._flush_outbox()
+            self.posts.flush()
             return
         self._run_iteration(now, loop_start)
 
@@ -825,7 +405,7 @@ class Helm(MoosApp):
         for slot in self.slots:
             self._by_id[id(slot.behavior)] = slot
             slot.behavior.on_helm_start()
-        self._flush_outbox()
+        self.posts.flush()
 
     # --- one helm iteration ----------------------------------------------------------------------
 
@@ -859,14 +439,15 @@ class Helm(MoosApp):
                 halted = True
                 self._halt_messages.append(problem)
                 self._queue_post(None, "BHV_ERROR", problem, "", True)
-        self._refresh_filter(now)
+        self.posts.refresh_filter(now)
         self._flush_registrations()
-        self._flush_outbox()
+        self.posts.flush()
         self._remove_completed()
         self._post_life_events()
-        self._post_mode_vars()
+        self.posts.mode_vars(self.mode_entries)
         ipf_count = 0 if halted else len(functions)
-        self._post_summary(now, ipf_count, decision, halted, create_seconds, solve_seconds)
+        self.posts.summary(self.iteration, now, ipf_count, decision, halted, create_seconds, solve_seconds,
+                           report_cpu=self.config.report_cpu, mode_entries=self.mode_entries, slots=self.slots)
         self._publish("IVPHELM_IPF_CNT", float(ipf_count))
         if halted:
             reason = "BehaviorError"
@@ -878,12 +459,12 @@ class Helm(MoosApp):
             if missing:
                 self._publish("BHV_ERROR", reason)
         if reason == "clear":
-            self._post_all_stop("clear")
+            self.posts.all_stop("clear")
             for var in self.domain.vars:
                 if var.name in decision:
                     self._publish(desired_name(var.name), decision[var.name])
         else:
-            self._post_all_stop(reason)
+            self.posts.all_stop(reason)
         loop_seconds = wallclock.perf_counter() - loop_start
         self.stats.create_seconds += create_seconds
         self.stats.solve_seconds += solve_seconds
@@ -904,18 +485,9 @@ class Helm(MoosApp):
             self.buffer.values[var] = value
             self.buffer.updated[var] = self.buffer.now
 
-    def _post_mode_vars(self) -> None:
-        if not self.mode_entries:
-            return
-        for var in dict.fromkeys(e.var for e in self.mode_entries):
-            value = self.buffer.values.get(var)
-            if isinstance(value, str) and self._mode_posted.get(var) != value:
-                self._mode_posted[var] = value
-                self.db.publish(Message(var, value, self.name, self.now(), self.db.community, "HELM_MODE"))
-
     # --- behavior participation (BehaviorSet::produceOF) ---------------------------------------
 
-    def _produce(self, slot: _Slot, now: float) -> None:
+    def _produce(self, slot: Slot, now: float) -> None:
         self._by_id[id(slot.behavior)] = slot
         slot.state_ok = True
         slot.ipf = None
@@ -971,30 +543,20 @@ class Helm(MoosApp):
         if slot.completed:
             self._finish_complete(slot, now, previous)
             return
-        self._post_status(slot)
+        self.posts.status(slot)
 
-    def _enter(self, slot: _Slot, state: str, now: float) -> None:
+    def _enter(self, slot: Slot, state: str, now: float) -> None:
         if slot.state != state:
             slot.state = state
             slot.state_since = now
 
-    def _finish_complete(self, slot: _Slot, now: float, previous: str) -> None:
+    def _finish_complete(self, slot: Slot, now: float, previous: str) -> None:
         slot.ipf = None
         self._enter(slot, "complete", now)
         slot.behavior.on_complete_state()
-        self._post_status(slot)
+        self.posts.status(slot)
 
-    def _post_status(self, slot: _Slot) -> None:
-        name = slot.name
-        names = self._status_vars.get(name)
-        if names is None:
-            tag = "BHV_" + name.upper()
-            names = self._status_vars[name] = ("PWT_" + tag, "STATE_" + tag)
-        active = slot.state == "active"
-        self._queue_post(slot, names[0], slot.behavior.pwt if active else 0.0, "", False)
-        self._queue_post(slot, names[1], STATE_CODES.get(slot.state, 0.0), "", False)
-
-    def _run_state(self, slot: _Slot, now: float) -> str:
+    def _run_state(self, slot: Slot, now: float) -> str:
         """isRunnable: conditions, then duration, then domain and nostarve."""
         if not all_hold(slot.conditions, self.buffer.values):
             return "idle"
@@ -1022,19 +584,19 @@ class Helm(MoosApp):
                 return "idle"
         return "running"
 
-    def _set_complete(self, slot: _Slot) -> None:
+    def _set_complete(self, slot: Slot) -> None:
         self._post_flags(slot, "endflag")
         if not slot.perpetual:
             slot.completed = True
 
-    def _post_duration_status(self, slot: _Slot, now: float) -> None:
+    def _post_duration_status(self, slot: Slot, now: float) -> None:
         if slot.duration is None or slot.duration_status is None:
             return
         remaining = max(0.0, slot.duration - slot.elapsed(now))
         shown = float(round(remaining)) if remaining >= 10 else round(remaining, 2)
         self._queue_post(slot, slot.duration_status, shown, "", False)
 
-    def _checked_ipf(self, slot: _Slot, ipf: IvPFunction) -> IvPFunction | None:
+    def _checked_ipf(self, slot: Slot, ipf: IvPFunction) -> IvPFunction | None:
         if not np.isfinite(ipf.coef).all():
             self.behavior_error(slot.behavior, "NaN detected in IvP Function")
             return None
@@ -1043,14 +605,14 @@ class Helm(MoosApp):
             return None
         return ipf
 
-    def _post_ipf(self, slot: _Slot, ipf: IvPFunction) -> None:
+    def _post_ipf(self, slot: Slot, ipf: IvPFunction) -> None:
         text = encode_ipf(ipf, context=f"{self.iteration}:{slot.name}")
         for packet in ipf_to_packets(text, helm_packet_id(slot.name, self.iteration)):
             self._queue_post(slot, "BHV_IPF", packet, "", True)
 
     # --- updates, duration reset, spawning ---------------------------------------------------
 
-    def _check_updates(self, slot: _Slot) -> None:
+    def _check_updates(self, slot: Slot) -> None:
         if slot.updates_var is None:
             return
         for update in self.buffer.all_since_last_iteration(slot.updates_var):
@@ -1074,7 +636,7 @@ class Helm(MoosApp):
             for k, v in pairs.value:
                 if normalize_behavior_key(k) in ("name", "descriptor"):
                     continue
-                problem = self._set_param(slot, k, v)
+                problem = set_param(slot, k, v, self._register_later)
                 if problem is not None:
                     bad.append(k)
                     reasons.append(problem)
@@ -1087,7 +649,7 @@ class Helm(MoosApp):
                 slot.upd_ok += 1
             self._subscribe_slot(slot)
 
-    def _check_duration_reset(self, slot: _Slot) -> None:
+    def _check_duration_reset(self, slot: Slot) -> None:
         if slot.duration_reset is None:
             return
         var, wanted = slot.duration_reset
@@ -1118,7 +680,7 @@ class Helm(MoosApp):
                     continue
                 self._spawn(template, full, update, pairs.value)
 
-    def _spawn(self, template: _Template, name: str, update: str, pairs: tuple[tuple[str, str], ...]) -> None:
+    def _spawn(self, template: Template, name: str, update: str, pairs: tuple[tuple[str, str], ...]) -> None:
         cls = self.registry[template.kind]
         extra = [("name", name)] + [(k, v) for k, v in pairs if normalize_behavior_key(k) not in ("name", "descriptor")]
         slot, errors = self._instantiate(template.kind, cls, template.spec, template.spec.params, extra, spawned=True)
@@ -1140,7 +702,7 @@ class Helm(MoosApp):
         self._life_event("spawn", slot)
 
     def _remove_completed(self) -> None:
-        alive: list[_Slot] = []
+        alive: list[Slot] = []
         for slot in self.slots:
             if slot.completed:
                 self._life_event("death", slot)
@@ -1149,7 +711,7 @@ class Helm(MoosApp):
                 alive.append(slot)
         self.slots = alive
 
-    def _life_event(self, event: str, slot: _Slot) -> None:
+    def _life_event(self, event: str, slot: Slot) -> None:
         self._life_events.append(self._life_text(event, slot.name, slot.kind, slot.seed))
 
     def _life_text(self, event: str, name: str, kind: str, seed: str) -> str:
@@ -1222,135 +784,3 @@ class Helm(MoosApp):
                                    hi=f.hi.take(bound_columns, axis=1), coef=f.coef.take(coef_columns, axis=1),
                                    degree=f.degree, pwt=f.pwt, context=f.context, grid=grid, extra=dict(f.extra))
         return expand_to_domain(f, sub)
-
-    # --- publications ------------------------------------------------------------------------------
-
-    def _refresh_filter(self, now: float) -> None:
-        if self._refresh_pending and (self._last_refresh is None or now - self._last_refresh >= 2.0):
-            self._filter.clear()
-            # The mode variables' change detection uses the same maps, so they are posted again too.
-            self._mode_posted.clear()
-            self._refresh_pending = False
-            self._last_refresh = now
-
-    def _flush_outbox(self) -> None:
-        for out in self._outbox:
-            # Every behavior post lands in the helm's own buffer, filtered or not.
-            self.buffer.values[out.var] = out.value
-            self.buffer.updated[out.var] = self.buffer.now
-            if out.filter_key is not None:
-                if self._filter.get(out.filter_key) == out.value and out.filter_key in self._filter:
-                    continue
-                self._filter[out.filter_key] = out.value
-            if out.var == "BHV_WARNING":
-                self.warning_count += 1
-            self._publish(out.var, out.value)
-        self._outbox.clear()
-
-    def _post_all_stop(self, reason: str) -> None:
-        last = self._allstop_last
-        if reason == last:
-            return
-        if reason == "ManualOverride" and last not in ("", "clear"):
-            return  # ManualOverride replaces only `clear` (seed-platform.md §9.2)
-        self._publish("IVPHELM_ALLSTOP", reason)
-        if reason.startswith(TOLERATED_ALLSTOPS) and last != INCOMPLETE:
-            # The first empty or incomplete decision is tolerated for one iteration.
-            self._allstop_last = INCOMPLETE
-            return
-        self._allstop_last = reason
-        if reason != "clear":
-            for var in self.domain.vars:
-                self._publish(desired_name(var.name), 0.0)
-
-    def _post_summary(self, now: float, ipf_count: int, decision: Mapping[str, float], halted: bool,
-                      create_seconds: float, solve_seconds: float) -> None:
-        cpu = self.config.report_cpu
-        fields: list[tuple[str, str]] = [
-            ("ofnum", str(ipf_count)),
-            ("warnings", str(self.warning_count)),
-            ("solve_time", f"{solve_seconds:.2f}" if cpu else "0.00"),
-            ("create_time", f"{create_seconds:.2f}" if cpu else "0.00"),
-            ("loop_time", f"{create_seconds + solve_seconds:.2f}" if cpu else "0.00"),
-        ]
-        for var in self.domain.vars:
-            shown = _fmt_decision(decision[var.name]) if var.name in decision else "varbalk"
-            fields.append((f"var={var.name}", f"var={var.name}:{shown}"))
-        modes = "#".join(f"{var}@{self.buffer.values[var]}" for var in dict.fromkeys(e.var for e in self.mode_entries)
-                         if isinstance(self.buffer.values.get(var), str)) or "none"
-        fields.append(("halted", "true" if halted else "false"))
-        fields.append(("modes", modes))
-        groups: dict[str, list[str]] = {"running": [], "active": [], "idle": [], "complete": []}
-        for slot in self.slots:
-            updates = f"{slot.upd_ok}/{slot.upd_total}" if slot.updates_var else "n/a"
-            in_state = f"{now - slot.state_since:.1f}"
-            if slot.state == "active":
-                groups["active"].append(f"{slot.name}${in_state}${slot.behavior.pwt:.2f}${slot.pieces}$0.00${updates}")
-            elif slot.state in groups:
-                groups[slot.state].append(f"{slot.name}${in_state}${updates}")
-        for state, label in (("running", "running_bhvs"), ("active", "active_bhvs"), ("idle", "idle_bhvs"),
-                             ("complete", "completed_bhvs")):
-            fields.append((label, ":".join(groups[state]) or "none"))
-        parts = [f"iter={self.iteration}", f"utc_time={now:.2f}"]
-        for key, value in fields:
-            text = value if key.startswith("var=") else f"{key}={value}"
-            if self._summary_fields.get(key) != text:
-                self._summary_fields[key] = text
-                parts.append(text)
-        self._publish("IVPHELM_SUMMARY", ",".join(parts))
-
-
-# ------------------------------------------------------------------------------------ helpers
-
-
-def update_short_name(pairs: tuple[tuple[str, str], ...]) -> str:
-    """The `name=` value of an update, as written (the last one wins)."""
-    named = [v for k, v in pairs if normalize_behavior_key(k) in ("name", "descriptor")]
-    return strip_quotes(named[-1]) if named else ""
-
-
-def desired_name(var: str) -> str:
-    """`DESIRED_<VAR>`, with course published as DESIRED_HEADING."""
-    return "DESIRED_HEADING" if var == "course" else "DESIRED_" + var.upper()
-
-
-def modeset_description(entries: Sequence[ModeEntry]) -> str:
-    """IVPHELM_MODESET (ModeSet::getStringDescription, upstream-parsing.md §5.3)."""
-    parts: list[str] = []
-    previous_var: str | None = None
-    for entry in entries:
-        if entry.var != previous_var:
-            parts.append(entry.var)
-            previous_var = entry.var
-        parent = entry.parent or "---"
-        parts.append(f"{parent},{entry.value}")
-        if entry.else_value:
-            parts.append(f"{parent},{entry.else_value}")
-    return "#".join(parts)
-
-
-def _condition_vars(condition: Condition) -> list[str]:
-    return variables(condition.root) if condition.root is not None else []
-
-
-def _auto(text: str) -> Value:
-    """VarDataPair "auto" typing: a number by the helm's isNumber is a double, else a string."""
-    return float(text) if helm_is_number(text) and _finite(text) else text
-
-
-def _finite(text: str) -> bool:
-    try:
-        return math.isfinite(float(text))
-    except ValueError:
-        return False
-
-
-def _flag_key(kind: str) -> str:
-    """`cycleflags`, `cycle_flag` and `cycleflag` name one flag kind."""
-    key = normalize_behavior_key(kind).replace("_flag", "flag")
-    return key[:-1] if key.endswith("flags") else key
-
-
-def _fmt_decision(value: float) -> str:
-    text = f"{value:.1f}" if float(value).is_integer() else f"{value:g}"
-    return text

@@ -1,19 +1,13 @@
-"""The simulated MOOS apps a mission launches, by name: the registry the mission runner uses.
+"""What every simulated app is built from: its codes, its problems as values, its base class and
+the reader of its block.
 
-`factory_for(app_name)` returns a factory for an app name as written in the ANTLER block or a
-`ProcessConfig` header (case-insensitive; today's versioned names such as `uSimMarineV22` and
-`pMarinePIDV22` are aliases). A factory is called as `factory(block, community, rng)`:
-
-* `block` is the app's `ProcessConfig` (the one named by its MOOSName);
-* `community` is the mission's `Community` global (the vehicle name);
-* `rng` is a seeded `random.Random` owned by the runner, so random script times are reproducible;
-* optional keyword `origin=GeoOrigin(lat, lon)` (the `LatOrigin`/`LongOrigin` globals) lets the
-  simulator publish NAV_LAT/NAV_LONG and the node reporter LAT/LON.
-
-It returns the app (a `MoosApp`, its non-fatal configuration problems in `app.config_problems`)
-or, when the app would refuse to start, the list of `ConfigProblem`s that stop it. A problem is
-a value, never an exception: `(param, message, code, hint)`; `problem.diagnostic(block)` turns
-it into an R1xx diagnostic pointing at the parameter's value in the original file.
+* `SimApp` is a `MoosApp` that keeps the non-fatal problems of its block in `config_problems`.
+* `ConfigProblem` is one problem as a value, never an exception: `(param, message, code, hint)`;
+  `problem.diagnostic(block)` turns it into an R1xx diagnostic pointing at the parameter's value
+  in the original file.
+* `AppFactory` is what an app module exports for the registry (`ivpc.runtime.apps`): called as
+  `factory(block, community, rng, origin=...)`, it returns the app, or the list of problems that
+  stop it when the real app would refuse to start.
 
 Parameter reading follows today's apps (shared/notes/upstream-parsing.md §2.3-§2.4): names are
 case-insensitive, values arrive whitespace-stripped; when a scalar parameter is repeated, the
@@ -25,13 +19,11 @@ from __future__ import annotations
 
 import math
 import random
-from collections.abc import Sequence
-from dataclasses import dataclass, field
 from typing import NamedTuple, Protocol
 
 from ivpc.diagnostics import Code, Diagnostic, Severity
-from ivpc.ir.models import MoosFile, Param, ProcessConfig
-from ivpc.ir.span import Span
+from ivpc.geometry import GeoOrigin
+from ivpc.ir.models import Param, ProcessConfig
 from ivpc.ir.values import Invalid, is_number, parse_bool, strip_quotes
 from ivpc.runtime.moosdb import MoosApp
 
@@ -95,31 +87,6 @@ Example: `Run = uSimMarine @ NewConsole = false ~ sim_alpha` with only `ProcessC
 
 Fix: add the block, named as the `~` alias if the Run line has one.""",
 )
-
-
-class GeoOrigin(NamedTuple):
-    """`LatOrigin` / `LongOrigin` of the mission, in degrees."""
-
-    lat: float
-    lon: float
-
-
-# Metres per degree of latitude on the WGS-84 mean sphere; local x/y <-> lat/lon uses a local
-# equirectangular projection about the origin (accurate to centimetres over a few km, which is
-# the scale of every mission; today's tools use UTM, which differs by far less than a GPS fix).
-_EARTH_RADIUS = 6371008.8
-
-
-def local_to_latlon(origin: GeoOrigin, x: float, y: float) -> tuple[float, float]:
-    lat = origin.lat + math.degrees(y / _EARTH_RADIUS)
-    lon = origin.lon + math.degrees(x / (_EARTH_RADIUS * math.cos(math.radians(origin.lat))))
-    return lat, lon
-
-
-def latlon_to_local(origin: GeoOrigin, lat: float, lon: float) -> tuple[float, float]:
-    y = math.radians(lat - origin.lat) * _EARTH_RADIUS
-    x = math.radians(lon - origin.lon) * _EARTH_RADIUS * math.cos(math.radians(origin.lat))
-    return x, y
 
 
 class ConfigProblem(NamedTuple):
@@ -275,138 +242,8 @@ def format_value(value: float) -> str:
     return f"{value:.6f}".rstrip("0").rstrip(".")
 
 
-# ------------------------------------------------------------------------------------ registry
-
-
 class AppFactory(Protocol):
+    """Builds one app from its block: the app, or the problems that stop it from starting."""
+
     def __call__(self, block: ProcessConfig, community: str, rng: random.Random, /, *,
                  origin: GeoOrigin | None = None) -> MoosApp | list[ConfigProblem]: ...
-
-
-@dataclass(frozen=True)
-class AppEntry:
-    """One registered app: its canonical name, accepted aliases and factory."""
-
-    name: str
-    aliases: tuple[str, ...]
-    factory: AppFactory
-    doc: str = ""
-    names: frozenset[str] = field(init=False)
-
-    def __post_init__(self) -> None:
-        object.__setattr__(self, "names", frozenset(n.lower() for n in (self.name, *self.aliases)))
-
-
-def _sim(block: ProcessConfig, community: str, rng: random.Random, /, *,
-         origin: GeoOrigin | None = None) -> MoosApp | list[ConfigProblem]:
-    from ivpc.runtime.sim_marine import build_sim_marine
-
-    return build_sim_marine(block, community, rng, origin=origin)
-
-
-def _pid(block: ProcessConfig, community: str, rng: random.Random, /, *,
-         origin: GeoOrigin | None = None) -> MoosApp | list[ConfigProblem]:
-    from ivpc.runtime.marine_pid import build_marine_pid
-
-    return build_marine_pid(block, community, rng, origin=origin)
-
-
-def _reporter(block: ProcessConfig, community: str, rng: random.Random, /, *,
-              origin: GeoOrigin | None = None) -> MoosApp | list[ConfigProblem]:
-    from ivpc.runtime.node_reporter import build_node_reporter
-
-    return build_node_reporter(block, community, rng, origin=origin)
-
-
-def _timer(block: ProcessConfig, community: str, rng: random.Random, /, *,
-           origin: GeoOrigin | None = None) -> MoosApp | list[ConfigProblem]:
-    from ivpc.runtime.timer_script import build_timer_script
-
-    return build_timer_script(block, community, rng, origin=origin)
-
-
-def _contacts(block: ProcessConfig, community: str, rng: random.Random, /, *,
-              origin: GeoOrigin | None = None) -> MoosApp | list[ConfigProblem]:
-    from ivpc.runtime.contact_mgr import build_contact_mgr
-
-    return build_contact_mgr(block, community, rng, origin=origin)
-
-
-APPS: tuple[AppEntry, ...] = (
-    AppEntry("uSimMarine", ("uSimMarineV22", "uSimMarineV23"), _sim, "marine vehicle simulator"),
-    AppEntry("pMarinePID", ("pMarinePIDV22",), _pid, "PID controller"),
-    AppEntry("pNodeReporter", (), _reporter, "NODE_REPORT_LOCAL publisher"),
-    AppEntry("uTimerScript", (), _timer, "timed event script"),
-    AppEntry("pBasicContactMgr", (), _contacts, "contact manager and alerts"),
-)
-
-
-def entry_for(app_name: str) -> AppEntry | None:
-    """The registered app for a program name (`uSimMarineV22`, `/usr/bin/pMarinePID`, any case)."""
-    base = app_name.replace("\\", "/").rsplit("/", 1)[-1].lower()
-    return next((e for e in APPS if base in e.names), None)
-
-
-def factory_for(app_name: str) -> AppFactory | None:
-    entry = entry_for(app_name)
-    return None if entry is None else entry.factory
-
-
-def known_apps() -> Sequence[str]:
-    return tuple(e.name for e in APPS)
-
-
-
-# ------------------------------------------------------------------------------------ missions
-
-
-def mission_origin(moos: MoosFile) -> GeoOrigin | None:
-    """The `LatOrigin` / `LongOrigin` globals, when both are numbers."""
-    lat, lon = moos.global_value("LatOrigin"), moos.global_value("LongOrigin")
-    if lat is None or lon is None:
-        return None
-    lat_text, lon_text = strip_quotes(lat.value), strip_quotes(lon.value)
-    if not (is_number(lat_text) and is_number(lon_text)):
-        return None
-    return GeoOrigin(float(lat_text), float(lon_text))
-
-
-def build_registered_apps(moos: MoosFile, rng: random.Random) -> tuple[list[MoosApp], list[Diagnostic]]:
-    """Every simulated app the ANTLER block launches, in launch order, built from its block.
-
-    Without an ANTLER block every registered block is built. Apps that are not registered (the
-    helm, the viewer, the logger, ...) are left to the caller; a MOOS name launched twice is built
-    once (two clients cannot share a name).
-    """
-    community_param = moos.global_value("Community")
-    community = strip_quotes(community_param.value) if community_param is not None else ""
-    origin = mission_origin(moos)
-    launches: list[tuple[str, str, ProcessConfig | None, Span]] = []
-    if moos.antler is not None:
-        for run in moos.antler.runs:
-            launches.append((run.program, run.moos_name, moos.block(run.moos_name), run.span))
-    else:
-        for each in moos.blocks:
-            launches.append((each.app, each.app, each, each.span))
-    apps: list[MoosApp] = []
-    diagnostics: list[Diagnostic] = []
-    seen: set[str] = set()
-    for program, moos_name, found, span in launches:
-        factory = factory_for(program)
-        if factory is None or moos_name.lower() in seen:
-            continue
-        seen.add(moos_name.lower())
-        block = found
-        if block is None:
-            diagnostics.append(R103(f"{moos_name} is launched but has no `ProcessConfig = {moos_name}` block; "
-                                    "it runs with its defaults", span,
-                                    hint=f"add `ProcessConfig = {moos_name} {{ ... }}`"))
-            block = ProcessConfig(app=moos_name, span=span)
-        result = factory(block, community, rng, origin=origin)
-        if isinstance(result, MoosApp):
-            problems = result.config_problems if isinstance(result, SimApp) else []
-            apps.append(result)
-        else:
-            problems = result
-        diagnostics.extend(p.diagnostic(block) for p in problems)
-    return apps, diagnostics

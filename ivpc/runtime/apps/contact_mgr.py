@@ -2,7 +2,7 @@
 
 Facts from shared/notes/seed-platform.md §16 (manual L10163-10573) and §13.6 (Berta):
 
-* Every NODE_REPORT (either format, `ivpc.runtime.node_reporter.parse_node_report`) updates the
+* Every NODE_REPORT (either format, `ivpc.runtime.apps.node_reporter.parse_node_report`) updates the
   record of the contact it names; reports carrying ownship's name (the community) are ignored.
 * An unalerted contact is alerted when `range < ALERT_RANGE`, or when `range < ALERT_CPA_RANGE`
   and the closest point of approach within ALERT_CPA_TIME s (both tracks extrapolated in straight
@@ -27,22 +27,12 @@ import random
 import re
 from dataclasses import dataclass, field
 
-from ivpc.geometry import XYPolygon, radial_vertices
+from ivpc.geometry import GeoOrigin, XYPolygon, latlon_to_local, local_to_latlon, radial_vertices
 from ivpc.ir.models import Param, ProcessConfig
 from ivpc.ir.values import is_number, strip_quotes
-from ivpc.runtime.apps import (
-    R102,
-    ConfigProblem,
-    ConfigReader,
-    GeoOrigin,
-    SimApp,
-    format_value,
-    key_values,
-    latlon_to_local,
-    local_to_latlon,
-)
+from ivpc.runtime.apps.base import R102, ConfigProblem, ConfigReader, SimApp, format_value, key_values
+from ivpc.runtime.apps.node_reporter import NodeRecord, parse_node_report
 from ivpc.runtime.moosdb import Message
-from ivpc.runtime.node_reporter import NodeRecord, parse_node_report
 
 
 @dataclass(frozen=True)

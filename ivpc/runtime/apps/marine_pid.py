@@ -26,9 +26,10 @@ import random
 from collections import deque
 from dataclasses import dataclass
 
+from ivpc.geometry import GeoOrigin
 from ivpc.ir.models import ProcessConfig
 from ivpc.ir.values import is_number, strip_quotes
-from ivpc.runtime.apps import R101, ConfigProblem, ConfigReader, GeoOrigin, SimApp
+from ivpc.runtime.apps.base import R101, ConfigProblem, ConfigReader, SimApp
 from ivpc.runtime.moosdb import Message
 
 
