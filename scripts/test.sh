@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # The whole test suite, from a fresh machine (Python 3.11 + pip + a C compiler):
 # sets up .venv, installs ivpc with its dev tools, runs the C solver tests (plain and under
-# ASan/UBSan), ruff, mypy and pytest. This is the README's test command; .ci/run calls it.
+# ASan/UBSan), ruff, mypy, the import contracts (import-linter), the dependency check (deptry)
+# and pytest. This is the README's test command; .ci/run calls it.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 PY=${PYTHON:-python3}
@@ -24,4 +25,11 @@ if [ -f solver_c/Makefile ]; then
 fi
 .venv/bin/ruff check ivpc tests benchmarks
 .venv/bin/mypy
+# The layering of docs/architecture.md ([tool.importlinter] in pyproject.toml).
+contracts=$(.venv/bin/lint-imports --no-cache 2>&1) || { echo "$contracts"; exit 1; }
+# Declared dependencies equal to imported ones ([tool.deptry]): ivpc/ and benchmarks/ against the
+# runtime dependencies, then tests/ against everything declared (its own helper modules are local).
+.venv/bin/deptry .
+.venv/bin/deptry tests --exclude '\.venv|\.git' --ignore DEP002,DEP004 --known-first-party ivpc \
+  $(find tests -name '*.py' -exec basename {} .py \; | sort -u | sed 's/^/--known-first-party /')
 .venv/bin/python -m pytest --hypothesis-profile=seeded "$@"

@@ -39,8 +39,7 @@ from ivpc.ir.models import (
 from ivpc.ir.modes import ModeEntry
 from ivpc.ir.sourcemap import LineOrigin, SourceMap
 from ivpc.ir.span import Span
-from ivpc.ir.values import Invalid
-from ivpc.schemas.kinds import Templating as TemplatingKind
+from ivpc.ir.values import Invalid, parse_templating
 
 # ---- diagnostic codes (P050-P099: .bhv) ----------------------------------------------------------
 
@@ -798,7 +797,7 @@ class _BhvReader:
                 )
             elif key == "templating":
                 templating_raw = param.value
-                verdict = TemplatingKind().parse(param.value)
+                verdict = parse_templating(param.value)
                 if param.value in ("clone", "spawn", "disallow"):
                     templating = param.value  # type: ignore[assignment]
                 elif isinstance(verdict, Invalid):

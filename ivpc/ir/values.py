@@ -456,3 +456,21 @@ def split_updates(text: str) -> ParseResult[tuple[tuple[str, str], ...]]:
                            hint="separate `param = value` pairs with `#`")
         pairs.append((name.strip(), value.strip()))
     return Parsed(tuple(pairs))
+
+
+def parse_templating(text: str) -> ParseResult[str]:
+    """`templating`: today's helm takes exactly `clone`, `spawn` or `disallow` (case-sensitive) and
+    silently ignores anything else, leaving templating off (upstream-parsing.md §3.6); the manual
+    spells the default `disallowed`."""
+    raw = strip_quotes(text)
+    if raw in ("clone", "spawn", "disallow", "disallowed"):
+        return Parsed(raw)
+    lowered = raw.lower()
+    if lowered in ("clone", "spawn"):
+        return Invalid(f"`templating = {raw}`: the value is case-sensitive, today's helm ignores `{raw}` and "
+                       f"templating stays off", "templating", hint=f"write `{lowered}`", warning_only=True)
+    suggestion = closest(raw, ("clone", "spawn", "disallow"))
+    return Invalid(f"`templating = {raw}` is ignored by the helm (templating stays off): allowed clone, spawn, "
+                   f"disallow", "templating",
+                   hint=f"did you mean `{suggestion}`?" if suggestion else "write clone, spawn or disallow",
+                   warning_only=True)

@@ -280,23 +280,10 @@ class PolygonKind(Kind):
 
 @dataclass(frozen=True)
 class Templating(Kind):
-    """`templating`: today's helm takes exactly `clone`, `spawn` or `disallow` (case-sensitive) and
-    silently ignores anything else, leaving templating off (upstream-parsing.md §3.6); the manual
-    spells the default `disallowed`."""
+    """`templating` (`ivpc.ir.values.parse_templating`, which the .bhv parser uses for every type)."""
 
     def parse(self, text: str) -> ParseResult[object]:
-        raw = values.strip_quotes(text)
-        if raw in ("clone", "spawn", "disallow", "disallowed"):
-            return Parsed(raw)
-        lowered = raw.lower()
-        if lowered in ("clone", "spawn"):
-            return Invalid(f"`templating = {raw}`: the value is case-sensitive, today's helm ignores `{raw}` and "
-                           f"templating stays off", "templating", hint=f"write `{lowered}`", warning_only=True)
-        suggestion = values.closest(raw, ("clone", "spawn", "disallow"))
-        return Invalid(f"`templating = {raw}` is ignored by the helm (templating stays off): allowed clone, spawn, "
-                       f"disallow", "templating",
-                       hint=f"did you mean `{suggestion}`?" if suggestion else "write clone, spawn or disallow",
-                       warning_only=True)
+        return values.parse_templating(text)
 
     def describe(self) -> str:
         return "`clone` / `spawn` / `disallow`, case-sensitive"
