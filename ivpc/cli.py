@@ -34,6 +34,7 @@ COMMANDS: tuple[Command, ...] = (
     Command("parse", "ivpc.commands.parse:run", "parse a file and print its IR (or the IR's JSON schema)"),
     Command("nsplug", "ivpc.commands.nsplug:run", "nsplug-compatible template expansion"),
     Command("targ", "ivpc.commands.targ:run", "per-vehicle targ files from a fleet description"),
+    Command("pickpos", "ivpc.commands.pickpos:run", "what MOOS-IvP's pickpos prints (names, colors, positions)"),
     Command("solve", "ivpc.commands.solve:run", "solve an IvP problem file (.ipp) with the C solver"),
     Command("helm", "ivpc.commands.helm:run", "run the helm alone against a scripted stream of mail"),
     Command("compile", "ivpc.commands.compile:run", "compile a mission into a plan (JSON)"),

@@ -1,7 +1,10 @@
 """`ivpc targ FLEET` / `ivpc targ --from-launch launch.sh`: targ files from a fleet file (docs/targ.md).
 
     ivpc targ fleet.toml [--out DIR] [--only NAME]... [--check] [--force] [--dry-run] [--warp N] [-D NAME=VALUE]
-    ivpc targ --from-launch launch.sh [-o fleet.toml] [--set NAME=VALUE]... [--force]
+    ivpc targ --from-launch launch.sh [-o fleet.toml] [--force] [--time-limit S] [--root DIR] [--env N=V]... [-- SCRIPT ARGS...]
+
+`--from-launch` RUNS the script (under bash, in a scratch copy of its folder, with stand-ins for
+nsplug, pickpos and the MOOS-IvP programs; see docs/targ.md for what is contained and how).
 
 Exit codes: 0 ok, 1 errors in the fleet, the templates or (with --check) the generated files,
 2 usage or I/O error.
@@ -37,11 +40,22 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--warp", metavar="N", help="time warp for this build: the warp macro (WARP) in every targ file")
     p.add_argument("-D", "--define", action="append", type=parse_define, default=[], metavar="NAME=VALUE",
                    help="give every targ file this macro, over the fleet file (repeatable)")
-    p.add_argument("--from-launch", metavar="SCRIPT", help="translate this launch script into a fleet file")
+    p.add_argument("--from-launch", metavar="SCRIPT",
+                   help="translate this launch script into a fleet file. The script IS RUN: under bash, in a "
+                        "scratch copy of its folder, stdin empty, with a time limit, recording stand-ins for "
+                        "nsplug, pickpos and the MOOS-IvP programs (nothing is launched; where Linux namespaces "
+                        "are available no network and nothing outside the copy writable). Arguments for the "
+                        "script go after '--'; its --just_make option is added when it has one")
     p.add_argument("-o", "--output", metavar="FILE", help="with --from-launch: the fleet file to write "
                    "(default: fleet.toml next to the script; '-' prints it)")
-    p.add_argument("--set", action="append", type=parse_define, default=[], metavar="NAME=VALUE",
-                   help="with --from-launch: fix a shell variable to VALUE (wins over the script's assignments)")
+    p.add_argument("--time-limit", type=float, default=60.0, metavar="S",
+                   help="with --from-launch: stop the script after S seconds (default 60)")
+    p.add_argument("--root", metavar="DIR", help="with --from-launch: the folder copied for the trace (default: the "
+                   "script's folder, or the ancestor holding the files it names)")
+    p.add_argument("--env", action="append", type=parse_define, default=[], metavar="NAME=VALUE",
+                   help="with --from-launch: give the script this environment variable (repeatable)")
+    p.add_argument("--no-just-make", action="store_true",
+                   help="with --from-launch: do not add the script's --just_make option (trace its launch)")
     p.add_argument("--color", choices=("auto", "always", "never"), default="auto")
     return p
 
@@ -57,8 +71,17 @@ def _print(diagnostics: list[Diagnostic], color_choice: str, stream: io.TextIOBa
     print_diagnostics(console, diagnostics)
 
 
+def split_script_args(argv: list[str]) -> tuple[list[str], list[str]]:
+    """ivpc's arguments and, after the first `--`, the launch script's."""
+    if "--" in argv:
+        cut = argv.index("--")
+        return argv[:cut], argv[cut + 1:]
+    return argv, []
+
+
 def run(argv: list[str]) -> int:
     parser = build_parser()
+    argv, script_args = split_script_args(argv)
     outcome = parse_args(parser, argv)
     if isinstance(outcome, int):
         return outcome
@@ -67,7 +90,10 @@ def run(argv: list[str]) -> int:
         if args.fleet:
             print("ivpc targ: give either FLEET or --from-launch SCRIPT, not both", file=sys.stderr)
             return EXIT_USAGE
-        return _from_launch(args)
+        return _from_launch(args, script_args)
+    if script_args:
+        print("ivpc targ: arguments after '--' are for a launch script (--from-launch SCRIPT)", file=sys.stderr)
+        return EXIT_USAGE
     if not args.fleet:
         parser.print_usage(sys.stderr)
         print("ivpc targ: a fleet file (or --from-launch SCRIPT) is required", file=sys.stderr)
@@ -75,7 +101,7 @@ def run(argv: list[str]) -> int:
     return _generate(args)
 
 
-def _from_launch(args: argparse.Namespace) -> int:
+def _from_launch(args: argparse.Namespace, script_args: list[str]) -> int:
     from ivpc.fleet.launch import translate
     from ivpc.ioutil import write_atomic
 
@@ -83,8 +109,20 @@ def _from_launch(args: argparse.Namespace) -> int:
     if not os.path.isfile(script):
         print(f"ivpc targ: {script}: no such file", file=sys.stderr)
         return EXIT_USAGE
+    if args.root and not os.path.isdir(args.root):
+        print(f"ivpc targ: --root {args.root}: no such folder", file=sys.stderr)
+        return EXIT_USAGE
+    if not args.time_limit > 0:
+        print("ivpc targ: --time-limit must be > 0 seconds", file=sys.stderr)
+        return EXIT_USAGE
     target = args.output or os.path.join(os.path.dirname(script) or ".", "fleet.toml")
-    translation = translate(script, dict(args.set), None if target == "-" else target)
+    if target != "-" and os.path.exists(target) and not args.force:
+        print(f"ivpc targ: {target} exists; not overwritten (use --force, or -o another file)", file=sys.stderr)
+        return EXIT_USAGE
+    translation = translate(
+        script, script_args, None if target == "-" else target, time_limit=args.time_limit, root=args.root,
+        add_just_make=not args.no_just_make, env=dict(args.env),
+    )
     _print(translation.diagnostics, args.color)
     if translation.fleet is None:
         return EXIT_INPUT_ERRORS
@@ -97,17 +135,15 @@ def _from_launch(args: argparse.Namespace) -> int:
     if target == "-":
         sys.stdout.write(translation.toml)
         return EXIT_OK
-    if os.path.exists(target) and not args.force:
-        print(f"ivpc targ: {target} exists; not overwritten (use --force, or -o another file)", file=sys.stderr)
-        return EXIT_USAGE
     try:
         write_atomic(target, translation.toml)
     except OSError as exc:
         print(f"ivpc targ: cannot write {target}: {exc.strerror or exc}", file=sys.stderr)
         return EXIT_USAGE
     runs = len(translation.invocations)
-    print(f"wrote {target}: {runs} nsplug run{'s' if runs != 1 else ''} translated")
-    return EXIT_OK
+    ran = translation.trace.args if translation.trace else []
+    print(f"wrote {target}: {runs} nsplug run{'s' if runs != 1 else ''} of `{' '.join([os.path.basename(script), *ran])}` translated")
+    return EXIT_INPUT_ERRORS if has_errors(translation.diagnostics) else EXIT_OK
 
 
 def _generate(args: argparse.Namespace) -> int:

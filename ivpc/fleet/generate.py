@@ -131,6 +131,9 @@ def nsplug_options(run: TargetRun, base: str) -> NsplugOptions:
         lenient=run.lenient,
         paths=run.paths,
         tag=run.tag,
+        xfile=run.xfile,
+        interactive=run.interactive,
+        impatient=run.impatient,
         cwd=base,
         outfile=run.output,
         infile_label=run.template,
@@ -138,8 +141,9 @@ def nsplug_options(run: TargetRun, base: str) -> NsplugOptions:
 
 
 def expand_run(run: TargetRun, base: str) -> Expansion:
-    """The expansion nsplug would make for this run, run from `base`."""
-    return expand_file(run.template, run.macros, nsplug_options(run, base))
+    """The expansion nsplug would make for this run, run from `base` with no input (a `-i`
+    prompt continues, a `-I` prompt ends the run, as in a launch script run from a pipe)."""
+    return expand_file(run.template, run.macros, nsplug_options(run, base), ask=lambda: "")
 
 
 def select_runs(runs: list[TargetRun], only: list[str]) -> tuple[list[TargetRun], list[str]]:

@@ -1,17 +1,20 @@
-"""`ivpc targ --from-launch launch.sh`: translate a launch script's nsplug lines into a fleet file.
+"""`ivpc targ --from-launch launch.sh`: translate a launch script into a fleet file, by running it.
 
-1. `shell.run_script` evaluates the script (defaults only, no arguments) and records each nsplug
-   command with its words expanded;
-2. each command is read with nsplug's own argument rules (`parse_nsplug_args`);
-3. the runs are grouped by community (`targ_<name>.moos/.bhv`; the shoreside by name) and the
-   macros factored: shared by every community, defaults of every vehicle, per vehicle, per
-   template; vehicle names and evenly spaced ports become derived values;
-4. the fleet is resolved again and compared run by run with the script's runs, on every macro
-   the template references; any difference is pinned on that template entry (`macros`/`unset`),
-   so `ivpc targ` on the result passes nsplug the same values for everything the templates read.
+1. `trace.trace_script` runs the script under bash in a scratch copy of its folder, with recording
+   stand-ins (nsplug really expands through `ivpc nsplug`; pickpos is `ivpc pickpos`; MOOS-IvP
+   programs are inert) and adds the script's "only make the targ files" option when it has one;
+2. each recorded nsplug call is read with nsplug's own argument rules (`parse_nsplug_args`), every
+   option kept (`-x`, `-i`, `--path=`, `--macros=`, ...);
+3. the runs are grouped by community (`targ_<name>.moos/.bhv`; the shoreside by name; any other
+   output is a `[[files]]` entry) and the macros factored: shared by every community, defaults of
+   every vehicle, per vehicle, per template; vehicle names and evenly spaced ports become derived
+   values;
+4. the fleet is resolved again and compared run by run with the recorded runs, on every macro the
+   template references; any difference is pinned on that template entry (`macros`/`unset`), so
+   `ivpc targ` on the result passes nsplug the same values for everything the templates read.
 
-What cannot be translated is reported line by line (F030-F039) and listed at the top of the
-generated file.
+Values that came from a stand-in (pickpos, ipaddrs.sh), from a file the script wrote, or from a
+default in the script's own text are marked with a comment in the fleet file.
 """
 
 from __future__ import annotations
@@ -25,151 +28,77 @@ from typing import Any
 
 from pydantic import ValidationError
 
-from ivpc.diagnostics import Code, Diagnostic, Severity
+from ivpc.diagnostics import Diagnostic, Severity
+from ivpc.fleet.launch_codes import (
+    COMMAND_NOT_FOUND,
+    NO_NSPLUG_CALLS,
+    NSPATCH_NOT_REPRODUCED,
+    NSPLUG_CALL_NOT_TRANSLATED,
+    OUTPUT_WRITTEN_TWICE,
+    SCRIPT_ASKED_FOR_INPUT,
+    SCRIPT_FAILED,
+    SCRIPT_NOT_RUN,
+    SCRIPT_TIMED_OUT,
+    WOULD_LAUNCH,
+    WRITE_OUTSIDE,
+)
 from ivpc.fleet.model import DEFAULT_LISTEN_PORTS, Fleet, TargetRun, default_output, resolve
-from ivpc.fleet.shell import NsplugCall, Unknown, run_script
+from ivpc.fleet.trace import DEFAULT_TIME_LIMIT, Call, Trace, describe, script_options, trace_script
 from ivpc.grammar.nsplug import DEFINED, referenced_macros
 from ivpc.ir.span import Span
-
-NSPLUG_CALL_NOT_TRANSLATED = Code(
-    "F036",
-    Severity.WARNING,
-    "nsplug command not translated",
-    doc="""\
-## What it detects
-An nsplug command in the launch script whose input or output file name cannot be evaluated, that
-only prints (`-h`, `-v`, `-m`), writes to the terminal (`-t`), or lacks its output file.
-
-## Why it matters
-Its targ file is not in the fleet file.
-
-## Example
-```sh
-nsplug meta_vehicle.moos $(pick_name).moos -f
-```
-
-## Fix
-Pin the variables with `--set NAME=VALUE`, or add the file to `[[files]]` by hand.
-""",
-)
-
-NO_NSPLUG_CALLS = Code(
-    "F037",
-    Severity.ERROR,
-    "launch script runs no nsplug command",
-    doc="""\
-## What it detects
-A launch script in which ivpc found no nsplug command that would run with the script's defaults.
-
-## Why it matters
-There is nothing to translate: the fleet file would be empty.
-
-## Example
-A script whose nsplug lines are all inside `if [ $1 = build ]`.
-
-## Fix
-Translate the script that actually runs nsplug (a `launch_vehicle.sh`), or pin the values that
-select the nsplug branch with `--set`.
-""",
-)
-
-MACRO_VALUE_UNKNOWN = Code(
-    "F038",
-    Severity.WARNING,
-    "macro written empty: its value could not be evaluated",
-    doc="""\
-## What it detects
-A macro passed to nsplug whose value comes from something ivpc does not evaluate (see F031).
-
-## Why it matters
-The generated fleet file passes it as an empty value, which is not what the script passes.
-
-## Example
-```sh
-NUM_TRIALS=$(ls tmp | wc -l)
-nsplug meta_shoreside.moos targ_shoreside.moos NUM_TRIALS=$NUM_TRIALS
-```
-
-## Fix
-Run the translation again with `--set NUM_TRIALS=3`, or set the value in the fleet file.
-""",
-)
-
-OUTPUT_WRITTEN_TWICE = Code(
-    "F039",
-    Severity.WARNING,
-    "launch script writes the same targ file twice",
-    doc="""\
-## What it detects
-Two nsplug commands of the script with the same output file.
-
-## Why it matters
-The second overwrites the first, which is almost always a copy-paste slip (`targ_henry.bhv` for
-both vehicles). The fleet keeps the last one, as the script's result does.
-
-## Example
-```sh
-nsplug meta_vehicle.bhv targ_henry.bhv -f VNAME=henry
-nsplug meta_vehicle.bhv targ_henry.bhv -f VNAME=gilda
-```
-
-## Fix
-Give each run its own output.
-""",
-)
 
 _TARG = re.compile(r"^targ_(.+)\.(moos|bhv)$")
 
 
 @dataclass
 class Invocation:
-    """One nsplug command, read with nsplug's argument rules."""
+    """One nsplug command the script ran, read with nsplug's argument rules."""
 
-    call: NsplugCall
+    call: Call
     template: str
     output: str
     macros: dict[str, str] = field(default_factory=dict)
-    unknown: dict[str, str] = field(default_factory=dict)  # macro -> why its value is unknown
     strict: bool = False
     lenient: bool = False
     paths: list[str] = field(default_factory=list)
     tag: str = ""
     macro_files: list[str] = field(default_factory=list)
+    xfile: bool = False
+    interactive: bool = False
+    impatient: bool = False
 
 
-def parse_nsplug_args(call: NsplugCall) -> tuple[Invocation | None, str]:
-    """nsplug's argv rules (upstream-parsing.md §1.1): options first, then argv[1] is the input,
+def parse_nsplug_args(call: Call) -> tuple[Invocation | None, str]:
+    """nsplug's argv rules (upstream-parsing.md §1.1): options anywhere, argv[1] is the input,
     argv[2] the output, `NAME=VALUE` (split at the first '=') or a bare `NAME` (= `<defined>`)."""
-    words = list(call.words)
+    words = list(call.argv)
     template: str | None = None
     output: str | None = None
     inv = Invocation(call=call, template="", output="")
     for index, word in enumerate(words, start=1):
-        if isinstance(word, Unknown):
-            if index in (1, 2):
-                return None, f"its {'input' if index == 1 else 'output'} file name cannot be evaluated ({word.reason})"
-            m = re.match(r"[\"']?([A-Za-z_][A-Za-z0-9_]*)=", word.raw)
-            if m is None:
-                return None, f"the argument {word.raw} cannot be evaluated ({word.reason})"
-            inv.macros[m.group(1)] = ""
-            inv.unknown[m.group(1)] = word.reason
-            continue
         if word in ("-v", "--version", "-version", "-h", "--help", "-help", "-m", "--manual"):
             return None, f"'{word}' makes nsplug print and exit without writing a file"
-        if word in ("-f", "--force", "-i", "--interactive", "-x", "--xfile"):
-            if word in ("-x", "--xfile"):
-                return None, "'-x' (try <file>x first) is not supported by ivpc targ"
+        if word in ("-f", "--force"):
+            continue
+        if word in ("-x", "--xfile"):
+            inv.xfile = True
+            continue
+        if word in ("-i", "--interactive"):
+            inv.interactive = True
+            continue
+        if word in ("-I", "--impatient"):
+            inv.impatient = True
             continue
         if word.startswith("--path="):
-            inv.paths += [p.strip() for p in word[len("--path="):].split(":")]
+            inv.paths += [p.strip(" \t") for p in word[len("--path="):].split(":")]
             continue
         if word.startswith("--tag="):
             inv.tag = word[len("--tag="):]
             continue
         if word in ("-p", "--path"):
             following = words[index] if index < len(words) else ""
-            if isinstance(following, str) and following:
-                inv.paths.append(following)  # and, as in nsplug, it is parsed again as an argument
+            if following:
+                inv.paths.append(following.strip(" \t"))  # and, as in nsplug, it is read again as an argument
             continue
         if word in ("-s", "--strict"):
             inv.strict = True
@@ -177,13 +106,13 @@ def parse_nsplug_args(call: NsplugCall) -> tuple[Invocation | None, str]:
         if word in ("-l", "--lenient"):
             inv.lenient = True
             continue
-        if word in ("-I", "--impatient"):
-            continue
         if word.startswith("--macros="):
             inv.macro_files.append(word[len("--macros="):])
             continue
         if word in ("-t", "--terminal"):
             return None, "'-t' prints the result instead of writing a targ file"
+        if word == "--json":
+            continue
         if index == 1:
             template = word
             continue
@@ -193,7 +122,6 @@ def parse_nsplug_args(call: NsplugCall) -> tuple[Invocation | None, str]:
         if "=" in word:
             name, _, value = word.partition("=")
             inv.macros[name.strip(" \t")] = value.strip(" \t")
-            inv.unknown.pop(name.strip(" \t"), None)
         else:
             inv.macros[word] = DEFINED
     if template is None:
@@ -202,6 +130,179 @@ def parse_nsplug_args(call: NsplugCall) -> tuple[Invocation | None, str]:
         return None, "it has no output file (nsplug needs it as the second argument)"
     inv.template, inv.output = template, output
     return inv, ""
+
+
+# ---- what the trace tells the user ---------------------------------------------------------------
+
+def _script_texts(trace: Trace) -> list[tuple[str, list[str]]]:
+    """(path, lines) of the script and the other shell scripts of its folder and the copied root."""
+    seen: list[str] = [trace.script]
+    for folder in (os.path.dirname(trace.script), trace.root):
+        try:
+            names = sorted(os.listdir(folder))
+        except OSError:
+            continue
+        seen += [os.path.join(folder, n) for n in names if n.endswith(".sh") and os.path.join(folder, n) not in seen]
+    out = []
+    for path in seen:
+        try:
+            out.append((path, Path(path).read_text(errors="replace").splitlines()))
+        except OSError:
+            continue
+    return out
+
+
+def _call_span(trace: Trace, call: Call) -> Span:
+    """Best-effort file:line of the command that made `call`: the first line of the script (or a
+    script beside it) naming the program and the basename of its first argument."""
+    script_dir = os.path.dirname(trace.script)
+    first = os.path.basename(call.argv[0]) if call.argv else ""
+    for path, lines in _script_texts(trace):
+        for number, line in enumerate(lines, start=1):
+            if re.search(rf"(^|[\s;&|(`]){re.escape(call.program)}\b", line) and (not first or first in line):
+                return Span(file=os.path.relpath(path, script_dir), line=number)
+    return Span(file=os.path.basename(trace.script), line=1)
+
+
+def _last_message(trace: Trace) -> str:
+    for text in (trace.stderr, trace.stdout):
+        lines = [line.strip() for line in text.splitlines() if line.strip()]
+        if lines:
+            return lines[-1][:200]
+    return ""
+
+
+def trace_diagnostics(trace: Trace) -> list[Diagnostic]:
+    """What the run itself tells: could not run, stopped, wrote outside, asked for input, would
+    launch, failed, ran unknown commands or nspatch."""
+    here = Span(file=os.path.basename(trace.script), line=1)
+    out: list[Diagnostic] = []
+    if trace.error:
+        out.append(SCRIPT_NOT_RUN(trace.error, here, hint="check the path; a script in a large tree needs --root"))
+        return out
+    last = _last_message(trace)
+    if trace.timed_out:
+        out.append(
+            SCRIPT_TIMED_OUT(
+                "the script was still running at the time limit; it was stopped, with everything it started"
+                + (f" (its last message: {last})" if last else ""),
+                here,
+                hint="pass the arguments that only build the files after `--`, or raise --time-limit",
+            )
+        )
+    for where in trace.outside[:10]:
+        out.append(
+            WRITE_OUTSIDE(
+                f"the script wrote outside its scratch copy: {where}"
+                + (" (blocked)" if trace.isolated or "outside the scratch copy" in where else " (detected after the run)"),
+                here,
+                hint="keep what the script writes inside its mission folder",
+            )
+        )
+    for call in trace.calls:
+        if call.kind == "read":
+            file, _, line = call.where.rpartition(":")
+            span = Span(file=file or here.file, line=int(line)) if line.isdigit() and int(line) > 0 else here
+            out.append(
+                SCRIPT_ASKED_FOR_INPUT(
+                    f"the script asked for input (read {' '.join(call.argv)}); the trace gave none (end of input)",
+                    span,
+                    hint="trace it without the option that makes it ask (often --verbose)",
+                )
+            )
+    launched = trace.launches()
+    if launched:
+        out.append(
+            WOULD_LAUNCH(
+                "would have started (inert stand-ins, nothing ran): " + "; ".join(c.command() for c in launched[:12])
+                + (f"; and {len(launched) - 12} more" if len(launched) > 12 else ""),
+                _call_span(trace, launched[0]),
+            )
+        )
+    if not trace.timed_out and trace.status not in (0, None, -15, 143):
+        out.append(
+            SCRIPT_FAILED(
+                f"the script exited with status {trace.status}" + (f": {last}" if last else ""),
+                here,
+                hint="read the script's message; pass the arguments it needs after `--`",
+            )
+        )
+    for program in dict.fromkeys(c.program for c in trace.calls if c.kind == "notfound"):
+        call = next(c for c in trace.calls if c.program == program and c.kind == "notfound")
+        out.append(
+            COMMAND_NOT_FOUND(
+                f"the script ran `{call.command()}`, which the trace does not have (command not found)",
+                _call_span(trace, call),
+                hint="put the helper script in the mission folder, or pass arguments that avoid it",
+            )
+        )
+    for call in trace.calls:
+        if call.kind == "nspatch":
+            out.append(
+                NSPATCH_NOT_REPRODUCED(
+                    f"`{call.command()}`: ivpc does not reproduce nspatch; its target file was not made",
+                    _call_span(trace, call),
+                    hint="write the patched file into the mission by hand, or add it to the fleet file as a template",
+                )
+            )
+    return out
+
+
+_ASSIGN = re.compile(r"""^\s*(?:export\s+|local\s+)?([A-Za-z_][A-Za-z0-9_]*)=(?:"([^"$`\\]*)"|'([^']*)'|([^\s"'$`;&|()<>\\]*))\s*(?:;|#|$)""")
+_PASS = re.compile(r"""(?:^|\s)["']?([A-Za-z_][A-Za-z0-9_]*)=["']?\$\{?([A-Za-z_][A-Za-z0-9_]*)\}?["']?(?=\s|\\|$)""")
+
+
+def value_notes(trace: Trace, runs: Sequence[dict[str, str]]) -> dict[tuple[str, str], str]:
+    """(macro, value) -> where the value came from, for the values worth pinning: a line a
+    stand-in printed (pickpos, ipaddrs.sh), a line of a file the script wrote (vpositions.txt),
+    or the default a script assigns to the variable its nsplug line passes (`VNAME=$VNAME`)."""
+    printed: dict[str, tuple[str, int]] = {}  # line -> (where it was printed, line number)
+    for call in trace.calls:
+        if call.kind in ("pickpos", "helper"):
+            for number, line in enumerate(call.output.splitlines(), start=1):
+                printed.setdefault(line.strip(), (f"{call.command()} (a stand-in)", number))
+    for name, lines in trace.written_lines.items():
+        for number, line in enumerate(lines, start=1):
+            printed.setdefault(line.strip(), (f"{name}, written by the script", number))
+    defaults: dict[str, tuple[str, int, str]] = {}
+    passes: dict[str, str] = {}
+    script_dir = os.path.dirname(trace.script)
+    for path, lines in _script_texts(trace):
+        for number, line in enumerate(lines, start=1):
+            match = _ASSIGN.match(line)
+            if match:
+                value = next((g for g in match.groups()[1:] if g is not None), "")
+                defaults.setdefault(match.group(1), (os.path.relpath(path, script_dir), number, value))
+            if "=$" in line or '="$' in line or "='$" in line:
+                for macro, variable in _PASS.findall(line):
+                    passes.setdefault(macro, variable)
+
+    def from_printed(parts: list[str]) -> str:
+        sources: dict[str, list[str]] = {}
+        for part in parts:
+            source, number = printed[part]
+            sources.setdefault(source, []).append(str(number))
+        return "; ".join(f"{source.replace(' (a stand-in)', '')} line{'s' if len(n) > 1 else ''} {', '.join(n)}"
+                         + (" (a stand-in)" if source.endswith("(a stand-in)") else "") for source, n in sources.items())
+
+    notes: dict[tuple[str, str], str] = {}
+    for macros in runs:
+        for name, value in macros.items():
+            key = (name, value)
+            if key in notes or not value:
+                continue
+            variable = passes.get(name)
+            default = defaults.get(variable) if variable else None
+            parts = [p for p in re.split(r"[:,]", value) if p]
+            if default is not None and default[2] == value:
+                notes[key] = f"the default of {variable} ({default[0]}:{default[1]})"
+            elif value in printed:
+                notes[key] = from_printed([value])
+            elif len(parts) > 1 and all(p in printed for p in parts):
+                notes[key] = from_printed(parts)
+            elif default is not None:
+                notes[key] = f"{variable}: default {default[2]!r} at {default[0]}:{default[1]}, changed by an argument or a later step"
+    return notes
 
 
 # ---- grouping and factoring -------------------------------------------------------------------
@@ -240,7 +341,8 @@ class Translation:
     invocations: list[Invocation]
     diagnostics: list[Diagnostic]
     mismatches: list[str]  # runs the fleet could not reproduce (should be empty)
-    files: list[str]
+    files: list[str]  # what the script wrote in its folder (targ files included)
+    trace: Trace | None = None
 
 
 def _rel(path: str, cwd: str, base: str) -> str:
@@ -266,44 +368,54 @@ def _references(template: str, base: str, paths: list[str]) -> set[str]:
     return referenced_macros(Path(os.path.join(base, template)), paths=search)
 
 
-def translate(script: str, pinned: dict[str, str] | None = None, fleet_path: str | None = None) -> Translation:
-    """Translate `script` into fleet-file text (to be written at `fleet_path`, default next to it)."""
-    result = run_script(script, pinned)
-    diagnostics = list(result.diagnostics)
+def translate(
+    script: str,
+    args: Sequence[str] = (),
+    fleet_path: str | None = None,
+    *,
+    time_limit: float = DEFAULT_TIME_LIMIT,
+    root: str | None = None,
+    add_just_make: bool = True,
+    env: dict[str, str] | None = None,
+    trace: Trace | None = None,
+) -> Translation:
+    """Trace `script` with `args` and translate what it ran into fleet-file text (to be written
+    at `fleet_path`, default next to the script). A `trace` already made is used as it is."""
+    if trace is None:
+        trace = trace_script(
+            script, list(args), time_limit=time_limit, root=root, add_just_make=add_just_make, env=env
+        )
     script_dir = os.path.dirname(os.path.abspath(script))
+    diagnostics = trace_diagnostics(trace)
     # paths stay relative to the script's folder, where its nsplug commands run; a fleet file
     # written elsewhere points there with [fleet].directory
     base = script_dir
     fleet_dir = os.path.dirname(os.path.abspath(fleet_path)) if fleet_path else script_dir
     invocations: list[Invocation] = []
-    for call in result.calls:
+    for call in trace.nsplug_calls():
         inv, why = parse_nsplug_args(call)
-        span = Span(file=os.path.relpath(call.file, script_dir), line=call.line)
         if inv is None:
             diagnostics.append(
                 NSPLUG_CALL_NOT_TRANSLATED(
-                    f"nsplug command not translated: {why}", span, hint="pin values with --set, or add it to [[files]] by hand"
+                    f"nsplug command not translated ({call.command()}): {why}",
+                    _call_span(trace, call),
+                    hint="give it an output file, or add the file to [[files]] by hand",
                 )
             )
             continue
-        for name, reason in inv.unknown.items():
-            diagnostics.append(
-                MACRO_VALUE_UNKNOWN(
-                    f"{name} is written empty for {inv.output}: {reason}",
-                    span,
-                    hint=f"run again with --set {name}=VALUE (the variable the script computes), or edit the fleet file",
-                )
-            )
         invocations.append(inv)
     if not invocations:
-        diagnostics.append(
-            NO_NSPLUG_CALLS(
-                "no nsplug command runs with the script's defaults; nothing to translate",
-                Span(file=os.path.basename(script), line=1),
-                hint="translate the script that runs nsplug, or pin the values that select it with --set",
+        if not trace.error:
+            ran = " ".join([os.path.basename(script), *trace.args])
+            last = _last_message(trace)
+            diagnostics.append(
+                NO_NSPLUG_CALLS(
+                    f"`{ran}` ran no nsplug command; nothing to translate" + (f" (its last message: {last})" if last else ""),
+                    Span(file=os.path.basename(script), line=1),
+                    hint="pass the script the arguments that make it run nsplug after `--`, or translate the script that runs nsplug",
+                )
             )
-        )
-        return Translation("", None, [], diagnostics, [], result.files)
+        return Translation("", None, [], diagnostics, [], trace.written, trace)
 
     # one run per output file; the last command writing a file wins, as in the script
     by_output: dict[str, _Run] = {}
@@ -313,8 +425,8 @@ def translate(script: str, pinned: dict[str, str] | None = None, fleet_path: str
         if output in by_output:
             diagnostics.append(
                 OUTPUT_WRITTEN_TWICE(
-                    f"{output} is written again here; the fleet keeps this run",
-                    Span(file=os.path.relpath(inv.call.file, script_dir), line=inv.call.line),
+                    f"{output} is written again ({inv.call.command()}); the fleet keeps this run",
+                    _call_span(trace, inv.call),
                     hint="give each run its own output file",
                 )
             )
@@ -424,7 +536,9 @@ def translate(script: str, pinned: dict[str, str] | None = None, fleet_path: str
         "lenient": first_run.inv.lenient,
         "paths": first_run.paths,
         "tag": first_run.inv.tag,
-        "macro_files": first_run.inv.macro_files,
+        "xfile": first_run.inv.xfile,
+        "interactive": first_run.inv.interactive,
+        "impatient": first_run.inv.impatient,
     }
     warp_value = shared.pop("WARP", None)
 
@@ -523,8 +637,9 @@ def translate(script: str, pinned: dict[str, str] | None = None, fleet_path: str
             for output, run in by_output.items()
             if output in resolved and _differences(resolved[output], run)
         ]
-    toml = _header(script, diagnostics, fleet_dir) + dump_toml(data)
-    return Translation(toml, fleet, invocations, diagnostics, mismatches, result.files)
+    comments = value_notes(trace, [r.macros for r in by_output.values()])
+    toml = _header(script, diagnostics, fleet_dir, trace) + dump_toml(data, comments)
+    return Translation(toml, fleet, invocations, diagnostics, mismatches, trace.written, trace)
 
 
 def _indexed_names(
@@ -574,25 +689,48 @@ def _entry(run: _Run, name: str, settings: dict[str, Any], force_table: bool = F
         spec["paths"] = run.paths
     if run.inv.tag != settings["tag"]:
         spec["tag"] = run.inv.tag
+    for option in ("xfile", "interactive", "impatient"):
+        if getattr(run.inv, option) != settings[option]:
+            spec[option] = getattr(run.inv, option)
+    if run.inv.macro_files:
+        spec["macro_files"] = list(run.inv.macro_files)
     if len(spec) == 1 and not force_table:
         return run.template
     return spec
 
 
-def _header(script: str, diagnostics: list[Diagnostic], base: str) -> str:
+def _header(script: str, diagnostics: list[Diagnostic], base: str, trace: Trace) -> str:
     lines = [
-        f"# Fleet file written by `ivpc targ --from-launch {os.path.relpath(os.path.abspath(script), base)}`.",
-        "# `ivpc targ fleet.toml` writes the same targ files as the script's nsplug commands.",
+        f"# Fleet file written by `ivpc targ --from-launch {os.path.relpath(os.path.abspath(script), base)}`, which",
+        *(f"# {line}." for line in describe(trace)),
+        "# `ivpc targ fleet.toml` writes the same targ files as the script's nsplug commands did.",
         "# Reference: docs/targ.md.",
     ]
-    notable = [d for d in diagnostics if d.severity is not Severity.INFO or d.code == "F034"]
+    accepted = _accepted_options(trace)
+    if accepted:
+        lines.append(f"# The script accepts: {' '.join(accepted)} (pass them after `--` to trace another variant).")
+    launched = [c.command() for c in trace.launches()]
+    lines.append("# It would have started: " + ("; ".join(launched) if launched else "nothing (it only made its files)") + ".")
+    made = [f for f in trace.written if not _TARG.match(os.path.basename(f))]
+    if made:
+        lines.append(f"# It also wrote: {', '.join(made)} (in the scratch copy; ivpc targ does not write them).")
+    notable = [d for d in diagnostics if d.severity is not Severity.INFO]
     if notable:
         lines.append("#")
-        lines.append("# Not translated (check these by hand):")
+        lines.append("# Check these by hand:")
         for d in notable:
-            where = f"{d.span.file}:{d.span.line}" if d.span else ""
-            lines.append(f"#   {where}: {d.message} [{d.code}]")
+            where = f"{d.span.file}:{d.span.line}: " if d.span else ""
+            lines.append(f"#   {where}{d.message} [{d.code}]")
+    lines.append("# Values marked `#` below came from a stand-in, a file the script wrote, or a default in its text:")
+    lines.append("# pin them here (or change the script's arguments) when the real launch would give others.")
     return "\n".join(lines) + "\n\n"
+
+
+def _accepted_options(trace: Trace) -> list[str]:
+    try:
+        return script_options(Path(trace.script).read_text(errors="replace"))
+    except OSError:
+        return []
 
 
 # ---- a small TOML writer (the standard library reads TOML but does not write it) ---------------
@@ -640,7 +778,10 @@ def _inline(value: Any) -> str:
     raise TypeError(f"cannot write {type(value).__name__} as TOML")
 
 
-def _table(lines: list[str], header: str, table: dict[str, Any], array: bool = False) -> None:
+def _table(
+    lines: list[str], header: str, table: dict[str, Any], array: bool = False,
+    comments: dict[tuple[str, str], str] | None = None,
+) -> None:
     simple = {k: v for k, v in table.items() if not isinstance(v, dict)}
     nested = {k: v for k, v in table.items() if isinstance(v, dict)}
     if header:
@@ -651,18 +792,27 @@ def _table(lines: list[str], header: str, table: dict[str, Any], array: bool = F
             lines += [f"  {_inline(v)}," for v in value]
             lines.append("]")
         else:
-            lines.append(f"{_key(key)} = {_inline(value)}")
+            line = f"{_key(key)} = {_inline(value)}"
+            note = (comments or {}).get((key, _text(value))) if header.endswith("macros") else None
+            lines.append(f"{line}  # {note}" if note else line)
     lines.append("")
     for key, value in nested.items():
-        _table(lines, f"{header}.{_key(key)}" if header else _key(key), value)
+        _table(lines, f"{header}.{_key(key)}" if header else _key(key), value, comments=comments)
+
+
+def _text(value: Any) -> str:
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    return str(value)
 
 
 def _is_table_array(value: Any) -> bool:
     return isinstance(value, list) and bool(value) and all(isinstance(v, dict) for v in value)
 
 
-def dump_toml(data: dict[str, Any]) -> str:
-    """Write `data` as TOML: scalars first, then tables, arrays of tables as [[...]] sections."""
+def dump_toml(data: dict[str, Any], comments: dict[tuple[str, str], str] | None = None) -> str:
+    """Write `data` as TOML: scalars first, then tables, arrays of tables as [[...]] sections;
+    `comments[(key, value)]` is written after each `key = value` line of a macros table."""
     lines: list[str] = []
     top = {k: v for k, v in data.items() if not isinstance(v, dict) and not _is_table_array(v)}
     for key, value in top.items():
@@ -671,10 +821,10 @@ def dump_toml(data: dict[str, Any]) -> str:
         lines.append("")
     for key, value in data.items():
         if isinstance(value, dict):
-            _table(lines, _key(key), value)
+            _table(lines, _key(key), value, comments=comments)
         elif _is_table_array(value):
             for item in value:
-                _table(lines, _key(key), item, array=True)
+                _table(lines, _key(key), item, array=True, comments=comments)
     while lines and lines[-1] == "":
         lines.pop()
     return "\n".join(lines) + "\n"

@@ -150,6 +150,10 @@ class TemplateSpec(_Frozen):
     lenient: bool | None = None
     paths: list[str] | None = None
     tag: str | None = None
+    xfile: bool | None = None  # nsplug -x: use <template>x when it exists
+    interactive: bool | None = None  # nsplug -i (answered as a run with no input: continue)
+    impatient: bool | None = None  # nsplug -I (no input: the first undefined macro fails the run)
+    macro_files: list[str] | None = None  # nsplug --macros=FILE for this run, after [nsplug]'s
 
 
 TemplateEntry = str | TemplateSpec
@@ -177,6 +181,9 @@ class NsplugSettings(_Frozen):
     paths: list[str] = Field(default_factory=list)
     tag: str = ""
     macro_files: list[str] = Field(default_factory=list)
+    xfile: bool = False
+    interactive: bool = False
+    impatient: bool = False
 
 
 class VehicleDefaults(_Frozen):
@@ -233,6 +240,9 @@ class TargetRun:
     lenient: bool = False
     paths: tuple[str, ...] = ()
     tag: str = ""
+    xfile: bool = False
+    interactive: bool = False
+    impatient: bool = False
     where: Where = ()  # the template entry in the fleet file
     # where each macro was set (for diagnostics): name -> key path
     macro_origin: dict[str, Where] = field(default_factory=dict)
@@ -485,6 +495,7 @@ def _shared(fleet: Fleet, base: str) -> tuple[dict[str, str], dict[str, Where]]:
 
 def _run(
     fleet: Fleet,
+    base: str,
     role: Role,
     community: str,
     entry: TemplateEntry,
@@ -495,6 +506,13 @@ def _run(
     spec = _spec(entry)
     macros = dict(base_macros)
     origin = dict(base_origin)
+    for index, macro_file in enumerate(spec.macro_files or ()):
+        from ivpc.grammar.nsplug import read_macro_file
+
+        values, _, _ = read_macro_file(os.path.join(base, macro_file), macros)
+        for name, value in values.items():
+            macros[name] = value
+            origin[name] = (*where, "macro_files", index)
     for name, value in spec.macros.items():
         macros[name] = macro_text(value)
         origin[name] = (*where, "macros", name)
@@ -512,6 +530,9 @@ def _run(
         lenient=settings.lenient if spec.lenient is None else spec.lenient,
         paths=tuple(settings.paths if spec.paths is None else spec.paths),
         tag=settings.tag if spec.tag is None else spec.tag,
+        xfile=settings.xfile if spec.xfile is None else spec.xfile,
+        interactive=settings.interactive if spec.interactive is None else spec.interactive,
+        impatient=settings.impatient if spec.impatient is None else spec.impatient,
         where=where,
         macro_origin=origin,
     )
@@ -570,7 +591,7 @@ def resolve(fleet: Fleet, base: str = ".") -> list[TargetRun]:
         else:
             entries, where = vehicle.templates, ("vehicles", index, "templates")
         for i, entry in enumerate(entries):
-            runs.append(_run(fleet, "vehicle", vehicle.name, entry, (*where, i), macros, origin))
+            runs.append(_run(fleet, base, "vehicle", vehicle.name, entry, (*where, i), macros, origin))
     if fleet.shoreside is not None:
         shore = fleet.shoreside
         macros, origin = dict(shared), dict(shared_origin)
@@ -581,7 +602,7 @@ def resolve(fleet: Fleet, base: str = ".") -> list[TargetRun]:
             macros[name] = macro_text(mvalue)
             origin[name] = ("shoreside", "macros", name)
         for i, entry in enumerate(shore.templates):
-            runs.append(_run(fleet, "shoreside", shore.name, entry, ("shoreside", "templates", i), macros, origin))
+            runs.append(_run(fleet, base, "shoreside", shore.name, entry, ("shoreside", "templates", i), macros, origin))
     for i, extra in enumerate(fleet.files):
-        runs.append(_run(fleet, "file", "", extra, ("files", i), shared, shared_origin))
+        runs.append(_run(fleet, base, "file", "", extra, ("files", i), shared, shared_origin))
     return runs

@@ -1,10 +1,12 @@
 """`ivpc targ --from-launch` + `ivpc targ` reproduce, byte for byte, what the corpus missions' own
-launch scripts make nsplug write (the reference outputs of real nsplug in nsplug-expected/)."""
+launch scripts made real nsplug write (the reference outputs in nsplug-expected/): each script is
+traced under bash and the fleet file made from the trace regenerates every reference file."""
 
 from __future__ import annotations
 
 import json
 import shutil
+import zipfile
 from pathlib import Path
 
 import pytest
@@ -27,31 +29,49 @@ def _groups() -> list[tuple[str, str, str]]:
     return seen
 
 
-# The run_*.sh scripts are normally sourced by a launch.sh that sets these folders; the reference
-# runs executed them from their own folder. NUM_TRIALS comes from `ls tmp | wc -l` after an unzip,
-# which ivpc does not run: the reference runs saw 3 trials.
-PINS = {
-    "launch.sh": ["NUM_TRIALS=3"],
-    "run_benchmark.sh": ["NUM_TRIALS=3", "LAYOUT_DIR=.", "MAP_DIR=.", "MISSIONS_DIR=."],
+# run_*.sh are templates a layout's launch.sh sources after setting these folders; the reference
+# runs ran them in missions/ with the folders set to "." (in the environment here). The obstacle
+# map and layout they expand first live in a layout folder: MIT_SP's stand in (under `bash -e` the
+# script stops at the first nsplug that fails, as it would for its user).
+LAYOUT_FILES = ("MIT_SP/meta_obstacles_map.txt", "MIT_SP/basic/meta_obstacles_layout.txt")
+ENVIRONMENT = {
+    "run_benchmark.sh": ["LAYOUT_DIR=.", "MAP_DIR=.", "MISSIONS_DIR=."],
     "run_monte_carlo.sh": ["LAYOUT_DIR=.", "MAP_DIR=.", "MISSIONS_DIR=."],
 }
 
 
+def _benchmark_zip(folder: Path, trials: int) -> None:
+    """The benchmark scripts unzip `benchmark_obstacles.zip` (a binary the corpus does not keep)
+    and count its files: the reference runs had one with 3 trials (known/unknown pairs)."""
+    with zipfile.ZipFile(folder / "benchmark_obstacles.zip", "w") as archive:
+        for i in range(trials):
+            for kind in ("known", "unknown"):
+                archive.writestr(f"tmp/benchmark_obstacles_{kind}_{i}.txt", f"poly = pts={{{i},0:{i},1:{i + 1},1}}\n")
+
+
 @pytest.mark.parametrize(("corpus", "folder", "script"), _groups())
-def test_translated_fleet_writes_the_bytes_nsplug_wrote(
+def test_traced_fleet_writes_the_bytes_nsplug_wrote(
     corpus: str, folder: str, script: str, tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
     cases_file = shared_path("corpus", "nsplug-cases.jsonl")
     cases = [json.loads(line) for line in cases_file.read_text().splitlines()]
     cases = [c for c in cases if c["corpus"] == corpus and c["dir"] == folder and c["kind"] == f"real:{script}"]
-    # copy the smallest tree that holds everything the scripts reach (monte-carlo: the missions/)
     top = folder.split("/")[0]
     shutil.copytree(shared_path("corpus", corpus, top), tmp_path / top)
+    for path in (tmp_path / top).rglob("*"):
+        path.chmod(0o755 if path.is_dir() else 0o644)  # the shared copy is read-only
     run_dir = tmp_path / folder
     for case in cases:  # the references were made with no stale output present
         (run_dir / case["args"][1]).unlink(missing_ok=True)
-    pins = [arg for pin in PINS.get(script, []) for arg in ("--set", pin)]
-    assert targ(["--from-launch", str(run_dir / script), *pins]) == 0, capsys.readouterr().err
+    if "benchmark" in folder or script == "run_benchmark.sh":
+        _benchmark_zip(run_dir, 3)
+    if script in ENVIRONMENT:
+        for name in LAYOUT_FILES:
+            shutil.copy(run_dir / name, run_dir / Path(name).name)
+    env = [arg for pin in ENVIRONMENT.get(script, []) for arg in ("--env", pin)]
+    status = targ(["--from-launch", str(run_dir / script), *env])
+    err = capsys.readouterr().err
+    assert status == 0, err
     status = targ([str(run_dir / "fleet.toml")])
     err = capsys.readouterr().err
     references = {case["args"][1] for case in cases}
