@@ -140,9 +140,13 @@ def _from_launch(args: argparse.Namespace, script_args: list[str]) -> int:
     except OSError as exc:
         print(f"ivpc targ: cannot write {target}: {exc.strerror or exc}", file=sys.stderr)
         return EXIT_USAGE
+    from ivpc.fleet.trace import describe
+
     runs = len(translation.invocations)
-    ran = translation.trace.args if translation.trace else []
-    print(f"wrote {target}: {runs} nsplug run{'s' if runs != 1 else ''} of `{' '.join([os.path.basename(script), *ran])}` translated")
+    if translation.trace is not None:
+        for line in describe(translation.trace):
+            print(line)
+    print(f"wrote {target}: {runs} nsplug run{'s' if runs != 1 else ''} translated")
     return EXIT_INPUT_ERRORS if has_errors(translation.diagnostics) else EXIT_OK
 
 

@@ -5,5 +5,8 @@
 * `generate`: expands every run with the nsplug-compatible preprocessor and writes the targ files
   atomically, guarded by a manifest of previous outputs;
 * `checks`: fleet-level checks (duplicate names, port clashes, warp mismatch, macro coverage);
-* `launch`: reads an existing `launch.sh` and writes the equivalent fleet file.
+* `trace`: runs a launch script under bash, contained, with recording stand-ins (nsplug, pickpos,
+  the MOOS-IvP programs);
+* `launch`: turns a trace into the equivalent fleet file (`ivpc targ --from-launch`);
+* `pickpos`: what MOOS-IvP's pickpos prints (`ivpc pickpos`, and the trace's stand-in).
 """

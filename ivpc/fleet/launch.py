@@ -21,6 +21,7 @@ from __future__ import annotations
 
 import os
 import re
+import shlex
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -43,7 +44,7 @@ from ivpc.fleet.launch_codes import (
     WRITE_OUTSIDE,
 )
 from ivpc.fleet.model import DEFAULT_LISTEN_PORTS, Fleet, TargetRun, default_output, resolve
-from ivpc.fleet.trace import DEFAULT_TIME_LIMIT, Call, Trace, describe, script_options, trace_script
+from ivpc.fleet.trace import DEFAULT_TIME_LIMIT, Call, Trace, script_options, trace_script
 from ivpc.grammar.nsplug import DEFINED, referenced_macros
 from ivpc.ir.span import Span
 
@@ -302,6 +303,8 @@ def value_notes(trace: Trace, runs: Sequence[dict[str, str]]) -> dict[tuple[str,
                 notes[key] = from_printed(parts)
             elif default is not None:
                 notes[key] = f"{variable}: default {default[2]!r} at {default[0]}:{default[1]}, changed by an argument or a later step"
+            if name == "VNAME" and key in notes:
+                notes.setdefault(("name", value), notes[key])
     return notes
 
 
@@ -638,7 +641,8 @@ def translate(
             if output in resolved and _differences(resolved[output], run)
         ]
     comments = value_notes(trace, [r.macros for r in by_output.values()])
-    toml = _header(script, diagnostics, fleet_dir, trace) + dump_toml(data, comments)
+    body = dump_toml(data, comments)
+    toml = _header(script, diagnostics, fleet_dir, trace, marked="  # " in body) + body
     return Translation(toml, fleet, invocations, diagnostics, mismatches, trace.written, trace)
 
 
@@ -699,10 +703,11 @@ def _entry(run: _Run, name: str, settings: dict[str, Any], force_table: bool = F
     return spec
 
 
-def _header(script: str, diagnostics: list[Diagnostic], base: str, trace: Trace) -> str:
+def _header(script: str, diagnostics: list[Diagnostic], base: str, trace: Trace, marked: bool) -> str:
     lines = [
         f"# Fleet file written by `ivpc targ --from-launch {os.path.relpath(os.path.abspath(script), base)}`, which",
-        *(f"# {line}." for line in describe(trace)),
+        f"# ran `{' '.join(shlex.quote(a) for a in [os.path.basename(trace.script), *trace.args])}` under bash "
+        "in a scratch copy of its folder, with recording stand-ins.",
         "# `ivpc targ fleet.toml` writes the same targ files as the script's nsplug commands did.",
         "# Reference: docs/targ.md.",
     ]
@@ -721,8 +726,9 @@ def _header(script: str, diagnostics: list[Diagnostic], base: str, trace: Trace)
         for d in notable:
             where = f"{d.span.file}:{d.span.line}: " if d.span else ""
             lines.append(f"#   {where}{d.message} [{d.code}]")
-    lines.append("# Values marked `#` below came from a stand-in, a file the script wrote, or a default in its text:")
-    lines.append("# pin them here (or change the script's arguments) when the real launch would give others.")
+    if marked:
+        lines.append("# Values marked `#` below came from a stand-in, a file the script wrote, or a default in its")
+        lines.append("# text: pin them here (or change the script's arguments) when a real launch gives others.")
     return "\n".join(lines) + "\n\n"
 
 
@@ -793,7 +799,9 @@ def _table(
             lines.append("]")
         else:
             line = f"{_key(key)} = {_inline(value)}"
-            note = (comments or {}).get((key, _text(value))) if header.endswith("macros") else None
+            note = None
+            if header.endswith("macros") or (header == "vehicles" and key == "name"):
+                note = (comments or {}).get((key, _text(value)))
             lines.append(f"{line}  # {note}" if note else line)
     lines.append("")
     for key, value in nested.items():

@@ -510,8 +510,8 @@ def _run(
         from ivpc.grammar.nsplug import read_macro_file
 
         values, _, _ = read_macro_file(os.path.join(base, macro_file), macros)
-        for name, value in values.items():
-            macros[name] = value
+        for name, text in values.items():
+            macros[name] = text
             origin[name] = (*where, "macro_files", index)
     for name, value in spec.macros.items():
         macros[name] = macro_text(value)

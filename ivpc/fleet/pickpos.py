@@ -467,9 +467,10 @@ class PickPos:
             out.append(f"Generating {self.amt} positions")
         positions: list[str] = []
         if self.file_positions:
-            positions = self._pick_from(self.file_positions, "positions", out)
-            if positions is None:
+            picked = self._pick_from(self.file_positions, "positions", out)
+            if picked is None:
                 return out, 1
+            positions = picked
         elif self.file_lines:
             lines = self._pick_from(self.file_lines, "lines", out)
             if lines is None:

@@ -46,7 +46,7 @@ COPY_FILE_LIMIT = 20_000
 COPY_BYTE_LIMIT = 500 * 1024 * 1024
 
 # Programs of a MOOS-IvP install a launch script may start or query: inert, recorded stand-ins.
-MOOS_PROGRAMS: tuple[str, ...] = (
+MOOS_PROGRAMS: tuple[str, ...] = tuple(
     "MOOSDB pAntler pLogger pShare pScheduler pMOOSBridge uMS uPoke uXMS uTimerScript uMAC uMACView "
     "uPokeDB uQueryDB uProcessWatch uLoadWatch uMemWatch uHelmScope uPlotViewer uFunctionVis uCommand "
     "uTermCommand uMayFinish uSimMarine uSimMarineV22 uSimMarineV23 uFldNodeBroker uFldShoreBroker "
@@ -59,8 +59,8 @@ MOOS_PROGRAMS: tuple[str, ...] = (
     "aloghelm alogload alogpick alogtest gen_obstacles gen_moos_app geoview ffview zaic_hdg zaic_hleq "
     "zaic_peak zaic_spd zaic_vect bhv2graphviz mhash_gen nzero pluck projfield projpt tagrep bweb "
     "ktm mykill mykill.sh zkill.sh xlaunch.sh xlaunch_aux.sh mhash_send.sh mhash_query.sh mtop.sh rapps.sh "
-    "sleep xterm konsole gnome-terminal xdg-open open sudo ssh scp rsync curl wget nc ping killall pkill"
-).split()
+    "sleep xterm konsole gnome-terminal xdg-open open sudo ssh scp rsync curl wget nc ping killall pkill".split()
+)
 # Helpers that print a value: what their stand-in prints.
 HELPER_OUTPUT = {"ipaddrs.sh": "localhost"}
 STANDINS = ("nsplug", "pickpos", "nspatch")

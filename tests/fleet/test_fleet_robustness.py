@@ -1,10 +1,13 @@
-"""Errors are values: no fleet file and no launch script makes ivpc targ raise."""
+"""Errors are values: no fleet file and no launch script makes ivpc targ raise (random scripts are
+traced under bash, contained: `cd ..`, `exit`, broken syntax and all)."""
 
 from __future__ import annotations
 
+import shutil
 import tomllib
 from pathlib import Path
 
+import pytest
 from hypothesis import HealthCheck, example, given, settings
 from hypothesis import strategies as st
 
@@ -22,13 +25,16 @@ SHELL_PIECES = st.sampled_from(
 )
 
 
-@settings(max_examples=300, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+@pytest.mark.skipif(shutil.which("bash") is None, reason="the trace runs launch scripts under bash")
+@settings(max_examples=25, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
 @given(pieces=st.lists(SHELL_PIECES, max_size=40))
-@example(pieces=["$(", "${X#*}"])  # a substitution whose only word expands to nothing (CI found it)
+@example(pieces=["$(", "${X#*}"])
+@example(pieces=["nsplug", "a.moos", "targ_$X.moos", "-f", "V=$Y", ";", "cd", "..", ";", "exit"])
 def test_any_launch_script_translates_without_raising(tmp_path: Path, pieces: list[str]) -> None:
+    (tmp_path / "a.moos").write_text("v = $(V)\n")
     script = tmp_path / "launch.sh"
     script.write_text(" ".join(pieces))
-    translation = translate(str(script))
+    translation = translate(str(script), time_limit=5)
     if translation.fleet is not None:
         tomllib.loads(translation.toml)  # what it writes is always valid TOML
         assert translation.mismatches == []
