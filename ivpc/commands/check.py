@@ -26,7 +26,9 @@ def build_parser() -> argparse.ArgumentParser:
         epilog="Exit codes: 0 clean, 1 errors (or warnings with --fail-on warning), 2 usage or I/O error.",
     )
     p.add_argument("paths", nargs="+", metavar="PATH",
-                   help="a .moos or .bhv file, a template, a fleet file (fleet.toml), or a folder")
+                   help="a .moos or .bhv file, a template, a fleet file (fleet.toml), or a folder; or a launch "
+                        "script (launch.sh [-- ITS ARGS]), which is RUN under bash with stand-ins (docs/targ.md) "
+                        "and the files it makes are checked")
     add_define_option(p, help="define an nsplug macro (repeatable)")
     p.add_argument("--vehicle", help="check only this vehicle of the configuration")
     p.add_argument("--no-expand", action="store_true", help="do not expand templates; macros are unknown values")
@@ -48,11 +50,26 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def run(argv: list[str]) -> int:
+    from ivpc.fleet.launched import split_script_args
+
     parser = build_parser()
+    argv, script_args = split_script_args(argv)
     outcome = parse_args(parser, argv)
     if isinstance(outcome, int):
         return outcome
     args = outcome
+    launched, script = None, args.paths[0]
+    if any(p.endswith(".sh") for p in args.paths):  # a launch script: trace it, check the fleet it makes
+        from ivpc.fleet.launched import for_check
+
+        traced = for_check(args.paths, script_args)
+        if isinstance(traced, int):
+            return traced
+        launched = traced
+        if not launched.paths:
+            sys.stdout.write(_render(launched.diagnostics, [script], args) or "")
+            return EXIT_INPUT_ERRORS
+        args.paths = launched.paths
 
     from ivpc.checker.config import find_config, load_config_file
     from ivpc.checker.engine import CheckOptions, check_paths
@@ -101,8 +118,13 @@ def run(argv: list[str]) -> int:
         config=config,
     )
     result = check_paths(args.paths, options)
-    diagnostics = config_diags + result.diagnostics
-    report = _render(diagnostics, result.files, args)
+    diagnostics, files = config_diags + result.diagnostics, result.files
+    if launched is not None:
+        from ivpc.fleet.launched import remap_findings
+
+        diagnostics = launched.diagnostics + remap_findings(diagnostics, launched, script)
+        files = [script if f in launched.paths else f for f in files]
+    report = _render(diagnostics, files, args)
     if report is not None:
         if args.output:
             written = write_output(report.encode("utf-8"), args.output, "ivpc check")

@@ -35,7 +35,9 @@ def _parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog="ivpc run", description="Run a mission in simulated time.",
                                 epilog="Exit codes: 0 ran, 1 errors in the mission, 2 usage or I/O error, "
                                        "130 interrupted (outputs kept).")
-    p.add_argument("files", nargs="+", help="a plan.json, or .moos files (one per community)")
+    p.add_argument("files", nargs="+", help="a plan.json, or .moos files (one per community); or a launch script "
+                   "(launch.sh [-- ITS ARGS]), which is RUN under bash with stand-ins (docs/targ.md): the "
+                   "communities it would start with pAntler are run")
     add_define_option(p, help="an nsplug macro for template files (repeatable)")
     p.add_argument("--out", help="output directory (default: run_<mission> in the current directory)")
     p.add_argument("--poke", action="append", default=[], metavar="T:VAR=VALUE",
@@ -103,6 +105,9 @@ def prepare_plan(files: list[str], defines: dict[str, str], prog: str
 
 
 def run(argv: list[str]) -> int:
+    from ivpc.fleet.launched import split_script_args
+
+    argv, script_args = split_script_args(argv)
     outcome = parse_args(_parser(), argv)
     if isinstance(outcome, int):
         return outcome
@@ -138,6 +143,18 @@ def run(argv: list[str]) -> int:
     from ivpc.report import make_console, print_diagnostics, summary_line
 
     console = make_console(sys.stderr)
+    if any(f.endswith(".sh") for f in args.files):  # a launch script: trace it, run what it would start
+        from ivpc.fleet.launched import for_run
+
+        launched = for_run(args.files, script_args)
+        if isinstance(launched, int):
+            return launched
+        if not args.quiet or has_errors(launched.diagnostics):
+            print_diagnostics(console, launched.diagnostics)
+        if has_errors(launched.diagnostics) or not launched.paths:
+            console.print(f"ivpc run: {args.files[0]} would start no community it made a .moos file for")
+            return EXIT_INPUT_ERRORS
+        args.files = launched.paths
     prepared = prepare_plan(args.files, defines, "ivpc run")
     if isinstance(prepared, int):
         return prepared

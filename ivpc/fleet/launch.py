@@ -220,7 +220,8 @@ def trace_diagnostics(trace: Trace) -> list[Diagnostic]:
                 _call_span(trace, launched[0]),
             )
         )
-    if not trace.timed_out and trace.status not in (0, None, -15, 143):
+    signalled = trace.status is not None and (trace.status < 0 or trace.status > 128)
+    if not trace.timed_out and trace.status not in (0, None) and not (signalled and trace.killed_its_group()):
         out.append(
             SCRIPT_FAILED(
                 f"the script exited with status {trace.status}" + (f": {last}" if last else ""),

@@ -108,6 +108,11 @@ class Trace:
     def nsplug_calls(self) -> list[Call]:
         return [c for c in self.calls if c.kind == "nsplug"]
 
+    def killed_its_group(self) -> bool:
+        """Whether the script ended by signalling a process group (`kill -- -$$`), as MOOS-IvP
+        launch scripts do to stop what they started: a death by signal is then its normal end."""
+        return any(c.kind == "kill" and any(re.fullmatch(r"-[0-9]+", a) for a in c.argv) for c in self.calls)
+
     def launches(self) -> list[Call]:
         """What the script would have started: the inert MOOS-IvP programs it ran."""
         return [c for c in self.calls if c.kind == "inert" and c.program not in ("sleep",)]
@@ -272,8 +277,18 @@ _READ = r"""() {
   builtin read "$@"
 }"""
 
+_KILL = r"""() {
+  if [ -z "$__IVPC_KILL_SEEN" ]; then
+    __IVPC_KILL_SEEN=1
+    printf '%s\0' call "$BASHPID" kill kill "$PWD" "$#" "$@" >> "$IVPC_TRACE_LOG"
+  fi
+  builtin kill "$@"
+}"""
+
 # Runs first inside the namespaces: every mount read-only except the scratch folder, then the
 # script in a nested user namespace (its own uid again; the mounts it cannot remount) and session.
+# This shell stays the namespace's init (it reaps what the script leaves behind; when it exits,
+# everything still running in the namespace is killed).
 _PRELUDE = r"""S="$1"; W="$2"; U="$3"; G="$4"; shift 4
 while read -r _ _ _ _ mp rest; do
   fs=${rest#* - }; fs=${fs%% *}
@@ -282,7 +297,10 @@ while read -r _ _ _ _ mp rest; do
 done < /proc/self/mountinfo
 mount --bind "$S" "$S" && mount -o remount,bind,rw "$S" || { echo "ivpc trace: cannot set up the scratch mount" >&2; exit 96; }
 cd "$W" || exit 96
-exec unshare --user --map-user="$U" --map-group="$G" -- setsid -f -w "$@"
+set -m  # the script in a process group of its own, as a terminal runs it (`kill -- -$$` works)
+unshare --user --map-user="$U" --map-group="$G" -- "$@" &
+wait $!
+exit $?
 """
 
 
@@ -405,7 +423,7 @@ class _Server:
 @cache
 def namespaces_available() -> bool:
     """Whether this machine lets an unprivileged process make the namespaces the trace uses."""
-    if os.environ.get("IVPC_TRACE_NO_NAMESPACES") or shutil.which("unshare") is None or shutil.which("setsid") is None:
+    if os.environ.get("IVPC_TRACE_NO_NAMESPACES") or shutil.which("unshare") is None:
         return False
     with tempfile.TemporaryDirectory(prefix="ivpc-probe-") as folder:
         prelude = os.path.join(folder, "prelude.sh")
@@ -589,6 +607,7 @@ def _run(
         "IVPC_TRACE_FIFO": os.path.join(meta, "requests"),
         "BASH_FUNC_command_not_found_handle%%": _NOT_FOUND,
         "BASH_FUNC_read%%": _READ,
+        "BASH_FUNC_kill%%": _KILL,
     }
     env.update(extra_env)
     command = [bash, *_shebang_options(text), script_in_copy, *trace.args]
