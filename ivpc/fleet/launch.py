@@ -157,6 +157,9 @@ def _call_span(trace: Trace, call: Call) -> Span:
     """Best-effort file:line of the command that made `call`: the first line of the script (or a
     script beside it) naming the program and the basename of its first argument."""
     script_dir = os.path.dirname(trace.script)
+    file, _, line = call.where.rpartition(":")
+    if file and line.isdigit() and int(line) > 0:
+        return Span(file=os.path.relpath(file, script_dir), line=int(line))
     first = os.path.basename(call.argv[0]) if call.argv else ""
     for path, lines in _script_texts(trace):
         for number, line in enumerate(lines, start=1):
@@ -202,8 +205,7 @@ def trace_diagnostics(trace: Trace) -> list[Diagnostic]:
         )
     for call in trace.calls:
         if call.kind == "read":
-            file, _, line = call.where.rpartition(":")
-            span = Span(file=file or here.file, line=int(line)) if line.isdigit() and int(line) > 0 else here
+            span = _call_span(trace, call) if call.where else here
             out.append(
                 SCRIPT_ASKED_FOR_INPUT(
                     f"the script asked for input (read {' '.join(call.argv)}); the trace gave none (end of input)",
@@ -254,54 +256,80 @@ _ASSIGN = re.compile(r"""^\s*(?:export\s+|local\s+)?([A-Za-z_][A-Za-z0-9_]*)=(?:
 _PASS = re.compile(r"""(?:^|\s)["']?([A-Za-z_][A-Za-z0-9_]*)=["']?\$\{?([A-Za-z_][A-Za-z0-9_]*)\}?["']?(?=\s|\\|$)""")
 
 
-def value_notes(trace: Trace, runs: Sequence[dict[str, str]]) -> dict[tuple[str, str], str]:
+def _command_text(call: Call) -> str:
+    """The source text of the command that made `call` (its line and the `\\`-continued ones)."""
+    file, _, line = call.where.rpartition(":")
+    if not file or not line.isdigit():
+        return ""
+    try:
+        lines = Path(file).read_text(errors="replace").splitlines()
+    except OSError:
+        return ""
+    index = int(line) - 1
+    text = []
+    while 0 <= index < len(lines):
+        text.append(lines[index])
+        if not lines[index].rstrip().endswith("\\"):
+            break
+        index += 1
+    return "\n".join(text)
+
+
+def value_notes(trace: Trace, runs: Sequence[tuple[dict[str, str], Call]]) -> dict[tuple[str, str], str]:
     """(macro, value) -> where the value came from, for the values worth pinning: a line a
     stand-in printed (pickpos, ipaddrs.sh), a line of a file the script wrote (vpositions.txt),
     or the default a script assigns to the variable its nsplug line passes (`VNAME=$VNAME`)."""
-    printed: dict[str, tuple[str, int]] = {}  # line -> (where it was printed, line number)
+    printed: dict[str, tuple[str, str, int]] = {}  # line -> (where it was printed, what, line number)
     for call in trace.calls:
         if call.kind in ("pickpos", "helper"):
             for number, line in enumerate(call.output.splitlines(), start=1):
-                printed.setdefault(line.strip(), (f"{call.command()} (a stand-in)", number))
+                printed.setdefault(line.strip(), (call.command(), " (a stand-in)", number))
     for name, lines in trace.written_lines.items():
         for number, line in enumerate(lines, start=1):
-            printed.setdefault(line.strip(), (f"{name}, written by the script", number))
-    defaults: dict[str, tuple[str, int, str]] = {}
-    passes: dict[str, str] = {}
+            printed.setdefault(line.strip(), (name, ", written by the script", number))
+    defaults: dict[str, dict[str, tuple[str, int, str]]] = {}  # script -> variable -> first assignment
     script_dir = os.path.dirname(trace.script)
     for path, lines in _script_texts(trace):
         for number, line in enumerate(lines, start=1):
             match = _ASSIGN.match(line)
             if match:
                 value = next((g for g in match.groups()[1:] if g is not None), "")
-                defaults.setdefault(match.group(1), (os.path.relpath(path, script_dir), number, value))
-            if "=$" in line or '="$' in line or "='$" in line:
-                for macro, variable in _PASS.findall(line):
-                    passes.setdefault(macro, variable)
+                defaults.setdefault(path, {}).setdefault(match.group(1), (os.path.relpath(path, script_dir), number, value))
 
     def from_printed(parts: list[str]) -> str:
-        sources: dict[str, list[str]] = {}
+        sources: dict[tuple[str, str], list[str]] = {}
         for part in parts:
-            source, number = printed[part]
-            sources.setdefault(source, []).append(str(number))
-        return "; ".join(f"{source.replace(' (a stand-in)', '')} line{'s' if len(n) > 1 else ''} {', '.join(n)}"
-                         + (" (a stand-in)" if source.endswith("(a stand-in)") else "") for source, n in sources.items())
+            label, suffix, number = printed[part]
+            sources.setdefault((label, suffix), []).append(str(number))
+        return "; ".join(
+            f"{label} line{'s' if len(numbers) > 1 else ''} {', '.join(numbers)}{suffix}"
+            for (label, suffix), numbers in sources.items()
+        )
 
     notes: dict[tuple[str, str], str] = {}
-    for macros in runs:
+    for macros, call in runs:
+        # which variable the command passes each macro from (`VNAME=$VNAME1`), and its first assignment
+        # in that script (else in any script of the folder)
+        passes = dict(_PASS.findall(_command_text(call)))
+        in_file = defaults.get(call.where.rpartition(":")[0], {})
         for name, value in macros.items():
             key = (name, value)
             if key in notes or not value:
                 continue
             variable = passes.get(name)
-            default = defaults.get(variable) if variable else None
+            default = None
+            if variable:
+                default = in_file.get(variable) or next((d[variable] for d in defaults.values() if variable in d), None)
             parts = [p for p in re.split(r"[:,]", value) if p]
-            if default is not None and default[2] == value:
-                notes[key] = f"the default of {variable} ({default[0]}:{default[1]})"
-            elif value in printed:
-                notes[key] = from_printed([value])
+            source = ""
+            if value in printed:
+                source = from_printed([value])
             elif len(parts) > 1 and all(p in printed for p in parts):
-                notes[key] = from_printed(parts)
+                source = from_printed(parts)
+            if default is not None and default[2] == value:
+                notes[key] = f"the default of {variable} ({default[0]}:{default[1]})" + (f"; also {source}" if source else "")
+            elif source:
+                notes[key] = source
             elif default is not None:
                 notes[key] = f"{variable}: default {default[2]!r} at {default[0]}:{default[1]}, changed by an argument or a later step"
             if name == "VNAME" and key in notes:
@@ -641,7 +669,7 @@ def translate(
             for output, run in by_output.items()
             if output in resolved and _differences(resolved[output], run)
         ]
-    comments = value_notes(trace, [r.macros for r in by_output.values()])
+    comments = value_notes(trace, [(r.macros, r.inv.call) for r in by_output.values()])
     body = dump_toml(data, comments)
     toml = _header(script, diagnostics, fleet_dir, trace, marked="  # " in body) + body
     return Translation(toml, fleet, invocations, diagnostics, mismatches, trace.written, trace)

@@ -78,7 +78,7 @@ class Call:
     kind: str  # nsplug | pickpos | nspatch | inert | helper | script | notfound | read
     status: int | None = None
     output: str = ""  # what a pickpos/helper stand-in printed
-    where: str = ""  # for `read`: file:line of the caller
+    where: str = ""  # file:line of the command in the script that ran it (user path; "" if unknown)
     scratch_cwd: str = ""
     pid: str = ""
 
@@ -228,7 +228,7 @@ def _snapshot(root: str) -> dict[str, tuple[int, int, int]]:
 
 def _record(kind: str) -> str:
     """Shell text appending one call record (NUL-separated fields) to the trace log."""
-    return f'printf \'%s\\0\' call "$$" {kind} "${{0##*/}}" "$PWD" "$#" "$@" >> "$IVPC_TRACE_LOG"\n'
+    return f'printf \'%s\\0\' call "$$" {kind} "${{0##*/}}" "$PWD" "$IVPC_CALLER" "$#" "$@" >> "$IVPC_TRACE_LOG"\n'
 
 
 def _standin_text(name: str, bash: str) -> str:
@@ -260,27 +260,29 @@ _NOT_FOUND = r"""() {
   for here in "$IVPC_TRACE_SCRIPT_DIR" "$IVPC_TRACE_ROOT"; do
     f="$here/$1"
     if [ -n "$here" ] && [ -f "$f" ]; then
-      printf '%s\0' call "$BASHPID" script "$1" "$PWD" "$(($# - 1))" "${@:2}" >> "$IVPC_TRACE_LOG"
+      printf '%s\0' call "$BASHPID" script "$1" "$PWD" "${BASH_SOURCE[1]}:${BASH_LINENO[0]}" "$(($# - 1))" "${@:2}" >> "$IVPC_TRACE_LOG"
       "$IVPC_BASH" "$f" "${@:2}"
       return $?
     fi
   done
-  printf '%s\0' call "$BASHPID" notfound "$1" "$PWD" "$(($# - 1))" "${@:2}" >> "$IVPC_TRACE_LOG"
+  printf '%s\0' call "$BASHPID" notfound "$1" "$PWD" "${BASH_SOURCE[1]}:${BASH_LINENO[0]}" "$(($# - 1))" "${@:2}" >> "$IVPC_TRACE_LOG"
   printf '%s: %s: command not found\n' "${0##*/}" "$1" >&2
   return 127
 }"""
 _READ = r"""() {
   case " $* " in *" -u "*) builtin read "$@"; return $? ;; esac
   if [ /dev/stdin -ef /dev/null ]; then
-    printf '%s\0' call "$BASHPID" read read "$PWD" "$#" "$@" "${BASH_SOURCE[1]##*/}:${BASH_LINENO[0]}" >> "$IVPC_TRACE_LOG"
+    printf '%s\0' call "$BASHPID" read read "$PWD" "${BASH_SOURCE[1]}:${BASH_LINENO[0]}" "$#" "$@" >> "$IVPC_TRACE_LOG"
   fi
   builtin read "$@"
 }"""
 
+# The stand-ins learn which line of which script called them (bash tells a function, not a program).
+_CALLER = r"""() { IVPC_CALLER="${BASH_SOURCE[1]}:${BASH_LINENO[0]}" command NAME "$@"; }"""
 _KILL = r"""() {
   if [ -z "$__IVPC_KILL_SEEN" ]; then
     __IVPC_KILL_SEEN=1
-    printf '%s\0' call "$BASHPID" kill kill "$PWD" "$#" "$@" >> "$IVPC_TRACE_LOG"
+    printf '%s\0' call "$BASHPID" kill kill "$PWD" "${BASH_SOURCE[1]}:${BASH_LINENO[0]}" "$#" "$@" >> "$IVPC_TRACE_LOG"
   fi
   builtin kill "$@"
 }"""
@@ -482,18 +484,18 @@ def _parse_log(data: bytes, trace: Trace, scratch_work: str) -> None:
 
     while i < len(text):
         tag = text[i]
-        if tag == "call" and i + 5 < len(text):
-            pid, kind, program, cwd = text[i + 1 : i + 5]
+        if tag == "call" and i + 6 < len(text):
+            pid, kind, program, cwd, where = text[i + 1 : i + 6]
             try:
-                count = int(text[i + 5])
+                count = int(text[i + 6])
             except ValueError:
                 break
-            argv = [user_text(a) for a in text[i + 6 : i + 6 + count]]
-            i += 6 + count
-            call = Call(program=program, argv=argv, cwd=user_path(cwd), kind=kind, scratch_cwd=cwd, pid=pid)
-            if kind == "read" and i < len(text):
-                call.where = text[i]
-                i += 1
+            argv = [user_text(a) for a in text[i + 7 : i + 7 + count]]
+            i += 7 + count
+            file, _, line = where.rpartition(":")
+            if file:
+                where = f"{user_path(os.path.join(cwd, file))}:{line}"
+            call = Call(program=program, argv=argv, cwd=user_path(cwd), kind=kind, scratch_cwd=cwd, pid=pid, where=where)
             trace.calls.append(call)
         else:
             break  # a torn record (the script was killed while writing one): stop there
@@ -608,6 +610,7 @@ def _run(
         "BASH_FUNC_command_not_found_handle%%": _NOT_FOUND,
         "BASH_FUNC_read%%": _READ,
         "BASH_FUNC_kill%%": _KILL,
+        **{f"BASH_FUNC_{name}%%": _CALLER.replace("NAME", name) for name in (*STANDINS, "pAntler", "uMAC")},
     }
     env.update(extra_env)
     command = [bash, *_shebang_options(text), script_in_copy, *trace.args]

@@ -386,7 +386,7 @@ def test_failures_and_unknown_commands_are_reported(tmp_path: Path) -> None:
     )
     translation = translate(str(script))
     found = {(d.code, d.span.line if d.span else 0) for d in translation.diagnostics}
-    assert {("F045", 2), ("F036", 3), ("F039", 4), ("F044", 1)} <= found, found
+    assert {("F045", 2), ("F036", 3), ("F039", 5), ("F044", 1)} <= found, found
     (tmp_path / "m" / "fleet.toml").write_text(translation.toml)
     assert targ([str(tmp_path / "m" / "fleet.toml")]) == 0
     assert "label=b" in (tmp_path / "m" / "targ_a.bhv").read_text()  # the last run wins, as in the script
