@@ -69,6 +69,13 @@ class Invocation:
     impatient: bool = False
 
 
+_FLAGS = {
+    "-x": "xfile", "--xfile": "xfile", "-i": "interactive", "--interactive": "interactive",
+    "-I": "impatient", "--impatient": "impatient", "-s": "strict", "--strict": "strict",
+    "-l": "lenient", "--lenient": "lenient",
+}
+
+
 def parse_nsplug_args(call: Call) -> tuple[Invocation | None, str]:
     """nsplug's argv rules (upstream-parsing.md §1.1): options anywhere, argv[1] is the input,
     argv[2] the output, `NAME=VALUE` (split at the first '=') or a bare `NAME` (= `<defined>`)."""
@@ -79,16 +86,10 @@ def parse_nsplug_args(call: Call) -> tuple[Invocation | None, str]:
     for index, word in enumerate(words, start=1):
         if word in ("-v", "--version", "-version", "-h", "--help", "-help", "-m", "--manual"):
             return None, f"'{word}' makes nsplug print and exit without writing a file"
-        if word in ("-f", "--force"):
+        if word in ("-f", "--force", "--json"):
             continue
-        if word in ("-x", "--xfile"):
-            inv.xfile = True
-            continue
-        if word in ("-i", "--interactive"):
-            inv.interactive = True
-            continue
-        if word in ("-I", "--impatient"):
-            inv.impatient = True
+        if word in _FLAGS:
+            setattr(inv, _FLAGS[word], True)
             continue
         if word.startswith("--path="):
             inv.paths += [p.strip(" \t") for p in word[len("--path="):].split(":")]
@@ -101,19 +102,11 @@ def parse_nsplug_args(call: Call) -> tuple[Invocation | None, str]:
             if following:
                 inv.paths.append(following.strip(" \t"))  # and, as in nsplug, it is read again as an argument
             continue
-        if word in ("-s", "--strict"):
-            inv.strict = True
-            continue
-        if word in ("-l", "--lenient"):
-            inv.lenient = True
-            continue
         if word.startswith("--macros="):
             inv.macro_files.append(word[len("--macros="):])
             continue
         if word in ("-t", "--terminal"):
             return None, "'-t' prints the result instead of writing a targ file"
-        if word == "--json":
-            continue
         if index == 1:
             template = word
             continue

@@ -382,21 +382,23 @@ class PickPos:
         self.circle = True
         return True
 
+    @staticmethod
+    def _range(text: str, low_limit: float, high_limit: float) -> tuple[float, float] | None:
+        """`N` or `LOW:HIGH` within the limits (pickpos's --hdg/--spd ranges); None if invalid."""
+        parts = text.split(":") if ":" in text else [text, text]
+        if len(parts) != 2 or not all(is_number(p) for p in parts):
+            return None
+        low, high = _atof(parts[0]), _atof(parts[1])
+        if not (low_limit <= low < high_limit and low_limit <= high < high_limit) or low > high:
+            return None
+        return low, high
+
     def _hdg(self, text: str) -> bool:
-        if is_number(text):
-            value = _atof(text)
-            if not -180 <= value < 360:
+        if is_number(text) or ":" in text:
+            picked = self._range(text, -180, 360)
+            if picked is None:
                 return False
-            self.hdg_type, self.hdg = "rand", (value, value, 0.0)
-            return True
-        if ":" in text:
-            parts = text.split(":")
-            if len(parts) != 2 or not all(is_number(p) for p in parts):
-                return False
-            low, high = _atof(parts[0]), _atof(parts[1])
-            if not (-180 <= low < 360 and -180 <= high < 360) or low > high:
-                return False
-            self.hdg_type, self.hdg = "rand", (low, high, 0.0)
+            self.hdg_type, self.hdg = "rand", (picked[0], picked[1], 0.0)
             return True
         if "," in text:
             parts = text.split(",")
@@ -409,20 +411,11 @@ class PickPos:
         return True
 
     def _spd(self, text: str) -> bool:
-        if is_number(text):
-            value = _atof(text)
-            if value < 0:
+        if is_number(text) or ":" in text:
+            picked = self._range(text, 0, math.inf)
+            if picked is None:
                 return False
-            self.spd_type, self.spd = "rand", (value, value)
-            return True
-        if ":" in text:
-            parts = text.split(":")
-            if len(parts) != 2 or not all(is_number(p) for p in parts):
-                return False
-            low, high = _atof(parts[0]), _atof(parts[1])
-            if low < 0 or high < 0 or low > high:
-                return False
-            self.spd_type, self.spd = "rand", (low, high)
+            self.spd_type, self.spd = "rand", picked
         return True
 
     def _vnames(self, text: str) -> bool:

@@ -302,7 +302,14 @@ cd "$W" || exit 96
 set -m  # the script in a process group of its own, as a terminal runs it (`kill -- -$$` works)
 unshare --user --map-user="$U" --map-group="$G" -- "$@" &
 wait $!
-exit $?
+st=$?
+# what the script left running in the background (a stand-in still recording) gets up to a second
+for _ in 1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20; do
+  n=0; for p in /proc/[0-9]*; do n=$((n + 1)); done
+  [ "$n" -le 1 ] && break
+  sleep 0.05
+done
+exit $st
 """
 
 
@@ -364,21 +371,29 @@ class _Server:
     def _reply(self, q: str, status: int, output: bytes) -> None:
         pid = q.rsplit(".", 1)[-1]
         self.results[pid] = (status, output.decode("utf-8", errors="replace"))
+        # the script owns the scratch folder: never follow a link it put there
         try:
-            Path(q + ".out").write_bytes(output)
+            if os.path.lexists(q + ".out"):
+                os.unlink(q + ".out")
+            out = os.open(q + ".out", os.O_WRONLY | os.O_CREAT | os.O_EXCL | os.O_NOFOLLOW, 0o600)
+            try:
+                os.write(out, output)
+            finally:
+                os.close(out)
         except OSError:
             pass
         deadline = time.monotonic() + 30
         while time.monotonic() < deadline and not self.stopping:
             try:
-                fd = os.open(q + ".r", os.O_WRONLY | os.O_NONBLOCK)
+                fd = os.open(q + ".r", os.O_WRONLY | os.O_NONBLOCK | os.O_NOFOLLOW)
             except OSError:  # no reader yet (ENXIO), or the stand-in is gone
                 if not os.path.exists(q + ".r"):
                     return
                 time.sleep(0.005)
                 continue
             try:
-                os.write(fd, f"{status}\n".encode())
+                if stat.S_ISFIFO(os.fstat(fd).st_mode):
+                    os.write(fd, f"{status}\n".encode())
             finally:
                 os.close(fd)
             return
@@ -635,7 +650,11 @@ def _run(
         except BaseException:
             _kill_group(process)
             raise
-    # background processes of a best-effort run may still hold the log: end the group
+    # what a best-effort run left in the background (a stand-in still recording) gets up to a
+    # second, then the group is ended
+    deadline = time.monotonic() + 1.0
+    while time.monotonic() < deadline and _group_alive(process.pid):
+        time.sleep(0.02)
     _kill_group(process, grace=0.0)
     server.stop()
     trace.stdout = Path(out_path).read_text(errors="replace")
@@ -664,6 +683,14 @@ def _run(
     for line in trace.stderr.splitlines():
         if "Read-only file system" in line and line not in trace.outside:
             trace.outside.append(line.strip())
+
+
+def _group_alive(pgid: int) -> bool:
+    try:
+        os.killpg(pgid, 0)
+    except (ProcessLookupError, PermissionError):
+        return False
+    return True
 
 
 def _kill_group(process: subprocess.Popen[bytes], grace: float = 1.0) -> None:

@@ -321,6 +321,7 @@ echo mine > "$HOME/.bashrc"
 """
 
 
+@pytest.mark.skipif(not namespaces_available(), reason="needs unprivileged user namespaces (else best-effort, below)")
 def test_a_script_cannot_touch_the_users_folder(tmp_path: Path) -> None:
     mission = tmp_path / "m"
     script = _mission(mission, DELETER)
@@ -331,9 +332,8 @@ def test_a_script_cannot_touch_the_users_folder(tmp_path: Path) -> None:
     assert victim.exists() and beside.exists() and script.exists()
     assert not (mission / "targ_a.bhv").exists()  # nor does the trace write its targ files there
     assert translation.fleet is not None
-    if translation.trace is not None and translation.trace.isolated:
-        outside = [d for d in translation.diagnostics if d.code == "F041"]
-        assert outside and "blocked" in outside[0].message
+    outside = [d for d in translation.diagnostics if d.code == "F041"]
+    assert outside and "blocked" in outside[0].message
 
 
 def test_without_namespaces_a_write_outside_is_detected(tmp_path: Path) -> None:
