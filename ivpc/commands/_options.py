@@ -50,3 +50,11 @@ def write_output(data: bytes, output: str | None, prog: str) -> int:
         sys.stdout.write(data.decode("utf-8"))
     sys.stdout.flush()
     return EXIT_OK
+
+
+def split_script_args(argv: list[str]) -> tuple[list[str], list[str]]:
+    """A command's own arguments and, after the first `--`, a launch script's (`ivpc run launch.sh -- 10`)."""
+    if "--" in argv:
+        cut = argv.index("--")
+        return argv[:cut], argv[cut + 1:]
+    return argv, []

@@ -50,7 +50,7 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def run(argv: list[str]) -> int:
-    from ivpc.fleet.launched import split_script_args
+    from ivpc.commands._options import split_script_args
 
     parser = build_parser()
     argv, script_args = split_script_args(argv)
@@ -60,9 +60,10 @@ def run(argv: list[str]) -> int:
     args = outcome
     launched, script = None, args.paths[0]
     if any(p.endswith(".sh") for p in args.paths):  # a launch script: trace it, check the fleet it makes
+        from ivpc.commands.nsplug import run as nsplug
         from ivpc.fleet.launched import for_check
 
-        traced = for_check(args.paths, script_args)
+        traced = for_check(args.paths, script_args, nsplug)
         if isinstance(traced, int):
             return traced
         launched = traced

@@ -105,7 +105,7 @@ def prepare_plan(files: list[str], defines: dict[str, str], prog: str
 
 
 def run(argv: list[str]) -> int:
-    from ivpc.fleet.launched import split_script_args
+    from ivpc.commands._options import split_script_args
 
     argv, script_args = split_script_args(argv)
     outcome = parse_args(_parser(), argv)
@@ -144,9 +144,10 @@ def run(argv: list[str]) -> int:
 
     console = make_console(sys.stderr)
     if any(f.endswith(".sh") for f in args.files):  # a launch script: trace it, run what it would start
+        from ivpc.commands.nsplug import run as nsplug
         from ivpc.fleet.launched import for_run
 
-        launched = for_run(args.files, script_args)
+        launched = for_run(args.files, script_args, nsplug)
         if isinstance(launched, int):
             return launched
         if not args.quiet or has_errors(launched.diagnostics):

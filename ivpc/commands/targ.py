@@ -18,7 +18,7 @@ import os
 import sys
 
 from ivpc.cli import EXIT_INPUT_ERRORS, EXIT_OK, EXIT_USAGE
-from ivpc.commands._options import parse_args, parse_define
+from ivpc.commands._options import parse_args, parse_define, split_script_args
 from ivpc.diagnostics import Diagnostic, has_errors
 
 
@@ -71,14 +71,6 @@ def _print(diagnostics: list[Diagnostic], color_choice: str, stream: io.TextIOBa
     print_diagnostics(console, diagnostics)
 
 
-def split_script_args(argv: list[str]) -> tuple[list[str], list[str]]:
-    """ivpc's arguments and, after the first `--`, the launch script's."""
-    if "--" in argv:
-        cut = argv.index("--")
-        return argv[:cut], argv[cut + 1:]
-    return argv, []
-
-
 def run(argv: list[str]) -> int:
     parser = build_parser()
     argv, script_args = split_script_args(argv)
@@ -102,6 +94,7 @@ def run(argv: list[str]) -> int:
 
 
 def _from_launch(args: argparse.Namespace, script_args: list[str]) -> int:
+    from ivpc.commands.nsplug import run as nsplug
     from ivpc.fleet.launch import translate
     from ivpc.ioutil import write_atomic
 
@@ -121,7 +114,7 @@ def _from_launch(args: argparse.Namespace, script_args: list[str]) -> int:
         return EXIT_USAGE
     translation = translate(
         script, script_args, None if target == "-" else target, time_limit=args.time_limit, root=args.root,
-        add_just_make=not args.no_just_make, env=dict(args.env),
+        add_just_make=not args.no_just_make, env=dict(args.env), nsplug=nsplug,
     )
     _print(translation.diagnostics, args.color)
     if translation.fleet is None:

@@ -44,7 +44,7 @@ from ivpc.fleet.launch_codes import (
     WRITE_OUTSIDE,
 )
 from ivpc.fleet.model import DEFAULT_LISTEN_PORTS, Fleet, TargetRun, default_output, resolve
-from ivpc.fleet.trace import DEFAULT_TIME_LIMIT, Call, Trace, script_options, trace_script
+from ivpc.fleet.trace import DEFAULT_TIME_LIMIT, Call, NsplugCommand, Trace, script_options, trace_script
 from ivpc.grammar.nsplug import DEFINED, referenced_macros
 from ivpc.ir.span import Span
 
@@ -403,12 +403,13 @@ def translate(
     add_just_make: bool = True,
     env: dict[str, str] | None = None,
     trace: Trace | None = None,
+    nsplug: NsplugCommand | None = None,
 ) -> Translation:
     """Trace `script` with `args` and translate what it ran into fleet-file text (to be written
     at `fleet_path`, default next to the script). A `trace` already made is used as it is."""
     if trace is None:
         trace = trace_script(
-            script, list(args), time_limit=time_limit, root=root, add_just_make=add_just_make, env=env
+            script, list(args), time_limit=time_limit, root=root, add_just_make=add_just_make, env=env, nsplug=nsplug
         )
     script_dir = os.path.dirname(os.path.abspath(script))
     diagnostics = trace_diagnostics(trace)

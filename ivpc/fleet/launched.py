@@ -19,19 +19,12 @@ import tempfile
 from dataclasses import dataclass, field
 
 from ivpc.diagnostics import Diagnostic
+from ivpc.fleet.trace import NsplugCommand
 from ivpc.ir.span import Span
 
 
 def is_launch_script(path: str) -> bool:
     return path.endswith(".sh")
-
-
-def split_script_args(argv: list[str]) -> tuple[list[str], list[str]]:
-    """A command's own arguments and, after the first `--`, the launch script's."""
-    if "--" in argv:
-        cut = argv.index("--")
-        return argv[:cut], argv[cut + 1:]
-    return argv, []
 
 
 @dataclass
@@ -71,7 +64,9 @@ def _remap(diagnostics: list[Diagnostic], fleet_path: str, script: str) -> list[
     return out
 
 
-def for_check(paths: list[str], script_args: list[str], prog: str = "ivpc check") -> Launched | int:
+def for_check(
+    paths: list[str], script_args: list[str], nsplug: NsplugCommand | None = None, prog: str = "ivpc check"
+) -> Launched | int:
     """Trace and translate; the fleet file to check (removed at exit), or an exit code."""
     from ivpc.fleet.launch import translate
     from ivpc.ioutil import write_atomic
@@ -82,7 +77,7 @@ def for_check(paths: list[str], script_args: list[str], prog: str = "ivpc check"
     folder = tempfile.mkdtemp(prefix="ivpc-launch-")
     atexit.register(shutil.rmtree, folder, True)
     fleet_path = os.path.join(folder, "fleet.toml")
-    translation = translate(script, script_args, fleet_path)
+    translation = translate(script, script_args, fleet_path, nsplug=nsplug)
     diagnostics = _beside(translation.diagnostics, script)
     if translation.fleet is None:
         return Launched(paths=[], diagnostics=diagnostics)
@@ -94,7 +89,9 @@ def remap_findings(diagnostics: list[Diagnostic], launched: Launched, script: st
     return _remap(diagnostics, os.path.abspath(launched.paths[0]), script) if launched.paths else diagnostics
 
 
-def for_run(paths: list[str], script_args: list[str], prog: str = "ivpc run") -> Launched | int:
+def for_run(
+    paths: list[str], script_args: list[str], nsplug: NsplugCommand | None = None, prog: str = "ivpc run"
+) -> Launched | int:
     """Trace the launch; the `.moos` files of the communities it would start (in the kept scratch
     copy, removed at exit), or an exit code."""
     from ivpc.fleet.launch import trace_diagnostics
@@ -103,7 +100,7 @@ def for_run(paths: list[str], script_args: list[str], prog: str = "ivpc run") ->
     script = _one_script(paths, prog)
     if script is None:
         return 2
-    trace = trace_script(script, script_args, add_just_make=False, keep=True)
+    trace = trace_script(script, script_args, add_just_make=False, keep=True, nsplug=nsplug)
     atexit.register(remove_scratch, trace)
     diagnostics = _beside(trace_diagnostics(trace), script)
     files: list[str] = []

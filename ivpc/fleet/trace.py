@@ -36,12 +36,13 @@ import sys
 import tempfile
 import threading
 import time
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 from dataclasses import dataclass, field
 from functools import cache
 from pathlib import Path
 
 DEFAULT_TIME_LIMIT = 60.0
+NsplugCommand = Callable[[list[str]], int]  # `ivpc nsplug ARGV` run in this process: its exit status
 COPY_FILE_LIMIT = 20_000
 COPY_BYTE_LIMIT = 500 * 1024 * 1024
 
@@ -318,7 +319,8 @@ class _Server:
     stand-in costs milliseconds, not a Python start). Nothing is written outside the scratch
     folder: an nsplug or pickpos output that would land elsewhere is refused and reported."""
 
-    def __init__(self, folder: str, scratch: str, seed: int) -> None:
+    def __init__(self, folder: str, scratch: str, seed: int, nsplug: NsplugCommand | None) -> None:
+        self.nsplug = nsplug
         self.fifo = os.path.join(folder, "requests")
         self.scratch = os.path.realpath(scratch)
         self.seed = seed
@@ -406,21 +408,23 @@ class _Server:
     def _nsplug(self, cwd: str, argv: list[str]) -> tuple[int, bytes]:
         import io
 
-        from ivpc.commands import nsplug as command
-
         # nsplug's output file is its second argument (options may come first; -t writes none)
         positional = [a for a in argv[:2] if not a.startswith("-")]
         if "-t" not in argv and "--terminal" not in argv and len(positional) == 2 and not self._inside(cwd, positional[1]):
             return self._refuse("nsplug", os.path.join(cwd, positional[1]))
         if not self._inside("/", cwd):
             return self._refuse("nsplug (run from a folder outside the copy)", cwd)
+        if self.nsplug is None:  # no command given: `ivpc nsplug` in a process of its own
+            done = subprocess.run([sys.executable, "-m", "ivpc", "nsplug", *argv], cwd=cwd, stdin=subprocess.DEVNULL,
+                                  capture_output=True)
+            return done.returncode, done.stdout
         buffer = io.BytesIO()
         stdout = io.TextIOWrapper(buffer, encoding="utf-8", errors="surrogateescape", write_through=True)
         saved = os.getcwd(), sys.stdout, sys.stdin
         try:
             os.chdir(cwd)
             sys.stdout, sys.stdin = stdout, io.StringIO("")
-            status = command.run(argv)
+            status = self.nsplug(argv)
         finally:
             os.chdir(saved[0])
             sys.stdout, sys.stdin = saved[1], saved[2]
@@ -531,10 +535,13 @@ def trace_script(
     pickpos_seed: int = 1,
     isolate: bool | None = None,
     env: dict[str, str] | None = None,
+    nsplug: NsplugCommand | None = None,
 ) -> Trace:
     """Run `script` with `args` in a scratch copy of its folder (see the module doc). The scratch
     folder is removed afterwards unless `keep` (then `Trace.scratch` names it; the caller removes
-    it with `remove_scratch`)."""
+    it with `remove_scratch`). `nsplug` is `ivpc nsplug`'s command function (`ivpc.commands.nsplug.run`,
+    which the commands pass in: this stage does not import them); without it each nsplug call
+    starts `python -m ivpc nsplug`."""
     script = os.path.abspath(script)
     args = list(args or [])
     root = os.path.abspath(root) if root else choose_root(script)
@@ -563,7 +570,7 @@ def trace_script(
     scratch = tempfile.mkdtemp(prefix="ivpc-trace-")
     trace.scratch = scratch
     try:
-        _run(trace, text, bash, scratch, time_limit, pickpos_seed, isolated, env or {})
+        _run(trace, text, bash, scratch, time_limit, pickpos_seed, isolated, env or {}, nsplug)
     finally:
         if not keep:
             remove_scratch(trace)
@@ -578,7 +585,7 @@ def remove_scratch(trace: Trace) -> None:
 
 def _run(
     trace: Trace, text: str, bash: str, scratch: str, time_limit: float, seed: int, isolated: bool,
-    extra_env: dict[str, str],
+    extra_env: dict[str, str], nsplug: NsplugCommand | None,
 ) -> None:
     work = os.path.join(scratch, "work", os.path.basename(trace.root) or "root")
     trace.work = work
@@ -635,7 +642,7 @@ def _run(
         command = ["unshare", "-Urmnpf", "--mount-proc", bash, prelude, scratch, script_dir, str(os.getuid()),
                    str(os.getgid()), *command]
     out_path, err_path = os.path.join(meta, "stdout"), os.path.join(meta, "stderr")
-    server = _Server(meta, scratch, seed)
+    server = _Server(meta, scratch, seed, nsplug)
     with open(out_path, "wb") as out, open(err_path, "wb") as err:
         process = subprocess.Popen(
             command, cwd=script_dir, env=env, stdin=subprocess.DEVNULL, stdout=out, stderr=err,

@@ -3,6 +3,7 @@ bytes the script writes when bash really runs it (`./launch.sh --just_make`)."""
 
 from __future__ import annotations
 
+import functools
 import os
 import shutil
 import subprocess
@@ -11,11 +12,16 @@ from pathlib import Path
 
 import pytest
 
+from ivpc.commands.nsplug import run as nsplug
 from ivpc.commands.targ import run as targ
-from ivpc.fleet.launch import translate
+from ivpc.fleet.launch import translate as _translate
 
 BERTA = Path(__file__).resolve().parents[2] / "missions" / "berta"
 OUTPUTS = ["targ_henry.moos", "targ_henry.bhv", "targ_gilda.moos", "targ_gilda.bhv", "targ_shoreside.moos"]
+
+# `ivpc nsplug` in this process for the trace's nsplug stand-in, as the commands pass it
+translate = functools.partial(_translate, nsplug=nsplug)
+
 
 
 def test_committed_fleet_file_is_the_translation_of_launch_sh() -> None:

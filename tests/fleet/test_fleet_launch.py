@@ -7,6 +7,7 @@ must write the same bytes it wrote.
 
 from __future__ import annotations
 
+import functools
 import os
 import shutil
 import subprocess
@@ -18,8 +19,10 @@ import pytest
 
 from ivpc.commands.nsplug import run as nsplug
 from ivpc.commands.targ import run as targ
-from ivpc.fleet.launch import parse_nsplug_args, translate
-from ivpc.fleet.trace import Call, namespaces_available, script_options, trace_script
+from ivpc.fleet.launch import parse_nsplug_args
+from ivpc.fleet.launch import translate as _translate
+from ivpc.fleet.trace import Call, namespaces_available, script_options
+from ivpc.fleet.trace import trace_script as _trace_script
 
 pytestmark = pytest.mark.skipif(shutil.which("bash") is None, reason="the trace runs launch scripts under bash")
 
@@ -91,6 +94,11 @@ for ((i = 1; i <= 2; i++)); do
     nsplug meta_vehicle.bhv targ_extra$i.bhv -f VNAME=extra$i START_POS="$i,$i" LOITER_POS=x=1,y=1
 done
 """
+
+# `ivpc nsplug` in this process for the trace's nsplug stand-in, as the commands pass it
+translate = functools.partial(_translate, nsplug=nsplug)
+trace_script = functools.partial(_trace_script, nsplug=nsplug)
+
 
 
 def _mission(folder: Path, script: str, name: str = "launch.sh") -> Path:

@@ -3,6 +3,7 @@ traced under bash, contained: `cd ..`, `exit`, broken syntax and all)."""
 
 from __future__ import annotations
 
+import functools
 import shutil
 import tomllib
 from pathlib import Path
@@ -11,8 +12,10 @@ import pytest
 from hypothesis import HealthCheck, example, given, settings
 from hypothesis import strategies as st
 
+from ivpc.commands.nsplug import run as nsplug
 from ivpc.fleet.checks import check_fleet
-from ivpc.fleet.launch import dump_toml, translate
+from ivpc.fleet.launch import dump_toml
+from ivpc.fleet.launch import translate as _translate
 from ivpc.fleet.model import load_fleet
 
 SHELL_PIECES = st.sampled_from(
@@ -23,6 +26,10 @@ SHELL_PIECES = st.sampled_from(
         "cd", "..", "exit", "$1", "$@", "${X#*}", "${X//a/b}", "((X++))", "for ((i=0;i<3;i++))", " ",
     ]
 )
+
+# `ivpc nsplug` in this process for the trace's nsplug stand-in, as the commands pass it
+translate = functools.partial(_translate, nsplug=nsplug)
+
 
 
 @pytest.mark.skipif(shutil.which("bash") is None, reason="the trace runs launch scripts under bash")
