@@ -93,7 +93,7 @@ def run(argv: list[str]) -> int:
             print(f"ivpc check: {args.config} has no [tool.ivpc] table", file=sys.stderr)
             return EXIT_USAGE
     else:
-        config, config_diags = find_config(args.paths[0])
+        config, config_diags = find_config(script if launched is not None else args.paths[0])
     if config is None:
         from ivpc.checker.config import CheckConfig
 
