@@ -27,7 +27,9 @@ def build_parser() -> argparse.ArgumentParser:
         prog="ivpc targ",
         description=(
             "Write every targ_*.moos / targ_*.bhv of a fleet file, byte-identical to what nsplug writes "
-            "with the same macros; or translate a launch script into a fleet file (--from-launch)."
+            "with the same macros; or translate a launch script into a fleet file (--from-launch), "
+            "which RUNS the script: under bash, in a scratch copy of its folder, with stand-ins for "
+            "nsplug, pickpos and the MOOS-IvP programs (docs/targ.md says what is contained)."
         ),
         epilog="Exit codes: 0 ok, 1 errors found, 2 usage or I/O error. Reference: docs/targ.md.",
     )
