@@ -27,7 +27,8 @@ from typing import NamedTuple
 
 from pydantic import BaseModel, ConfigDict
 
-from ivpc.ir.values import Invalid, Parsed, ParseResult, is_number, parse_enum, strip_quotes
+from ivpc.ir.condition import atof, is_number
+from ivpc.ir.values import Invalid, Parsed, ParseResult, parse_enum, strip_quotes
 
 Vertex = tuple[float, float]
 
@@ -256,7 +257,7 @@ def _number_field(fields: dict[str, str], key: str, what: str, *, required: bool
     raw = fields[key]
     if not is_number(raw):
         return Invalid(f"`{key}={raw}` in the {what}: `{raw}` is not a number", what, hint=f"write `{key}=<number>`")
-    return Parsed(float(raw))
+    return Parsed(atof(raw))
 
 
 def _vertex_list(text: str, what: str) -> ParseResult[tuple[tuple[Vertex, ...], tuple[tuple[str, str], ...]]]:
@@ -287,7 +288,7 @@ def _vertex_list(text: str, what: str) -> ParseResult[tuple[tuple[Vertex, ...], 
         if len(fields) >= 3 and not is_number(fields[2]):
             return Invalid(f"`{component}` in the {what}: the z value `{fields[2]}` is not a number", what,
                            hint="write vertices as x,y or x,y,z")
-        vertices.append((float(fields[0]), float(fields[1])))
+        vertices.append((atof(fields[0]), atof(fields[1])))
     return Parsed((tuple(vertices), tuple(properties)))
 
 
@@ -326,21 +327,9 @@ def parse_point(text: str) -> ParseResult[XYPoint]:
     raw = strip_quotes(text)
     if not raw:
         return Invalid("missing point: write `x,y`", "point", hint="e.g. `60,-40` or `x=60, y=-40`")
-    if "=" in raw:
-        fields = _key_values(raw, "point")
-        if isinstance(fields, Invalid):
-            return fields
-        values: dict[str, float] = {}
-        for key in ("x", "y", "z"):
-            got = _number_field(fields.value, key, "point", required=key != "z", default=0.0)
-            if isinstance(got, Invalid):
-                return got
-            values[key] = got.value or 0.0
-        unknown = _unknown_field(fields.value, ("x", "y", "z"), "point")
-        if unknown:
-            return unknown
-        return Parsed(XYPoint(x=values["x"], y=values["y"], z=values["z"],
-                              properties=_properties_of(fields.value, ())))
+    if "=" in raw and not (is_number(raw.split(",", 1)[0]) and "," in raw and "=" not in raw.split(",", 1)[0]
+                           and is_number(raw.split(",", 1)[1])):
+        return _standard_point(raw)
     listing = _vertex_list(raw, "point")
     if isinstance(listing, Invalid):
         return listing
@@ -348,8 +337,42 @@ def parse_point(text: str) -> ParseResult[XYPoint]:
     if len(vertices) != 1:
         return Invalid(f"`{raw}` is not one point `x,y`", "point", hint="e.g. `60,-40`")
     first = raw.split(":")[0].split(",")
-    z = float(first[2]) if len(first) >= 3 and is_number(first[2]) else 0.0
+    z = atof(first[2]) if len(first) >= 3 and is_number(first[2]) else 0.0
     return Parsed(XYPoint(x=vertices[0][0], y=vertices[0][1], z=z, properties=properties))
+
+
+# The fields of the standard point form besides the XYObject properties: `heading`/`hdg` is read
+# and ignored, `shiftx/y/z` are added when they are plain numbers (lib_geometry string2Point).
+_POINT_FIELDS = frozenset({"x", "y", "z", "heading", "hdg", "shiftx", "shifty", "shiftz", "trans"})
+
+
+def _standard_point(raw: str) -> ParseResult[XYPoint]:
+    """`x=60, y=-40[, z=..][, heading=..][, shiftx=..][, label=..]` as today's string2Point reads it:
+    x and y must be given (read with C atof), anything else unknown is ignored."""
+    fields: dict[str, str] = {}
+    for part in raw.split(","):
+        key, _, value = part.partition("=")
+        fields[key.strip().lower()] = value.strip()
+    if not fields.get("x") or not fields.get("y"):
+        mixed = is_number(raw.split(",", 1)[0])
+        why = "mixes `x,y` with `key=value` fields" if mixed else "has no `x=` and `y=`"
+        return Invalid(f"`{raw}` {why}: today's helm refuses it", "point", hint="write `x=60, y=-40` or `60,-40`")
+    coords = {axis: atof(fields.get(axis, "")) for axis in ("x", "y", "z")}
+    for axis in ("x", "y", "z"):
+        shift = fields.get("shift" + axis, "")
+        if shift and is_number(shift):
+            coords[axis] += atof(shift)
+    notes = [f"`{axis}={fields[axis]}` is not a number (read as {_num(coords[axis])})"
+             for axis in ("x", "y", "z") if fields.get(axis) and not is_number(fields[axis])]
+    unknown = sorted(k for k in fields if k not in _POINT_FIELDS and k not in PROPERTY_KEYS)
+    if unknown:
+        notes.append("ignored: " + ", ".join(f"`{k}`" for k in unknown))
+    point = XYPoint(x=coords["x"], y=coords["y"], z=coords["z"],
+                    properties=tuple((k, v) for k, v in fields.items() if k in PROPERTY_KEYS))
+    if notes:
+        return Parsed(point, Invalid(f"in the point `{raw}`: " + "; ".join(notes), "point",
+                                     hint="write `x=60, y=-40`", warning_only=True))
+    return Parsed(point)
 
 
 # ---------------------------------------------------------------------------------------------
@@ -504,7 +527,8 @@ def _polygon_shape(raw: str) -> ParseResult[_Shape]:
     lowered = raw.lower()
     if lowered.startswith("format,"):
         return _legacy_polygon(raw)
-    for prefix, maker in (("radial::", _radial), ("radial:", _radial), ("ellipse::", _ellipse), ("ellipse:", _ellipse)):
+    for prefix, maker in (("radial::", _radial), ("radial:", _radial), ("ellipse::", _ellipse), ("ellipse:", _ellipse),
+                          ("oval:", _oval)):
         if lowered.startswith(prefix):
             body = raw[len(prefix):]
             if "=" not in body and maker is _radial:
@@ -520,6 +544,8 @@ def _polygon_shape(raw: str) -> ParseResult[_Shape]:
             return _radial(fields.value)
         if kind == "ellipse":
             return _ellipse(fields.value)
+        if kind == "oval":
+            return _oval(fields.value)
         if kind in _UNMODELLED_POLYGON_FORMATS:
             return Invalid(f"`format={kind}` polygons are not modelled by ivpc; the vertices are not checked",
                            "polygon", warning_only=True)
@@ -577,9 +603,9 @@ def _radial_positional(body: str) -> ParseResult[_Shape]:
     if len(parts) < 4 or not all(is_number(p) for p in parts[:4]) or (len(parts) >= 5 and not is_number(parts[4])):
         return Invalid(f"`radial:{body}` is not `radial: x, y, radius, pts[, snap[, label]]`", "polygon",
                        hint="e.g. `radial: 0, -75, 40, 6`")
-    snap = float(parts[4]) if len(parts) >= 5 else None
+    snap = atof(parts[4]) if len(parts) >= 5 else None
     properties = (("label", parts[5]),) if len(parts) >= 6 else ()
-    return _radial_checked(float(parts[0]), float(parts[1]), float(parts[2]), float(parts[3]), snap, properties)
+    return _radial_checked(atof(parts[0]), atof(parts[1]), atof(parts[2]), atof(parts[3]), snap, properties)
 
 
 def ellipse_vertices(cx: float, cy: float, major: float, minor: float, count: int, rotation_degs: float,
@@ -618,6 +644,29 @@ def _ellipse(fields: dict[str, str]) -> ParseResult[_Shape]:
     rotation = math.degrees(got["rads"]) if got["rads"] is not None else (got["degs"] or 0.0)
     vertices = ellipse_vertices(got["x"] or 0.0, got["y"] or 0.0, major, minor, int(pts), rotation, got["snap"])
     return Parsed((vertices, _properties_of(f, ())))
+
+
+def oval_vertices(cx: float, cy: float, rad: float, length: float, ang: float, step: float = 15.0) -> tuple[Vertex, ...]:
+    """A stadium of total `length` along compass `ang` with end radius `rad`: the half circle round
+    the far end centre, then the one round the near end centre, a vertex every `step` degrees."""
+    half = (length - 2 * rad) / 2
+    ends = (_project(cx, cy, ang, half), _project(cx, cy, ang - 180.0, half))
+    count = int(180.0 / step) + 1
+    out: list[Vertex] = []
+    for (ex, ey), base in zip(ends, (ang, ang + 180.0), strict=True):
+        out.extend(_project(ex, ey, base - 90.0 + k * step, rad) for k in range(count))
+    return tuple(out)
+
+
+def _oval(fields: dict[str, str]) -> ParseResult[_Shape]:
+    """`format=oval, x=, y=, rad=, len=, ang=` (or `oval: x=..`): numbers read with C atof; `rad`
+    must be > 0 and `len` more than twice `rad` (today's XYOval)."""
+    got = {key: atof(fields.get(key, "0")) for key in ("x", "y", "rad", "len", "ang")}
+    rad, length = got["rad"], got["len"]
+    if rad <= 0 or length <= 2 * rad:
+        return Invalid(f"oval `rad={_num(rad)}, len={_num(length)}`: needs rad > 0 and len > 2 x rad", "polygon",
+                       hint="e.g. `format=oval, x=0, y=-50, rad=20, len=100, ang=90`")
+    return Parsed((oval_vertices(got["x"], got["y"], rad, length, got["ang"]), _properties_of(fields, ())))
 
 
 def _legacy_polygon(raw: str) -> ParseResult[_Shape]:

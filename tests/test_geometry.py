@@ -11,6 +11,7 @@ from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 
 from ivpc.geometry import (
+    XYPoint,
     XYPolygon,
     convexity_problem,
     lawnmower_vertices,
@@ -150,12 +151,25 @@ def test_point_full_example_keeps_properties() -> None:
     ("60", "x,y"),
     ("x=60", "`y=`"),
     ("60;-40", "not a number"),
-    ("x=60, y=abc", "not a number"),
+    ("10,-20,heading=90", "mixes `x,y` with `key=value`"),
 ])
 def test_bad_points_say_why(text: str, needle: str) -> None:
     result = parse_point(text)
     assert isinstance(result, Invalid)
     assert needle in result.message
+
+
+def test_standard_points_read_like_todays_string2point() -> None:
+    """x and y are read with C atof (a warning when they are not numbers), `heading` is read and
+    ignored, `shiftx`/`shifty` move the point, unknown fields are ignored with a warning."""
+    odd = parse_point("x=60, y=abc")
+    assert isinstance(odd, Parsed) and (odd.value.x, odd.value.y) == (60.0, 0.0)
+    assert odd.note is not None and "not a number" in odd.note.message
+    start = parse_point("x=0,y=0,heading=180")
+    assert start == Parsed(XYPoint(x=0.0, y=0.0))
+    shifted = parse_point("x=10, y=5, shiftx=2, shifty=-1, foo=3")
+    assert isinstance(shifted, Parsed) and (shifted.value.x, shifted.value.y) == (12.0, 4.0)
+    assert shifted.note is not None and "`foo`" in shifted.note.message
 
 
 @pytest.mark.parametrize("text,reason,needle", [
@@ -240,7 +254,9 @@ def test_convexity_matches_the_hull_oracle(points: list[tuple[int, int]]) -> Non
 @settings(max_examples=200, deadline=None)
 @given(st.floats(-1000, 1000), st.floats(-1000, 1000), st.floats(1, 500), st.integers(3, 40))
 def test_radial_polygons_are_convex_and_round_trip(x: float, y: float, radius: float, pts: int) -> None:
-    poly = _ok(parse_polygon(f"format=radial, x={x!r}, y={y!r}, radius={radius!r}, pts={pts}"))
+    # Plain decimals: the helm's radial reader takes no exponent (isNumber).
+    x, y, radius = (float(f"{v:.9f}") for v in (x, y, radius))
+    poly = _ok(parse_polygon(f"format=radial, x={x:.9f}, y={y:.9f}, radius={radius:.9f}, pts={pts}"))
     assert isinstance(poly, XYPolygon)
     assert len(poly.vertices) == pts
     for vx, vy in poly.vertices:

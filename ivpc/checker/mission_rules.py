@@ -13,8 +13,9 @@ from typing import TYPE_CHECKING, Any
 from ivpc.checker.engine import CheckOptions, RuleInput, load_cached
 from ivpc.diagnostics import Code, Diagnostic, Related, Severity
 from ivpc.ir.condition import Node, NumLit, Relation, StrLit, atof, is_number
-from ivpc.ir.models import Behavior, MoosFile
+from ivpc.ir.models import Behavior, Domain, MoosFile
 from ivpc.ir.span import Span
+from ivpc.ir.values import Parsed
 from ivpc.ir.xref import (
     Access,
     behavior_kind,
@@ -26,6 +27,7 @@ from ivpc.ir.xref import (
     unmodelled_apps,
     written_by,
 )
+from ivpc.schemas.behaviors import BEHAVIOR_SCHEMAS
 
 if TYPE_CHECKING:  # z3 is imported only when the semantic checks run
     from ivpc.checker.z3_encoding import Encoder, ModeEncoding
@@ -88,14 +90,19 @@ Add the variable to the helm (`domain = depth:0:100:101`), or remove the behavio
 
 PARAMETER_WITHOUT_EFFECT = Code(
     "M102",
-    Severity.WARNING,
-    "parameter has no effect on this helm domain",
+    Severity.ERROR,
+    "parameter the helm domain refuses, clips or ignores",
     doc="""\
 ## What it detects
-An AvoidCollision `collision_depth` on a helm without a `depth` domain variable.
+A behavior parameter whose meaning depends on a helm decision variable (the schema's `domain_var`
+in docs/behaviors.md): an AvoidCollision `collision_depth` on a helm without a `depth` domain
+variable (an error), or at or beyond the upper end of the `depth` domain (a warning: ignored); a
+Waypoint or Loiter `speed` above the upper end of the `speed` domain (a warning: clipped).
 
 ## Why it matters
-The behavior then decides course and speed only; the depth limit you configured is never applied.
+Today's helm refuses `collision_depth` when its domain has no depth and goes MALCONFIG; a depth at
+or beyond the domain's end is accepted and never applied; a speed beyond the domain is silently
+lowered to its upper end, so the vehicle goes slower than the file says.
 
 ## Example
 ```
@@ -103,9 +110,11 @@ Behavior = BHV_AvoidCollision { collision_depth = 5 ... }   // helm: course and 
 ```
 
 ## Fix
-Add `domain = depth:...` to pHelmIvP if the vehicle controls depth, or remove the parameter.
+Add `domain = depth:...` to pHelmIvP if the vehicle controls depth, or remove the parameter; keep
+speeds inside the speed domain.
 """,
 )
+
 
 NOTHING_WRITES = Code(
     "M103",
@@ -182,15 +191,42 @@ def check_domain(inp: RuleInput) -> list[Diagnostic]:
                     hint=f"add 'domain = {missing[0]}:LOW:HIGH:POINTS' to pHelmIvP, or remove the behavior",
                 )
             )
-        if behavior_kind(b.type) == "AvoidCollision" and "depth" not in names:
-            for p in b.get("collision_depth"):
-                out.append(
-                    PARAMETER_WITHOUT_EFFECT(
-                        "collision_depth has no effect: the helm has no depth decision variable",
-                        p.span,
-                        hint="add a depth domain to pHelmIvP, or remove collision_depth",
-                    )
-                )
+        out += _domain_bound_params(b, domain)
+    return out
+
+
+def _domain_bound_params(b: Behavior, domain: tuple[Domain, ...]) -> list[Diagnostic]:
+    """M102: the parameters of `b` whose schema ties them to a helm decision variable (domain_var)."""
+    schema = BEHAVIOR_SCHEMAS.get(b.type)
+    if schema is None:
+        return []
+    by_name = {d.name: d for d in domain}
+    out: list[Diagnostic] = []
+    for spec in schema.params:
+        if not spec.domain_var:
+            continue
+        rules = spec.domain_rule.split("+")
+        var = by_name.get(spec.domain_var)
+        for p in b.get(spec.name) + tuple(q for alias in spec.aliases for q in b.get(alias)):
+            if var is None and "needs" in rules:
+                out.append(PARAMETER_WITHOUT_EFFECT(
+                    f"{spec.name} = {p.value.strip()}: today's helm refuses {spec.name} when its domain has no "
+                    f"{spec.domain_var} decision variable (MALCONFIG)", p.span,
+                    hint=f"add a {spec.domain_var} domain to pHelmIvP, or remove {spec.name}"))
+                continue
+            parsed = spec.kind.parse(p.value)
+            if var is None or not isinstance(parsed, Parsed) or not isinstance(parsed.value, float):
+                continue
+            if "ignore-high" in rules and parsed.value >= var.high:
+                out.append(PARAMETER_WITHOUT_EFFECT(
+                    f"{spec.name} = {p.value.strip()} is at or beyond the end of the helm's {var.name} domain "
+                    f"({var.high:g}): today's helm accepts it and ignores it", p.span, severity=Severity.WARNING,
+                    hint=f"use a value below {var.high:g}, or remove {spec.name}"))
+            elif "clip-high" in rules and parsed.value > var.high:
+                out.append(PARAMETER_WITHOUT_EFFECT(
+                    f"{spec.name} = {p.value.strip()} is beyond the end of the helm's {var.name} domain ({var.high:g}): "
+                    f"today's helm uses {var.high:g}", p.span, severity=Severity.WARNING,
+                    hint=f"use a value up to {var.high:g}, or widen the {var.name} domain"))
     return out
 
 

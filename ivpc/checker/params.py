@@ -15,7 +15,7 @@ from typing import Protocol, TypeVar
 from ivpc.diagnostics import Code, Diagnostic, Related, Severity
 from ivpc.ir.models import BehaviorFile, MoosFile, Param
 from ivpc.ir.span import Span
-from ivpc.ir.values import Invalid, closest
+from ivpc.ir.values import Invalid, Parsed, closest
 from ivpc.schemas import ParamSpec, Schema
 from ivpc.schemas.apps import APP_SCHEMAS, GLOBALS
 from ivpc.schemas.behaviors import BEHAVIOR_SCHEMAS, KNOWN_UNMODELLED, parse_behavior_param
@@ -271,8 +271,8 @@ def _check_block(
                 out.append(problem)
             continue
         if raw_name.removeprefix("_").lower() in (d.lower() for d in spec.deprecated):
-            out.append(S005(f"`{raw_name}` is an old or manual-only name of `{spec.name}` in {where}: today's "
-                            f"tools may not accept it", param.span, hint=f"write `{spec.name}`",
+            out.append(S005(f"`{raw_name}` is an old name of `{spec.name}` in {where}: today's tools still accept "
+                            f"it, but their source marks it deprecated", param.span, hint=f"write `{spec.name}`",
                             data={"parameter": spec.name}))
         earlier = first_line.get(spec.name)
         if earlier is not None and not spec.repeatable and earlier.value.strip() != param.value.strip():
@@ -289,6 +289,8 @@ def _check_block(
             parsed.pop(spec.name, None)
             continue
         result = spec.kind.parse(param.value)
+        if isinstance(result, Parsed) and result.note is not None:
+            out.append(_value_diagnostic(param, spec, result.note, where))
         if isinstance(result, Invalid):
             if not isinstance(spec.kind, Templating):  # reported by the .bhv parser (P066) for every type
                 out.append(_value_diagnostic(param, spec, result, where))
@@ -353,6 +355,10 @@ def check_behavior_params(
     where = f"{type_name} `{behavior_name}`" if behavior_name else type_name
 
     def on_unknown(param: ParamT, raw_name: str) -> Diagnostic:
+        retired = schema.retired_hint(raw_name.removeprefix("_"))
+        if retired is not None:
+            return S001(f"`{raw_name}` is a parameter name of the 2009 manual that today's helm refuses for "
+                        f"{type_name}", param.span, hint=retired, data={"parameter": raw_name, "suggestion": None})
         suggestion = _suggest(raw_name.removeprefix("_"), schema)
         elsewhere = _other_behavior_with(raw_name.removeprefix("_"), type_name)
         hint = f"did you mean `{suggestion}`?" if suggestion else f"see the {type_name} parameters in docs/behaviors.md"

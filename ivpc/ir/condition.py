@@ -174,8 +174,9 @@ BLANKS = " \t\r\n"
 # `-`, then digits with at most one `.`, and at least one digit. No exponents.
 _NUMBER_RE = re.compile(r"\+?-*(?:[0-9]+(?:\.[0-9]*)?|\.[0-9]+)")
 
-# The prefix C `atof` converts: one optional sign, digits, an optional fraction.
-_ATOF_RE = re.compile(r"[+-]?(?:[0-9]+(?:\.[0-9]*)?|\.[0-9]+)")
+# The prefix C `atof` converts: one optional sign, digits, an optional fraction and exponent
+# (`1e2` is not a number to `isNumber`, but `atof` reads it as 100).
+_ATOF_RE = re.compile(r"[+-]?(?:[0-9]+(?:\.[0-9]*)?|\.[0-9]+)(?:[eE][+-]?[0-9]+)?")
 
 
 def helm_trim(text: str) -> str:

@@ -22,15 +22,24 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Generic, TypeVar
 
+from ivpc.ir.condition import atof as _helm_atof
+from ivpc.ir.condition import is_number as _is_helm_number
+
 T = TypeVar("T")
 T_co = TypeVar("T_co", covariant=True)
 
 
 @dataclass(frozen=True)
 class Parsed(Generic[T_co]):
-    """A value that parsed and passed its checks (covariant: a `Parsed[int]` is a `Parsed[object]`)."""
+    """A value that parsed and passed its checks (covariant: a `Parsed[int]` is a `Parsed[object]`).
+
+    `note` is set when the tool accepts the text but not as written (a number it clips, a word it
+    reads as 0, a keyword it ignores): `value` is what the tool then uses, and the note (an
+    `Invalid` with `warning_only`) says so; the checker reports it as a warning.
+    """
 
     value: T_co
+    note: Invalid | None = None
 
 
 @dataclass(frozen=True)
@@ -90,6 +99,26 @@ def parse_integer(text: str) -> ParseResult[int]:
     if not float(number.value).is_integer():
         return Invalid(f"`{raw}` is not a whole number", "integer", hint=f"use {math.floor(number.value)} or {math.ceil(number.value)}")
     return Parsed(int(number.value))
+
+
+# ---------------------------------------------------------------------------------------------
+# Numbers as today's helm reads them: `isNumber` and C `atof` (ivpc.ir.condition, shared with the
+# condition evaluator), `atoi` here.
+
+
+def helm_split(text: str, sep: str) -> list[str]:
+    """The helm's `parseString`: split on `sep`; an empty text gives no parts and a trailing
+    separator no empty last part (`a:` is one part, `a::b` three)."""
+    parts = text.split(sep)
+    if parts[-1] == "":
+        parts.pop()
+    return parts
+
+
+def c_atoi(text: str) -> int:
+    """C `atoi`: the leading integer after white space, 0 when there is none (`2.7` is 2)."""
+    match = re.match(r"[+-]?[0-9]+", text.lstrip(" \t\r\n\v\f"))
+    return int(match.group(0)) if match else 0
 
 
 @dataclass(frozen=True)
@@ -288,23 +317,22 @@ def parse_flag_param(text: str) -> ParseResult[Flag | None]:
 
 
 def parse_duration(text: str) -> ParseResult[float | None]:
-    """`duration`: seconds >= 0, or `no-time-limit` / `-1` for no limit (None)."""
-    raw = strip_quotes(text)
-    if raw.lower() == "no-time-limit":
+    """`duration` as today's helm reads it: a plain number >= 0 (`isNumber`: no exponent), or
+    exactly `no-time-limit` or `-1` for no limit (None). `-1.0` and `NO-TIME-LIMIT` are refused."""
+    raw = text.strip(" \t\r\n")
+    if raw in ("no-time-limit", "-1"):
         return Parsed(None)
-    number = parse_number(raw)
-    if isinstance(number, Invalid):
+    if not _is_helm_number(raw):
         return Invalid(
             f"`{raw}` is not a duration: allowed seconds >= 0 or `no-time-limit`",
             "duration",
             hint="write a number of seconds, or `no-time-limit`",
         )
-    if number.value == -1:
-        return Parsed(None)
-    if number.value < 0:
-        return Invalid(f"duration {raw} is negative: allowed seconds >= 0 or `no-time-limit`", "range",
+    seconds = _helm_atof(raw)
+    if seconds < 0:
+        return Invalid(f"duration {raw} is negative: allowed seconds >= 0, `no-time-limit` or `-1`", "range",
                        hint="write a number of seconds >= 0, or `no-time-limit`")
-    return Parsed(number.value)
+    return Parsed(seconds)
 
 
 def split_list(text: str, sep: str = ",") -> list[str]:
@@ -318,24 +346,22 @@ class NoStarve:
 
 
 def parse_nostarve(text: str) -> ParseResult[NoStarve]:
-    """`VAR1, ..., VARn, seconds`: the last item is the staleness limit (seed L3594-3606)."""
+    """`VAR1, ..., VARn, seconds` as today's helm reads it: at least two items, the last read with
+    C `atof` and > 0 (seed L3594-3606); the variable names are taken as written."""
     parts = split_list(text)
     if len(parts) < 2:
         return Invalid(f"`{text.strip()}` is not `VAR, ..., seconds`", "list",
                        hint="list the variables, then the allowed staleness in seconds, e.g. `NAV_X, NAV_Y, 5`")
-    seconds = parse_number(parts[-1])
-    if isinstance(seconds, Invalid):
-        return Invalid(f"the last item `{parts[-1]}` of `{text.strip()}` must be the staleness in seconds",
-                       "list", hint="end the list with a number of seconds, e.g. `NAV_X, 5`")
-    if seconds.value <= 0:
-        return Invalid(f"staleness {parts[-1]} must be > 0 seconds", "range", hint="use a positive number of seconds")
-    names: list[str] = []
-    for part in parts[:-1]:
-        name = parse_var_name(part)
-        if isinstance(name, Invalid):
-            return Invalid(name.message, "list", hint=name.hint)
-        names.append(name.value)
-    return Parsed(NoStarve(tuple(names), seconds.value))
+    seconds = _helm_atof(parts[-1])
+    if seconds <= 0:
+        shown = parts[-1] if _is_helm_number(parts[-1]) else f"`{parts[-1]}` (read as {_fmt(seconds)})"
+        return Invalid(f"staleness {shown} must be > 0 seconds", "range",
+                       hint="end the list with a positive number of seconds, e.g. `NAV_X, 5`")
+    result = NoStarve(tuple(parts[:-1]), seconds)
+    if not _is_helm_number(parts[-1]):
+        return Parsed(result, Invalid(f"`{parts[-1]}` is not a number: today's helm reads it as {_fmt(seconds)}",
+                                      "list", hint="end the list with a plain number of seconds", warning_only=True))
+    return Parsed(result)
 
 
 def parse_number_pair(text: str, *, ordered: bool = False, allowed: NumberRange | None = None,
@@ -366,15 +392,17 @@ def parse_number_pair(text: str, *, ordered: bool = False, allowed: NumberRange 
 
 
 def parse_post_mapping(text: str) -> ParseResult[tuple[str, str]]:
-    """`VAR,NEWVAR` (or `VAR,SILENT`), with no whitespace (upstream-parsing.md §3.5)."""
-    parts = split_list(text)
-    if len(parts) != 2 or not all(parts):
-        return Invalid(f"`{text.strip()}` is not `VAR,NEWVAR`", "list", hint="write the posted variable and its new name: `WPT_STAT,WPT_STAT_A`")
-    for part in parts:
-        name = parse_var_name(part)
-        if isinstance(name, Invalid) and "=" not in part:
-            return Invalid(name.message, "list", hint=name.hint)
-    return Parsed((parts[0], parts[1]))
+    """`VAR,NEWVAR` (or `VAR,SILENT`): split at the first comma; today's helm refuses white space in
+    either part and accepts anything else, an empty mapping included (which maps nothing)."""
+    left, _, right = text.strip().partition(",")
+    left, right = left.strip(), right.strip()
+    if any(c in " \t" for c in left + right):
+        return Invalid(f"`{text.strip()}` is not `VAR,NEWVAR`: a variable name contains a space", "list",
+                       hint="write the posted variable and its new name: `WPT_STAT,WPT_STAT_A`")
+    if not left or not right:
+        return Parsed((left, right), Invalid(f"`{text.strip()}` maps nothing: today's helm accepts it and renames no "
+                                             f"variable", "list", hint="write `VAR,NEWVAR`", warning_only=True))
+    return Parsed((left, right))
 
 
 def parse_key_values(text: str) -> ParseResult[tuple[tuple[str, str], ...]]:
@@ -397,21 +425,32 @@ class DepthLevel:
 
 
 def parse_depth_levels(text: str) -> ParseResult[tuple[DepthLevel, ...]]:
-    """GoToDepth `depth = d,t:d,t:...`; a missing hold time t means 0 (seed L5191-5237)."""
+    """GoToDepth `depth = d,t:d,t:...` as today's helm reads it: every level is `depth` or
+    `depth,seconds` with plain numbers >= 0 (a missing hold time means 0; seed L5191-5237). An
+    empty value is refused here although the helm accepts it: it then crashes when the behavior
+    runs (shared/helm-accept)."""
+    raw = text.strip()
+    if not raw:
+        return Invalid("empty depth list: today's helm accepts it, then crashes when the behavior runs", "list",
+                       hint="write `depth,seconds:depth,seconds`, e.g. `15,30:30,30`")
     levels: list[DepthLevel] = []
-    for part in split_list(text, ":"):
-        if not part:
-            return Invalid(f"`{text.strip()}` has an empty depth level", "list", hint="write `depth,seconds:depth,seconds`, e.g. `15,30:30,30`")
-        fields = [f.strip() for f in part.split(",")]
+    for part in helm_split(raw, ":"):
+        fields = helm_split(part, ",")
+        if not fields:
+            return Invalid(f"`{raw}` has an empty depth level", "list", hint="write `depth,seconds:depth,seconds`")
         if len(fields) > 2:
             return Invalid(f"`{part}` is not `depth,seconds`", "list", hint="write `depth,seconds:depth,seconds`")
-        depth = parse_number(fields[0])
-        hold = parse_number(fields[1]) if len(fields) == 2 else Parsed(0.0)
-        if isinstance(depth, Invalid) or isinstance(hold, Invalid):
-            return Invalid(f"`{part}` is not `depth,seconds` with numbers", "list", hint="write `depth,seconds:depth,seconds`")
-        if depth.value < 0 or hold.value < 0:
+        if not all(_is_helm_number(f) for f in fields):
+            return Invalid(f"`{part}` is not `depth,seconds` with numbers", "list",
+                           hint="write `depth,seconds:depth,seconds`")
+        depth = _helm_atof(fields[0])
+        hold = _helm_atof(fields[1]) if len(fields) == 2 else 0.0
+        if depth < 0 or hold < 0:
             return Invalid(f"`{part}`: depth and hold time must be >= 0", "range", hint="use non-negative numbers")
-        levels.append(DepthLevel(depth.value, hold.value))
+        levels.append(DepthLevel(depth, hold))
+    if not levels:
+        return Invalid(f"`{raw}` has no depth level: today's helm accepts it, then crashes when the behavior runs",
+                       "list", hint="write `depth,seconds:depth,seconds`, e.g. `15,30:30,30`")
     return Parsed(tuple(levels))
 
 

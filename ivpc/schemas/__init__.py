@@ -20,8 +20,14 @@ class ParamSpec:
     """One parameter: its canonical name, other accepted names, value kind, default and docs.
 
     `aliases` are names today's tools accept as equivalent; `deprecated` names are accepted too but
-    draw a warning that names the canonical spelling. `mandatory` is None, "error" (the tool refuses
-    to run without it) or "warning" (it runs but does nothing useful); `missing_why` explains.
+    draw a warning that names the canonical spelling. `mandatory` is None,
+    "error" (the tool refuses to run without it) or "warning" (it runs but does nothing useful);
+    `missing_why` explains. `helm` records what today's helm does with values beyond what the kind
+    says (`kind.helm()`), e.g. a clip to the helm's domain. `domain_var` with `domain_rule` ties the
+    value to a helm decision variable: "needs" (the helm refuses the line when its domain lacks the
+    variable), "clip-high" (it clips the value to the variable's upper end) or "ignore-high" (it
+    ignores a value at or above the upper end), several joined by `+`; ivpc check reports them
+    (M102) when the mission's helm domain is known.
     """
 
     name: str
@@ -34,6 +40,9 @@ class ParamSpec:
     mandatory: str | None = None
     missing_why: str = ""
     repeatable: bool = False
+    helm: str = ""
+    domain_var: str = ""
+    domain_rule: str = ""
 
     @property
     def all_names(self) -> tuple[str, ...]:
@@ -75,6 +84,8 @@ class Schema:
     aliases: tuple[str, ...] = ()
     # Why an unknown parameter stops this app (None: the app ignores it with a warning).
     unknown_is_fatal: str | None = None
+    # Names of the 2009 manual that today's tool refuses, each with what to write instead.
+    retired: tuple[tuple[str, str], ...] = ()
     _index: dict[str, ParamSpec] = field(default_factory=dict, compare=False, repr=False)
     _spelling: dict[str, str] = field(default_factory=dict, compare=False, repr=False)
 
@@ -86,6 +97,12 @@ class Schema:
 
     def lookup(self, name: str) -> ParamSpec | None:
         return self._index.get(name.lower())
+
+    def retired_hint(self, name: str) -> str | None:
+        """What to write instead of `name` when it is a parameter name of the 2009 manual that
+        today's tool refuses (`retired`), else None."""
+        lowered = name.lower()
+        return next((instead for old, instead in self.retired if old.lower() == lowered), None)
 
     def known_names(self) -> list[str]:
         """Every accepted name (canonical, aliases, old names), lower-cased."""

@@ -31,8 +31,18 @@ def _names(spec: ParamSpec) -> str:
     return ", ".join(parts)
 
 
-def _table(specs: Iterable[ParamSpec]) -> list[str]:
-    rows = ["| Parameter | Value | Default | Notes | Seed |", "|---|---|---|---|---|"]
+def _helm(spec: ParamSpec) -> str:
+    """What today's tool does with the values: the kind's rule, then the parameter's own facts."""
+    parts = [p for p in (spec.kind.helm(), spec.helm) if p]
+    if spec.domain_var:
+        parts.append(f"checked against the helm's `{spec.domain_var}` domain (M102)")
+    return "; ".join(parts)
+
+
+def _table(specs: Iterable[ParamSpec], *, helm: bool = False) -> list[str]:
+    """The parameter table; `helm` adds the column of what today's helm accepts, clips or refuses."""
+    head = "| Parameter | Value | Default | Today's helm | Notes | Seed |" if helm else "| Parameter | Value | Default | Notes | Seed |"
+    rows = [head, "|---|---|---|---|---|---|" if helm else "|---|---|---|---|---|"]
     for spec in specs:
         notes = spec.doc
         if spec.mandatory:
@@ -40,16 +50,20 @@ def _table(specs: Iterable[ParamSpec]) -> list[str]:
         if spec.repeatable:
             notes += " May be repeated."
         default = f"`{spec.default}`" if spec.default is not None else ""
-        rows.append(f"| {_cell(_names(spec))} | {_cell(spec.kind.describe())} | {_cell(default)} | {_cell(notes)} | "
-                    f"{_cell(spec.seed)} |")
+        middle = f" {_cell(_helm(spec))} |" if helm else ""
+        rows.append(f"| {_cell(_names(spec))} | {_cell(spec.kind.describe())} | {_cell(default)} |{middle} "
+                    f"{_cell(notes)} | {_cell(spec.seed)} |")
     return rows
 
 
-def _schema_section(schema: Schema, skip: set[str], level: str = "###") -> list[str]:
+def _schema_section(schema: Schema, skip: set[str], level: str = "###", *, helm: bool = False) -> list[str]:
     out = [f"{level} {schema.name}", ""]
     if schema.doc:
         out += [schema.doc + (f" (seed {schema.seed})" if schema.seed else ""), ""]
-    out += _table(spec for spec in schema.params if spec.name not in skip)
+    out += _table((spec for spec in schema.params if spec.name not in skip), helm=helm)
+    if schema.retired:
+        out += ["", "Names of the 2009 manual that today's helm refuses (S001, an error):", ""]
+        out += [f"- `{old}`: {instead}" for old, instead in schema.retired]
     rules = [c.doc for c in schema.constraints if c.doc]
     if rules:
         out += ["", "Checks across parameters:", ""] + [f"- {rule}" for rule in rules]
@@ -66,25 +80,33 @@ def render() -> str:
         "Generated from `ivpc/schemas/` by `python -m ivpc.schemas.gendoc`; do not edit by hand.",
         "Parameter names are case-insensitive (one leading `_` is ignored in behavior blocks); values keep",
         "their case. \"Seed\" cites lines of the IvP Helm manual (shared/seed). Names marked (old) are",
-        "accepted with a warning (S005). `condition` values are checked by the logic rules.",
+        "accepted by today's helm, whose source marks them deprecated (S005, a warning). `condition`",
+        "values are checked by the logic rules.",
+        "",
+        "\"Today's helm\" says what the `setParam` code of today's MOOS-IvP does with a value, as audited",
+        "against the source (ivp/src/lib_behaviors*/) and the real pHelmIvP's verdicts in",
+        "shared/helm-accept: what it refuses is an error (the helm goes MALCONFIG), what it clips or",
+        "ignores is a warning that says what the helm does instead. \"A plain number\" is what the helm's",
+        "`isNumber` takes: digits with at most one `.`, a leading `+` or `-`, no exponent (`1e2` is",
+        "refused), no unit, no quotes; C atof readers take any text (`abc` is 0, `5m` is 5).",
         "",
         "## General behavior parameters",
         "",
         "Every behavior accepts these (IvPBehavior, seed L3399-3494, Table 6).",
         "",
-        *_table(GENERAL),
+        *_table(GENERAL, helm=True),
         "",
         "## Contact behavior parameters",
         "",
         "Accepted by " + ", ".join(sorted(CONTACT_BEHAVIORS)) + " (IvPContactBehavior, seed L5520-5625).",
         "",
-        *_table(CONTACT),
+        *_table(CONTACT, helm=True),
         "",
         "## Behaviors",
         "",
     ]
     for schema in MODELLED:
-        out += _schema_section(schema, general | (contact if schema.name in CONTACT_BEHAVIORS else set()))
+        out += _schema_section(schema, general | (contact if schema.name in CONTACT_BEHAVIORS else set()), helm=True)
     out += [
         "## Behaviors of today's MOOS-IvP not in the manual",
         "",

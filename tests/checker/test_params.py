@@ -255,16 +255,28 @@ def test_every_modelled_behavior_has_a_seed_listing() -> None:
     assert set(SEED_LISTINGS) == set(BEHAVIOR_SCHEMAS)
 
 
-# Names the manual uses where today's helm documents another (seed-behaviors.md §14.17, §10.1).
-MANUAL_ONLY_NAMES = {"BHV_StationKeep": ["passive_station_radius"]}
+# What today's helm refuses in the listings as printed (setParam of today's behaviors, and the real
+# helm's verdicts on the same names in shared/helm-accept): names of the 2009 manual (S001) and the
+# manual's one-word `acomms_mark_variable` (today `VAR, interval, max_time`).
+LISTING_REFUSALS: dict[str, list[tuple[str, str]]] = {
+    "BHV_GoToDepth": [("S001", "depths")],
+    "BHV_StationKeep": [("S001", "passive_station_radius"), ("S001", "passive_station_variable")],
+    "BHV_CutRange": [("S001", "dist_priority_interval"), ("S001", "give_up_range")],
+    "BHV_Shadow": [("S001", "max_range")],
+    "BHV_Trail": [("S001", "max_range")],
+    "BHV_PeriodicSurface": [("S018", "acomms_mark_variable")],
+}
 
 
 @pytest.mark.parametrize("behavior", sorted(SEED_LISTINGS))
-def test_seed_listing_checks_clean(behavior: str) -> None:
-    found = check(behavior, SEED_LISTINGS[behavior])
-    assert [d.code for d in found] == ["S005"] * len(MANUAL_ONLY_NAMES.get(behavior, []))
+def test_seed_listing_is_refused_only_where_todays_helm_refuses_it(behavior: str) -> None:
     text = SEED_LISTINGS[behavior]
-    assert [d.span.line for d in found if d.span] == [line_of(text, n) for n in MANUAL_ONLY_NAMES.get(behavior, [])]
+    found = [d for d in check(behavior, text) if d.severity is Severity.ERROR]
+    expected = [(code, line_of(text, name)) for code, name in LISTING_REFUSALS.get(behavior, [])]
+    assert codes(found) == sorted(expected)
+    for diag in found:
+        if diag.code == "S001":
+            assert diag.hint and "today's helm" in diag.hint, diag.hint
 
 
 def test_seed_listing_defects_are_found() -> None:
@@ -276,12 +288,15 @@ def test_seed_listing_defects_are_found() -> None:
         period_length = 30
         period_gap = 120
         reset_on_idle = true
-    """  # L10948-10950: the old names
-    assert [d.code for d in check("BHV_PeriodicSpeed", periodic)] == ["S005", "S005", "S005"]
+    """  # L10948-10950: the old names, refused by today's helm
+    found = check("BHV_PeriodicSpeed", periodic)
+    assert [d.code for d in found] == ["S001", "S001", "S001"]
+    assert [d.hint for d in found] == ["today's helm calls it `period_busy`", "today's helm calls it `period_lazy`",
+                                       "today's helm calls it `reset_upon_running`"]
     surface = "active_flag = SURFACING, IN_PROGRESS\nstatus_variable = PERIODIC_PENDING_SURFACE"  # L11013
     found = check("BHV_PeriodicSurface", surface)
-    assert codes(found) == [("S005", 2), ("S015", 1)]
-    assert all(d.severity is Severity.WARNING for d in found)
+    assert codes(found) == [("S001", 2), ("S015", 1)]
+    assert all(d.severity is Severity.ERROR for d in found)
 
 
 # ---------------------------------------------------------------------------------------------
@@ -308,14 +323,14 @@ def test_parameter_names_are_case_insensitive_and_one_leading_underscore_is_igno
     ("BHV_Waypoint", "points = 0,0:1,1\nspeed = fast", "S010", "`fast` is not a number"),
     ("BHV_Waypoint", "points = 0,0:1,1\nspeed = -2", "S014", "allowed >= 0"),
     ("BHV_MemoryTurnLimit", "memory_time = 60\nturn_range = 270", "S014", "[0, 180]"),
-    ("BHV_Waypoint", "points = 0,0:1,1\norder = backwards", "S013", "normal, reverse, toggle"),
+    ("BHV_Waypoint", "points = 0,0:1,1\norder = backwards", "S013", "normal, reverse, reversed, toggle"),
     ("BHV_Loiter", "polygon = 0,0:10,0:10,10\nclockwise = sometimes", "S013", "true, false, best"),
     ("BHV_StationKeep", "station_pt = 0,0\ncenter_activate = ture", "S012", "not a boolean"),
     ("BHV_Waypoint", "points = 0,0:1,1\nrepeat = 1.5", "S011", "whole number"),
     ("BHV_Waypoint", "points = 0,0:1,1\nendflag = RETURN", "S015", "`VAR=value`"),
     ("BHV_Waypoint", "points = 0,0:1,1\nupdates = MY UPDATES", "S016", "a space"),
     ("BHV_Waypoint", "points = 0,0:1,1\nduration = forever", "S017", "no-time-limit"),
-    ("BHV_AvoidCollision", "contact = a\ndecay = 30,15", "S018", "larger than the second"),
+    ("BHV_AvoidCollision", "contact = a\ndecay = 30,15", "S018", "after the end"),
     ("BHV_ConstantDepth", "duration = 10\nnostarve = NAV_DEPTH", "S018", "seconds"),
     ("BHV_StationKeep", "station_pt = 100;250", "S019", "not a number"),
     ("BHV_Waypoint", "points = 0,0:abc,0", "S020", "`abc` is not a number"),
@@ -390,13 +405,15 @@ def test_duplicate_single_valued_parameter_warns_at_the_second_line() -> None:
 # Cross-parameter rules: each fires on the anchor line, with the value actually used.
 
 
-def test_inner_greater_than_outer_is_an_error() -> None:
+def test_inner_greater_than_outer_is_a_warning_that_says_what_the_helm_does() -> None:
+    """Today's helm accepts both lines and moves the one set first to match the one set last
+    (setMinPartOfPairOnString; the real helm accepts it, shared/helm-accept v0761)."""
     text = "contact = a\npwt_inner_dist = 300\npwt_outer_dist = 400\ncompleted_dist = 500"
     assert check("BHV_AvoidCollision", text) == []
     bad = text.replace("400", "200")
     [diag] = check("BHV_AvoidCollision", bad)
-    assert (diag.code, diag.severity, diag.span.line if diag.span else 0) == ("S040", Severity.ERROR, 2)
-    assert "300" in diag.message and "200" in diag.message
+    assert (diag.code, diag.severity, diag.span.line if diag.span else 0) == ("S040", Severity.WARNING, 2)
+    assert "300" in diag.message and "200" in diag.message and "set last" in diag.message
 
 
 def test_inner_greater_than_the_default_outer_counts_too() -> None:

@@ -55,27 +55,39 @@ def test_no_diagnostics_on_the_real_missions() -> None:
 
 def test_todays_parameter_inventory_is_known() -> None:
     """all_behaviors.bhv lists every parameter of every behavior of today's helm (with dummy values):
-    no name of a modelled behavior may be unknown. The value findings are genuine defects of the
-    dummy values, listed here with why each is one."""
+    no name of a modelled behavior may be unknown. The value findings are what today's helm does
+    with the dummy values, listed here with why each is one (the 0 values of time_on_leg,
+    capture_delta and memory_time, once errors, are accepted by today's helm)."""
     path = shared_path("corpus", "language-server-examples", "all_behaviors.bhv")
     diags = _check_file(path)
     assert not [d for d in diags if d.code == "S001"]
-    findings = collections.Counter((d.code, str(d.data.get("parameter", ""))) for d in diags if d.code != "S002")
+    findings = collections.Counter((d.code, str(d.data.get("parameter", "")), d.severity.value)
+                                   for d in diags if d.code != "S002")
     assert findings == {
-        # `templating = false` is not clone/spawn/disallow: the helm ignores it (upstream-parsing §3.6).
-        # time_on_leg 0 gives a zero-length CPA leg; the manual's values are 15-60 s (L5616-5625).
-        ("S014", "time_on_leg"): 4,
-        # capture/arrival delta 0 can never be met by |depth - target| < delta (L5191-5237).
-        # (once as `capture_delta`, once through its alias `arrival_delta`).
-        ("S014", "capture_delta"): 2,
-        # memory_time 0 keeps no heading history (L5238-5290).
-        ("S014", "memory_time"): 1,
-        # `example` is not a point or a number.
-        ("S019", "center_assign"): 1,
-        ("S010", "xcenter_assign"): 1,
-        ("S010", "ycenter_assign"): 1,
+        # Refused by today's helm (an error; setParam returns false): `strict_ignore = example` is not a
+        # boolean, `cnflag = EXAMPLE_FLAG = true` has no range/event tag, `decay = 5` is one number where
+        # the helm needs `start,end`, `acomms_mark_variable = EXAMPLE_VAR` lacks the interval and max time,
+        # `end_spd = 1.2` lacks `slow_dist=`/`stop_dist=`.
+        ("S012", "strict_ignore", "error"): 4,
+        ("S015", "cnflag", "error"): 4,
+        ("S018", "decay", "error"): 4,
+        ("S018", "acomms_mark_variable", "error"): 1,
+        ("S018", "end_spd", "error"): 1,
+        # Accepted, not as written (a warning): `toggle` flips a boolean; `greedy_tour = example` and
+        # bearing-line components that are not `colour:number` are ignored; `center_assign = example`
+        # and `x/ycenter_assign = example` leave the centre where it is.
+        ("S012", "bearing_line_label_show", "warning"): 4,
+        ("S012", "greedy_tour", "warning"): 2,
+        ("S018", "bearing_lines", "warning"): 8,
+        ("S019", "center_assign", "warning"): 1,
+        ("S010", "xcenter_assign", "warning"): 1,
+        ("S010", "ycenter_assign", "warning"): 1,
+        # PeriodicSpeed's zaic_*/period_* names, accepted but marked deprecated in today's source.
+        ("S005", "basewidth", "warning"): 2,
+        ("S005", "peakwidth", "warning"): 2,
+        ("S005", "summit_delta", "warning"): 1,
         # `points` and its alias `polygon` both set: only the last applies.
-        ("S006", "points"): 1,
+        ("S006", "points", "warning"): 1,
     }
 
 

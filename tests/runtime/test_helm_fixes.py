@@ -133,5 +133,8 @@ def test_flag_parameters_spelled_with_flag_get_no_double_underscore_alias() -> N
             assert not any("__" in alias for alias in spec.aliases), (schema, spec.name, spec.aliases)
     op_region = {spec.name: spec for spec in BEHAVIOR_SCHEMAS["BHV_OpRegion"].params}
     assert op_region["breached_poly_flag"].aliases == ()
+    # Behavior-specific flags take their one spelling only (today's BHV_Waypoint::setParam reads
+    # `cycleflag`, never `cycle_flag`); the general ones also take the `_flag` spelling.
     waypoint = {spec.name: spec for spec in BEHAVIOR_SCHEMAS["BHV_Waypoint"].params}
-    assert "cycle_flag" in waypoint["cycleflag"].aliases
+    assert waypoint["cycleflag"].aliases == ()
+    assert "end_flag" in waypoint["endflag"].aliases

@@ -24,8 +24,9 @@ from ivpc.runtime.ivpfunction import IvPDomain, IvPFunction
 from ivpc.runtime.reflector import ReflectorSpec, UnderlyingFunction, reflect
 from ivpc.runtime.zaic import BuildError, PeakComponent, zaic_peak
 from ivpc.schemas.behaviors import BEHAVIOR_SCHEMAS, parse_behavior_param
+from ivpc.schemas.kinds import IGNORED
 
-Setter = Callable[[str], str | None]
+Setter = Callable[[str, object], str | None]
 T = TypeVar("T")
 
 # ---------------------------------------------------------------------------------------------
@@ -100,6 +101,12 @@ def point_spec(x: float, y: float, label: str, active: bool = True) -> str:
 
 # ---------------------------------------------------------------------------------------------
 # Parameter tables
+#
+# A setter gets the text of a line and the value the shared schema parsed from it (`typed`: what
+# today's helm uses, e.g. a negative depth already clipped to 0, or a keyword such as `current`).
+# Values the schema refuses never reach a setter, so the setters below only assign; `parsed_setter`
+# reads the text again with a parser of its own, which must accept whatever the schema accepts
+# (tests/runtime/behaviors/test_schema_agreement.py holds the two together).
 
 
 def _bad(name: str, problem: Invalid) -> str:
@@ -122,25 +129,13 @@ def ignored_polygon(name: str) -> Setter:
     return parsed_setter(name, geometry.parse_polygon, _ignore)
 
 
-def number_setter(name: str, assign: Callable[[float], None], allowed: NumberRange | None = None,
-                  *, clip: bool = False) -> Setter:
-    """A numeric parameter. With `clip`, an out-of-range value is clipped into range (as the helm
-    does for e.g. `patience`) instead of rejected."""
+def number_setter(name: str, assign: Callable[[float], None]) -> Setter:
+    """A numeric parameter: the schema's number (ranges and clipping are the schema's)."""
 
-    def setter(text: str) -> str | None:
-        parsed = values.parse_number(text)
-        if isinstance(parsed, Invalid):
-            return _bad(name, parsed)
-        value = parsed.value
-        if allowed is not None and not allowed.contains(value):
-            if not clip:
-                problem = values.check_range(value, allowed, values.strip_quotes(text))
-                assert problem is not None
-                return _bad(name, problem)
-            low = allowed.low if allowed.low is not None else value
-            high = allowed.high if allowed.high is not None else value
-            value = min(max(value, low), high)
-        assign(value)
+    def setter(text: str, typed: object) -> str | None:
+        if isinstance(typed, bool) or not isinstance(typed, int | float):
+            return f"`{name}`: `{text.strip()}` is not a number"
+        assign(float(typed))
         return None
 
     return setter
@@ -150,52 +145,56 @@ NONNEG = NumberRange(low=0.0)
 POSITIVE = NumberRange(low=0.0, low_inclusive=False)
 
 
-def bool_setter(name: str, assign: Callable[[bool], None]) -> Setter:
-    def setter(text: str) -> str | None:
-        parsed = values.parse_bool(text)
-        if isinstance(parsed, Invalid):
-            return _bad(name, parsed)
-        assign(parsed.value)
+def bool_setter(name: str, assign: Callable[[bool], None], current: Callable[[], bool] | None = None) -> Setter:
+    """A boolean; `toggle` flips `current()` (and leaves the value as it is without `current`)."""
+
+    def setter(text: str, typed: object) -> str | None:
+        if typed == "toggle":
+            if current is not None:
+                assign(not current())
+            return None
+        if not isinstance(typed, bool):
+            return f"`{name}`: `{text.strip()}` is not a boolean"
+        assign(typed)
         return None
 
     return setter
 
 
 def enum_setter(name: str, choices: Sequence[str], assign: Callable[[str], None]) -> Setter:
-    def setter(text: str) -> str | None:
-        parsed = values.parse_enum(text, choices)
-        if isinstance(parsed, Invalid):
-            return _bad(name, parsed)
-        assign(parsed.value)
+    def setter(text: str, typed: object) -> str | None:
+        if typed not in choices:
+            return f"`{name}`: `{text.strip()}` is not one of: {', '.join(choices)}"
+        assign(str(typed))
         return None
 
     return setter
 
 
-def var_setter(name: str, assign: Callable[[str], None]) -> Setter:
-    def setter(text: str) -> str | None:
-        parsed = values.parse_var_name(text)
-        if isinstance(parsed, Invalid):
-            return _bad(name, parsed)
-        assign(parsed.value)
+def text_setter(name: str, assign: Callable[[str], None]) -> Setter:
+    """A string (variable name, suffix, contact): the schema's text."""
+
+    def setter(text: str, typed: object) -> str | None:
+        assign(typed if isinstance(typed, str) else text.strip())
         return None
 
     return setter
 
 
-def text_setter(name: str, assign: Callable[[str], None], *, allow_empty: bool = False) -> Setter:
-    def setter(text: str) -> str | None:
-        raw = values.strip_quotes(text)
-        if not raw and not allow_empty:
-            return f"`{name}`: missing value"
-        assign(raw)
-        return None
+var_setter = text_setter
+
+
+def typed_setter(assign: Callable[[object], str | None]) -> Setter:
+    """The schema's value as it is, for a behavior that reads lists, pairs or keywords itself."""
+
+    def setter(_text: str, typed: object) -> str | None:
+        return assign(typed)
 
     return setter
 
 
 def parsed_setter(name: str, parse: Callable[[str], ParseResult[T]], assign: Callable[[T], None]) -> Setter:
-    def setter(text: str) -> str | None:
+    def setter(text: str, _typed: object) -> str | None:
         parsed = parse(text)
         if isinstance(parsed, Invalid):
             return _bad(name, parsed)
@@ -206,24 +205,21 @@ def parsed_setter(name: str, parse: Callable[[str], ParseResult[T]], assign: Cal
 
 
 def point_setter(name: str, assign: Callable[[tuple[float, float]], None]) -> Setter:
-    def parse(text: str) -> ParseResult[tuple[float, float]]:
-        point = geometry.parse_point(text)
-        if isinstance(point, Invalid):
-            return point
-        return Parsed((point.value.x, point.value.y))
+    def setter(text: str, typed: object) -> str | None:
+        if not isinstance(typed, geometry.XYPoint):
+            return f"`{name}`: `{text.strip()}` is not a point"
+        assign((typed.x, typed.y))
+        return None
 
-    return parsed_setter(name, parse, assign)
+    return setter
 
 
 def flag_setter(name: str) -> Setter:
-    """A behavior-specific `VAR=value` flag (`cycleflag`, `breached_poly_flag`): validated here;
-    the engine keeps every accepted `<kind>flag = VAR=value` line and posts them (macros expanded,
-    repeatable, as today's postFlags) when the behavior calls `post_flags(kind)`."""
+    """A behavior-specific `VAR=value` flag (`cycleflag`, `breached_poly_flag`): the schema checks
+    it; the engine keeps every accepted `<kind>flag = VAR=value` line and posts them (macros
+    expanded, repeatable, as today's postFlags) when the behavior calls `post_flags(kind)`."""
 
-    def setter(text: str) -> str | None:
-        parsed = values.parse_flag_param(text)
-        if isinstance(parsed, Invalid) and not parsed.warning_only:
-            return _bad(name, parsed)
+    def setter(_text: str, _typed: object) -> str | None:
         return None
 
     return setter
@@ -271,8 +267,8 @@ class ParamTableMixin(Behavior):
             self.accept(name, self._recording(name, setter))
 
     def _recording(self, name: str, check: Setter) -> Setter:
-        def setter(text: str) -> str | None:
-            problem = check(text)
+        def setter(text: str, typed: object) -> str | None:
+            problem = check(text, typed)
             if problem is None:
                 if not hasattr(self, "unmodelled_set"):
                     self.unmodelled_set = []
@@ -290,17 +286,22 @@ class ParamTableMixin(Behavior):
 
     def set_param(self, name: str, value: str) -> str | None:
         """The shared schema (`ivpc.schemas`, the checker's tables) judges the value first, so a
-        bad value gets exactly the checker's message; the behavior's setter then applies it."""
+        bad value gets exactly the checker's message; the behavior's setter then applies the value
+        the schema parsed (what today's helm uses: clipped, or a keyword). A value the helm accepts
+        and ignores (`ipf_type = bogus`) changes nothing."""
         key = name.strip().lower().removeprefix("_")
+        typed: object = value.strip()
         if self.KIND in BEHAVIOR_SCHEMAS:
-            _, problem = parse_behavior_param(self.KIND, key, value)
+            typed, problem = parse_behavior_param(self.KIND, key, value)
             if problem is not None:
                 return problem
+            if typed is IGNORED:
+                return None
         table: dict[str, tuple[str, Setter]] = getattr(self, "params", {})
         entry = table.get(key)
         if entry is None:
             return f"`{name.strip()}` is not a parameter of {self.KIND}"
-        return entry[1](value)
+        return entry[1](value, typed)
 
     def suffixed(self, var: str, suffix: str) -> str:
         """`VAR_SUFFIX` (the `post_suffix` rule: one `_` inserted, seed L4883-4889)."""
@@ -412,12 +413,13 @@ class ContactMixin(ParamTableMixin):
         self.time_on_leg = time_on_leg
         self.bearing_line_colors: str = ""
         self.accept("contact", text_setter("contact", self._set_contact))
-        self.accept("extrapolate", bool_setter("extrapolate", self._set_extrapolate))
-        self.accept("decay", parsed_setter("decay", _parse_decay, self._set_decay))
-        self.accept("on_no_contact_ok", bool_setter("on_no_contact_ok", self._set_no_contact_ok))
-        self.accept("time_on_leg", number_setter("time_on_leg", self._set_time_on_leg, POSITIVE))
+        self.accept("extrapolate", bool_setter("extrapolate", self._set_extrapolate, lambda: self.extrapolate))
+        self.accept("decay", typed_setter(self._set_decay))
+        self.accept("on_no_contact_ok", bool_setter("on_no_contact_ok", self._set_no_contact_ok,
+                                                    lambda: self.on_no_contact_ok))
+        self.accept("time_on_leg", number_setter("time_on_leg", self._set_time_on_leg))
         self.accept("bearing_lines", text_setter("bearing_lines", self._set_bearing_lines), "bearing_line_config")
-        self.accept("decay_end", number_setter("decay_end", self._set_decay_end, NONNEG))
+        self.accept("decay_end", number_setter("decay_end", self._set_decay_end))
         self.accept("bearing_line_show", bool_setter("bearing_line_show", self._set_bearing_line_show))
         # Contact filters and reporting options of today's helm (upstream-parsing.md §3.5).
         self.accept_unmodelled("bearing_line_label_show", "cnflag", "contact_type_required", "strict_ignore",
@@ -432,8 +434,11 @@ class ContactMixin(ParamTableMixin):
     def _set_extrapolate(self, flag: bool) -> None:
         self.extrapolate = flag
 
-    def _set_decay(self, pair: tuple[float, float]) -> None:
-        self.decay_start, self.decay_end = pair
+    def _set_decay(self, pair: object) -> str | None:
+        if not isinstance(pair, tuple) or len(pair) != 2:
+            return f"`decay`: {pair!r} is not `start,end`"
+        self.decay_start, self.decay_end = float(pair[0]), float(pair[1])
+        return None
 
     def _set_no_contact_ok(self, flag: bool) -> None:
         self.on_no_contact_ok = flag
@@ -502,20 +507,6 @@ class ContactMixin(ParamTableMixin):
         self.post("VIEW_SEGLIST",
                   f"{fmt(own.x)},{fmt(own.y)}:{fmt(fix.track.x)},{fmt(fix.track.y)}:label,{self.name}_bng"
                   f":edge_color,{color}:vertex_size,0")
-
-
-def _parse_decay(text: str) -> ParseResult[tuple[float, float]]:
-    raw = values.strip_quotes(text)
-    if "," not in raw:
-        single_value = values.parse_number_in(raw, NONNEG)
-        if isinstance(single_value, Invalid):
-            return single_value
-        return Parsed((0.0, single_value.value))
-    pair = values.parse_number_pair(raw, ordered=True, allowed=NONNEG, what="start,end")
-    if isinstance(pair, Invalid):
-        return pair
-    first, second = pair.value
-    return Parsed((first, second))
 
 
 def _bearing_color(spec: str, relevance: float) -> str:

@@ -22,7 +22,6 @@ import numpy as np
 
 from ivpc.runtime.behavior import HelmServices
 from ivpc.runtime.behaviors._common import (
-    NONNEG,
     ContactBehavior,
     Grade,
     enum_setter,
@@ -59,23 +58,28 @@ class AvoidCollision(ContactBehavior):
         self.min_util_cpa_dist = 10.0
         self.max_util_cpa_dist = 75.0
         self.relevance = 0.0
-        self.accept("pwt_outer_dist", number_setter("pwt_outer_dist", self._set_outer, NONNEG))
-        self.accept("pwt_inner_dist", number_setter("pwt_inner_dist", self._set_inner, NONNEG))
+        self.accept("pwt_outer_dist", number_setter("pwt_outer_dist", self._set_outer))
+        self.accept("pwt_inner_dist", number_setter("pwt_inner_dist", self._set_inner))
         self.accept("pwt_grade", enum_setter("pwt_grade", ("linear", "quadratic", "quasi"), self._set_grade))
-        self.accept("completed_dist", number_setter("completed_dist", self._set_completed, NONNEG))
-        self.accept("min_util_cpa_dist", number_setter("min_util_cpa_dist", self._set_min_util, NONNEG))
-        self.accept("max_util_cpa_dist", number_setter("max_util_cpa_dist", self._set_max_util, NONNEG))
+        self.accept("completed_dist", number_setter("completed_dist", self._set_completed))
+        self.accept("min_util_cpa_dist", number_setter("min_util_cpa_dist", self._set_min_util))
+        self.accept("max_util_cpa_dist", number_setter("max_util_cpa_dist", self._set_max_util))
         # Options of today's helm that change nothing modelled here.
         self.accept_unmodelled("use_refinery", "can_disable", "check_plateaus", "check_validity", "verbose",
                                check=ignored_bool)
         self.accept_unmodelled("pcheck_thresh", "roc_max_dampen", "roc_max_heighten", "collision_depth",
                                check=ignored_number)
 
+    # Each end of a pair moves the other so that low <= high, the line read last winning (today's
+    # setMinPartOfPairOnString / setMaxPartOfPairOnString).
+
     def _set_outer(self, value: float) -> None:
         self.pwt_outer_dist = value
+        self.pwt_inner_dist = min(self.pwt_inner_dist, value)
 
     def _set_inner(self, value: float) -> None:
         self.pwt_inner_dist = value
+        self.pwt_outer_dist = max(self.pwt_outer_dist, value)
 
     def _set_grade(self, grade: str) -> None:
         self.pwt_grade = "quadratic" if grade == "quadratic" else "quasi" if grade == "quasi" else "linear"
@@ -85,18 +89,11 @@ class AvoidCollision(ContactBehavior):
 
     def _set_min_util(self, value: float) -> None:
         self.min_util_cpa_dist = value
+        self.max_util_cpa_dist = max(self.max_util_cpa_dist, value)
 
     def _set_max_util(self, value: float) -> None:
         self.max_util_cpa_dist = value
-
-    def check_params(self) -> str | None:
-        if self.pwt_inner_dist > self.pwt_outer_dist:
-            return (f"`pwt_inner_dist` ({self.pwt_inner_dist:g}) is larger than `pwt_outer_dist` "
-                    f"({self.pwt_outer_dist:g}): the weight ramp from inner to outer range is reversed")
-        if self.min_util_cpa_dist > self.max_util_cpa_dist:
-            return (f"`min_util_cpa_dist` ({self.min_util_cpa_dist:g}) is larger than `max_util_cpa_dist` "
-                    f"({self.max_util_cpa_dist:g}): utility would rise over a negative CPA interval")
-        return None
+        self.min_util_cpa_dist = min(self.min_util_cpa_dist, value)
 
     def relevance_at(self, distance: float) -> float:
         """The share of the priority at this range (today's: not capped at 1 inside inner)."""

@@ -11,7 +11,6 @@ from __future__ import annotations
 import math
 from typing import ClassVar
 
-from ivpc.ir.values import NumberRange
 from ivpc.runtime.behavior import HelmServices
 from ivpc.runtime.behaviors._common import (
     ParamTableMixin,
@@ -34,7 +33,7 @@ class BearingLine(ParamTableMixin):
         self.line_pct = 100.0
         self.show_pt = False
         self.accept("bearing_point", point_setter("bearing_point", self._set_point))
-        self.accept("line_pct", number_setter("line_pct", self._set_pct, NumberRange(0.0, 100.0)))
+        self.accept("line_pct", number_setter("line_pct", self._set_pct))
         self.accept("show_pt", bool_setter("show_pt", self._set_show))
 
     def _set_point(self, point: tuple[float, float]) -> None:

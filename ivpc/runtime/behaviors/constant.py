@@ -10,10 +10,8 @@ from __future__ import annotations
 
 from typing import ClassVar
 
-from ivpc.ir.values import NumberRange
 from ivpc.runtime.behavior import HelmServices
 from ivpc.runtime.behaviors._common import (
-    NONNEG,
     ParamTableMixin,
     angle360,
     number_setter,
@@ -28,7 +26,6 @@ class _ConstantValue(ParamTableMixin):
     VARIABLE: ClassVar[str] = ""
     PARAM: ClassVar[str] = ""
     WRAP: ClassVar[bool] = False
-    SUMMIT_RANGE: ClassVar[NumberRange | None] = None
     DEFAULTS: ClassVar[tuple[float, float, float]] = (0.0, 0.0, 0.0)  # peakwidth, basewidth, summitdelta
     # Today's helm: duration 0 unless configured (seed-behaviors.md §4, upstream quirk 8).
     DEFAULT_DURATION: ClassVar[float | None] = 0.0
@@ -37,10 +34,10 @@ class _ConstantValue(ParamTableMixin):
         super().__init__(helm, domain)
         self.summit = 0.0
         self.peakwidth, self.basewidth, self.summitdelta = self.DEFAULTS
-        self.accept(self.PARAM, number_setter(self.PARAM, self._set_summit, self.SUMMIT_RANGE))
-        self.accept("peakwidth", number_setter("peakwidth", self._set_peakwidth, NONNEG))
-        self.accept("basewidth", number_setter("basewidth", self._set_basewidth, NONNEG))
-        self.accept("summitdelta", number_setter("summitdelta", self._set_summitdelta, NumberRange(0.0, 100.0)))
+        self.accept(self.PARAM, number_setter(self.PARAM, self._set_summit))
+        self.accept("peakwidth", number_setter("peakwidth", self._set_peakwidth))
+        self.accept("basewidth", number_setter("basewidth", self._set_basewidth))
+        self.accept("summitdelta", number_setter("summitdelta", self._set_summitdelta))
         self.mismatch_var = ""
         self.accept(f"{self.PARAM}_mismatch_var", var_setter(f"{self.PARAM}_mismatch_var", self._set_mismatch_var))
 
@@ -85,7 +82,6 @@ class ConstantSpeed(_ConstantValue):
     DOMAIN_NEEDS: ClassVar[tuple[str, ...]] = ("speed",)
     VARIABLE: ClassVar[str] = "speed"
     PARAM: ClassVar[str] = "speed"
-    SUMMIT_RANGE: ClassVar[NumberRange | None] = NONNEG
     DEFAULTS: ClassVar[tuple[float, float, float]] = (0.0, 0.2, 0.0)
 
 
@@ -94,7 +90,6 @@ class ConstantDepth(_ConstantValue):
     DOMAIN_NEEDS: ClassVar[tuple[str, ...]] = ("depth",)
     VARIABLE: ClassVar[str] = "depth"
     PARAM: ClassVar[str] = "depth"
-    SUMMIT_RANGE: ClassVar[NumberRange | None] = NONNEG
     DEFAULTS: ClassVar[tuple[float, float, float]] = (3.0, 100.0, 50.0)
 
 
@@ -109,7 +104,7 @@ class ConstantHeading(_ConstantValue):
     def __init__(self, helm: HelmServices, domain: IvPDomain) -> None:
         super().__init__(helm, domain)
         self.complete_thresh = -1.0
-        self.accept("complete_thresh", number_setter("complete_thresh", self._set_thresh, NONNEG))
+        self.accept("complete_thresh", number_setter("complete_thresh", self._set_thresh))
 
     def _set_thresh(self, value: float) -> None:
         self.complete_thresh = value

@@ -10,8 +10,8 @@ upstream-runtime.md §4.7. Utility of a candidate (course h, speed v), with p = 
 
 so patience 0 steers straight at the contact and 100 at the point of closest approach on its
 projected track. Weight: 0 inside the inner distance, full priority beyond the outer, linear in
-between (`dist_priority_interval = inner,outer`, or `pwt_inner_dist` / `pwt_outer_dist`). At or
-beyond `give_up_range` (> 0) there is no function. Today's helm never produces a function with
+between (`pwt_inner_dist` / `pwt_outer_dist`; the manual's `dist_priority_interval` is refused by
+today's helm). At or beyond `giveup_range` (> 0) there is no function. Today's helm never produces a function with
 the default give_up_range 0 (a bug: `in_pursuit` is only set when it is > 0); here 0 means never
 give up, as the manual says. Pieces of 2x3 grid points (today's build_info).
 """
@@ -24,7 +24,6 @@ from typing import ClassVar
 import numpy as np
 
 from ivpc.ir import values
-from ivpc.ir.values import NumberRange
 from ivpc.runtime.behavior import HelmServices
 from ivpc.runtime.behaviors._common import (
     NONNEG,
@@ -32,7 +31,6 @@ from ivpc.runtime.behaviors._common import (
     bearing,
     flag_setter,
     number_setter,
-    parsed_setter,
     reflected,
 )
 from ivpc.runtime.behaviors.cpa import CPAProblem, FloatArray
@@ -74,26 +72,22 @@ class CutRange(ContactBehavior):
         self.give_up_range = 0.0
         self.patience = 0.0
         self.max_patience = 85.0
-        self.accept("dist_priority_interval", parsed_setter("dist_priority_interval", _interval, self._set_interval))
-        self.accept("pwt_inner_dist", number_setter("pwt_inner_dist", self._set_inner, NONNEG))
-        self.accept("pwt_outer_dist", number_setter("pwt_outer_dist", self._set_outer, NONNEG))
-        self.accept("give_up_range", number_setter("give_up_range", self._set_give_up, NONNEG),
-                    "giveup_range", "giveup_dist", "giveupdist")
-        self.accept("patience", number_setter("patience", self._set_patience, NumberRange(0.0, 100.0), clip=True))
-        self.accept("max_patience", number_setter("max_patience", self._set_max_patience, NumberRange(0.0, 100.0),
-                                                  clip=True))
-        self.accept("giveupflag", flag_setter("giveupflag"), "giveup_flag")
-        self.accept("pursueflag", flag_setter("pursueflag"), "pursue_flag")
+        self.accept("pwt_inner_dist", number_setter("pwt_inner_dist", self._set_inner))
+        self.accept("pwt_outer_dist", number_setter("pwt_outer_dist", self._set_outer))
+        self.accept("giveup_range", number_setter("giveup_range", self._set_give_up), "giveup_dist")
+        self.accept("patience", number_setter("patience", self._set_patience))
+        self.accept("max_patience", number_setter("max_patience", self._set_max_patience))
+        self.accept("giveupflag", flag_setter("giveupflag"))
+        self.accept("pursueflag", flag_setter("pursueflag"))
         self.pursuing = False
-
-    def _set_interval(self, pair: tuple[float, float]) -> None:
-        self.inner, self.outer = pair
 
     def _set_inner(self, value: float) -> None:
         self.inner = value
+        self.outer = max(self.outer, value)  # today's helm moves the other end of the pair
 
     def _set_outer(self, value: float) -> None:
         self.outer = value
+        self.inner = min(self.inner, value)
 
     def _set_give_up(self, value: float) -> None:
         self.give_up_range = value

@@ -15,35 +15,17 @@ from __future__ import annotations
 from typing import ClassVar
 
 from ivpc.ir import values
-from ivpc.ir.values import DepthLevel, Invalid, NumberRange, Parsed, ParseResult
+from ivpc.ir.values import DepthLevel
 from ivpc.runtime.behavior import HelmServices
 from ivpc.runtime.behaviors._common import (
-    NONNEG,
-    POSITIVE,
     ParamTableMixin,
     number_setter,
     parsed_setter,
     peak,
     single,
+    text_setter,
 )
 from ivpc.runtime.ivpfunction import IvPDomain, IvPFunction
-
-
-def parse_capture_flag(text: str) -> ParseResult[str]:
-    """`capture_flag`: a variable name (today's helm also takes `VAR=value`; the name is used)."""
-    name = values.strip_quotes(text).partition("=")[0].strip()
-    parsed = values.parse_var_name(name)
-    if isinstance(parsed, Invalid):
-        return parsed
-    return Parsed(parsed.value)
-
-
-def _parse_repeat(text: str) -> ParseResult[int]:
-    number = values.parse_integer(text)
-    if isinstance(number, Invalid):
-        return number
-    problem = values.check_range(number.value, NumberRange(low=0.0), values.strip_quotes(text))
-    return problem or number
 
 
 class GoToDepth(ParamTableMixin):
@@ -63,13 +45,10 @@ class GoToDepth(ParamTableMixin):
         self.captures = 0
         self.achieved_at: float | None = None
         self.previous_depth: float | None = None
-        self.accept("depth", parsed_setter("depth", values.parse_depth_levels, self._set_levels), "depths")
-        self.accept("capture_delta", number_setter("capture_delta", self._set_delta, POSITIVE), "arrival_delta")
-        self.accept("capture_flag", parsed_setter("capture_flag", parse_capture_flag, self._set_capture_var),
-                    "arrival_flag")
-        self.accept("repeat", parsed_setter("repeat", _parse_repeat, self._set_repeat))
-        self.accept("basewidth", number_setter("basewidth", self._set_basewidth, NONNEG))
-        self.accept("peakwidth", number_setter("peakwidth", self._set_peakwidth, NONNEG))
+        self.accept("depth", parsed_setter("depth", values.parse_depth_levels, self._set_levels))
+        self.accept("capture_delta", number_setter("capture_delta", self._set_delta), "arrival_delta")
+        self.accept("capture_flag", text_setter("capture_flag", self._set_capture_var), "arrival_flag")
+        self.accept("repeat", number_setter("repeat", self._set_repeat))
 
     def _set_levels(self, levels: tuple[DepthLevel, ...]) -> None:
         self.levels = levels
@@ -79,16 +58,10 @@ class GoToDepth(ParamTableMixin):
         self.capture_delta = delta
 
     def _set_capture_var(self, name: str) -> None:
-        self.capture_var = name
+        self.capture_var = name  # today's helm posts the counter to `GTD_` + the whole value
 
-    def _set_repeat(self, count: int) -> None:
-        self.repeat = count
-
-    def _set_basewidth(self, width: float) -> None:
-        self.basewidth = width
-
-    def _set_peakwidth(self, width: float) -> None:
-        self.peakwidth = width
+    def _set_repeat(self, count: float) -> None:
+        self.repeat = int(count)
 
     def restart(self) -> None:
         self.index = 0

@@ -21,10 +21,9 @@ import math
 from typing import ClassVar
 
 from ivpc import geometry
-from ivpc.ir.values import Invalid, NumberRange, Parsed, ParseResult
+from ivpc.ir.values import Invalid, Parsed, ParseResult
 from ivpc.runtime.behavior import HelmServices
 from ivpc.runtime.behaviors._common import (
-    NONNEG,
     ParamTableMixin,
     bearing,
     bool_setter,
@@ -38,6 +37,7 @@ from ivpc.runtime.behaviors._common import (
     point_spec,
     polygon_spec,
     text_setter,
+    typed_setter,
 )
 from ivpc.runtime.behaviors._waypoints import Point, WaypointEngine
 from ivpc.runtime.ivpfunction import IvPDomain, IvPFunction
@@ -51,16 +51,6 @@ def parse_loiter_polygon(text: str) -> ParseResult[list[Point]]:
     if isinstance(polygon, Invalid):
         return polygon
     return Parsed(list(polygon.value.vertices))
-
-
-def parse_center(text: str) -> ParseResult[Point | None]:
-    """`center_assign`: `x,y`, `x=..,y=..`, or `present_position` (None here)."""
-    if text.strip().lower() == PRESENT_POSITION:
-        return Parsed(None)
-    point = geometry.parse_point(text)
-    if isinstance(point, Invalid):
-        return Invalid(f"{point.message} (or `present_position`)", point.reason, hint=point.hint)
-    return Parsed((point.value.x, point.value.y))
 
 
 def signed_area(vertices: list[Point]) -> float:
@@ -94,25 +84,26 @@ class Loiter(ParamTableMixin):
         self.mode = "stable"
         self.entered_run = False
         self.accept("polygon", parsed_setter("polygon", parse_loiter_polygon, self.set_polygon))
-        self.accept("speed", number_setter("speed", self._set_speed, NONNEG))
-        self.accept("capture_radius", number_setter("capture_radius", self._set_capture, NONNEG), "radius")
-        self.accept("slip_radius", number_setter("slip_radius", self._set_slip, NONNEG), "nm_radius")
-        self.accept("clockwise", enum_setter("clockwise", ("true", "false", "best"), self._set_clockwise))
-        self.accept("acquire_dist", number_setter("acquire_dist", self._set_acquire, NONNEG), "acquire_distance")
+        self.accept("speed", number_setter("speed", self._set_speed))
+        self.accept("capture_radius", number_setter("capture_radius", self._set_capture), "radius")
+        self.accept("slip_radius", number_setter("slip_radius", self._set_slip), "nm_radius")
+        self.accept("clockwise", typed_setter(self._set_clockwise))
+        self.accept("acquire_dist", number_setter("acquire_dist", self._set_acquire), "acquire_distance")
         self.accept("center_activate", bool_setter("center_activate", self._set_center_activate))
-        self.accept("center_assign", parsed_setter("center_assign", parse_center, self._assign_center))
-        self.accept("xcenter_assign", number_setter("xcenter_assign", self._assign_x))
-        self.accept("ycenter_assign", number_setter("ycenter_assign", self._assign_y))
-        self.accept("post_suffix", text_setter("post_suffix", self._set_suffix, allow_empty=True))
-        self.accept("visual_hints", text_setter("visual_hints", lambda _hints: None, allow_empty=True))
+        # The schema reads the centre: `present_position`, or a dict of the coordinates it moves.
+        self.accept("center_assign", typed_setter(self._assign_center))
+        self.accept("xcenter_assign", typed_setter(self._assign_center))
+        self.accept("ycenter_assign", typed_setter(self._assign_center))
+        self.accept("post_suffix", text_setter("post_suffix", self._set_suffix))
+        self.accept("visual_hints", text_setter("visual_hints", lambda _hints: None))
         # Today's helm (upstream-runtime.md §4.2).
         self.course_pct = 50.0
         self.speed_alt = -1.0
         self.use_alt_speed = False
         self.ipf_type = "zaic"
-        self.accept("patience", number_setter("patience", self._set_patience, NumberRange(1, 99), clip=True))
+        self.accept("patience", number_setter("patience", self._set_patience))
         self.accept("speed_alt", number_setter("speed_alt", self._set_speed_alt))
-        self.accept("use_alt_speed", bool_setter("use_alt_speed", self._set_use_alt))
+        self.accept("use_alt_speed", bool_setter("use_alt_speed", self._set_use_alt, lambda: self.use_alt_speed))
         self.accept("ipf_type", enum_setter("ipf_type", ("zaic", "zaic_spd"), self._set_ipf_type), "ipf-type")
         self.accept_unmodelled("mod_poly_rad", "slingshot", "spiral_factor", check=ignored_number)
 
@@ -141,10 +132,18 @@ class Loiter(ParamTableMixin):
     def _set_slip(self, radius: float) -> None:
         self.engine.slip_radius = radius
 
-    def _set_clockwise(self, setting: str) -> None:
-        self.clockwise_setting = setting
-        if setting != "best":
-            self._set_direction(setting == "true")
+    def _set_clockwise(self, setting: object) -> str | None:
+        """`best`, or a boolean (`toggle` flips the direction)."""
+        if setting == "toggle":
+            setting = not self.clockwise
+        if setting == "best":
+            self.clockwise_setting = "best"
+        elif isinstance(setting, bool):
+            self.clockwise_setting = "true" if setting else "false"
+            self._set_direction(setting)
+        else:
+            return f"`clockwise`: {setting!r} is not `best` or a boolean"
+        return None
 
     def _set_direction(self, clockwise: bool) -> None:
         changed = clockwise != self.clockwise
@@ -158,19 +157,18 @@ class Loiter(ParamTableMixin):
     def _set_center_activate(self, flag: bool) -> None:
         self.center_activate = flag
 
-    def _assign_center(self, center: Point | None) -> None:
-        if center is None:
+    def _assign_center(self, center: object) -> str | None:
+        """`present_position` (applied on the next run), or the coordinates to move the centre to
+        (`{"x": .., "y": ..}`, either may be missing)."""
+        if center == PRESENT_POSITION:
             self.center_pending = True
+        elif isinstance(center, dict):
+            if self.vertices:
+                cx, cy = self.center()
+                self.move_center(float(center.get("x", cx)), float(center.get("y", cy)))
         else:
-            self.move_center(center[0], center[1])
-
-    def _assign_x(self, x: float) -> None:
-        if self.vertices:
-            self.move_center(x, self.center()[1])
-
-    def _assign_y(self, y: float) -> None:
-        if self.vertices:
-            self.move_center(self.center()[0], y)
+            return f"`center_assign`: {center!r} is not a centre"
+        return None
 
     def _set_suffix(self, suffix: str) -> None:
         self.post_suffix = suffix

@@ -15,9 +15,8 @@ import math
 from collections import deque
 from typing import ClassVar
 
-from ivpc.ir.values import NumberRange
 from ivpc.runtime.behavior import HelmServices
-from ivpc.runtime.behaviors._common import POSITIVE, ParamTableMixin, angle360, number_setter, peak, single
+from ivpc.runtime.behaviors._common import ParamTableMixin, angle360, number_setter, peak, single
 from ivpc.runtime.ivpfunction import IvPDomain, IvPFunction
 
 
@@ -36,8 +35,8 @@ class MemoryTurnLimit(ParamTableMixin):
         self.memory_time = -1.0
         self.turn_range = -1.0
         self.history: deque[tuple[float, float]] = deque()
-        self.accept("memory_time", number_setter("memory_time", self._set_memory, POSITIVE))
-        self.accept("turn_range", number_setter("turn_range", self._set_range, NumberRange(0.0, 180.0)))
+        self.accept("memory_time", number_setter("memory_time", self._set_memory))
+        self.accept("turn_range", number_setter("turn_range", self._set_range))
 
     def _set_memory(self, seconds: float) -> None:
         self.memory_time = seconds

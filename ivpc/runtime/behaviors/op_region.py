@@ -26,7 +26,6 @@ from ivpc import geometry
 from ivpc.ir.values import Invalid, Parsed, ParseResult
 from ivpc.runtime.behavior import HelmServices
 from ivpc.runtime.behaviors._common import (
-    NONNEG,
     ParamTableMixin,
     bool_setter,
     flag_setter,
@@ -87,14 +86,15 @@ class OpRegion(ParamTableMixin):
         self.outside_since: float | None = None
         self.armed = False
         self.accept("polygon", parsed_setter("polygon", parse_region, self._set_region))
-        self.accept("max_time", number_setter("max_time", self._set_max_time, NONNEG))
-        self.accept("max_depth", number_setter("max_depth", self._set_max_depth, NONNEG))
-        self.accept("min_altitude", number_setter("min_altitude", self._set_min_altitude, NONNEG))
-        self.accept("trigger_entry_time", number_setter("trigger_entry_time", self._set_entry, NONNEG))
-        self.accept("trigger_exit_time", number_setter("trigger_exit_time", self._set_exit, NONNEG))
+        self.accept("max_time", number_setter("max_time", self._set_max_time))
+        self.accept("max_depth", number_setter("max_depth", self._set_max_depth))
+        self.accept("min_altitude", number_setter("min_altitude", self._set_min_altitude))
+        self.accept("trigger_entry_time", number_setter("trigger_entry_time", self._set_entry))
+        self.accept("trigger_exit_time", number_setter("trigger_exit_time", self._set_exit))
         self.accept("soft_poly_breach", bool_setter("soft_poly_breach", self._set_soft))
         self.accept("reset_var", var_setter("reset_var", self._set_reset_var))
-        self.accept("visual_hints", text_setter("visual_hints", lambda _hints: None, allow_empty=True))
+        self.accept("visual_hints", text_setter("visual_hints", lambda _hints: None))
+        self.accept_unmodelled("time_remaining_var", "opregion_poly_var")
         for what in ("poly", "time", "depth", "altitude"):
             name = f"breached_{what}_flag"
             self.accept(name, flag_setter(name))

@@ -13,9 +13,8 @@ from __future__ import annotations
 
 from typing import ClassVar
 
-from ivpc.ir.values import NumberRange
 from ivpc.runtime.behavior import HelmServices
-from ivpc.runtime.behaviors._common import NONNEG, ParamTableMixin, bool_setter, number_setter, peak, single
+from ivpc.runtime.behaviors._common import ParamTableMixin, bool_setter, number_setter, peak, single
 from ivpc.runtime.ivpfunction import IvPDomain, IvPFunction
 
 
@@ -36,17 +35,18 @@ class PeriodicSpeed(ParamTableMixin):
         self.busy = False
         self.mode_start: float | None = None
         self.busy_count = 0
-        self.accept("period_busy", number_setter("period_busy", self._set_busy, NONNEG), "period_length")
-        self.accept("period_lazy", number_setter("period_lazy", self._set_lazy, NONNEG), "period_gap")
-        self.accept("period_speed", number_setter("period_speed", self._set_speed, NONNEG))
-        self.accept("peakwidth", number_setter("peakwidth", self._set_peak, NONNEG), "zaic_peakwidth",
+        self.accept("period_busy", number_setter("period_busy", self._set_busy))
+        self.accept("period_lazy", number_setter("period_lazy", self._set_lazy))
+        self.accept("period_speed", number_setter("period_speed", self._set_speed))
+        self.accept("peakwidth", number_setter("peakwidth", self._set_peak), "zaic_peakwidth",
                     "period_peakwidth")
-        self.accept("basewidth", number_setter("basewidth", self._set_base, NONNEG), "zaic_basewidth",
+        self.accept("basewidth", number_setter("basewidth", self._set_base), "zaic_basewidth",
                     "period_basewidth")
-        self.accept("summit_delta", number_setter("summit_delta", self._set_delta, NumberRange(0.0, 100.0)),
+        self.accept("summit_delta", number_setter("summit_delta", self._set_delta),
                     "zaic_summit_delta")
         self.accept("initially_busy", bool_setter("initially_busy", self._set_initially_busy))
-        self.accept("reset_upon_running", bool_setter("reset_upon_running", self._set_reset), "reset_on_idle")
+        self.accept("reset_upon_running", bool_setter("reset_upon_running", self._set_reset,
+                                                      lambda: self.reset_upon_running))
 
     def _set_busy(self, seconds: float) -> None:
         self.period_busy = seconds

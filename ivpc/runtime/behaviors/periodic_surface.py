@@ -26,13 +26,12 @@ from typing import ClassVar
 
 from ivpc.runtime.behavior import HelmServices, Value
 from ivpc.runtime.behaviors._common import (
-    NONNEG,
-    POSITIVE,
     ParamTableMixin,
     coupled,
     enum_setter,
     number_setter,
     peak,
+    typed_setter,
     var_setter,
 )
 from ivpc.runtime.ivpfunction import IvPDomain, IvPFunction
@@ -66,17 +65,16 @@ class PeriodicSurface(ParamTableMixin):
         self.ascent_start_depth = 0.0
         self.ascent_start_speed = 0.0
         self.last_mark: dict[str, Value | None] = {}
-        self.accept("period", number_setter("period", self._set_period, POSITIVE))
+        self.accept("period", number_setter("period", self._set_period))
         self.accept("mark_variable", var_setter("mark_variable", self._set_mark_var))
-        self.accept("acomms_mark_variable", var_setter("acomms_mark_variable", self._set_acomms_var))
-        self.accept("max_time_at_surface", number_setter("max_time_at_surface", self._set_max_surface, NONNEG))
-        self.accept("ascent_speed", number_setter("ascent_speed", self._set_ascent_speed))
-        self.accept("speed_to_surface", number_setter("speed_to_surface", self._set_ascent_speed, NONNEG))
+        self.accept("acomms_mark_variable", typed_setter(self._set_acomms_var))
+        self.accept("max_time_at_surface", number_setter("max_time_at_surface", self._set_max_surface))
+        self.accept("ascent_speed", typed_setter(self._set_ascent_speed), "speed_to_surface")
         self.accept("ascent_grade", enum_setter("ascent_grade", ("fullspeed", "linear", "quadratic", "quasi"),
                                                 self._set_grade))
-        self.accept("zero_speed_depth", number_setter("zero_speed_depth", self._set_zero_depth, NONNEG))
+        self.accept("zero_speed_depth", number_setter("zero_speed_depth", self._set_zero_depth))
         self.accept("pending_status_var", var_setter("pending_status_var", self._set_pending_var),
-                    "pending_status_variable", "status_variable")
+                    "pending_status_variable")
         self.accept("atsurface_status_var", var_setter("atsurface_status_var", self._set_surface_var),
                     "atsurface_status_variable")
 
@@ -86,14 +84,26 @@ class PeriodicSurface(ParamTableMixin):
     def _set_mark_var(self, name: str) -> None:
         self.mark_variable = name
 
-    def _set_acomms_var(self, name: str) -> None:
-        self.acomms_mark_variable = name
+    def _set_acomms_var(self, mark: object) -> str | None:
+        """`VAR, interval, max_time` (the schema's tuple): the variable is the mark; the interval
+        and the longest extension are not modelled."""
+        if not isinstance(mark, tuple) or not mark:
+            return f"`acomms_mark_variable`: {mark!r} is not `VAR, interval, max_time`"
+        self.acomms_mark_variable = str(mark[0])
+        return None
 
     def _set_max_surface(self, seconds: float) -> None:
         self.max_time_at_surface = seconds
 
-    def _set_ascent_speed(self, speed: float) -> None:
-        self.ascent_speed = speed
+    def _set_ascent_speed(self, speed: object) -> str | None:
+        """A speed >= 0, or `current` (-1 here: the speed the vehicle has when it starts up)."""
+        if speed == "current":
+            self.ascent_speed = -1.0
+        elif isinstance(speed, int | float) and not isinstance(speed, bool):
+            self.ascent_speed = float(speed)
+        else:
+            return f"`ascent_speed`: {speed!r} is not a speed"
+        return None
 
     def _set_grade(self, grade: str) -> None:
         self.ascent_grade = grade

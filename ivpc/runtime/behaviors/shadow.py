@@ -4,7 +4,7 @@ Facts from shared/notes/seed-behaviors.md §11.5 (manual §9.4, L5914-5962) and
 upstream-runtime.md §4.8: a course ZAIC_PEAK at the contact's heading (`heading_peakwidth` 20,
 `heading_basewidth` 160, summitdelta 50, wrapping) coupled 50/50 with a speed ZAIC_PEAK at its
 speed (`speed_peakwidth` 0.1, `speed_basewidth` 2.0, summitdelta 10). No function when the contact
-is beyond `max_range` or `pwt_outer_dist` (0 = always active).
+is beyond `pwt_outer_dist` (0 = always active; the manual's `max_range` is refused by today's helm).
 """
 
 from __future__ import annotations
@@ -12,7 +12,7 @@ from __future__ import annotations
 from typing import ClassVar
 
 from ivpc.runtime.behavior import HelmServices
-from ivpc.runtime.behaviors._common import NONNEG, ContactBehavior, coupled, number_setter, peak
+from ivpc.runtime.behaviors._common import ContactBehavior, coupled, number_setter, peak
 from ivpc.runtime.behaviors.cpa import CPAProblem
 from ivpc.runtime.ivpfunction import IvPDomain, IvPFunction
 
@@ -24,21 +24,16 @@ class Shadow(ContactBehavior):
     def __init__(self, helm: HelmServices, domain: IvPDomain) -> None:
         super().__init__(helm, domain)
         self.init_contact_params(time_on_leg=60.0)
-        self.max_range = 0.0
         self.pwt_outer_dist = 0.0
         self.heading_peakwidth = 20.0
         self.heading_basewidth = 160.0
         self.speed_peakwidth = 0.1
         self.speed_basewidth = 2.0
-        self.accept("max_range", number_setter("max_range", self._set_max_range, NONNEG))
-        self.accept("pwt_outer_dist", number_setter("pwt_outer_dist", self._set_outer, NONNEG))
-        self.accept("heading_peakwidth", number_setter("heading_peakwidth", self._set_hpw, NONNEG), "hdg_peakwidth")
-        self.accept("heading_basewidth", number_setter("heading_basewidth", self._set_hbw, NONNEG), "hdg_basewidth")
-        self.accept("speed_peakwidth", number_setter("speed_peakwidth", self._set_spw, NONNEG), "spd_peakwidth")
-        self.accept("speed_basewidth", number_setter("speed_basewidth", self._set_sbw, NONNEG), "spd_basewidth")
-
-    def _set_max_range(self, value: float) -> None:
-        self.max_range = value
+        self.accept("pwt_outer_dist", number_setter("pwt_outer_dist", self._set_outer))
+        self.accept("heading_peakwidth", number_setter("heading_peakwidth", self._set_hpw), "hdg_peakwidth")
+        self.accept("heading_basewidth", number_setter("heading_basewidth", self._set_hbw), "hdg_basewidth")
+        self.accept("speed_peakwidth", number_setter("speed_peakwidth", self._set_spw), "spd_peakwidth")
+        self.accept("speed_basewidth", number_setter("speed_basewidth", self._set_sbw), "spd_basewidth")
 
     def _set_outer(self, value: float) -> None:
         self.pwt_outer_dist = value
@@ -56,7 +51,7 @@ class Shadow(ContactBehavior):
         self.speed_basewidth = value
 
     def in_range(self, distance: float) -> bool:
-        return all(limit <= 0 or distance < limit for limit in (self.max_range, self.pwt_outer_dist))
+        return all(limit <= 0 or distance < limit for limit in (self.pwt_outer_dist,))
 
     def on_run_state(self) -> IvPFunction | None:
         own = self.ownship_track()

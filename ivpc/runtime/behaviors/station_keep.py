@@ -21,10 +21,8 @@ import math
 from collections import deque
 from typing import ClassVar
 
-from ivpc.ir.values import NumberRange
 from ivpc.runtime.behavior import HelmServices
 from ivpc.runtime.behaviors._common import (
-    NONNEG,
     ParamTableMixin,
     bearing,
     bool_setter,
@@ -35,7 +33,7 @@ from ivpc.runtime.behaviors._common import (
     point_setter,
     single,
     text_setter,
-    var_setter,
+    typed_setter,
 )
 from ivpc.runtime.ivpfunction import IvPDomain, IvPFunction
 
@@ -66,16 +64,14 @@ class StationKeep(ParamTableMixin):
         self.initial_progress = False
         self.radii_checked = False
         self.accept("station_pt", point_setter("station_pt", self._set_station), "point")
-        self.accept("center_activate", bool_setter("center_activate", self._set_center), "center_active")
-        self.accept("inner_radius", number_setter("inner_radius", self._set_inner, NONNEG))
-        self.accept("outer_radius", number_setter("outer_radius", self._set_outer, NONNEG))
-        self.accept("outer_speed", number_setter("outer_speed", self._set_outer_speed, NONNEG))
-        self.accept("transit_speed", number_setter("transit_speed", self._set_transit, NONNEG), "extra_speed")
-        self.accept("swing_time", number_setter("swing_time", self._set_swing, NumberRange(0.0, 60.0), clip=True))
-        self.accept("hibernation_radius", number_setter("hibernation_radius", self._set_hibernation),
-                    "passive_station_radius")
-        self.accept("passive_station_variable", var_setter("passive_station_variable", self._set_mode_var))
-        self.accept("visual_hints", text_setter("visual_hints", lambda _hints: None, allow_empty=True))
+        self.accept("center_activate", bool_setter("center_activate", self._set_center))
+        self.accept("inner_radius", number_setter("inner_radius", self._set_inner))
+        self.accept("outer_radius", number_setter("outer_radius", self._set_outer))
+        self.accept("outer_speed", number_setter("outer_speed", self._set_outer_speed))
+        self.accept("transit_speed", number_setter("transit_speed", self._set_transit), "extra_speed")
+        self.accept("swing_time", number_setter("swing_time", self._set_swing))
+        self.accept("hibernation_radius", typed_setter(self._set_hibernation))
+        self.accept("visual_hints", text_setter("visual_hints", lambda _hints: None))
 
     # --- setters -------------------------------------------------------------------------------
 
@@ -106,8 +102,15 @@ class StationKeep(ParamTableMixin):
     def _set_swing(self, seconds: float) -> None:
         self.swing_time = seconds
 
-    def _set_hibernation(self, radius: float) -> None:
-        self.hibernation_radius = radius
+    def _set_hibernation(self, radius: object) -> str | None:
+        """A radius > 0, or `off` / -1 (-1 here: no hibernation)."""
+        if radius in ("off", "-1"):
+            self.hibernation_radius = -1.0
+        elif isinstance(radius, int | float) and not isinstance(radius, bool):
+            self.hibernation_radius = float(radius)
+        else:
+            return f"`hibernation_radius`: {radius!r} is not a radius"
+        return None
 
     def _set_mode_var(self, name: str) -> None:
         self.mode_var = name

@@ -22,6 +22,7 @@ class Timer(ParamTableMixin):
         super().__init__(helm, domain)
         self.idle_var = "TIMER_IDLE"
         self.running_var = "TIMER_RUNNING"
+        self.suffix = ""  # today's helm: appended to both names when posting, as written, `_` in front
         self.idle_seconds = 0.0
         self.running_seconds = 0.0
         self.last_time: float | None = None
@@ -30,8 +31,7 @@ class Timer(ParamTableMixin):
         self.accept("var_status_running", var_setter("var_status_running", self._set_running_var))
 
     def _set_suffix(self, suffix: str) -> None:
-        self.idle_var = self.suffixed("TIMER_IDLE", suffix)
-        self.running_var = self.suffixed("TIMER_RUNNING", suffix)
+        self.suffix = suffix if suffix.startswith("_") else "_" + suffix
 
     def _set_idle_var(self, name: str) -> None:
         self.idle_var = name
@@ -46,8 +46,10 @@ class Timer(ParamTableMixin):
         return elapsed
 
     def _post(self) -> None:
-        self.post(self.idle_var, round(self.idle_seconds, 2))
-        self.post(self.running_var, round(self.running_seconds, 2))
+        if self.idle_var:
+            self.post(self.idle_var + self.suffix, round(self.idle_seconds, 2))
+        if self.running_var:
+            self.post(self.running_var + self.suffix, round(self.running_seconds, 2))
 
     def on_idle_state(self) -> None:
         self.idle_seconds += self._elapsed()

@@ -14,7 +14,7 @@ absolute`; 180 = directly behind). By distance d from ownship to the trail point
 - d <= `radius`: shadow the contact (its heading and speed, course ZAIC 30/150/50, speed
   0.1/2.0/50).
 
-No function beyond `max_range` or `pwt_outer_dist` (0 = always).
+No function beyond `pwt_outer_dist` (0 = always; the manual's `max_range` is refused by today's helm).
 """
 
 from __future__ import annotations
@@ -24,8 +24,8 @@ from typing import ClassVar
 
 from ivpc.runtime.behavior import HelmServices
 from ivpc.runtime.behaviors._common import (
-    NONNEG,
     ContactBehavior,
+    angle180,
     angle360,
     bearing,
     coupled,
@@ -56,15 +56,13 @@ class Trail(ContactBehavior):
         self.relative = True
         self.radius = 5.0
         self.nm_radius = 20.0
-        self.max_range = 0.0
         self.pwt_outer_dist = 0.0
-        self.accept("trail_range", number_setter("trail_range", self._set_range, NONNEG))
+        self.accept("trail_range", number_setter("trail_range", self._set_range))
         self.accept("trail_angle", number_setter("trail_angle", self._set_angle))
         self.accept("trail_angle_type", enum_setter("trail_angle_type", ("relative", "absolute"), self._set_type))
-        self.accept("radius", number_setter("radius", self._set_radius, NONNEG))
-        self.accept("nm_radius", number_setter("nm_radius", self._set_nm_radius, NONNEG))
-        self.accept("max_range", number_setter("max_range", self._set_max_range, NONNEG))
-        self.accept("pwt_outer_dist", number_setter("pwt_outer_dist", self._set_outer, NONNEG))
+        self.accept("radius", number_setter("radius", self._set_radius))
+        self.accept("nm_radius", number_setter("nm_radius", self._set_nm_radius))
+        self.accept("pwt_outer_dist", number_setter("pwt_outer_dist", self._set_outer))
         self.accept_unmodelled("mod_trail_range", "mod_trail_range_pct", check=ignored_number)
         self.accept_unmodelled("post_trail_dist_on_idle", check=ignored_bool)
 
@@ -72,7 +70,7 @@ class Trail(ContactBehavior):
         self.trail_range = value
 
     def _set_angle(self, value: float) -> None:
-        self.trail_angle = value
+        self.trail_angle = angle180(value)  # today's helm folds it into (-180, 180]
 
     def _set_type(self, kind: str) -> None:
         self.relative = kind == "relative"
@@ -82,9 +80,6 @@ class Trail(ContactBehavior):
 
     def _set_nm_radius(self, value: float) -> None:
         self.nm_radius = value
-
-    def _set_max_range(self, value: float) -> None:
-        self.max_range = value
 
     def _set_outer(self, value: float) -> None:
         self.pwt_outer_dist = value
@@ -101,7 +96,7 @@ class Trail(ContactBehavior):
         contact = fix.track
         distance_to_contact = math.hypot(own.x - contact.x, own.y - contact.y)
         self.post_bearing_line(own, fix, 1.0)
-        if any(limit > 0 and distance_to_contact >= limit for limit in (self.max_range, self.pwt_outer_dist)):
+        if any(limit > 0 and distance_to_contact >= limit for limit in (self.pwt_outer_dist,)):
             return None
         tx, ty = self.trail_point(contact)
         self.post("VIEW_POINT", point_spec(tx, ty, f"{self.name}_trail_pt"))

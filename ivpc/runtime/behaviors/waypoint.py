@@ -13,11 +13,8 @@ import math
 from typing import ClassVar
 
 from ivpc import geometry
-from ivpc.ir import values
-from ivpc.ir.values import Invalid, NumberRange, Parsed, ParseResult
 from ivpc.runtime.behavior import HelmServices
 from ivpc.runtime.behaviors._common import (
-    NONNEG,
     ParamTableMixin,
     bearing,
     bool_setter,
@@ -26,44 +23,16 @@ from ivpc.runtime.behaviors._common import (
     flag_setter,
     fmt,
     number_setter,
-    parsed_setter,
     peak,
     perpendicular_foot,
     point_spec,
     text_setter,
+    typed_setter,
     var_setter,
 )
 from ivpc.runtime.behaviors._waypoints import Arrival, Point, WaypointEngine
 from ivpc.runtime.ivpfunction import IvPDomain, IvPFunction
 from ivpc.runtime.zaic import PeakComponent, zaic_spd
-
-
-def parse_points(text: str) -> ParseResult[list[Point]]:
-    """`points` / `polygon`: a seglist (plain, standard or lawnmower form)."""
-    seglist = geometry.parse_seglist(text)
-    if isinstance(seglist, Invalid):
-        return seglist
-    return Parsed(list(seglist.value.vertices))
-
-
-def parse_single_point(text: str) -> ParseResult[list[Point]]:
-    point = geometry.parse_point(text)
-    if isinstance(point, Invalid):
-        return point
-    return Parsed([(point.value.x, point.value.y)])
-
-
-def parse_repeat(text: str) -> ParseResult[int]:
-    """`repeat`: a whole number >= 0, or `forever` (-1 here)."""
-    if values.strip_quotes(text).lower() == "forever":
-        return Parsed(-1)
-    number = values.parse_integer(text)
-    if isinstance(number, Invalid):
-        return Invalid(f"{number.message} (or `forever`)", "integer", hint="write a whole number >= 0 or forever")
-    if number.value < 0:
-        return Invalid(f"{number.value} is out of range: allowed >= 0 (or `forever`)", "range",
-                       hint="write a whole number >= 0 or forever")
-    return number
 
 
 class Waypoint(ParamTableMixin):
@@ -86,20 +55,21 @@ class Waypoint(ParamTableMixin):
         self._seglist = ""
         self._target_key: tuple[Point, str] | None = None
         self._target_text = ""
-        self.accept("points", parsed_setter("points", parse_points, self.set_points), "polygon")
-        self.accept("point", parsed_setter("point", parse_single_point, self.set_points))
-        self.accept("order", enum_setter("order", ("normal", "reverse", "toggle"), self._set_order))
-        self.accept("repeat", parsed_setter("repeat", parse_repeat, self._set_repeat))
-        self.accept("speed", number_setter("speed", self._set_speed, NONNEG))
-        self.accept("capture_radius", number_setter("capture_radius", self._set_capture, NONNEG), "radius")
-        self.accept("slip_radius", number_setter("slip_radius", self._set_slip, NONNEG), "nm_radius")
+        self.points_init = ""  # `empty` or `start` (points = start: the position where it first runs)
+        self.accept("points", typed_setter(self._set_point_list), "polygon")
+        self.accept("point", typed_setter(self._set_point_list))
+        self.accept("order", enum_setter("order", ("normal", "reverse", "reversed", "toggle"), self._set_order))
+        self.accept("repeat", typed_setter(self._set_repeat))
+        self.accept("speed", number_setter("speed", self._set_speed))
+        self.accept("capture_radius", number_setter("capture_radius", self._set_capture), "radius")
+        self.accept("slip_radius", number_setter("slip_radius", self._set_slip), "nm_radius")
         self.accept("lead", number_setter("lead", self._set_lead))
         self.accept("lead_damper", number_setter("lead_damper", self._set_lead_damper))
-        self.accept("lead_to_start", bool_setter("lead_to_start", self._set_lead_to_start), "lead_on_start")
-        self.accept("cycleflag", flag_setter("cycleflag"), "cycle_flag")
-        self.accept("wptflag", flag_setter("wptflag"), "wpt_flag")
-        self.accept("post_suffix", text_setter("post_suffix", self._set_suffix, allow_empty=True))
-        self.accept("visual_hints", text_setter("visual_hints", lambda _hints: None, allow_empty=True))
+        self.accept("lead_to_start", bool_setter("lead_to_start", self._set_lead_to_start, lambda: self.lead_to_start))
+        self.accept("cycleflag", flag_setter("cycleflag"))
+        self.accept("wptflag", flag_setter("wptflag"))
+        self.accept("post_suffix", text_setter("post_suffix", self._set_suffix))
+        self.accept("visual_hints", text_setter("visual_hints", lambda _hints: None))
         # Today's helm (upstream-runtime.md §4.1).
         self.course_pct = 50.0
         self.speed_alt = -1.0
@@ -108,16 +78,16 @@ class Waypoint(ParamTableMixin):
         self.reset_on_idle = False
         self.status_var, self.index_var, self.cycle_var = "WPT_STAT", "WPT_INDEX", "CYCLE_INDEX"
         self.accept("capture_line", enum_setter("capture_line", ("true", "false", "absolute"), self._set_line))
-        self.accept("crs_spd_zaic_ratio", number_setter("crs_spd_zaic_ratio", self._set_ratio, NumberRange(1, 99),
-                                                        clip=True), "patience")
+        self.accept("crs_spd_zaic_ratio", number_setter("crs_spd_zaic_ratio", self._set_ratio), "patience")
         self.accept("speed_alt", number_setter("speed_alt", self._set_speed_alt))
         self.accept("use_alt_speed", bool_setter("use_alt_speed", self._set_use_alt))
-        self.accept("ipf_type", enum_setter("ipf_type", ("zaic", "zaic_spd"), self._set_ipf_type), "ipf-type")
-        self.accept("reset_on_idle", bool_setter("reset_on_idle", self._set_reset_on_idle))
+        self.accept("ipf_type", enum_setter("ipf_type", ("zaic", "zaic_spd", "roc", "rate_of_closure"),
+                                            self._set_ipf_type), "ipf-type")
+        self.accept("reset_on_idle", bool_setter("reset_on_idle", self._set_reset_on_idle, lambda: self.reset_on_idle))
         self.accept("wpt_status_var", var_setter("wpt_status_var", self._set_status_var), "wpt_status")
         self.accept("wpt_index_var", var_setter("wpt_index_var", self._set_index_var), "wpt_index")
         self.accept("cycle_index_var", var_setter("cycle_index_var", self._set_cycle_var))
-        self.accept("currix", parsed_setter("currix", values.parse_integer, self._set_currix))
+        self.accept("currix", number_setter("currix", self._set_currix))
         self.accept_unmodelled("lead_condition", "end_spd", "efficiency_measure", "xpoints", "newpt",
                                "wptflag_on_start", "eager_prev_index_flag", "draw_path_loop", "greedy_tour",
                                "shortest_tour", "wpt_dist_to_next", "wpt_dist_to_prev")
@@ -128,13 +98,33 @@ class Waypoint(ParamTableMixin):
         self.configured_points = list(points)
         self.engine.set_points(list(reversed(points)) if self.reverse else list(points))
 
+    def _set_point_list(self, value: object) -> str | None:
+        """`points`/`polygon` (a seglist, or a polygon's vertices) and `point`; the keywords
+        `empty` and `start` keep the points and say what an empty list means."""
+        if value in ("empty", "start"):
+            self.points_init = str(value)
+        elif isinstance(value, geometry.XYSegList | geometry.XYPolygon):
+            self.set_points(list(value.vertices))
+        elif isinstance(value, geometry.XYPoint):
+            self.set_points([(value.x, value.y)])
+        else:
+            return f"`points`: {value!r} is not a list of points"
+        return None
+
     def _set_order(self, order: str) -> None:
-        self.reverse = order == "reverse"
+        self.reverse = order in ("reverse", "reversed")
         self.engine.toggle = order == "toggle"
         self.set_points(self.configured_points)
 
-    def _set_repeat(self, repeats: int) -> None:
-        self.engine.repeats = repeats
+    def _set_repeat(self, repeats: object) -> str | None:
+        """A whole number >= 0, or `forever` (-1 here)."""
+        if repeats == "forever":
+            self.engine.repeats = -1
+        elif isinstance(repeats, int | float) and not isinstance(repeats, bool):
+            self.engine.repeats = int(repeats)
+        else:
+            return f"`repeat`: {repeats!r} is not a number"
+        return None
 
     def _set_speed(self, speed: float) -> None:
         self.speed = speed
@@ -146,7 +136,7 @@ class Waypoint(ParamTableMixin):
         self.engine.slip_radius = radius
 
     def _set_lead(self, lead: float) -> None:
-        self.lead = lead
+        self.lead = lead if lead > 0 else -1.0  # today's helm: a lead <= 0 turns it off
 
     def _set_lead_damper(self, damper: float) -> None:
         self.lead_damper = damper
@@ -155,7 +145,7 @@ class Waypoint(ParamTableMixin):
         self.lead_to_start = flag
 
     def _set_suffix(self, suffix: str) -> None:
-        self.post_suffix = suffix
+        self.post_suffix = suffix.removeprefix("_")  # the helm puts the `_` in front itself
 
     def _set_line(self, mode: str) -> None:
         self.engine.capture_line = mode != "false"
@@ -178,15 +168,16 @@ class Waypoint(ParamTableMixin):
         self.reset_on_idle = flag
 
     def _set_status_var(self, name: str) -> None:
-        self.status_var = name
+        self.status_var = "" if name.lower() == "silent" else name
 
     def _set_index_var(self, name: str) -> None:
-        self.index_var = name
+        self.index_var = "" if name.lower() == "silent" else name
 
     def _set_cycle_var(self, name: str) -> None:
-        self.cycle_var = name
+        self.cycle_var = "" if name.lower() == "silent" else name
 
-    def _set_currix(self, index: int) -> None:
+    def _set_currix(self, value: float) -> None:
+        index = int(value)
         if 0 <= index < len(self.engine.points):
             self.engine.index = index
             self.engine.closest = -1.0
@@ -207,6 +198,10 @@ class Waypoint(ParamTableMixin):
             self.engine.reset()
 
     def on_run_state(self) -> IvPFunction | None:
+        if not self.engine.points and self.points_init == "start":
+            start = self.ownship()
+            if start.has_position:
+                self.set_points([(start.x, start.y)])
         if not self.engine.points:
             return None
         pose = self.ownship()
@@ -220,7 +215,8 @@ class Waypoint(ParamTableMixin):
             self.post_flags("wptflag")
         if arrival in (Arrival.CYCLED, Arrival.COMPLETED):
             self.post_flags("cycleflag")
-            self.post(self.suffixed(self.cycle_var, self.post_suffix), float(self.engine.cycles))
+            if self.cycle_var:
+                self.post(self.suffixed(self.cycle_var, self.post_suffix), float(self.engine.cycles))
         if arrival is Arrival.COMPLETED:
             self._post_status(pose.x, pose.y)
             self.set_complete()
@@ -294,10 +290,12 @@ class Waypoint(ParamTableMixin):
         eta = distance / self.speed if self.speed > 0 else -1.0
         vname = self.get_string("VNAME")
         prefix = f"vname={vname}," if vname else ""
-        self.post(self.suffixed(self.status_var, self.post_suffix),
-                  f"{prefix}behavior-name={self.name},index={engine.index},hits={engine.capture_hits}/{engine.hits},"
-                  f"cycles={engine.cycles},dist={fmt(distance, 0)},eta={fmt(eta, 0)}")
-        self.post(self.suffixed(self.index_var, self.post_suffix), float(engine.index))
+        if self.status_var:
+            self.post(self.suffixed(self.status_var, self.post_suffix),
+                      f"{prefix}behavior-name={self.name},index={engine.index},hits={engine.capture_hits}/"
+                      f"{engine.hits},cycles={engine.cycles},dist={fmt(distance, 0)},eta={fmt(eta, 0)}")
+        if self.index_var:
+            self.post(self.suffixed(self.index_var, self.post_suffix), float(engine.index))
         self.post("VIEW_SEGLIST", self._seglist_spec())
 
     def _target_spec(self, target: Point) -> str:

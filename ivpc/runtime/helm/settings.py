@@ -20,21 +20,17 @@ from ivpc.ir.condition import is_number as helm_is_number
 from ivpc.ir.models import FLAG_KINDS, normalize_behavior_key
 from ivpc.ir.models import Behavior as BehaviorSpec
 from ivpc.ir.values import (
+    Flag,
     Invalid,
     NoStarve,
     parse_behavior_name,
-    parse_bool,
-    parse_duration,
-    parse_flag,
-    parse_nostarve,
-    parse_number,
-    parse_post_mapping,
-    parse_var_name,
     strip_quotes,
 )
 from ivpc.runtime.behavior import Behavior
 from ivpc.runtime.ivpfunction import IvPFunction
 from ivpc.runtime.moosdb import Value
+from ivpc.schemas.behaviors import GENERAL_SCHEMA, parse_behavior_param
+from ivpc.schemas.kinds import parse_helm_flag
 
 R001 = Code(
     "R001",
@@ -90,7 +86,6 @@ Fix: give every behavior a name that is not a prefix of another.""",
 )
 
 FLAG_POST_KINDS = frozenset(FLAG_KINDS)
-GENERIC_ACCEPTED_SILENTLY = frozenset({"us", "comms_policy", "build_info", "precision", "max_spawnings", "templating"})
 
 # Subscribes the helm to variables a setting reads (conditions, updates, nostarve, ...).
 Register = Callable[..., None]
@@ -177,14 +172,6 @@ def set_param(slot: Slot, raw_name: str, raw_value: str, register: Register) -> 
             return name.message
         bhv.name = name.value
         return None
-    if key in ("pwt", "priwt", "priority"):
-        number = parse_number(value)
-        if isinstance(number, Invalid):
-            return number.message
-        if number.value < 0:
-            return f"priority weight {value} is negative"
-        bhv.pwt = number.value
-        return None
     if key == "condition":
         condition, diags = parse_behavior_condition(value)
         if condition.root is None:
@@ -193,58 +180,44 @@ def set_param(slot: Slot, raw_name: str, raw_value: str, register: Register) -> 
         slot.conditions.append(condition)
         register(*condition_vars(condition))
         return None
-    flag_kind = key.replace("_flag", "flag")
-    if flag_kind in FLAG_POST_KINDS:
-        return add_flag(slot, flag_kind, value, register)
-    if key == "updates":
-        slot.updates_var = value
-        register(value)
-        return None
-    if key == "duration":
-        duration = parse_duration(value)
-        if isinstance(duration, Invalid):
-            return duration.message
-        slot.duration = duration.value
-        return None
-    if key == "duration_status":
-        var = parse_var_name(value)
-        if isinstance(var, Invalid):
-            return var.message
-        slot.duration_status = var.value
-        return None
-    if key == "duration_reset":
-        pair = parse_flag(value)
-        if isinstance(pair, Invalid):
-            return pair.message
-        slot.duration_reset = (pair.value.var, pair.value.value)
-        register(pair.value.var)
-        return None
-    if key == "duration_idle_decay":
-        flag = parse_bool(value)
-        if isinstance(flag, Invalid):
-            return flag.message
-        slot.duration_idle_decay = flag.value
-        return None
-    if key == "perpetual":
-        # Anything but `true` means false, never an error (upstream-parsing.md §3.5).
-        slot.perpetual = value.lower() == "true"
-        return None
-    if key in ("nostarve", "no_starve"):
-        starve = parse_nostarve(value)
-        if isinstance(starve, Invalid):
-            return starve.message
-        slot.nostarve = starve.value
-        register(*starve.value.variables)
-        return None
-    if key == "post_mapping":
-        mapping = parse_post_mapping(value)
-        if isinstance(mapping, Invalid):
-            return mapping.message
-        slot.post_mapping[mapping.value[0]] = mapping.value[1]
-        return None
-    if key in GENERIC_ACCEPTED_SILENTLY:
-        return None
-    problem = bhv.set_param(key, value)
+    general = GENERAL_SCHEMA.lookup(key)
+    if general is None:
+        return _set_behavior_param(slot, key, value, register)
+    # The shared schema reads the general parameters as today's IvPBehavior::setParam does;
+    # `typed` is the value the helm then uses.
+    typed, problem = parse_behavior_param(slot.kind, key, value)
+    if problem is not None:
+        return problem
+    param = general.name
+    if param == "priority" and isinstance(typed, int | float):
+        bhv.pwt = float(typed)
+    elif param in FLAG_POST_KINDS:
+        return add_flag(slot, param, value, register)
+    elif param == "updates":
+        slot.updates_var = str(typed)
+        register(slot.updates_var)
+    elif param == "duration":
+        slot.duration = typed if isinstance(typed, float) else None
+    elif param == "duration_status":
+        slot.duration_status = str(typed)
+    elif param == "duration_reset" and isinstance(typed, Flag):
+        slot.duration_reset = (typed.var, typed.value)
+        register(typed.var)
+    elif param == "duration_idle_decay":
+        slot.duration_idle_decay = (not slot.duration_idle_decay) if typed == "toggle" else typed is True
+    elif param == "perpetual":
+        slot.perpetual = typed is True
+    elif param == "nostarve" and isinstance(typed, NoStarve):
+        slot.nostarve = typed
+        register(*typed.variables)
+    elif param == "post_mapping" and isinstance(typed, tuple) and typed[0]:
+        slot.post_mapping[str(typed[0])] = str(typed[1])
+    return None
+
+
+def _set_behavior_param(slot: Slot, key: str, value: str, register: Register) -> str | None:
+    """A parameter of the behavior itself (not one of IvPBehavior's)."""
+    problem = slot.behavior.set_param(key, value)
     if problem is None and key.endswith(("flag", "flags")) and ("=" in value or value.lower() == "clearall"):
         # A behavior-specific flag (cycleflag, wptflag) the behavior accepted: kept, with its
         # [if] clause, for `post_flags(kind)`. A value the engine cannot read as a flag is the
@@ -254,20 +227,24 @@ def set_param(slot: Slot, raw_name: str, raw_value: str, register: Register) -> 
 
 
 def add_flag(slot: Slot, kind: str, value: str, register: Register) -> str | None:
-    if value.lower() == "clearall":
+    """A flag as today's addFlagOnString reads it (the schema's reading): `clearall`, or `VAR=value`
+    with an optional post tag and `[if]` clause (the text after the last `[if]`)."""
+    pair = parse_helm_flag(value)
+    if isinstance(pair, Invalid):
+        return pair.message
+    if pair.value is None:
         slot.flags[kind] = []
         return None
-    text, _, clause = value.partition("[if]")
+    _, has_clause, clause = value.rpartition("[if]")
     condition: Condition | None = None
-    if clause.strip():
-        condition, diags = parse_behavior_condition(clause.strip())
+    if has_clause and clause.strip():
+        condition, _diags = parse_behavior_condition(clause.strip())
         if condition.root is None:
             return "the [if] clause does not parse"
         register(*condition_vars(condition))
-    pair = parse_flag(text)
-    if isinstance(pair, Invalid):
-        return pair.message
-    slot.flags.setdefault(kind, []).append(FlagPost(pair.value.var, auto_value(pair.value.value), condition))
+    flag = pair.value
+    assert isinstance(flag, Flag)
+    slot.flags.setdefault(kind, []).append(FlagPost(flag.var, auto_value(flag.value), condition))
     return None
 
 

@@ -28,7 +28,7 @@ def test_constant_depth_defaults_shape(make, util) -> None:
 @settings(max_examples=30, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
 @given(st.floats(-179.0, 180.0))
 def test_constant_heading_wraps_and_snaps(make, best, heading) -> None:
-    bhv, helm = make(ConstantHeading, {"heading": repr(heading)})
+    bhv, helm = make(ConstantHeading, {"heading": f"{heading:.6f}"})  # plain decimals: no exponent
     f = helm.step(bhv).function
     expected = round(heading % 360.0) % 360
     got = best(f)["course"]
@@ -47,10 +47,13 @@ def test_constant_behaviors_default_to_zero_duration() -> None:
     assert ConstantSpeed.DEFAULT_DURATION == 0.0 and ConstantDepth.DEFAULT_DURATION == 0.0
 
 
-def test_bad_summitdelta_rejected_with_range(make) -> None:
+def test_out_of_range_zaic_values_are_clipped_as_todays_helm_does(make) -> None:
+    """vclip(summitdelta, 0, 100) and vclip_min(peakwidth, 0): accepted, clipped (shared/helm-accept)."""
     bhv, _ = make(ConstantSpeed)
-    assert bhv.set_param("summitdelta", "150") == "`summitdelta`: 150 is out of range: allowed [0, 100]"
-    assert bhv.set_param("peakwidth", "-1") is not None
+    assert bhv.set_param("summitdelta", "150") is None and bhv.summitdelta == 100.0
+    assert bhv.set_param("peakwidth", "-1") is None and bhv.peakwidth == 0.0
+    assert bhv.set_param("speed", "-2") is None and bhv.summit == 0.0
+    assert bhv.set_param("summitdelta", "abc") == "`summitdelta`: `abc` is not a number"
 
 
 def test_mismatch_variable_reports_the_gap(make) -> None:

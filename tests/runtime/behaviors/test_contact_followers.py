@@ -36,13 +36,13 @@ def test_cut_range_patient_leads_the_contact(make, best) -> None:
 def test_cut_range_priority_interval(make) -> None:
     weights = []
     for distance in (20.0, 62.5, 150.0):
-        _, step = _run(make, CutRange, {"dist_priority_interval": "25,100"}, (distance, 0, 0, 0))
+        _, step = _run(make, CutRange, {"pwt_inner_dist": "25", "pwt_outer_dist": "100"}, (distance, 0, 0, 0))
         weights.append(None if step.function is None else step.function.pwt)
     assert weights == [None, pytest.approx(50.0), pytest.approx(100.0)]
 
 
 def test_cut_range_gives_up_beyond_give_up_range(make) -> None:
-    bhv, helm = make(CutRange, {"contact": "zulu", "give_up_range": "400"})
+    bhv, helm = make(CutRange, {"contact": "zulu", "giveup_range": "400"})
     helm.nav(0, 0)
     helm.contact("zulu", 300, 0)
     first = helm.step(bhv)
@@ -65,9 +65,17 @@ def test_shadow_matches_heading_and_speed(make, best) -> None:
     assert decision["speed"] == pytest.approx(1.6)
 
 
-def test_shadow_max_range(make) -> None:
-    _, step = _run(make, Shadow, {"max_range": "100"}, (300, 0, 90, 1.0))
+def test_shadow_pwt_outer_dist(make) -> None:
+    _, step = _run(make, Shadow, {"pwt_outer_dist": "100"}, (300, 0, 90, 1.0))
     assert step.function is None
+
+
+def test_manual_names_todays_helm_refuses(make) -> None:
+    bhv, _ = make(Shadow)
+    assert bhv.set_param("max_range", "100") == "`max_range` is not a parameter of BHV_Shadow"
+    cut, _ = make(CutRange)
+    assert cut.set_param("dist_priority_interval", "25,100") is not None
+    assert cut.set_param("give_up_range", "400") is not None
 
 
 def _trail(make, own, contact=(0, 0, 0, 2.0), **params):

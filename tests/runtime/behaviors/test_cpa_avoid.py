@@ -128,8 +128,12 @@ def test_bad_parameters(make) -> None:
     bhv, _ = make(AvoidCollision)
     assert bhv.set_param("pwt_grade", "cubic") is not None
     assert bhv.set_param("decay", "30,15") is not None
+    # Today's helm moves the other end of the pair instead of refusing (setMinPartOfPairOnString).
     assert bhv.set_param("pwt_inner_dist", "300") is None
-    assert "reversed" in (bhv.check_params() or "")
+    assert (bhv.pwt_inner_dist, bhv.pwt_outer_dist) == (300.0, 300.0)
+    assert bhv.set_param("pwt_outer_dist", "100") is None
+    assert (bhv.pwt_inner_dist, bhv.pwt_outer_dist) == (100.0, 100.0)
+    assert bhv.check_params() is None
 
 
 @settings(max_examples=30, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])

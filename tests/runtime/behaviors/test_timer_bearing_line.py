@@ -18,9 +18,10 @@ def test_timer_accumulates_idle_and_running_seconds(make) -> None:
 
 
 def test_timer_suffix(make) -> None:
+    """Today's BHV_Timer appends the suffix as written, with a `_` in front when it has none."""
     bhv, helm = make(Timer, {"status_suffix": "alpha"})
     names = {n for n, _ in helm.step(bhv).posts}
-    assert names == {"TIMER_IDLE_ALPHA", "TIMER_RUNNING_ALPHA"}
+    assert names == {"TIMER_IDLE_alpha", "TIMER_RUNNING_alpha"}
 
 
 def test_bearing_line_points_toward_point_with_pct_length(make) -> None:
@@ -38,7 +39,7 @@ def test_bearing_line_update_changes_length(make) -> None:
     assert bhv.set_param("line_pct", "25") is None
     helm.nav(0, 0)
     assert str(helm.step(bhv).last("VIEW_SEGLIST")).startswith("0,0:-1.25,-39.5:")
-    assert bhv.set_param("line_pct", "140") == "`line_pct`: 140 is out of range: allowed [0, 100]"
+    assert bhv.set_param("line_pct", "140") is None and bhv.line_pct == 100.0  # vclip(0, 100), as today's helm
 
 
 def test_bearing_line_erased_when_idle(make) -> None:

@@ -82,4 +82,5 @@ def test_goto_depth_repeat(make) -> None:
         helm.nav(0, 0, depth=depth)
         done.append(helm.step(bhv).completed)
     assert done == [False, False, False, True]
-    assert bhv.set_param("repeat", "1.5") is not None
+    assert bhv.set_param("repeat", "1.5") is None and bhv.repeat == 1  # atoi, as today's helm
+    assert bhv.set_param("repeat", "-1") is not None
