@@ -163,13 +163,13 @@ def test_standard_points_read_like_todays_string2point() -> None:
     """x and y are read with C atof (a warning when they are not numbers), `heading` is read and
     ignored, `shiftx`/`shifty` move the point, unknown fields are ignored with a warning."""
     odd = parse_point("x=60, y=abc")
-    assert isinstance(odd, Parsed) and (odd.value.x, odd.value.y) == (60.0, 0.0)
-    assert odd.note is not None and "not a number" in odd.note.message
+    assert isinstance(odd, Invalid) and odd.warning_only and "not a number" in odd.message
+    assert odd.value == XYPoint(x=60.0, y=0.0)
     start = parse_point("x=0,y=0,heading=180")
     assert start == Parsed(XYPoint(x=0.0, y=0.0))
     shifted = parse_point("x=10, y=5, shiftx=2, shifty=-1, foo=3")
-    assert isinstance(shifted, Parsed) and (shifted.value.x, shifted.value.y) == (12.0, 4.0)
-    assert shifted.note is not None and "`foo`" in shifted.note.message
+    assert isinstance(shifted, Invalid) and shifted.warning_only and "`foo`" in shifted.message
+    assert shifted.value == XYPoint(x=12.0, y=4.0)
 
 
 @pytest.mark.parametrize("text,reason,needle", [

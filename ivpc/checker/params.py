@@ -15,7 +15,7 @@ from typing import Protocol, TypeVar
 from ivpc.diagnostics import Code, Diagnostic, Related, Severity
 from ivpc.ir.models import BehaviorFile, MoosFile, Param
 from ivpc.ir.span import Span
-from ivpc.ir.values import Invalid, Parsed, closest
+from ivpc.ir.values import Invalid, closest
 from ivpc.schemas import ParamSpec, Schema
 from ivpc.schemas.apps import APP_SCHEMAS, GLOBALS
 from ivpc.schemas.behaviors import BEHAVIOR_SCHEMAS, KNOWN_UNMODELLED, parse_behavior_param
@@ -56,7 +56,9 @@ def _doc(detects: str, matters: str, example: str, fix: str) -> str:
 
 
 S001 = Code("S001", Severity.ERROR, "unknown behavior parameter", _doc(
-    "A parameter name that the behavior type does not accept (names are case-insensitive).",
+    "A parameter name that the behavior type does not accept (names are case-insensitive), including names "
+    "of the 2009 manual that today's helm refuses (`period_length`, `depths`, `max_range`): the hint names "
+    "today's spelling.",
     "The helm refuses to launch when any behavior line is rejected (seed L4090-4092); at run time an "
     "`updates` post with it is ignored with a BHV_WARNING.",
     "Behavior = BHV_Loiter\n{\n  aquire_dist = 25   // S001: did you mean `acquire_dist`?\n}",
@@ -79,9 +81,10 @@ S004 = Code("S004", Severity.WARNING, "unknown behavior type", _doc(
     "Behavior = BHV_Waypiont   // S004: did you mean `BHV_Waypoint`?",
     "Fix the spelling, or make sure the behavior library is on IVP_BEHAVIOR_DIRS."))
 S005 = Code("S005", Severity.WARNING, "deprecated parameter name", _doc(
-    "An old or manual-only spelling of a parameter, such as `period_length` for `period_busy`.",
-    "Old names are kept for compatibility and may not be accepted by every release of the helm.",
-    "Behavior = BHV_PeriodicSpeed\n{\n  period_length = 30   // S005: use `period_busy`\n}",
+    "An old spelling of a parameter that today's helm still accepts but its source marks deprecated, such as "
+    "`zaic_peakwidth` for `peakwidth`. (Old names today's helm refuses, such as `period_length`, are S001.)",
+    "Old names are kept for compatibility and may go in a later release of the helm.",
+    "Behavior = BHV_PeriodicSpeed\n{\n  zaic_peakwidth = 0.3   // S005: use `peakwidth`\n}",
     "Use the canonical name given in the message."))
 S006 = Code("S006", Severity.WARNING, "parameter set twice", _doc(
     "A single-valued parameter set more than once in one block.",
@@ -89,8 +92,11 @@ S006 = Code("S006", Severity.WARNING, "parameter set twice", _doc(
     "speed = 2.0\nspeed = 1.0   // S006: only 1.0 is used",
     "Delete the line that should not apply."))
 S010 = Code("S010", Severity.ERROR, "value is not a number", _doc(
-    "A numeric parameter whose value is not a number.",
-    "The helm rejects it (it must not silently read it as 0, seed L3608-3647) and does not start.",
+    "A numeric parameter whose value is not a number as today's helm reads numbers (`isNumber`: plain "
+    "decimals, no exponent, no unit). A warning where the behavior reads the text with C atof instead "
+    "(`slip_radius = abc` is read as 0) and the value it gets is allowed.",
+    "The helm rejects it (it must not silently read it as 0, seed L3608-3647) and does not start; where it "
+    "reads it with atof it runs with a value the file does not say.",
     "speed = fast   // S010",
     "Write a plain number such as 2.5."))
 S011 = Code("S011", Severity.ERROR, "value is not an integer", _doc(
@@ -99,8 +105,9 @@ S011 = Code("S011", Severity.ERROR, "value is not an integer", _doc(
     "repeat = 1.5   // S011",
     "Write a whole number."))
 S012 = Code("S012", Severity.ERROR, "value is not a boolean", _doc(
-    "A boolean parameter whose value is not true/false (on/off, yes/no). For `perpetual`, which today's helm "
-    "reads as false unless it is exactly `true`, this is a warning.",
+    "A boolean parameter whose value is not true/false (on/off, yes/no; `1` is not a boolean to the helm). A "
+    "warning for `toggle` (it flips the current value), for `perpetual` (read as false unless it is `true`) and "
+    "for the parameters whose bad value today's helm ignores (Waypoint `use_alt_speed`).",
     "The value is rejected, or read as false when the user meant something else.",
     "center_activate = ture   // S012: did you mean `true`?",
     "Write true or false."))
@@ -110,14 +117,16 @@ S013 = Code("S013", Severity.ERROR, "value not allowed", _doc(
     "order = backwards   // S013: allowed normal, reverse, toggle",
     "Use one of the listed values."))
 S014 = Code("S014", Severity.ERROR, "value out of range", _doc(
-    "A number outside the range the parameter allows (a warning when the tool clips it into range).",
+    "A number outside the range the parameter allows (a warning when the tool clips it into range, e.g. "
+    "ConstantDepth `depth = -5` is clipped to 0).",
     "The value is rejected, or silently changed.",
     "turn_range = 270   // S014: allowed [0, 180]",
     "Use a value inside the range given in the message."))
 S015 = Code("S015", Severity.ERROR, "malformed flag", _doc(
-    "A flag (runflag, endflag, ...) or `duration_reset` that is not `VAR=value`. The manual's "
-    "`VAR, value` comma form is a warning.",
-    "The helm rejects the line, or posts nothing when the flag should fire.",
+    "A flag (runflag, endflag, ...) or `duration_reset` that is not `VAR=value` as today's helm reads it: an "
+    "empty variable or value, the manual's `VAR, value` comma form, an `[if]` condition that does not parse, "
+    "a contact `cnflag` without its range or event tag.",
+    "Today's helm rejects the line and goes MALCONFIG.",
     "endflag = RETURN   // S015: no `=value`",
     "Write `endflag = RETURN = true`."))
 S016 = Code("S016", Severity.ERROR, "invalid variable name", _doc(
@@ -289,14 +298,12 @@ def _check_block(
             parsed.pop(spec.name, None)
             continue
         result = spec.kind.parse(param.value)
-        if isinstance(result, Parsed) and result.note is not None:
-            out.append(_value_diagnostic(param, spec, result.note, where))
         if isinstance(result, Invalid):
             if not isinstance(spec.kind, Templating):  # reported by the .bhv parser (P066) for every type
                 out.append(_value_diagnostic(param, spec, result, where))
             parsed.pop(spec.name, None)
             if result.warning_only:
-                parsed[spec.name] = param.value.strip()
+                parsed[spec.name] = result.value if result.value is not None else param.value.strip()
             continue
         parsed[spec.name] = result.value
         if isinstance(spec.kind, FileRef) and base_dir is not None:

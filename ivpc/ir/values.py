@@ -6,12 +6,12 @@ into a diagnostic whose code depends on `reason`; the runtime's helm posts the s
 BHV_WARNING when an `updates` post carries a bad value, so both say the same thing.
 
 Facts implemented (see shared/notes/seed-behaviors.md §2 and upstream-parsing.md §3.5):
-- numbers are plain decimal/scientific literals; a missing or non-numeric value is rejected, not
-  read as 0 (seed L3608-3647);
+- `parse_number` takes plain decimal/scientific literals (app parameters); a missing or
+  non-numeric value is rejected, not read as 0 (seed L3608-3647). Behavior parameters are read as
+  today's helm reads them (`isNumber`: no exponent; C `atof`) by the kinds of ivpc.schemas.kinds;
 - booleans are the helm's `setBooleanOnString` tokens: true/on/yes and false/off/no, any case;
-- flags are `VAR=value` pairs (runflag, endflag, ...); the value may hold helm macros such as
-  `$[CONTACT]`, which are expanded when the flag is posted, so they are never a type error here;
-- `duration` is a number >= 0, `-1` or `no-time-limit`.
+- `duration`, `nostarve`, `post_mapping` and GoToDepth's depth list follow today's IvPBehavior
+  and BHV_GoToDepth (`duration` is a plain number >= 0, exactly `-1` or `no-time-limit`).
 """
 
 from __future__ import annotations
@@ -31,15 +31,9 @@ T_co = TypeVar("T_co", covariant=True)
 
 @dataclass(frozen=True)
 class Parsed(Generic[T_co]):
-    """A value that parsed and passed its checks (covariant: a `Parsed[int]` is a `Parsed[object]`).
-
-    `note` is set when the tool accepts the text but not as written (a number it clips, a word it
-    reads as 0, a keyword it ignores): `value` is what the tool then uses, and the note (an
-    `Invalid` with `warning_only`) says so; the checker reports it as a warning.
-    """
+    """A value that parsed and passed its checks (covariant: a `Parsed[int]` is a `Parsed[object]`)."""
 
     value: T_co
-    note: Invalid | None = None
 
 
 @dataclass(frozen=True)
@@ -56,6 +50,9 @@ class Invalid:
     reason: str
     hint: str | None = None
     warning_only: bool = False
+    # With `warning_only`: the value the tool uses instead (a clipped number, a boolean read as
+    # false); None when it keeps its default or uses the text as written.
+    value: object = None
 
 
 ParseResult = Parsed[T] | Invalid
@@ -200,22 +197,6 @@ def parse_bool(text: str) -> ParseResult[bool]:
     )
 
 
-def parse_strict_bool(text: str) -> ParseResult[bool]:
-    """`perpetual`-style booleans: the manual allows only true/false; today's helm reads anything
-    but `true` as false, so any other token is accepted with a warning."""
-    raw = strip_quotes(text).lower()
-    if raw == "true":
-        return Parsed(True)
-    if raw == "false":
-        return Parsed(False)
-    return Invalid(
-        f"`{strip_quotes(text)}` is not true/false: today's helm reads anything other than `true` as false",
-        "bool",
-        hint="write true or false",
-        warning_only=True,
-    )
-
-
 def parse_enum(text: str, choices: Sequence[str], *, case_sensitive: bool = False) -> ParseResult[str]:
     raw = strip_quotes(text)
     if case_sensitive:
@@ -274,46 +255,11 @@ def parse_var_name(text: str) -> ParseResult[str]:
 
 @dataclass(frozen=True)
 class Flag:
-    """A `VAR=value` pair posted by a behavior (runflag, endflag, ...) or matched (duration_reset)."""
+    """A `VAR=value` pair posted by a behavior (runflag, endflag, ...) or matched (duration_reset);
+    ivpc.schemas.kinds.parse_helm_flag reads flags as today's helm does."""
 
     var: str
     value: str
-
-
-def parse_flag(text: str) -> ParseResult[Flag]:
-    """`VAR=value`. The value is everything after the first `=`; it may be quoted and may hold
-    helm macros (`$[CONTACT]`). Comma-separated `VAR, value` is the manual's doubtful variant
-    (seed L11013): accepted with a warning because today's helm reads `VAR=value` only."""
-    raw = text.strip()
-    if "=" not in raw:
-        if "," in raw:
-            var, _, value = raw.partition(",")
-            return Invalid(
-                f"`{raw}` is not `VAR=value`: the comma form is in one manual listing, but the helm expects `=`",
-                "flag",
-                hint=f"write `{var.strip()} = {value.strip()}`",
-                warning_only=True,
-            )
-        return Invalid(
-            f"`{raw}` is not a `VAR=value` pair" if raw else "missing value: a `VAR=value` pair is required",
-            "flag",
-            hint="write the variable, `=`, then the value, e.g. `RETURN = true`",
-        )
-    var, _, value = raw.partition("=")
-    var_name = parse_var_name(var)
-    if isinstance(var_name, Invalid):
-        return Invalid(var_name.message, "flag", hint=var_name.hint)
-    if not value.strip():
-        return Invalid(f"`{raw}` has no value after `=`", "flag", hint=f"write `{var.strip()} = <value>`")
-    return Parsed(Flag(var_name.value, strip_quotes(value)))
-
-
-def parse_flag_param(text: str) -> ParseResult[Flag | None]:
-    """A flag parameter's value: a `VAR=value` pair, or `clearall` (empties the flag list)."""
-    if text.strip().lower() == "clearall":
-        return Parsed(None)
-    flag: ParseResult[Flag | None] = parse_flag(text)
-    return flag
 
 
 def parse_duration(text: str) -> ParseResult[float | None]:
@@ -359,8 +305,8 @@ def parse_nostarve(text: str) -> ParseResult[NoStarve]:
                        hint="end the list with a positive number of seconds, e.g. `NAV_X, 5`")
     result = NoStarve(tuple(parts[:-1]), seconds)
     if not _is_helm_number(parts[-1]):
-        return Parsed(result, Invalid(f"`{parts[-1]}` is not a number: today's helm reads it as {_fmt(seconds)}",
-                                      "list", hint="end the list with a plain number of seconds", warning_only=True))
+        return Invalid(f"`{parts[-1]}` is not a number: today's helm reads it as {_fmt(seconds)}",
+                                      "list", hint="end the list with a plain number of seconds", warning_only=True, value=result)
     return Parsed(result)
 
 
@@ -400,22 +346,9 @@ def parse_post_mapping(text: str) -> ParseResult[tuple[str, str]]:
         return Invalid(f"`{text.strip()}` is not `VAR,NEWVAR`: a variable name contains a space", "list",
                        hint="write the posted variable and its new name: `WPT_STAT,WPT_STAT_A`")
     if not left or not right:
-        return Parsed((left, right), Invalid(f"`{text.strip()}` maps nothing: today's helm accepts it and renames no "
-                                             f"variable", "list", hint="write `VAR,NEWVAR`", warning_only=True))
+        return Invalid(f"`{text.strip()}` maps nothing: today's helm accepts it and renames no "
+                                             f"variable", "list", hint="write `VAR,NEWVAR`", warning_only=True, value=(left, right))
     return Parsed((left, right))
-
-
-def parse_key_values(text: str) -> ParseResult[tuple[tuple[str, str], ...]]:
-    """`key=value, key=value` (visual_hints and the like)."""
-    pairs: list[tuple[str, str]] = []
-    for part in split_list(text):
-        if not part:
-            continue
-        if "=" not in part:
-            return Invalid(f"`{part}` in `{text.strip()}` is not `key=value`", "list", hint="write comma-separated key=value pairs")
-        key, _, value = part.partition("=")
-        pairs.append((key.strip().lower(), value.strip()))
-    return Parsed(tuple(pairs))
 
 
 @dataclass(frozen=True)

@@ -120,8 +120,8 @@ def _parse_max_spawnings(text: str) -> ParseResult[object]:
     raw = text.strip()
     if is_number(raw) and atof(raw) >= 0:
         return Parsed(int(atof(raw)))
-    return Parsed(0, Invalid(f"`{raw}` is not a number >= 0: today's helm ignores the line and spawns without a limit",
-                             "integer", hint="write a whole number, e.g. 5", warning_only=True))
+    return Invalid(f"`{raw}` is not a number >= 0: today's helm ignores the line and spawns without a limit",
+                             "integer", hint="write a whole number, e.g. 5", warning_only=True, value=0)
 
 
 def _parse_lead_condition(text: str) -> ParseResult[object]:
@@ -139,7 +139,7 @@ def _parse_clockwise(text: str) -> ParseResult[object]:
     if text.strip().lower() == "best":
         return Parsed("best")
     parsed = SETBOOL.parse(text)
-    if isinstance(parsed, Invalid):
+    if isinstance(parsed, Invalid) and not parsed.warning_only:
         return Invalid(f"`{text.strip()}` is not one of: true, false, best (also on/off, yes/no, toggle)", "enum",
                        hint=parsed.hint)
     return parsed
@@ -857,7 +857,7 @@ def parse_behavior_param(behavior_type: str, name: str, value: str) -> tuple[obj
     parsed: ParseResult[object] = spec.kind.parse(value)
     if isinstance(parsed, Invalid):
         if parsed.warning_only:
-            return value.strip(), None
+            return (parsed.value if parsed.value is not None else value.strip()), None
         return None, f"`{spec.name}`: {parsed.message}"
     return parsed.value, None
 

@@ -124,15 +124,6 @@ class Bool(Kind):
 
 
 @dataclass(frozen=True)
-class StrictBool(Kind):
-    def parse(self, text: str) -> ParseResult[object]:
-        return values.parse_strict_bool(text)
-
-    def describe(self) -> str:
-        return "true/false"
-
-
-@dataclass(frozen=True)
 class Enum(Kind):
     choices: tuple[str, ...] = ()
     case_sensitive: bool = False
@@ -172,26 +163,13 @@ class NumberOrToken(Kind):
 
 @dataclass(frozen=True)
 class VarName(Kind):
-    # Today's helm accepts any `updates` value; whitespace only disables spawning, so it warns.
-    lenient: bool = False
+    """A MOOS variable name of an app parameter (behaviors use HelmText)."""
 
     def parse(self, text: str) -> ParseResult[object]:
-        parsed = values.parse_var_name(text)
-        if isinstance(parsed, Invalid) and self.lenient:
-            return Invalid(parsed.message, parsed.reason, hint=parsed.hint, warning_only=True)
-        return parsed
+        return values.parse_var_name(text)
 
     def describe(self) -> str:
         return "MOOS variable"
-
-
-@dataclass(frozen=True)
-class FlagKind(Kind):
-    def parse(self, text: str) -> ParseResult[object]:
-        return values.parse_flag_param(text)
-
-    def describe(self) -> str:
-        return "`VAR=value` (macros such as `$[CONTACT]` allowed)"
 
 
 @dataclass(frozen=True)
@@ -231,25 +209,6 @@ class Custom(Kind):
 
     def describe(self) -> str:
         return self.what
-
-
-@dataclass(frozen=True)
-class OneOf(Kind):
-    """The first alternative that parses; the error of the first alternative otherwise."""
-
-    options: tuple[Kind, ...] = ()
-
-    def parse(self, text: str) -> ParseResult[object]:
-        first: Invalid | None = None
-        for option in self.options:
-            parsed = option.parse(text)
-            if not isinstance(parsed, Invalid):
-                return parsed
-            first = first or parsed
-        return first or Invalid("missing value", "text")
-
-    def describe(self) -> str:
-        return ", or ".join(option.describe() for option in self.options)
 
 
 def _special_words(words: Sequence[str], text: str) -> bool:
@@ -360,8 +319,9 @@ class _Ignored:
 IGNORED = _Ignored()
 
 
-def _note(message: str, reason: str, hint: str | None = None) -> Invalid:
-    return Invalid(message, reason, hint=hint, warning_only=True)
+def _note(message: str, reason: str, hint: str | None = None, *, value: object) -> Invalid:
+    """A line the helm accepts but not as written: a warning, with the value the helm uses."""
+    return Invalid(message, reason, hint=hint, warning_only=True, value=value)
 
 
 def _num_text(x: float) -> str:
@@ -430,12 +390,12 @@ class HelmNumber(Kind):
         if self.reads == "isnumber" and not plain:
             return _not_a_number(raw, "an integer" if self.integer else "a number")
         value: float = condition.atof(raw)
-        note = None if plain else _note(f"`{raw}` is not a number: today's helm reads it as {_num_text(value)}",
-                                        "number", hint="write a plain number")
+        why = "" if plain else f"`{raw}` is not a number: today's helm reads it as {_num_text(value)}"
+        reason = "number"
         if self.integer and value != values.c_atoi(raw):
             whole = values.c_atoi(raw)
-            note = note or _note(f"`{raw}` is not a whole number: today's helm uses {whole}", "integer",
-                                 hint=f"write {whole}")
+            why = why or f"`{raw}` is not a whole number: today's helm uses {whole}"
+            reason = "number" if not plain else "integer"
             value = float(whole)
         if self.allowed is not None and not self.allowed.contains(value):
             both = self.allowed.low is not None and self.allowed.high is not None
@@ -444,12 +404,14 @@ class HelmNumber(Kind):
                 return Invalid(f"`{raw}` is not a number: today's helm reads it as {_num_text(value)}, which is out "
                                f"of range (allowed {self.allowed.describe()})", "number", hint=hint)
             return Invalid(f"{raw} is out of range: allowed {self.allowed.describe()}", "range", hint=hint)
+        used: float | int = int(value) if self.integer else value
         if self.clip is not None and not self.clip.contains(value):
             clipped = _clamp(value, self.clip)
-            return Parsed(int(clipped) if self.integer else clipped,
-                          _note(f"{raw} is outside {self.clip.describe()}: today's helm clips it to "
-                                f"{_num_text(clipped)}", "range", hint=f"write {_num_text(clipped)}"))
-        return Parsed(int(value) if self.integer else value, note)
+            return _note(f"{raw} is outside {self.clip.describe()}: today's helm clips it to {_num_text(clipped)}",
+                         "range", hint=f"write {_num_text(clipped)}", value=int(clipped) if self.integer else clipped)
+        if why:
+            return _note(why, reason, hint="write a plain number", value=used)
+        return Parsed(used)
 
     def describe(self) -> str:
         base = "integer" if self.integer else "number"
@@ -495,8 +457,8 @@ class HelmBool(Kind):
         if self.mode == "true-only":
             if low in ("true", "false"):
                 return Parsed(low == "true")
-            return Parsed(False, _note(f"`{raw}` is not true/false: today's helm reads anything but `true` as false",
-                                       "bool", hint="write true or false"))
+            return _note(f"`{raw}` is not true/false: today's helm reads anything but `true` as false",
+                                       "bool", hint="write true or false", value=False)
         if low in ("true", "false"):
             return Parsed(low == "true")
         if self.mode != "truefalse":
@@ -505,14 +467,14 @@ class HelmBool(Kind):
             if low in values.FALSE_TOKENS:
                 return Parsed(False)
             if low == "toggle":
-                return Parsed("toggle", _note("`toggle` flips the current value: legal, but the file does not say "
-                                              "which value it means", "bool", hint="write true or false"))
+                return _note("`toggle` flips the current value: legal, but the file does not say "
+                                              "which value it means", "bool", hint="write true or false", value="toggle")
         allowed = "true/false" if self.mode == "truefalse" else "true/false (also on/off, yes/no)"
         suggestion = values.closest(low, ("true", "false"))
         hint = f"did you mean `{suggestion}`?" if suggestion else "write true or false"
         if self.mode == "lenient":
-            return Parsed(IGNORED, _note(f"`{raw}` is not a boolean: today's helm ignores the line and keeps the "
-                                           f"current value", "bool", hint=hint))
+            return _note(f"`{raw}` is not a boolean: today's helm ignores the line and keeps the "
+                                           f"current value", "bool", hint=hint, value=IGNORED)
         return Invalid(f"`{raw}` is not a boolean: today's helm takes {allowed}", "bool", hint=hint)
 
     def describe(self) -> str:
@@ -555,7 +517,7 @@ class HelmText(Kind):
             if self.empty == "crash":
                 return Invalid(f"missing value: {self.crash_why}", "text", hint=f"give a {self.what} or drop the line")
             if self.empty == "warn":
-                return Parsed("", _note(f"empty {self.what}: {self.warn_why}", "text", hint=f"give a {self.what}"))
+                return _note(f"empty {self.what}: {self.warn_why}", "text", hint=f"give a {self.what}", value="")
             return Parsed("")
         for word in self.words:
             if raw.lower() == word.lower():
@@ -565,8 +527,8 @@ class HelmText(Kind):
                 return Invalid(f"`{raw}` contains a space: today's helm refuses a {self.what} with white space", "var",
                                hint="write one word without spaces, e.g. " + raw.replace(" ", "_"))
             if self.white == "warn":
-                return Parsed(raw, _note(f"`{raw}` contains a space: {self.white_why}", "var",
-                                         hint="write one word without spaces, e.g. " + raw.replace(" ", "_")))
+                return _note(f"`{raw}` contains a space: {self.white_why}", "var",
+                                         hint="write one word without spaces, e.g. " + raw.replace(" ", "_"), value=raw)
         return Parsed(raw)
 
     def describe(self) -> str:
@@ -607,8 +569,8 @@ class HelmEnum(Kind):
         if not isinstance(parsed, Invalid):
             return parsed
         if self.unknown == "ignore":
-            return Parsed(IGNORED, _note(f"`{raw}` is not one of {', '.join(self.choices)}: today's helm ignores "
-                                           f"the line and keeps the current value", "enum", hint=parsed.hint))
+            return _note(f"`{raw}` is not one of {', '.join(self.choices)}: today's helm ignores "
+                                           f"the line and keeps the current value", "enum", hint=parsed.hint, value=IGNORED)
         return Invalid(f"`{raw}` is not one of: {', '.join(self.choices)}" + (" (case-sensitive)" if
                        self.case_sensitive else ""), "enum", hint=parsed.hint)
 
@@ -687,8 +649,8 @@ def parse_helm_flag(text: str, *, contact: bool = False) -> ParseResult[object]:
         return Invalid(f"`{raw}` has an empty {side}", "flag", hint=hint)
     flag = values.Flag(var, values.strip_quotes(value))
     if any(c in " \t" for c in var):
-        return Parsed(flag, _note(f"the flag variable `{var}` contains a space: the helm posts it, but no MOOS app "
-                                  f"can name it as written", "flag", hint="write one word, e.g. " + var.replace(" ", "_")))
+        return _note(f"the flag variable `{var}` contains a space: the helm posts it, but no MOOS app "
+                                  f"can name it as written", "flag", hint="write one word, e.g. " + var.replace(" ", "_"), value=flag)
     return Parsed(flag)
 
 
@@ -840,9 +802,9 @@ def loose_hints(accepted: dict[str, str]) -> Callable[[str], ParseResult[object]
             else:
                 pairs.append((key.lower(), value))
         if ignored:
-            return Parsed(tuple(pairs), _note(f"today's helm ignores {', '.join(f'`{i}`' for i in ignored)}: known hints "
+            return _note(f"today's helm ignores {', '.join(f'`{i}`' for i in ignored)}: known hints "
                                               f"are {', '.join(sorted(accepted))}", "list",
-                                              hint="fix or drop the hints the behavior does not know"))
+                                              hint="fix or drop the hints the behavior does not know", value=tuple(pairs))
         return Parsed(tuple(pairs))
 
     return parse
@@ -885,9 +847,9 @@ def parse_bearing_lines(text: str) -> ParseResult[object]:
             valid = False
             ignored.append(part.strip())
     if ignored:
-        return Parsed(tuple(colours), _note(f"today's helm ignores {', '.join(f'`{i}`' for i in ignored)} (and every "
+        return _note(f"today's helm ignores {', '.join(f'`{i}`' for i in ignored)} (and every "
                                             f"colour after the first bad one)", "list",
-                                            hint="write `colour:threshold` pairs, e.g. `white:0, red:1.0`"))
+                                            hint="write `colour:threshold` pairs, e.g. `white:0, red:1.0`", value=tuple(colours))
     return Parsed(tuple(colours))
 
 
@@ -910,9 +872,9 @@ def parse_center_assign(text: str) -> ParseResult[object]:
         parts = values.helm_split(low, ",")
         if len(parts) == 2 and all(condition.is_number(p) for p in parts):
             return Parsed({"x": condition.atof(parts[0]), "y": condition.atof(parts[1])})
-    return Parsed(IGNORED, _note(f"`{raw}` is not `x,y`, `x=..,y=..` or `present_position`: today's helm accepts "
+    return _note(f"`{raw}` is not `x,y`, `x=..,y=..` or `present_position`: today's helm accepts "
                                    f"the line and leaves the centre where it is", "point",
-                                   hint="write e.g. `center_assign = 20,-60`"))
+                                   hint="write e.g. `center_assign = 20,-60`", value=IGNORED)
 
 
 def axis_assign(axis: str) -> Callable[[str], ParseResult[object]]:
@@ -923,7 +885,7 @@ def axis_assign(axis: str) -> Callable[[str], ParseResult[object]]:
         raw = _words(text)
         if condition.is_number(raw):
             return Parsed({axis: condition.atof(raw)})
-        return Parsed(IGNORED, _note(f"`{raw}` is not a number: today's helm accepts the line and leaves the "
-                                       f"centre where it is", "number", hint="write a plain number"))
+        return _note(f"`{raw}` is not a number: today's helm accepts the line and leaves the "
+                                       f"centre where it is", "number", hint="write a plain number", value=IGNORED)
 
     return parse

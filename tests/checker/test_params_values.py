@@ -9,6 +9,7 @@ from hypothesis import strategies as st
 
 from ivpc.ir import values
 from ivpc.ir.values import Flag, Invalid, NumberRange, Parsed
+from ivpc.schemas.kinds import HelmBool, parse_helm_flag
 
 _VAR = st.text(alphabet=st.sampled_from(list("ABCDEFGHIJKLMNOPQRSTUVWXYZ_0123456789$[]")), min_size=1, max_size=12)
 
@@ -48,13 +49,13 @@ def test_boolean_tokens_of_the_helm() -> None:
         assert values.parse_bool(token) == Parsed(False)
     typo = values.parse_bool("ture")
     assert isinstance(typo, Invalid) and typo.hint == "did you mean `true`?"
-    strict = values.parse_strict_bool("yes")
-    assert isinstance(strict, Invalid) and strict.warning_only
+    strict = HelmBool("true-only").parse("yes")  # perpetual: anything but `true` is false, with a warning
+    assert isinstance(strict, Invalid) and strict.warning_only and strict.value is False
 
 
-@given(_VAR, st.text(min_size=1, max_size=20).filter(lambda v: v.strip() and '"' not in v))
+@given(_VAR, st.text(min_size=1, max_size=20).filter(lambda v: v.strip() and '"' not in v and "[if]" not in v))
 def test_flags_split_at_the_first_equals(var: str, value: str) -> None:
-    parsed = values.parse_flag(f"{var} = {value}")
+    parsed = parse_helm_flag(f"{var} = {value}")
     assert parsed == Parsed(Flag(var, value.strip()))
 
 
@@ -91,8 +92,8 @@ def test_enum_suggestions_respect_case_sensitivity() -> None:
 
 @given(st.text(max_size=30))
 def test_value_parsers_never_raise(text: str) -> None:
-    for parse in (values.parse_number, values.parse_integer, values.parse_bool, values.parse_flag,
-                  values.parse_duration, values.parse_nostarve, values.parse_post_mapping, values.parse_key_values,
+    for parse in (values.parse_number, values.parse_integer, values.parse_bool, parse_helm_flag,
+                  values.parse_duration, values.parse_nostarve, values.parse_post_mapping,
                   values.parse_depth_levels, values.parse_behavior_name, values.parse_var_name):
         result = parse(text)
         assert isinstance(result, Parsed | Invalid)

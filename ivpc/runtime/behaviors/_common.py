@@ -197,6 +197,10 @@ def parsed_setter(name: str, parse: Callable[[str], ParseResult[T]], assign: Cal
     def setter(text: str, _typed: object) -> str | None:
         parsed = parse(text)
         if isinstance(parsed, Invalid):
+            # Accepted, not as written (a warning): the value the helm uses, when there is one.
+            if parsed.warning_only and parsed.value is not None:
+                assign(parsed.value)  # type: ignore[arg-type]
+                return None
             return _bad(name, parsed)
         assign(parsed.value)
         return None

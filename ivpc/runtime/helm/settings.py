@@ -230,9 +230,9 @@ def add_flag(slot: Slot, kind: str, value: str, register: Register) -> str | Non
     """A flag as today's addFlagOnString reads it (the schema's reading): `clearall`, or `VAR=value`
     with an optional post tag and `[if]` clause (the text after the last `[if]`)."""
     pair = parse_helm_flag(value)
-    if isinstance(pair, Invalid):
+    if isinstance(pair, Invalid) and not pair.warning_only:
         return pair.message
-    if pair.value is None:
+    if pair.value is None:  # clearall
         slot.flags[kind] = []
         return None
     _, has_clause, clause = value.rpartition("[if]")
