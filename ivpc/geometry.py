@@ -370,8 +370,8 @@ def _standard_point(raw: str) -> ParseResult[XYPoint]:
     point = XYPoint(x=coords["x"], y=coords["y"], z=coords["z"],
                     properties=tuple((k, v) for k, v in fields.items() if k in PROPERTY_KEYS))
     if notes:
-        return Invalid(f"in the point `{raw}`: " + "; ".join(notes), "point",
-                                     hint="write `x=60, y=-40`", warning_only=True, value=point)
+        return Invalid(f"in the point `{raw}`: " + "; ".join(notes), "point", hint="write `x=60, y=-40`",
+                       warning_only=True, value=point)
     return Parsed(point)
 
 

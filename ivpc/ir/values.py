@@ -112,6 +112,24 @@ def helm_split(text: str, sep: str) -> list[str]:
     return parts
 
 
+def helm_split_quoted(text: str, sep: str) -> list[str]:
+    """The helm's `parseStringQ`: as `helm_split`, but `sep` inside double quotes does not split."""
+    parts: list[str] = []
+    current: list[str] = []
+    quoted = False
+    for ch in text:
+        if ch == '"':
+            quoted = not quoted
+        if ch == sep and not quoted:
+            parts.append("".join(current))
+            current = []
+        else:
+            current.append(ch)
+    if current:
+        parts.append("".join(current))
+    return parts
+
+
 def c_atoi(text: str) -> int:
     """C `atoi`: the leading integer after white space, 0 when there is none (`2.7` is 2)."""
     match = re.match(r"[+-]?[0-9]+", text.lstrip(" \t\r\n\v\f"))
@@ -305,8 +323,8 @@ def parse_nostarve(text: str) -> ParseResult[NoStarve]:
                        hint="end the list with a positive number of seconds, e.g. `NAV_X, 5`")
     result = NoStarve(tuple(parts[:-1]), seconds)
     if not _is_helm_number(parts[-1]):
-        return Invalid(f"`{parts[-1]}` is not a number: today's helm reads it as {_fmt(seconds)}",
-                                      "list", hint="end the list with a plain number of seconds", warning_only=True, value=result)
+        return Invalid(f"`{parts[-1]}` is not a number: today's helm reads it as {_fmt(seconds)}", "list",
+                       hint="end the list with a plain number of seconds", warning_only=True, value=result)
     return Parsed(result)
 
 
@@ -346,8 +364,8 @@ def parse_post_mapping(text: str) -> ParseResult[tuple[str, str]]:
         return Invalid(f"`{text.strip()}` is not `VAR,NEWVAR`: a variable name contains a space", "list",
                        hint="write the posted variable and its new name: `WPT_STAT,WPT_STAT_A`")
     if not left or not right:
-        return Invalid(f"`{text.strip()}` maps nothing: today's helm accepts it and renames no "
-                                             f"variable", "list", hint="write `VAR,NEWVAR`", warning_only=True, value=(left, right))
+        return Invalid(f"`{text.strip()}` maps nothing: today's helm accepts it and renames no variable", "list",
+                       hint="write `VAR,NEWVAR`", warning_only=True, value=(left, right))
     return Parsed((left, right))
 
 

@@ -121,7 +121,7 @@ def _parse_max_spawnings(text: str) -> ParseResult[object]:
     if is_number(raw) and atof(raw) >= 0:
         return Parsed(int(atof(raw)))
     return Invalid(f"`{raw}` is not a number >= 0: today's helm ignores the line and spawns without a limit",
-                             "integer", hint="write a whole number, e.g. 5", warning_only=True, value=0)
+                   "integer", hint="write a whole number, e.g. 5", warning_only=True, value=0)
 
 
 def _parse_lead_condition(text: str) -> ParseResult[object]:

@@ -458,7 +458,7 @@ class HelmBool(Kind):
             if low in ("true", "false"):
                 return Parsed(low == "true")
             return _note(f"`{raw}` is not true/false: today's helm reads anything but `true` as false",
-                                       "bool", hint="write true or false", value=False)
+                         "bool", hint="write true or false", value=False)
         if low in ("true", "false"):
             return Parsed(low == "true")
         if self.mode != "truefalse":
@@ -468,13 +468,13 @@ class HelmBool(Kind):
                 return Parsed(False)
             if low == "toggle":
                 return _note("`toggle` flips the current value: legal, but the file does not say "
-                                              "which value it means", "bool", hint="write true or false", value="toggle")
+                             "which value it means", "bool", hint="write true or false", value="toggle")
         allowed = "true/false" if self.mode == "truefalse" else "true/false (also on/off, yes/no)"
         suggestion = values.closest(low, ("true", "false"))
         hint = f"did you mean `{suggestion}`?" if suggestion else "write true or false"
         if self.mode == "lenient":
             return _note(f"`{raw}` is not a boolean: today's helm ignores the line and keeps the "
-                                           f"current value", "bool", hint=hint, value=IGNORED)
+                         f"current value", "bool", hint=hint, value=IGNORED)
         return Invalid(f"`{raw}` is not a boolean: today's helm takes {allowed}", "bool", hint=hint)
 
     def describe(self) -> str:
@@ -528,7 +528,7 @@ class HelmText(Kind):
                                hint="write one word without spaces, e.g. " + raw.replace(" ", "_"))
             if self.white == "warn":
                 return _note(f"`{raw}` contains a space: {self.white_why}", "var",
-                                         hint="write one word without spaces, e.g. " + raw.replace(" ", "_"), value=raw)
+                             hint="write one word without spaces, e.g. " + raw.replace(" ", "_"), value=raw)
         return Parsed(raw)
 
     def describe(self) -> str:
@@ -570,7 +570,7 @@ class HelmEnum(Kind):
             return parsed
         if self.unknown == "ignore":
             return _note(f"`{raw}` is not one of {', '.join(self.choices)}: today's helm ignores "
-                                           f"the line and keeps the current value", "enum", hint=parsed.hint, value=IGNORED)
+                         f"the line and keeps the current value", "enum", hint=parsed.hint, value=IGNORED)
         return Invalid(f"`{raw}` is not one of: {', '.join(self.choices)}" + (" (case-sensitive)" if
                        self.case_sensitive else ""), "enum", hint=parsed.hint)
 
@@ -650,7 +650,7 @@ def parse_helm_flag(text: str, *, contact: bool = False) -> ParseResult[object]:
     flag = values.Flag(var, values.strip_quotes(value))
     if any(c in " \t" for c in var):
         return _note(f"the flag variable `{var}` contains a space: the helm posts it, but no MOOS app "
-                                  f"can name it as written", "flag", hint="write one word, e.g. " + var.replace(" ", "_"), value=flag)
+                     f"can name it as written", "flag", hint="write one word, e.g. " + var.replace(" ", "_"), value=flag)
     return Parsed(flag)
 
 
@@ -794,7 +794,7 @@ def loose_hints(accepted: dict[str, str]) -> Callable[[str], ParseResult[object]
     def parse(text: str) -> ParseResult[object]:
         pairs: list[tuple[str, str]] = []
         ignored: list[str] = []
-        for part in _split_quoted(_words(text)):
+        for part in values.helm_split_quoted(_words(text), ","):
             key, _, value = (p.strip() for p in part.partition("="))
             check = checks.get(accepted.get(key.lower(), ""))
             if check is None or not check(value):
@@ -803,29 +803,11 @@ def loose_hints(accepted: dict[str, str]) -> Callable[[str], ParseResult[object]
                 pairs.append((key.lower(), value))
         if ignored:
             return _note(f"today's helm ignores {', '.join(f'`{i}`' for i in ignored)}: known hints "
-                                              f"are {', '.join(sorted(accepted))}", "list",
-                                              hint="fix or drop the hints the behavior does not know", value=tuple(pairs))
+                         f"are {', '.join(sorted(accepted))}", "list",
+                         hint="fix or drop the hints the behavior does not know", value=tuple(pairs))
         return Parsed(tuple(pairs))
 
     return parse
-
-
-def _split_quoted(text: str) -> list[str]:
-    """The helm's `parseStringQ(text, ',')`: commas inside double quotes do not split."""
-    parts: list[str] = []
-    current: list[str] = []
-    quoted = False
-    for ch in text:
-        if ch == '"':
-            quoted = not quoted
-        if ch == "," and not quoted:
-            parts.append("".join(current))
-            current = []
-        else:
-            current.append(ch)
-    if current:
-        parts.append("".join(current))
-    return parts
 
 
 def parse_bearing_lines(text: str) -> ParseResult[object]:
@@ -848,8 +830,8 @@ def parse_bearing_lines(text: str) -> ParseResult[object]:
             ignored.append(part.strip())
     if ignored:
         return _note(f"today's helm ignores {', '.join(f'`{i}`' for i in ignored)} (and every "
-                                            f"colour after the first bad one)", "list",
-                                            hint="write `colour:threshold` pairs, e.g. `white:0, red:1.0`", value=tuple(colours))
+                     f"colour after the first bad one)", "list",
+                     hint="write `colour:threshold` pairs, e.g. `white:0, red:1.0`", value=tuple(colours))
     return Parsed(tuple(colours))
 
 
@@ -873,8 +855,8 @@ def parse_center_assign(text: str) -> ParseResult[object]:
         if len(parts) == 2 and all(condition.is_number(p) for p in parts):
             return Parsed({"x": condition.atof(parts[0]), "y": condition.atof(parts[1])})
     return _note(f"`{raw}` is not `x,y`, `x=..,y=..` or `present_position`: today's helm accepts "
-                                   f"the line and leaves the centre where it is", "point",
-                                   hint="write e.g. `center_assign = 20,-60`", value=IGNORED)
+                 f"the line and leaves the centre where it is", "point",
+                 hint="write e.g. `center_assign = 20,-60`", value=IGNORED)
 
 
 def axis_assign(axis: str) -> Callable[[str], ParseResult[object]]:
@@ -886,6 +868,6 @@ def axis_assign(axis: str) -> Callable[[str], ParseResult[object]]:
         if condition.is_number(raw):
             return Parsed({axis: condition.atof(raw)})
         return _note(f"`{raw}` is not a number: today's helm accepts the line and leaves the "
-                                       f"centre where it is", "number", hint="write a plain number", value=IGNORED)
+                     f"centre where it is", "number", hint="write a plain number", value=IGNORED)
 
     return parse
