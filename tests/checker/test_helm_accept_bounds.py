@@ -231,3 +231,44 @@ def test_timer_status_suffix_empty_is_an_error() -> None:
         diags, line = _check("BHV_Timer", f"status_suffix = {value}")
         assert [d.code for d in diags if d.severity is Severity.ERROR and d.span and d.span.line == line] == [code]
     assert _check("BHV_Timer", "status_suffix = alpha")[0] == []
+
+
+# Boundaries inside list and pair values (IvPContactBehavior decay, BHV_Waypoint setEndSpeed,
+# BHV_PeriodicSurface acomms_mark_variable, IvPBehavior nostarve, BHV_GoToDepth depth levels):
+# (behavior, line, refused?) at, just inside and just outside each boundary.
+LIST_BOUNDS: tuple[tuple[str, str, bool], ...] = (
+    ("BHV_AvoidCollision", "decay = 0,0", False),
+    ("BHV_AvoidCollision", "decay = 0.5,1", False),
+    ("BHV_AvoidCollision", "decay = -0.5,1", True),
+    ("BHV_AvoidCollision", "decay = 5,5", False),
+    ("BHV_AvoidCollision", "decay = 5,5.5", False),
+    ("BHV_AvoidCollision", "decay = 5,4.5", True),
+    ("BHV_Waypoint", "end_spd = slow_dist=5,stop_dist=5", False),
+    ("BHV_Waypoint", "end_spd = slow_dist=5,stop_dist=4.5", False),
+    ("BHV_Waypoint", "end_spd = slow_dist=5,stop_dist=5.5", True),
+    ("BHV_Waypoint", "end_spd = slow_dist=5,stop_dist=0", False),
+    ("BHV_Waypoint", "end_spd = slow_dist=5,stop_dist=-0.5", True),
+    ("BHV_Waypoint", "end_spd = slow_dist=0,stop_dist=0", True),
+    ("BHV_Waypoint", "end_spd = slow_dist=0.5,stop_dist=0", False),
+    ("BHV_PeriodicSurface", "acomms_mark_variable = MARK,0,10", True),
+    ("BHV_PeriodicSurface", "acomms_mark_variable = MARK,0.5,10", False),
+    ("BHV_PeriodicSurface", "acomms_mark_variable = MARK,5,5", False),
+    ("BHV_PeriodicSurface", "acomms_mark_variable = MARK,5,5.5", False),
+    ("BHV_PeriodicSurface", "acomms_mark_variable = MARK,5,4.5", True),
+    ("BHV_ConstantSpeed", "nostarve = NAV_X,0", True),
+    ("BHV_ConstantSpeed", "nostarve = NAV_X,0.5", False),
+    ("BHV_ConstantSpeed", "nostarve = NAV_X,-0.5", True),
+    ("BHV_GoToDepth", "depth = 0,0", False),
+    ("BHV_GoToDepth", "depth = 0.5,0.5", False),
+    ("BHV_GoToDepth", "depth = -0.5,10", True),
+    ("BHV_GoToDepth", "depth = 10,-0.5", True),
+)
+
+
+@pytest.mark.parametrize("behavior,line,refused", LIST_BOUNDS, ids=[f"{b}-{line}" for b, line, _ in LIST_BOUNDS])
+def test_boundaries_inside_list_values(behavior: str, line: str, refused: bool) -> None:
+    diags, number = _check(behavior, line)
+    errors = [d for d in diags if d.severity is Severity.ERROR and d.span is not None and d.span.line == number]
+    assert bool(errors) == refused, [str(d) for d in diags]
+    name, _, value = line.partition("=")
+    assert (parse_behavior_param(behavior, name.strip(), value)[1] is not None) == refused
