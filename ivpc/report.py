@@ -15,17 +15,22 @@ from typing import TextIO
 from rich.console import Console
 from rich.markup import escape
 
+from ivpc import sources
 from ivpc.diagnostics import Diagnostic, Severity, sort_key
 from ivpc.ir.span import Span
 
 _STYLE = {Severity.ERROR: "bold red", Severity.WARNING: "bold yellow", Severity.INFO: "bold cyan"}
 
 
-@lru_cache(maxsize=256)
 def _read_lines(path: str) -> tuple[str, ...]:
+    """The lines of `path` as the checker read it (an editor's text for it included)."""
+    return _lines_of(path, sources.stamp(path))
+
+
+@lru_cache(maxsize=256)
+def _lines_of(path: str, _stamp: tuple[str, object]) -> tuple[str, ...]:
     try:
-        with open(path, encoding="utf-8", errors="replace", newline="") as f:
-            return tuple(f.read().split("\n"))
+        return tuple(sources.read_text(path).split("\n"))
     except OSError:
         return ()
 

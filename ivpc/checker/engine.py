@@ -16,6 +16,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+from ivpc import sources
 from ivpc.checker.config import CheckConfig
 from ivpc.checker.suppress import apply_suppressions
 from ivpc.checker.targets import collect_targets
@@ -95,6 +96,18 @@ class CheckOptions:
     select: tuple[str, ...] = ()
     ignore: tuple[str, ...] = ()
     config: CheckConfig = field(default_factory=CheckConfig)
+    # Polled between rules: when it returns True the check stops with `CheckCancelled` (an editor
+    # abandons the check of a text that has been edited since).
+    cancelled: Callable[[], bool] | None = None
+
+
+class CheckCancelled(Exception):
+    """Raised by `check_paths` when `CheckOptions.cancelled` said to stop."""
+
+
+def _stop_if_cancelled(options: CheckOptions) -> None:
+    if options.cancelled is not None and options.cancelled():
+        raise CheckCancelled
 
 
 @dataclass
@@ -204,15 +217,14 @@ def is_template(path: str) -> bool:
     if name.startswith(("meta_", "plug_")):
         return True
     try:
-        with open(path, encoding="utf-8", errors="replace") as f:
-            if _DIRECTIVE.search(f.read()):
-                return True
+        if _DIRECTIVE.search(sources.read_text(path)):
+            return True
     except OSError:
         return False
     folder = os.path.dirname(path) or "."
     for script in Path(folder).glob("*.sh"):
         try:
-            text = script.read_text(encoding="utf-8", errors="replace")
+            text = sources.read_text(str(script))
         except OSError:
             continue
         if re.search(r"nsplug\s+(\S*/)?" + re.escape(name) + r"\b", text):
@@ -223,8 +235,11 @@ def is_template(path: str) -> bool:
 _LoadResult = tuple[MoosFile | BehaviorFile | None, list[Diagnostic]]
 # A check reads the same file several times (a .bhv as a target and with its .moos, a .moos as the
 # context of each of its behavior files, a shoreside as a peer). The IR is immutable, so loads are
-# shared, keyed by everything that changes the result, the file's mtime included.
-_LOAD_CACHE: dict[tuple[str, float, tuple[tuple[str, str], ...], bool, bool, tuple[str, ...]], _LoadResult] = {}
+# shared, keyed by everything that changes the result; an entry is reused while every file the load
+# read (the file, its includes, the scripts beside it) is unchanged (`ivpc.sources.stamp`: the
+# file's mtime and size, or the digest of the text an editor holds for it).
+_LoadKey = tuple[str, tuple[tuple[str, str], ...], bool, bool, tuple[str, ...]]
+_LOAD_CACHE: dict[_LoadKey, tuple[dict[str, tuple[str, object]], _LoadResult]] = {}
 
 
 def clear_load_cache() -> None:
@@ -232,23 +247,22 @@ def clear_load_cache() -> None:
 
 
 def load_cached(path: str, defines: Mapping[str, str], options: CheckOptions, unknown_macros: bool) -> _LoadResult:
-    try:
-        mtime = os.stat(path).st_mtime
-    except OSError:
-        mtime = -1.0
     key = (
         os.path.normpath(path),  # as given: spans carry the path the way the user named it
-        mtime,
         tuple(sorted(defines.items())),
         unknown_macros,
         options.expand,
         tuple(os.path.abspath(p) for p in options.include_paths),
     )
-    cached = _LOAD_CACHE.get(key)
-    if cached is None:
+    entry = _LOAD_CACHE.get(key)
+    if entry is not None and all(sources.stamp(f) == s for f, s in entry[0].items()):
+        cached = entry[1]
+    else:
         if len(_LOAD_CACHE) > 512:
             _LOAD_CACHE.clear()
-        cached = _LOAD_CACHE[key] = _load_uncached(path, defines, options, unknown_macros)
+        with sources.recording() as read:
+            cached = _load_uncached(path, defines, options, unknown_macros)
+        _LOAD_CACHE[key] = ({f: sources.stamp(f) for f in read | {path}}, cached)
     return cached[0], list(cached[1])
 
 
@@ -310,12 +324,83 @@ def find_context_moos(bhv_path: str) -> str | None:
     return None
 
 
+def mission_files(target: str, include_paths: Sequence[str] = ()) -> set[str]:
+    """The absolute paths of the files a check of `target` reads: the file, what it `#include`s
+    (found next to the including file, then in `include_paths`, as nsplug searches), the behavior
+    files a .moos file's pHelmIvP block names (resolved as the check resolves them) and their
+    includes. Read from the text, without expanding: an include behind an `#ifdef` counts."""
+    from ivpc.checker.targets import behavior_files_of, include_arguments
+
+    seen: set[str] = set()
+    pending = [os.path.abspath(target)]
+    while pending:
+        current = pending.pop()
+        if current in seen:
+            continue
+        seen.add(current)
+        for name in include_arguments(Path(current)):
+            for folder in (os.path.dirname(current), *include_paths):
+                candidate = os.path.join(folder, name)
+                if os.path.isfile(candidate):
+                    pending.append(os.path.abspath(candidate))
+                    break
+        if current.endswith(".moos"):
+            pending += [os.path.abspath(resolve_behavior_file(current, b)) for b in behavior_files_of(Path(current))]
+    return seen
+
+
+def missions_of(path: str, config: CheckConfig | None = None) -> list[str]:
+    """What to give `ivpc check` to check `path` as part of the mission(s) it belongs to.
+
+    A fleet file is its own mission; so is a mission file that nothing else pulls in. A file that a
+    fleet file in its folder runs (directly, through an `#include`, or as a behavior file of a .moos
+    it runs) belongs to that fleet: it is checked with each run's macros. Otherwise a plug file or a
+    behavior file belongs to the mission files beside it (or in the folder above) that include or
+    name it, the ones `ivpc check FOLDER` would check it through. An `ivpc.toml` configures every
+    mission under its folder.
+    """
+    from ivpc.checker.targets import collect_targets
+
+    config = config or CheckConfig()
+    path = os.path.abspath(path)
+    if is_fleet_file(path):
+        return [path]
+    folder = os.path.dirname(path)
+    if os.path.basename(path) in ("ivpc.toml", "pyproject.toml"):
+        return [str(t) for t in collect_targets([folder])]
+    fleets = [str(f) for f in sorted(Path(folder).glob("*.toml")) if is_fleet_file(str(f))]
+    owners = [f for f in fleets if path in _fleet_files(f, config)]
+    if owners:
+        return owners
+    for where in (folder, os.path.dirname(folder)):
+        if not where or not os.path.isdir(where):
+            continue
+        owners = [
+            str(t) for t in collect_targets([where])
+            if path in mission_files(str(t), config.include_paths)
+        ]
+        if owners:
+            return owners
+    return [path]
+
+
+def _fleet_files(fleet: str, config: CheckConfig) -> set[str]:
+    from ivpc.fleet.checks import fleet_check_runs
+
+    runs, _ = fleet_check_runs(fleet)
+    files = {os.path.abspath(fleet)}
+    for run in runs:
+        files |= mission_files(run.template, (*run.include_paths, *config.include_paths))
+    return files
+
+
 def _check_bhv(
     bhv: BehaviorFile, context: MissionContext | None, options: CheckOptions
 ) -> list[Diagnostic]:
     inp = RuleInput(bhv=bhv, context=context, config=options.config, unknown=_unknown_param)
     out: list[Diagnostic] = []
     for rule in _bhv_rules(options.semantic):
+        _stop_if_cancelled(options)
         out += _guarded(rule.__name__, None, lambda rule=rule: rule(inp))  # type: ignore[misc]
     return out
 
@@ -330,6 +415,7 @@ def check_one(path: str, defines: Mapping[str, str], options: CheckOptions, unkn
     files = [path]
     if isinstance(ir, MoosFile):
         for rule in _moos_rules():
+            _stop_if_cancelled(options)
             diags += _guarded(
                 rule.__name__,
                 None,
@@ -453,6 +539,7 @@ def check_paths(paths: Sequence[str], options: CheckOptions) -> CheckResult:
             all_files += [f for f in files if f not in all_files]
             continue
         for vehicle, defines, unknown in define_sets(options):
+            _stop_if_cancelled(options)
             diags, used = check_one(path, defines, options, unknown)
             per_vehicle.append((vehicle, diags))
             files += [f for f in used if f not in files]

@@ -10,6 +10,7 @@ import os
 from collections.abc import Callable, Iterable, Iterator, Mapping
 from typing import TYPE_CHECKING, Any
 
+from ivpc import sources
 from ivpc.checker.engine import CheckOptions, RuleInput, load_cached
 from ivpc.diagnostics import Code, Diagnostic, Related, Severity
 from ivpc.ir.condition import Node, NumLit, Relation, StrLit, atof, is_number
@@ -247,8 +248,7 @@ def peer_communities(moos: MoosFile) -> list[MoosFile]:
         if os.path.abspath(path) == os.path.abspath(moos.path):
             continue
         try:
-            with open(path, encoding="utf-8", errors="replace") as f:
-                text = f.read().lower()
+            text = sources.read_text(path).lower()
         except OSError:
             continue
         if "ufldshorebroker" not in text and "pshare" not in text:

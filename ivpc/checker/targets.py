@@ -15,6 +15,8 @@ import os
 import re
 from pathlib import Path
 
+from ivpc import sources
+
 _INCLUDE = re.compile(r"^\s*#include\s+(?:\"([^\"]+)\"|(\S+))")
 _BEHAVIORS = re.compile(r"^\s*behaviors\s*=\s*(\S+)", re.IGNORECASE)
 MISSION_SUFFIXES = (".moos", ".bhv")
@@ -22,19 +24,24 @@ MISSION_SUFFIXES = (".moos", ".bhv")
 
 def _read(path: Path) -> str:
     try:
-        return path.read_text(encoding="utf-8", errors="replace")
+        return sources.read_text(str(path))
     except OSError:
         return ""
 
 
-def included_names(path: Path) -> set[str]:
-    """Base names of the files `path` #includes (tags and macros left as written)."""
-    names = set()
+def include_arguments(path: Path) -> list[str]:
+    """The file names of the `#include` lines of `path`, as written (macros left as written)."""
+    names = []
     for line in _read(path).split("\n"):
         m = _INCLUDE.match(line.replace("\t", " "))
         if m:
-            names.add(os.path.basename(m.group(1) or m.group(2)))
+            names.append(m.group(1) or m.group(2))
     return names
+
+
+def included_names(path: Path) -> set[str]:
+    """Base names of the files `path` #includes (tags and macros left as written)."""
+    return {os.path.basename(name) for name in include_arguments(path)}
 
 
 def behavior_files_of(moos: Path) -> set[str]:

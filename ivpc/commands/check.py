@@ -31,6 +31,9 @@ def build_parser() -> argparse.ArgumentParser:
                         "and the files it makes are checked")
     add_define_option(p, help="define an nsplug macro (repeatable)")
     p.add_argument("--vehicle", help="check only this vehicle of the configuration")
+    p.add_argument("--missions", action="store_true",
+                   help="PATHs are changed files (a pre-commit hook): check the missions they belong to (the "
+                        "fleet file that runs them, the mission files that include or name them), not each alone")
     p.add_argument("--no-expand", action="store_true", help="do not expand templates; macros are unknown values")
     p.add_argument("-I", "--path", action="append", default=[], metavar="DIR",
                    help="extra folder for #include files (like nsplug -p)")
@@ -87,6 +90,12 @@ def run(argv: list[str]) -> int:
         # A wrong folder in CI must not pass as "no problems".
         print(f"ivpc check: {empty[0]}: no .moos, .bhv or fleet file in this folder", file=sys.stderr)
         return EXIT_USAGE
+    if args.missions:
+        from ivpc.checker.engine import missions_of
+
+        wanted = [p for p in args.paths if os.path.isfile(p)]
+        owners = [m for p in wanted for m in missions_of(p, find_config(p)[0])]
+        args.paths = list(dict.fromkeys(_display(m) for m in owners)) or args.paths
     if args.config:
         config, config_diags = load_config_file(Path(args.config))
         if config is None and not config_diags:
@@ -136,6 +145,11 @@ def run(argv: list[str]) -> int:
     fail_on = Severity(args.fail_on) if args.fail_on else config.fail_on
     failing = any(d.severity.rank >= fail_on.rank for d in diagnostics)
     return EXIT_INPUT_ERRORS if failing else EXIT_OK
+
+
+def _display(path: str) -> str:
+    rel = os.path.relpath(path)
+    return path if rel.startswith("..") else rel
 
 
 def _render(diagnostics: list[Diagnostic], files: list[str], args: argparse.Namespace) -> str | None:

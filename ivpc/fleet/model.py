@@ -28,6 +28,7 @@ from typing import Literal
 
 from pydantic import BaseModel, ConfigDict, Field, ValidationError
 
+from ivpc import sources
 from ivpc.diagnostics import Code, Diagnostic, Severity
 from ivpc.ir.span import Span
 
@@ -284,9 +285,7 @@ def valid_macro_name(name: str) -> bool:
 def load_fleet(path: str) -> tuple[LoadedFleet | None, list[Diagnostic]]:
     """Read and validate a fleet file; problems are F001-F004 diagnostics, never exceptions."""
     try:
-        with open(path, "rb") as f:
-            raw = f.read()
-        text = raw.decode("utf-8")
+        text = sources.read_bytes(path).decode("utf-8")
     except (OSError, UnicodeDecodeError) as exc:
         reason = exc.strerror if isinstance(exc, OSError) and exc.strerror else str(exc)
         return None, [

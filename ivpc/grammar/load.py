@@ -13,6 +13,7 @@ from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Literal
 
+from ivpc import sources
 from ivpc.diagnostics import Code, Diagnostic, Severity
 from ivpc.grammar.bhv_parser import parse_bhv
 from ivpc.grammar.moos_parser import parse_moos
@@ -84,8 +85,7 @@ def file_kind(path: str, text: str = "") -> FileKind | None:
 
 def _read(path: str) -> tuple[str | None, Diagnostic | None]:
     try:
-        with open(path, "rb") as f:
-            data = f.read()
+        data = sources.read_bytes(path)
     except OSError as exc:
         return None, P017(f"cannot read {path}: {exc.strerror or exc}", Span(file=path, line=1), hint="check the path")
     # MOOS and the helm read bytes; undecodable bytes are kept visible as U+FFFD.

@@ -26,6 +26,7 @@ from collections.abc import Callable, Iterable, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from ivpc import sources
 from ivpc.diagnostics import Diagnostic, Severity
 from ivpc.grammar import nsplug_codes as codes
 from ivpc.grammar.nsplug_macros import DEFINED, LineExpansion, expand_line, find_refs, has_macro_syntax
@@ -501,8 +502,7 @@ class _Engine:
         target = self.locate(fname)
         if os.path.isdir(target):
             return [""]  # fopen() of a directory succeeds and reads nothing
-        with open(target, "rb") as f:
-            return split_lines(decode(f.read()))
+        return split_lines(decode(sources.read_bytes(target)))
 
     def expand_file(self, lines: list[str], fname: str, inctag: str, chain: tuple[IncludeSite, ...]) -> None:
         display = self.display(fname)
@@ -1018,8 +1018,7 @@ def referenced_macros(
             continue
         seen.add(current)
         try:
-            with open(current, "rb") as f:
-                text = decode(f.read())
+            text = decode(sources.read_bytes(current))
         except OSError:
             continue
         found, includes = _referenced_in_text(text)
