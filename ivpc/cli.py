@@ -41,6 +41,7 @@ COMMANDS: tuple[Command, ...] = (
     Command("run", "ivpc.commands.run:run", "run a mission in simulated time"),
     Command("rules", "ivpc.commands.rules:run_rules", "list the diagnostic codes"),
     Command("explain", "ivpc.commands.rules:run_explain", "print the documentation of one code"),
+    Command("lsp", "ivpc.commands.lsp:run", "the language server for editors (stdio, or --tcp PORT)"),
 )
 
 

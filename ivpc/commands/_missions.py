@@ -16,6 +16,7 @@ if TYPE_CHECKING:
     from ivpc.checker.engine import CheckOptions
     from ivpc.diagnostics import Diagnostic
     from ivpc.ir.models import BehaviorFile, MoosFile
+    from ivpc.ir.xref import Access
 
 
 @dataclass
@@ -144,3 +145,31 @@ def _load_into(
             if isinstance(bhv, BehaviorFile):
                 mission.add(bhv)
     return diags
+
+
+def peers_of(mission: Mission, missions: list[Mission]) -> list[MoosFile]:
+    """The other communities that can deliver variables into this one: the fleet's others, or for a
+    single mission file the .moos files beside it that share (as `ivpc check` finds them). None
+    when this community receives nothing (no pShare, no uFldNodeBroker)."""
+    moos = mission.moos
+    if moos is None or (moos.block("pShare") is None and moos.block("uFldNodeBroker") is None):
+        return []
+    others = [m.moos for m in missions if m is not mission and m.moos is not None]
+    if others:
+        return others
+    from ivpc.checker.mission_rules import peer_communities
+
+    return peer_communities(moos)
+
+
+def mission_xref(mission: Mission, missions: list[Mission]) -> list[Access]:
+    """Who writes and reads each variable in this community: its files and apps, and what the other
+    communities share into it (pShare, uFldShoreBroker), as the checker's "nothing writes this
+    variable" rule sees it."""
+    from ivpc.codegen.xref_graph import combine
+    from ivpc.ir.xref import behavior_accesses, mission_accesses, shared_into_peers
+
+    first = mission.bhvs[0] if mission.bhvs else None
+    groups = [mission_accesses(first, mission.moos)] + [behavior_accesses(b) for b in mission.bhvs[1:]]
+    groups += [shared_into_peers(peer) for peer in peers_of(mission, missions)]
+    return combine(groups)

@@ -5,15 +5,10 @@ from __future__ import annotations
 
 import argparse
 import sys
-from typing import TYPE_CHECKING
 
 from ivpc.cli import EXIT_INPUT_ERRORS, EXIT_USAGE
 from ivpc.commands._missions import add_mission_options
 from ivpc.commands._options import parse_args, write_output
-
-if TYPE_CHECKING:
-    from ivpc.commands._missions import Mission
-    from ivpc.ir.models import MoosFile
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -41,13 +36,12 @@ def run(argv: list[str]) -> int:
     if isinstance(outcome, int):
         return outcome
     args = outcome
-    from ivpc.commands._missions import load_missions, resolve_config, usable_input
+    from ivpc.commands._missions import load_missions, mission_xref, resolve_config, usable_input
 
     if not usable_input(args.path, "ivpc graph"):
         return EXIT_USAGE
     from ivpc.codegen import xref_graph
     from ivpc.diagnostics import Severity
-    from ivpc.ir.xref import behavior_accesses, mission_accesses, shared_into_peers
 
     config = resolve_config(args, "ivpc graph")
     if config is None:
@@ -63,14 +57,7 @@ def run(argv: list[str]) -> int:
         print_diagnostics(console, errors or diags)
         console.print(f"{summary_line(errors or diags)}: nothing rendered")
         return EXIT_INPUT_ERRORS
-    graphs = []
-    for mission in missions:
-        first = mission.bhvs[0] if mission.bhvs else None
-        groups = [mission_accesses(first, mission.moos)] + [behavior_accesses(b) for b in mission.bhvs[1:]]
-        # What the other communities share into this one (pShare, uFldShoreBroker), as the
-        # checker's "nothing writes this variable" rule sees it.
-        groups += [shared_into_peers(peer) for peer in _peers(mission, missions)]
-        graphs.append((mission.vehicle, xref_graph.build_graph(xref_graph.combine(groups))))
+    graphs = [(mission.vehicle, xref_graph.build_graph(mission_xref(mission, missions))) for mission in missions]
     if args.var:
         around = [(vehicle, xref_graph.neighbourhood(graph, args.var)) for vehicle, graph in graphs]
         found = [(vehicle, sub) for vehicle, sub in around if sub is not None]
@@ -100,18 +87,3 @@ def run(argv: list[str]) -> int:
                 return EXIT_USAGE
             data = image
     return write_output(data, args.output, "ivpc graph")
-
-
-def _peers(mission: Mission, missions: list[Mission]) -> list[MoosFile]:
-    """The other communities that can deliver variables into this one: the fleet's others, or for a
-    single mission file the .moos files beside it that share (as `ivpc check` finds them). None
-    when this community receives nothing (no pShare, no uFldNodeBroker)."""
-    moos = mission.moos
-    if moos is None or (moos.block("pShare") is None and moos.block("uFldNodeBroker") is None):
-        return []
-    others = [m.moos for m in missions if m is not mission and m.moos is not None]
-    if others:
-        return others
-    from ivpc.checker.mission_rules import peer_communities
-
-    return peer_communities(moos)

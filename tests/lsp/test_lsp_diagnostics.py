@@ -1,0 +1,90 @@
+"""Diagnostics through the protocol: the template's own lines, fast then Z3, cleared by a fix, the
+plug file's problems in the plug file, a vehicle's in the template naming the vehicle, and
+exactly what `ivpc check` reports."""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from pathlib import Path
+
+import pytest
+from conftest import shared_path
+
+from ivpc.checker.config import find_config
+from ivpc.checker.engine import CheckOptions, check_paths, missions_of
+from ivpc.lsp.convert import to_uri
+from lsp.session import ROOT, Session
+
+pytestmark = pytest.mark.asyncio(loop_scope="module")
+
+
+async def test_template_defect_at_its_line_then_fixed(lsp: Session, mission_copy: Callable[[Path], Path]) -> None:
+    folder = mission_copy(shared_path("corpus", "language-server-examples"))
+    uri = lsp.open(folder / "meta_vehicle.bhv")
+    await lsp.wait(uri, "fast")
+    # `perpetual = false` on line 35 has no effect with `repeat = 1`: S041, found by the fast pass.
+    assert ("S041", 34) in lsp.codes_at(uri)
+    await lsp.wait(uri, "complete")
+    codes = lsp.codes_at(uri)
+    assert ("S041", 34) in codes
+    assert ("M106", 13) in codes  # RETURNING reachable, nothing runs in it: the Z3 pass
+    version = lsp.edit(uri, lambda lines: [ln for ln in lines if not ln.strip().startswith("perpetual")])
+    await lsp.wait(uri, "fast", version)
+    assert not any(code == "S041" for code, _ in lsp.codes_at(uri))
+    await lsp.wait(uri, "complete", version)
+    assert not any(code == "S041" for code, _ in lsp.codes_at(uri))
+    assert any(code == "M106" for code, _ in lsp.codes_at(uri))
+
+
+async def test_plug_file_problem_in_the_plug_file(lsp: Session, mission_copy: Callable[[Path], Path]) -> None:
+    folder = mission_copy(ROOT / "missions" / "berta")
+    plug = lsp.open(folder / "plug_pHelmIvP.moos")
+    await lsp.wait(plug, "fast")
+    assert not lsp.diagnostics(plug)
+    version = lsp.edit(plug, lambda lines: [*lines[:6], "  bogus_setting = 12", *lines[6:]])
+    await lsp.wait(plug, "fast", version)
+    found = [d for d in lsp.diagnostics(plug) if d.code == "S100"]
+    assert [d.range.start.line for d in found] == [6]
+    # Once for the fleet's two vehicles (the shoreside does not include the plug), in the plug
+    # file only, with the template's #include line as the include chain.
+    assert "(for henry, gilda)" in found[0].message
+    template = to_uri(str(folder / "meta_vehicle.moos"))
+    assert not any(d.code == "S100" for d in lsp.client.diagnostics.get(template, []))
+    chain = [r.location for r in found[0].related_information or [] if r.message == "included from here"]
+    assert [(c.uri, c.range.start.line) for c in chain] == [(template, 36)]
+    lsp.close(plug)
+
+
+async def test_vehicle_specific_problem_names_the_vehicle(lsp: Session, mission_copy: Callable[[Path], Path]) -> None:
+    folder = mission_copy(ROOT / "missions" / "berta")
+    fleet = lsp.open(folder / "fleet.toml")
+    await lsp.wait(fleet, "fast")
+    template = to_uri(str(folder / "meta_vehicle.bhv"))
+    before = {d.code for d in lsp.client.diagnostics.get(template, [])}
+    # henry's loiter position becomes unreadable; gilda's stays fine.
+    version = lsp.change(fleet, lsp.texts[fleet].replace('LOITER_POS = "x=125,y=-50"', 'LOITER_POS = "x=abc,y=-50"'))
+    await lsp.wait(fleet, "fast", version)
+    new = [d for d in lsp.client.diagnostics.get(template, []) if d.code not in before]
+    assert new, "the bad macro value must be reported in the template"
+    line = (folder / "meta_vehicle.bhv").read_text().split("\n")[new[0].range.start.line]
+    assert "$(LOITER_POS)" in line
+    assert "(for henry)" in new[0].message
+
+
+@pytest.mark.parametrize("name", ["alpha/alpha.bhv", "berta/meta_vehicle.bhv", "berta/plug_uSimMarine.moos",
+                                  "charlie/charlie.moos"])
+async def test_exactly_what_ivpc_check_reports(lsp: Session, name: str) -> None:
+    path = ROOT / "missions" / name
+    uri = lsp.open(path)
+    await lsp.wait(uri, "complete")
+    config, _ = find_config(str(path))
+    expected = set()
+    for mission in missions_of(str(path), config):
+        config, _ = find_config(mission)
+        for d in check_paths([mission], CheckOptions(config=config)).diagnostics:
+            if d.span is not None and Path(d.span.file).resolve() == path.resolve():
+                expected.add((d.code, d.span.line - 1, d.severity.value))
+    severities = {1: "error", 2: "warning", 3: "info"}
+    shown = {(str(d.code), d.range.start.line, severities[int(d.severity or 1)]) for d in lsp.diagnostics(uri)}
+    assert shown == expected
+    lsp.close(uri)
