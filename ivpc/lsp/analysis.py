@@ -8,11 +8,12 @@ checks each as `ivpc check MISSION` would, with the editor's texts in place of t
 
 1. the fast pass (`semantic=False`: expansion, parsing, schema and structural rules), published
    at once, then the index the requests answer from (`index.py`);
-2. the complete pass (every rule, Z3 included), published when it ends, then the mode witnesses.
+2. the complete pass (every rule, Z3 included) in a child process (`complete.py`), published when
+   it ends, with the mode witnesses for the index.
 
-A new edit bumps the generation; the running check polls it between rules
-(`CheckOptions.cancelled`) and stops, and the worker starts over with every file still pending,
-the last edited first. So typing is never behind a Z3 query: at most one rule's work is wasted.
+A new edit bumps the generation: the fast pass polls it between rules (`CheckOptions.cancelled`)
+and stops, the complete pass's child is killed, and the worker starts over with every file still
+pending, the last edited first. So typing is never behind a Z3 query.
 Unused-suppression findings (C002) wait for the complete pass, which alone knows whether a
 suppression of a Z3 code is used.
 
@@ -28,14 +29,15 @@ import threading
 import time
 import traceback
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 from lsprotocol import types
 
 from ivpc import sources
 from ivpc.diagnostics import Diagnostic
+from ivpc.lsp import complete
 from ivpc.lsp.convert import to_lsp, to_uri
-from ivpc.lsp.index import MissionIndex, add_witnesses, build_index
+from ivpc.lsp.index import MissionIndex, build_index
 
 Publish = Callable[[str, list[types.Diagnostic], "int | None"], None]
 Checked = Callable[[str, "int | None", str], None]
@@ -125,6 +127,12 @@ class Analyzer:
 
     # ---- the worker ------------------------------------------------------------------------------
     def _loop(self) -> None:
+        if self.semantic:
+            try:
+                complete.start()
+            except Exception as exc:
+                self._log(f"ivpc lsp: cannot start the checker processes ({exc}); Z3 findings are off")
+                self.semantic = False
         while True:
             with self._cond:
                 while not self._pending and not self._stopped:
@@ -165,7 +173,7 @@ class Analyzer:
             for root in roots:
                 if self._cancelled(job):
                     return False
-                self._check(root, job, semantic=False)
+                self._fast(root, job)
             self._mark(job, roots, self.fresh, "fast")
             if not self.semantic:
                 self._mark(job, roots, self.complete, "complete")
@@ -173,35 +181,48 @@ class Analyzer:
             for root in roots:
                 if self._cancelled(job):
                     return False
-                self._check(root, job, semantic=True)
+                if not self._complete(root, job):
+                    return False
             self._mark(job, roots, self.complete, "complete")
         except CheckCancelled:
             return False
         return True
 
-    def _check(self, root: str, job: _Job, *, semantic: bool) -> None:
+    def _fast(self, root: str, job: _Job) -> None:
+        """The fast pass of one mission, in this thread, then its index."""
         from ivpc.checker.config import find_config
         from ivpc.checker.engine import CheckOptions, check_paths
 
         config, config_diags = find_config(root)
-        options = CheckOptions(config=config, semantic=semantic, cancelled=lambda: self._cancelled(job))
+        options = CheckOptions(config=config, semantic=False, cancelled=lambda: self._cancelled(job))
         started = time.perf_counter()
         result = check_paths([root], options)
-        diags = config_diags + result.diagnostics
-        if not semantic:
-            diags = [d for d in diags if d.code != UNUSED_SUPPRESSION]
+        diags = [d for d in config_diags + result.diagnostics if d.code != UNUSED_SUPPRESSION]
         self._store(root, diags, job)
-        if not semantic:
-            self.indexes[root] = build_index(root, config)
-        else:
-            index = self.indexes.get(root)
-            if index is not None:
-                add_witnesses(index)
-        self._log_timing(root, semantic, time.perf_counter() - started)
+        self.indexes[root] = build_index(root, config)
+        self._log_timing(root, "fast", time.perf_counter() - started)
 
-    def _log_timing(self, root: str, semantic: bool, seconds: float) -> None:
+    def _complete(self, root: str, job: _Job) -> bool:
+        """The complete pass of one mission, in a child process; False when cancelled."""
+        started = time.perf_counter()
+        try:
+            result = complete.run(root, job.texts, lambda: self._cancelled(job))
+        except complete.PassFailed as exc:
+            self._log(f"ivpc lsp: internal error in the complete check of {root}: {exc}")
+            return True  # the fast findings stay; the next edit tries again
+        if result is None:
+            return False
+        self._store(root, result.diagnostics, job)
+        index = self.indexes.get(root)
+        if index is not None:
+            self.indexes[root] = replace(index, witnesses=result.witnesses, unreachable=result.unreachable,
+                                         complete=True)
+        self._log_timing(root, "complete", time.perf_counter() - started)
+        return True
+
+    def _log_timing(self, root: str, phase: str, seconds: float) -> None:
         if os.environ.get("IVPC_LSP_TRACE"):
-            self._log(f"checked {root} ({'complete' if semantic else 'fast'}) in {seconds * 1000:.1f} ms")
+            self._log(f"checked {root} ({phase}) in {seconds * 1000:.1f} ms")
 
     def _store(self, root: str, diags: list[Diagnostic], job: _Job) -> None:
         by_file: dict[str, list[types.Diagnostic]] = {}

@@ -235,27 +235,41 @@ _COMPARED = re.compile(r"([A-Za-z_][A-Za-z0-9_\-]*)\s*(==|!=|=)\s*\"?([A-Za-z0-9
 
 
 def mode_value_at(indexes: list[MissionIndex], path: str, lines: list[str], line: int,
-                  col: int) -> tuple[str, str, tx.Word] | None:
-    """(mode variable, full value, word) when the cursor is on a mode value: compared with a mode
-    variable in a condition, or declared by a `set` block (its value or its else value)."""
+                  col: int) -> tuple[str, list[str], tx.Word] | None:
+    """(mode variable, the full values meant, word) when the cursor is on a mode value: compared
+    with a mode variable in a condition (`MODE == LOITERING` means every value with a `LOITERING`
+    component, as the helm's `==` matches), or declared by a `set` block (its value or else value)."""
+    from ivpc.ir.evaluate import component_match
+
     text = lines[line]
     mode_vars = {v.lower(): v for i in indexes for v in i.mode_variables()}
     if not mode_vars:
         return None
-    for m in _COMPARED.finditer(tx.strip_comment(text)):
+    code = tx.strip_comment(text)
+    found = tx.param_at(code)
+    # A `condition = ...` line: the condition is what follows the first `=`.
+    start = (tx.value_start(code) or 0) if found is not None and found[0].lower() == "condition" else 0
+    for m in _COMPARED.finditer(code, start):
         if m.start(3) <= col <= m.end(3) and m.group(1).lower() in mode_vars:
-            return mode_vars[m.group(1).lower()], m.group(3), tx.Word(m.group(3), m.start(3), m.end(3))
+            var, written = mode_vars[m.group(1).lower()], m.group(3)
+            declared = [v for i in indexes for e in i.mode_entries() if e.var == var
+                        for v in (e.full_value, e.full_else_value) if v]
+            if m.group(2) == "==":
+                meant = [v for v in dict.fromkeys(declared) if component_match(v, written)]
+            else:
+                meant = [v for v in dict.fromkeys(declared) if v == written]
+            return var, meant or [written], tx.Word(written, m.start(3), m.end(3))
     for index in indexes:
         for entry in index.modes_in(path):
             if entry.span is not None and entry.span.line == line + 1:
                 at = _find_word(text, entry.value)
                 if at is not None and at.start <= col <= at.end:
-                    return entry.var, entry.full_value, at
+                    return entry.var, [entry.full_value], at
             else_span = entry.else_span
             if else_span is not None and else_span.line == line + 1 and entry.else_value and entry.full_else_value:
                 at = _find_word(text, entry.else_value)
                 if at is not None and at.start <= col <= at.end:
-                    return entry.var, entry.full_else_value, at
+                    return entry.var, [entry.full_else_value], at
     return None
 
 
@@ -268,23 +282,25 @@ def _mode_value(indexes: list[MissionIndex], path: str, lines: list[str], line: 
     found = mode_value_at(indexes, path, lines, line, col)
     if found is None:
         return None
-    var, value, word = found
-    out = [f"**{var} = {value}** · mode value", ""]
+    var, values, word = found
+    out: list[str] = []
     complete = all(i.complete for i in indexes)
-    witnesses = [(v, w) for i in indexes for v, w in i.witnesses.get((var, value), {}).items()]
-    unreachable = any((var, value) in i.unreachable for i in indexes)
-    if witnesses:
-        out.append("Reached, for example, when:")
-        for vehicle, witness in witnesses:
-            shown = ", ".join(f"{k} = {v}" for k, v in sorted(witness.items())) or "nothing is posted yet"
-            out.append(f"- {shown}" + (f" ({vehicle})" if vehicle else ""))
-    elif unreachable:
-        out.append("Unreachable: no assignment of the mission's variables gives it this value (M001).")
-    elif not complete:
-        out.append("The witness comes with the Z3 pass, which is still running.")
-    else:
-        out.append("No `set` block of this mission gives it this value (M010 where a condition names it).")
-    for index in indexes:
-        for span in index.mode_value_spans(var, value)[:3]:
-            out.append(f"\nset at {os.path.basename(span.file)}:{span.line}")
+    for value in values:
+        out += ["", "---", ""] if out else []
+        out += [f"**{var} = {value}** · mode value", ""]
+        witnesses = [(v, w) for i in indexes for v, w in i.witnesses.get((var, value), {}).items()]
+        if witnesses:
+            out.append("Reached, for example, when:")
+            for vehicle, witness in witnesses:
+                shown = ", ".join(f"{k} = {v}" for k, v in sorted(witness.items())) or "nothing is posted yet"
+                out.append(f"- {shown}" + (f" ({vehicle})" if vehicle else ""))
+        elif any((var, value) in i.unreachable for i in indexes):
+            out.append("Unreachable: no assignment of the mission's variables gives it this value (M001).")
+        elif not complete:
+            out.append("The witness comes with the Z3 pass, which is still running.")
+        else:
+            out.append("No `set` block of this mission gives it this value (M010 where a condition names it).")
+        for index in indexes:
+            for span in index.mode_value_spans(var, value)[:3]:
+                out.append(f"\nset at {os.path.basename(span.file)}:{span.line}")
     return "\n".join(out), word

@@ -116,8 +116,8 @@ def definition(indexes: list[MissionIndex], path: str, lines_of: Lines, line: in
     line_text = _line_text(lines_of)
     mode = mode_value_at(indexes, path, lines, line, col)
     if mode is not None:
-        var, value, _ = mode
-        return [location(s, line_text) for i in indexes for s in i.mode_value_spans(var, value)]
+        var, values, _ = mode
+        return _locations([s for value in values for i in indexes for s in i.mode_value_spans(var, value)], line_text)
     word = tx.variable_at(text, col)
     if word is None:
         return []

@@ -84,3 +84,22 @@ class Session:
 
     def doc(self, uri: str) -> types.TextDocumentIdentifier:
         return types.TextDocumentIdentifier(uri=uri)
+
+    def apply(self, edit: types.WorkspaceEdit) -> dict[str, int]:
+        """Apply a workspace edit to the open documents (as the editor would) and send the changes."""
+        versions = {}
+        for uri, edits in (edit.changes or {}).items():
+            lines = self.texts[uri].split("\n")
+            for e in sorted(edits, key=lambda e: (e.range.start.line, e.range.start.character), reverse=True):
+                start, end = e.range.start, e.range.end
+                head = lines[start.line][:start.character]
+                tail = lines[end.line][end.character:]
+                lines[start.line:end.line + 1] = (head + e.new_text + tail).split("\n")
+            versions[uri] = self.change(uri, "\n".join(lines))
+        return versions
+
+    async def actions(self, uri: str, diagnostic: types.Diagnostic) -> list[types.CodeAction]:
+        result = await self.client.text_document_code_action_async(types.CodeActionParams(
+            text_document=self.doc(uri), range=diagnostic.range,
+            context=types.CodeActionContext(diagnostics=[diagnostic])))
+        return [a for a in result or [] if isinstance(a, types.CodeAction)]
