@@ -23,6 +23,15 @@ fi
 if [ -f solver_c/Makefile ]; then
   make -C solver_c test
 fi
+# The VS Code extension (editors/vscode): strict TypeScript build and its activation tests, with the
+# machine's node/npm (npm ci installs the versions of its package-lock.json). Skipped without npm.
+if command -v npm >/dev/null; then
+  if (cd editors/vscode && npm ci --no-audit --no-fund --loglevel=error >/dev/null); then
+    (cd editors/vscode && npm run --silent lint && npm test --silent 2>&1 | grep -E '^# (tests|pass|fail)')
+  else
+    echo "note: npm ci failed (no registry?); the VS Code extension was not built" >&2
+  fi
+fi
 .venv/bin/ruff check ivpc tests benchmarks
 .venv/bin/mypy
 # The layering of docs/architecture.md ([tool.importlinter] in pyproject.toml).

@@ -8,8 +8,9 @@ checks each as `ivpc check MISSION` would, with the editor's texts in place of t
 
 1. the fast pass (`semantic=False`: expansion, parsing, schema and structural rules), published
    at once, then the index the requests answer from (`index.py`);
-2. the complete pass (every rule, Z3 included) in a child process (`complete.py`), published when
-   it ends, with the mode witnesses for the index.
+2. the complete pass (every rule, Z3 included) in a child process per mission (`complete.py`),
+   started with the fast pass and running beside it, published when it ends, with the mode
+   witnesses for the index.
 
 A new edit bumps the generation: the fast pass polls it between rules (`CheckOptions.cancelled`)
 and stops, the complete pass's child is killed, and the worker starts over with every file still
@@ -44,6 +45,8 @@ Checked = Callable[[str, "int | None", str], None]
 Log = Callable[[str], None]
 
 UNUSED_SUPPRESSION = "C002"
+# Complete passes running at once (a file read by several missions, an ivpc.toml with many).
+MAX_CHILDREN = max(2, os.cpu_count() or 2)
 
 
 @dataclass(frozen=True)
@@ -107,14 +110,6 @@ class Analyzer:
     def text(self, path: str) -> str | None:
         return self._texts.get(path)
 
-    def texts(self) -> dict[str, str]:
-        with self._cond:
-            return dict(self._texts)
-
-    def idle(self) -> bool:
-        with self._cond:
-            return not self._pending
-
     def indexes_for(self, path: str) -> list[MissionIndex]:
         return [i for r in self.roots_of.get(path, ()) if (i := self.indexes.get(r)) is not None]
 
@@ -169,24 +164,46 @@ class Analyzer:
             owners = [os.path.abspath(r) for r in missions_of(path, config)]
             self.roots_of[path] = owners
             roots += [r for r in owners if r not in roots]
+        # The complete passes start at once, in their children, beside the fast passes here.
+        waiting = roots[:] if self.semantic else []
+        running: list[complete.Pass] = []
         try:
+            self._start_passes(waiting, running, job)
             for root in roots:
                 if self._cancelled(job):
                     return False
                 self._fast(root, job)
             self._mark(job, roots, self.fresh, "fast")
-            if not self.semantic:
-                self._mark(job, roots, self.complete, "complete")
-                return True
-            for root in roots:
+            while waiting or running:
                 if self._cancelled(job):
                     return False
-                if not self._complete(root, job):
-                    return False
+                self._start_passes(waiting, running, job)
+                complete.wait(running)
+                for one in list(running):
+                    try:
+                        result = one.poll()
+                    except complete.PassFailed as exc:
+                        self._log(f"ivpc lsp: internal error in the complete check of {one.root}: {exc}")
+                        running.remove(one)  # the fast findings stay; the next edit tries again
+                        continue
+                    if result is not None:
+                        running.remove(one)
+                        self._completed(one.root, result, job)
             self._mark(job, roots, self.complete, "complete")
         except CheckCancelled:
             return False
+        finally:
+            for one in running:
+                one.close()
         return True
+
+    def _start_passes(self, waiting: list[str], running: list[complete.Pass], job: _Job) -> None:
+        while waiting and len(running) < MAX_CHILDREN:
+            root = waiting.pop(0)
+            try:
+                running.append(complete.Pass(root, job.texts))
+            except Exception as exc:  # no process could be made: the fast findings stay
+                self._log(f"ivpc lsp: cannot start the complete check of {root}: {exc}")
 
     def _fast(self, root: str, job: _Job) -> None:
         """The fast pass of one mission, in this thread, then its index."""
@@ -202,23 +219,12 @@ class Analyzer:
         self.indexes[root] = build_index(root, config)
         self._log_timing(root, "fast", time.perf_counter() - started)
 
-    def _complete(self, root: str, job: _Job) -> bool:
-        """The complete pass of one mission, in a child process; False when cancelled."""
-        started = time.perf_counter()
-        try:
-            result = complete.run(root, job.texts, lambda: self._cancelled(job))
-        except complete.PassFailed as exc:
-            self._log(f"ivpc lsp: internal error in the complete check of {root}: {exc}")
-            return True  # the fast findings stay; the next edit tries again
-        if result is None:
-            return False
+    def _completed(self, root: str, result: complete.CompleteResult, job: _Job) -> None:
         self._store(root, result.diagnostics, job)
         index = self.indexes.get(root)
         if index is not None:
             self.indexes[root] = replace(index, witnesses=result.witnesses, unreachable=result.unreachable,
                                          complete=True)
-        self._log_timing(root, "complete", time.perf_counter() - started)
-        return True
 
     def _log_timing(self, root: str, phase: str, seconds: float) -> None:
         if os.environ.get("IVPC_LSP_TRACE"):

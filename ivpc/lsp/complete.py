@@ -14,9 +14,9 @@ overlaid, and sends back the diagnostics and the mode witnesses of the analysis 
 from __future__ import annotations
 
 import multiprocessing
+import os
 import threading
 import traceback
-from collections.abc import Callable
 from dataclasses import dataclass, field
 from multiprocessing.connection import Connection
 from typing import Any
@@ -24,6 +24,7 @@ from typing import Any
 from ivpc.diagnostics import Diagnostic
 
 POLL_S = 0.005
+CHILD_NICENESS = 10
 
 
 @dataclass
@@ -63,37 +64,65 @@ def start() -> None:
         forkserver.ensure_running()
 
 
-def run(root: str, texts: dict[str, str], cancelled: Callable[[], bool]) -> CompleteResult | None:
-    """The complete check of `root`; None when `cancelled()` became true first (the child is killed)."""
-    ctx = _context()
-    receive, send = ctx.Pipe(duplex=False)
-    process = ctx.Process(target=_child, args=(send, root, texts), daemon=True, name="ivpc-lsp-complete")
-    process.start()
-    send.close()
-    try:
-        while True:
-            if cancelled():
-                process.kill()
+class Pass:
+    """One complete check of `root`, running in its own child process from the moment it is made."""
+
+    def __init__(self, root: str, texts: dict[str, str]) -> None:
+        ctx = _context()
+        self.root = root
+        self.receive, send = ctx.Pipe(duplex=False)
+        self.process = ctx.Process(target=_child, args=(send, root, texts), daemon=True, name="ivpc-lsp-complete")
+        self.process.start()
+        send.close()
+        self.finished = False
+
+    def poll(self) -> CompleteResult | None:
+        """The result when the child has sent it, else None (PassFailed if it failed or died)."""
+        if self.finished:
+            return None
+        if not self.receive.poll():
+            if self.process.is_alive() or self.receive.poll():
                 return None
-            if receive.poll(POLL_S):
-                try:
-                    status, payload = receive.recv()
-                except EOFError as exc:
-                    raise PassFailed(f"the checker process ended (exit code {process.exitcode})") from exc
-                if status != "ok":
-                    raise PassFailed(str(payload))
-                assert isinstance(payload, CompleteResult)
-                return payload
-            if not process.is_alive() and not receive.poll():
-                raise PassFailed(f"the checker process ended (exit code {process.exitcode})")
-    finally:
-        receive.close()
-        process.join(timeout=1)
-        if process.is_alive():
-            process.kill()
+            self.close()
+            raise PassFailed(f"the checker process ended (exit code {self.process.exitcode})")
+        try:
+            status, payload = self.receive.recv()
+        except EOFError as exc:
+            self.close()
+            raise PassFailed(f"the checker process ended (exit code {self.process.exitcode})") from exc
+        self.close()
+        if status != "ok":
+            raise PassFailed(str(payload))
+        assert isinstance(payload, CompleteResult)
+        return payload
+
+    def close(self) -> None:
+        """Stop the child (at once, if it is still checking) and release it."""
+        if self.finished:
+            return
+        self.finished = True
+        if self.process.is_alive():
+            self.process.kill()
+        self.process.join(timeout=1)
+        self.receive.close()
+
+
+def wait(passes: list[Pass], timeout: float = POLL_S) -> None:
+    """Until one of the passes has something to say, or `timeout`."""
+    from multiprocessing.connection import wait as wait_any
+
+    live = [p.receive for p in passes if not p.finished]
+    if live:
+        wait_any(live, timeout)
 
 
 def _child(send: Connection, root: str, texts: dict[str, str]) -> None:
+    if hasattr(os, "nice"):
+        # Behind the server's fast pass on the CPU: the fast findings of the next edit come first.
+        try:
+            os.nice(CHILD_NICENESS)
+        except OSError:
+            pass
     try:
         send.send(("ok", _complete(root, texts)))
     except Exception as exc:

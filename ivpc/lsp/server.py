@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import asyncio
 import os
+import re
 import time
 import traceback
 from collections.abc import Awaitable, Callable
@@ -35,21 +36,37 @@ CHECKED = "ivpc/checked"
 R = TypeVar("R")
 
 
-def is_mission_document(path: str) -> bool:
+_FLEET_TABLE = re.compile(r"^\s*\[\[?\s*(fleet|vehicle|vehicles|shoreside)\s*\]\]?", re.MULTILINE)
+
+
+def is_mission_document(path: str, text: str | None = None) -> bool:
+    """Whether the server answers for this file: mission files, `ivpc.toml`, and fleet files (a
+    TOML file with a `[fleet]`, `[vehicle]`, `[[vehicles]]` or `[shoreside]` table; any other TOML
+    file, a Cargo.toml say, is not the server's business)."""
     from ivpc.checker.engine import is_fleet_file
 
     name = os.path.basename(path)
-    return name.endswith(_SUFFIXES) or is_fleet_file(path) or name == "ivpc.toml"
+    if name.endswith(_SUFFIXES) or name == "ivpc.toml":
+        return True
+    if not is_fleet_file(path):
+        return False
+    if text is None:
+        try:
+            with open(path, encoding="utf-8", errors="replace") as f:
+                text = f.read()
+        except OSError:
+            return False
+    return _FLEET_TABLE.search(text) is not None
 
 
 class IvpcServer(LanguageServer):
     def __init__(self, *, semantic: bool = True) -> None:
         super().__init__("ivpc", __version__, text_document_sync_kind=types.TextDocumentSyncKind.Incremental)
         self.loop: asyncio.AbstractEventLoop | None = None
-        self.semantic = semantic
         self.analyzer = Analyzer(self._publish_threadsafe, self._checked_threadsafe, self._log_threadsafe,
                                  semantic=semantic)
         self._disk: dict[str, tuple[tuple[str, object], list[str]]] = {}
+        self._kinds: dict[str, bool] = {}  # path -> whether it is a mission document
 
     # ---- from the worker thread -----------------------------------------------------------------
     def _call(self, fn: Callable[[], None]) -> None:
@@ -82,7 +99,20 @@ class IvpcServer(LanguageServer):
     # ---- documents ----------------------------------------------------------------------------
     def document_path(self, uri: str) -> str | None:
         path = to_path(uri)
-        return path if path is not None and is_mission_document(path) else None
+        if path is None:
+            return None
+        known = self._kinds.get(path)
+        if known is None:
+            text = self.analyzer.text(path)
+            if text is None and uri in self.workspace.text_documents:
+                text = self.workspace.get_text_document(uri).source
+            known = self._kinds[path] = is_mission_document(path, text)
+        return path if known else None
+
+    def forget_kind(self, uri: str) -> None:
+        path = to_path(uri)
+        if path is not None:
+            self._kinds.pop(path, None)
 
     def lines_of(self, path: str) -> list[str]:
         """A file's current lines: the editor's text when it is open, else the file on disk."""
@@ -148,9 +178,11 @@ def build_server(*, semantic: bool = True) -> IvpcServer:
     def shutdown(ls: IvpcServer, _params: None) -> None:
         ls.analyzer.stop()
 
-    def changed(ls: IvpcServer, uri: str, closed: bool = False) -> None:
+    def changed(ls: IvpcServer, uri: str, closed: bool = False, opened: bool = False) -> None:
         if ls.loop is None:
             ls.loop = asyncio.get_running_loop()
+        if opened:
+            ls.forget_kind(uri)
         path = ls.document_path(uri)
         if path is None:
             return
@@ -162,7 +194,7 @@ def build_server(*, semantic: bool = True) -> IvpcServer:
 
     @server.feature(types.TEXT_DOCUMENT_DID_OPEN)
     def did_open(ls: IvpcServer, params: types.DidOpenTextDocumentParams) -> None:
-        changed(ls, params.text_document.uri)
+        changed(ls, params.text_document.uri, opened=True)
 
     @server.feature(types.TEXT_DOCUMENT_DID_CHANGE)
     def did_change(ls: IvpcServer, params: types.DidChangeTextDocumentParams) -> None:
