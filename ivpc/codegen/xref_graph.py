@@ -219,15 +219,3 @@ def _dot_body(graph: nx.DiGraph, prefix: str, indent: str, id_prefix: str) -> li
 
 def _quote(text: str) -> str:
     return '"' + text.replace("\\", "\\\\").replace('"', '\\"') + '"'
-
-
-def combine(accesses: Sequence[Sequence[Access]]) -> list[Access]:
-    """Several access lists (one per behavior file of a community) without repeats."""
-    seen: set[Access] = set()
-    out = []
-    for group in accesses:
-        for a in group:
-            if a not in seen:
-                seen.add(a)
-                out.append(a)
-    return out

@@ -36,7 +36,8 @@ def run(argv: list[str]) -> int:
     if isinstance(outcome, int):
         return outcome
     args = outcome
-    from ivpc.commands._missions import load_missions, mission_xref, resolve_config, usable_input
+    from ivpc.checker.missions import load_missions, mission_xref
+    from ivpc.commands._missions import resolve_config, usable_input
 
     if not usable_input(args.path, "ivpc graph"):
         return EXIT_USAGE

@@ -116,7 +116,7 @@ def load_targets(
     config: CheckConfig,
 ) -> tuple[list[Target], list[Diagnostic]]:
     """The behavior files to render, one per vehicle (or one), and every load diagnostic."""
-    from ivpc.commands._missions import load_missions
+    from ivpc.checker.missions import load_missions
 
     missions, diagnostics = load_missions(path, defines, vehicle, include_paths, config)
     return [Target(m.vehicle, bhv) for m in missions for bhv in m.bhvs], diagnostics

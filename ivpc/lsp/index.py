@@ -172,7 +172,7 @@ def build_index(root: str, config: CheckConfig) -> MissionIndex:
     """The index of the mission checked as `ivpc check ROOT` (the check just made fills the load
     cache, so this re-reads nothing)."""
     from ivpc.checker.engine import CheckOptions, define_sets, is_fleet_file
-    from ivpc.commands._missions import load_missions, mission_xref
+    from ivpc.checker.missions import load_missions, mission_xref
 
     missions, _ = load_missions(root, {}, None, (), config, context=True)
     macros: dict[str | None, dict[str, str]] = {}
