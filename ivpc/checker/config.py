@@ -26,6 +26,7 @@ from typing import Any
 
 from pydantic import BaseModel, ConfigDict, Field, ValidationError
 
+from ivpc import sources
 from ivpc.diagnostics import Code, Diagnostic, Severity
 from ivpc.ir.span import Span
 
@@ -87,7 +88,7 @@ def _normalise(table: dict[str, Any]) -> dict[str, Any]:
 
 def _key_line(path: Path, key: str) -> int:
     try:
-        for i, line in enumerate(path.read_text(encoding="utf-8").splitlines(), 1):
+        for i, line in enumerate(sources.read_text(str(path)).splitlines(), 1):
             if line.strip().startswith(key):
                 return i
     except OSError:
@@ -97,9 +98,12 @@ def _key_line(path: Path, key: str) -> int:
 
 def load_config_file(path: Path) -> tuple[CheckConfig | None, list[Diagnostic]]:
     try:
-        data = tomllib.loads(path.read_text(encoding="utf-8"))
+        data = tomllib.loads(sources.read_bytes(str(path)).decode("utf-8"))
     except OSError as exc:
         return None, [BAD_CONFIG(f"cannot read {path}: {exc.strerror}", Span(file=str(path), line=1))]
+    except UnicodeDecodeError as exc:
+        return None, [BAD_CONFIG(f"not UTF-8 text: {exc.reason} at byte {exc.start}", Span(file=str(path), line=1),
+                                 hint="save the file as UTF-8")]
     except tomllib.TOMLDecodeError as exc:
         line = getattr(exc, "lineno", 1) or 1
         return None, [BAD_CONFIG(f"not valid TOML: {exc}", Span(file=str(path), line=line), hint="fix the TOML syntax")]

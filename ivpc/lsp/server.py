@@ -160,11 +160,18 @@ def _guard(fn: Callable[..., Awaitable[R]]) -> Callable[..., Awaitable[R | None]
     return run
 
 
-def _position(ls: IvpcServer, path: str, position: types.Position) -> tuple[list[str], int, int]:
+async def _located(ls: IvpcServer, uri: str, position: types.Position
+                   ) -> tuple[list[MissionIndex], str, list[str], int, int] | None:
+    """(the missions, path, current lines, line, character column) of a position in a mission
+    document, once its current version has had its fast pass; None for other documents."""
+    path = ls.document_path(uri)
+    if path is None:
+        return None
+    indexes = await ls.indexes(path)
     lines = ls.lines_of(path)
     line = position.line
     text = lines[line] if 0 <= line < len(lines) else ""
-    return lines, line, tx.char_col(text, position.character)
+    return indexes, path, lines, line, tx.char_col(text, position.character)
 
 
 def build_server(*, semantic: bool = True) -> IvpcServer:
@@ -211,42 +218,32 @@ def build_server(*, semantic: bool = True) -> IvpcServer:
     @server.feature(types.TEXT_DOCUMENT_HOVER)
     @_guard
     async def on_hover(ls: IvpcServer, params: types.HoverParams) -> types.Hover | None:
-        path = ls.document_path(params.text_document.uri)
-        if path is None:
-            return None
-        indexes = await ls.indexes(path)
-        lines, line, col = _position(ls, path, params.position)
-        return hover.hover(indexes, path, lines, line, col)
+        at = await _located(ls, params.text_document.uri, params.position)
+        return hover.hover(*at) if at else None
 
     @server.feature(types.TEXT_DOCUMENT_COMPLETION,
                     types.CompletionOptions(trigger_characters=["=", "(", " ", ":"]))
     @_guard
     async def on_completion(ls: IvpcServer, params: types.CompletionParams) -> types.CompletionList | None:
-        path = ls.document_path(params.text_document.uri)
-        if path is None:
-            return None
-        indexes = await ls.indexes(path)
-        lines, line, col = _position(ls, path, params.position)
-        return types.CompletionList(is_incomplete=False, items=completion.completion(indexes, path, lines, line, col))
+        at = await _located(ls, params.text_document.uri, params.position)
+        return types.CompletionList(is_incomplete=False, items=completion.completion(*at)) if at else None
 
     @server.feature(types.TEXT_DOCUMENT_DEFINITION)
     @_guard
     async def on_definition(ls: IvpcServer, params: types.DefinitionParams) -> list[types.Location]:
-        path = ls.document_path(params.text_document.uri)
-        if path is None:
+        at = await _located(ls, params.text_document.uri, params.position)
+        if at is None:
             return []
-        indexes = await ls.indexes(path)
-        _, line, col = _position(ls, path, params.position)
+        indexes, path, _, line, col = at
         return navigation.definition(indexes, path, ls.lines_of, line, col)
 
     @server.feature(types.TEXT_DOCUMENT_REFERENCES)
     @_guard
     async def on_references(ls: IvpcServer, params: types.ReferenceParams) -> list[types.Location]:
-        path = ls.document_path(params.text_document.uri)
-        if path is None:
+        at = await _located(ls, params.text_document.uri, params.position)
+        if at is None:
             return []
-        indexes = await ls.indexes(path)
-        _, line, col = _position(ls, path, params.position)
+        indexes, path, _, line, col = at
         return navigation.references(indexes, path, ls.lines_of, line, col, params.context.include_declaration)
 
     @server.feature(types.TEXT_DOCUMENT_DOCUMENT_SYMBOL)

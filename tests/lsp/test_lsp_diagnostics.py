@@ -88,3 +88,16 @@ async def test_exactly_what_ivpc_check_reports(lsp: Session, name: str) -> None:
     shown = {(str(d.code), d.range.start.line, severities[int(d.severity or 1)]) for d in lsp.diagnostics(uri)}
     assert shown == expected
     lsp.close(uri)
+
+
+async def test_ivpc_toml_as_typed_configures_the_check(lsp: Session, mission_copy: Callable[[Path], Path]) -> None:
+    folder = mission_copy(ROOT / "missions" / "alpha")
+    (folder / "ivpc.toml").write_text('disable = ["S205"]\n')
+    bhv = lsp.open(folder / "alpha.bhv")
+    await lsp.wait(bhv, "complete")
+    assert not any(code == "S205" for code, _ in lsp.codes_at(bhv))
+    config = lsp.open(folder / "ivpc.toml")
+    version = lsp.change(config, 'disabel = ["S205"]\n')  # not saved: the editor's text counts
+    await lsp.wait(config, "complete", version)
+    assert ("C001", 0) in lsp.codes_at(config)
+    assert ("S205", 20) in lsp.codes_at(bhv)  # the configuration is invalid: the defaults apply
