@@ -17,11 +17,12 @@ import re
 from lsprotocol import types
 
 from ivpc.ir.models import normalize_behavior_key
+from ivpc.ir.values import Invalid
 from ivpc.lsp import text as tx
 from ivpc.lsp.hover import describe_param, schema_of
 from ivpc.lsp.index import MissionIndex
 from ivpc.schemas import Schema
-from ivpc.schemas.kinds import Bool, Enum, StrictBool
+from ivpc.schemas.kinds import Kind
 
 _COMPARED = re.compile(r"([A-Za-z_][A-Za-z0-9_\-]*)\s*(==|!=|<=|>=|=|<|>)\s*\"?([A-Za-z0-9_:\-]*)$")
 _VAR_SLOT = re.compile(r"(?:^|[\s(!&|,])([A-Za-z_][A-Za-z0-9_\-]*)?$")
@@ -212,11 +213,19 @@ def _value_words(schema: Schema | None, key: str) -> Items:
     spec = schema.lookup(key.removeprefix("_"))
     if spec is None:
         return []
-    kind = spec.kind
-    if isinstance(kind, (Bool, StrictBool)):
-        words: tuple[str, ...] = ("true", "false")
-    elif isinstance(kind, Enum):
-        words = kind.choices
-    else:
-        return []
-    return [_item(w, types.CompletionItemKind.Value, f"{spec.name} value") for w in words]
+    return [_item(w, types.CompletionItemKind.Value, f"{spec.name} value") for w in value_words(spec.kind)]
+
+
+def value_words(kind: Kind) -> list[str]:
+    """The words a value kind takes: its choices (or the words a number may be replaced by, such
+    as `forever`), or `true`/`false` for a boolean (a kind that takes both and refuses an arbitrary
+    word), as the schema's own parser says."""
+    for attribute in ("choices", "tokens", "words"):
+        words = getattr(kind, attribute, None)
+        if isinstance(words, tuple) and words and all(isinstance(w, str) for w in words):
+            return list(words)
+
+    def takes(word: str) -> bool:
+        return not isinstance(kind.parse(word), Invalid)
+
+    return ["true", "false"] if takes("true") and takes("false") and not takes("ivpc_word") else []

@@ -142,6 +142,15 @@ async def test_complete_variables_in_conditions_and_flags(lsp: Session) -> None:
         assert items["RETURN"].kind == types.CompletionItemKind.Variable
 
 
+async def test_complete_value_words_from_the_schema(lsp: Session) -> None:
+    uri = lsp.open(ALPHA / "alpha.bhv")
+    line = lsp.position(uri, "point = 0,0").line
+    version = lsp.edit(uri, lambda lines: [*lines[:line + 1], "  capture_line = ", "  repeat = ", *lines[line + 1:]])
+    await lsp.wait(uri, "fast", version)
+    assert {"true", "false", "absolute"} <= set(await _complete(lsp, uri, _end_of(lsp, uri, line + 1)))
+    assert "forever" in await _complete(lsp, uri, _end_of(lsp, uri, line + 2))
+
+
 async def test_complete_mode_values_and_macros(lsp: Session, berta: Path) -> None:
     uri = lsp.open(berta / "meta_vehicle.bhv")
     line = lsp.position(uri, "condition = MODE==LOITERING").line
