@@ -7,19 +7,31 @@ github) live with the check command. Spans are resolved to source lines here, at
 
 from __future__ import annotations
 
+import re
 import sys
 from collections.abc import Iterable
 from functools import lru_cache
 from typing import TextIO
 
 from rich.console import Console
-from rich.markup import escape
+from rich.markup import escape as _escape_markup
 
 from ivpc import sources
 from ivpc.diagnostics import Diagnostic, Severity, sort_key
 from ivpc.ir.span import Span
 
 _STYLE = {Severity.ERROR: "bold red", Severity.WARNING: "bold yellow", Severity.INFO: "bold cyan"}
+
+
+# Control characters (an ESC sequence in a value, a bell) would act on the terminal: each is shown
+# as one U+FFFD, so a code frame's caret stays under its column. Tabs are kept.
+_CONTROL = re.compile(r"[\x00-\x08\x0a-\x1f\x7f-\x9f]")
+
+
+def escape(text: str) -> str:
+    """`text` (a path, a value, a message) as it must reach a rich console: never read as markup,
+    with no control character; the console itself has emoji codes and highlighting off."""
+    return _escape_markup(_CONTROL.sub("\ufffd", text))
 
 
 def _read_lines(path: str) -> tuple[str, ...]:
@@ -29,10 +41,15 @@ def _read_lines(path: str) -> tuple[str, ...]:
 
 @lru_cache(maxsize=256)
 def _lines_of(path: str, _stamp: tuple[str, object]) -> tuple[str, ...]:
+    from ivpc.grammar.load import not_text
+
     try:
-        return tuple(sources.read_text(path).split("\n"))
+        data = sources.read_bytes(path)
     except OSError:
         return ()
+    if not_text(data) is not None:
+        return ()  # no code frame for a file that is not text (P021)
+    return tuple(data.decode("utf-8", errors="replace").split("\n"))
 
 
 def source_line(span: Span) -> str | None:
@@ -48,6 +65,9 @@ def make_console(stream: TextIO | None = None, color: bool | None = None) -> Con
         file=stream,
         force_terminal=color,
         no_color=color is False,
+        # Nothing a mission file or a path contains is styled: our own markup escapes every
+        # user string (escape()), and `:100:`-style emoji codes and highlighting are off.
+        emoji=False,
         highlight=False,
         soft_wrap=True,
         width=10_000 if not stream.isatty() else None,
@@ -58,7 +78,7 @@ def print_diagnostic(console: Console, d: Diagnostic, *, frame: bool = True) -> 
     where = f"{d.span}: " if d.span else ""
     sev = d.severity.value
     console.print(
-        f"[bold]{escape(where)}[/bold][{_STYLE[d.severity]}]{sev}[/]: {escape(d.message)} [dim]\\[{d.code}][/dim]"
+        f"[bold]{escape(where)}[/bold][{_STYLE[d.severity]}]{sev}[/]: {escape(d.message)} [dim]{escape(f'[{d.code}]')}[/dim]"
     )
     if frame and d.span is not None:
         text = source_line(d.span)
@@ -73,7 +93,7 @@ def print_diagnostic(console: Console, d: Diagnostic, *, frame: bool = True) -> 
             console.print(f"[dim]{num} |[/dim] {escape(shown)}")
             console.print(f"[dim]{pad} |[/dim] {' ' * start}[{_STYLE[d.severity]}]{'^' * width}[/]")
     for site in reversed(d.span.chain if d.span else ()):
-        console.print(f"  [dim]note: included from {escape(site.file)}:{site.line}[/dim]")
+        console.print(f"  [dim]note: included from {escape(f'{site.file}:{site.line}')}[/dim]")
     if d.span and d.span.macros:
         console.print(f"  [dim]note: line expanded with macros {escape(', '.join(d.span.macros))}[/dim]")
     for rel in d.related:

@@ -7,11 +7,11 @@ import os
 from collections.abc import Sequence
 
 from rich.console import Console
-from rich.markup import escape
 from rich.table import Table
 from rich.tree import Tree
 
 from ivpc.codegen.modes import BehaviorSummary, ModeModel, ModeNode, ModeVariable, Witness, matrix_key
+from ivpc.report import escape
 
 STATUS_STYLE = {
     "realizable": ("green", "reachable"),
@@ -112,7 +112,7 @@ def render(
     columns = width or (os.get_terminal_size().columns if color and _is_tty() else 120)
     console = Console(
         file=buffer, width=columns, color_system="standard" if color else None, force_terminal=color,
-        highlight=False, soft_wrap=False,
+        highlight=False, emoji=False, soft_wrap=False,
     )
     for model in models:
         title = os.path.basename(model.file) + (f" (vehicle {model.vehicle})" if model.vehicle else "")

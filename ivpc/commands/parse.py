@@ -110,9 +110,7 @@ def _count(n: int, noun: str) -> str:
 
 
 def _print_summary(output: ParseOutput) -> None:
-    from rich.markup import escape
-
-    from ivpc.report import make_console, print_diagnostics, summary_line
+    from ivpc.report import escape, make_console, print_diagnostics, summary_line
 
     console = make_console()
     moos = output.moos or (output.mission.moos if output.mission else None)

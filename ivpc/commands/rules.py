@@ -44,5 +44,5 @@ def run_explain(argv: list[str]) -> int:
 
     from ivpc.checker.rule_docs import rule_page
 
-    Console(highlight=False).print(Markdown(rule_page(code)))
+    Console(highlight=False, emoji=False).print(Markdown(rule_page(code)))
     return 0

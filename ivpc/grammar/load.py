@@ -50,6 +50,20 @@ Example: `ivpc parse notes.txt`
 
 Fix: give the file a `.moos` or `.bhv` extension.""",
 )
+P021 = Code(
+    "P021",
+    Severity.ERROR,
+    "file is not text",
+    """What it detects: a file given as a `.moos` or `.bhv` file that is not text: it contains NUL
+bytes, or most of it is not readable characters (a compiled program, an image, a log archive).
+
+Why it matters: MOOS and the helm would read it as garbage lines (every one a warning or worse);
+it is almost always the wrong file, so ivpc reports it once instead of parsing it.
+
+Example: `ivpc check pHelmIvP.moos` where `pHelmIvP.moos` is a copy of the helm's binary.
+
+Fix: give the mission's text file; check the path and the extension.""",
+)
 
 
 @dataclass(frozen=True)
@@ -88,8 +102,29 @@ def _read(path: str) -> tuple[str | None, Diagnostic | None]:
         data = sources.read_bytes(path)
     except OSError as exc:
         return None, P017(f"cannot read {path}: {exc.strerror or exc}", Span(file=path, line=1), hint="check the path")
+    why = not_text(data)
+    if why is not None:
+        return None, P021(f"{path} is not a text file ({why}); nothing in it was checked",
+                          Span(file=path, line=1, col=1), hint="give the mission's .moos or .bhv text file")
     # MOOS and the helm read bytes; undecodable bytes are kept visible as U+FFFD.
     return data.decode("utf-8", errors="replace"), None
+
+
+def not_text(data: bytes) -> str | None:
+    """Why `data` is not a text file, or None: a NUL byte, or more than a tenth of its characters
+    undecodable or control characters (a stray Latin-1 comment in a UTF-8 file stays text)."""
+    if b"\0" in data:
+        return "it contains NUL bytes"
+    try:
+        data.decode("utf-8")
+        return None
+    except UnicodeDecodeError:
+        pass
+    text = data.decode("utf-8", errors="replace")
+    bad = sum(1 for ch in text if ch == "\ufffd" or (ch < " " and ch not in "\t\n\r\f\v"))
+    if bad * 10 > len(text):
+        return f"{bad} of its {len(text)} characters are not UTF-8 text"
+    return None
 
 
 def load_file(
