@@ -133,7 +133,7 @@ def behavior_params_rule(inp: RuleInput) -> list[Diagnostic]:
 
 
 def app_params_rule(moos: MoosFile, config: CheckConfig, unknown: Callable[[Param], bool]) -> list[Diagnostic]:
-    from ivpc.checker.params import check_app_params, check_datum, check_globals
+    from ivpc.checker.params import check_app_params, check_globals, check_mission_globals, is_fragment
 
     out: list[Diagnostic] = []
     base_dir = os.path.dirname(os.path.abspath(moos.path))
@@ -146,15 +146,8 @@ def app_params_rule(moos: MoosFile, config: CheckConfig, unknown: Callable[[Para
             }
             found = [d for d in found if not (d.code == "S101" and d.span in resolvable)]
         out += found
-    # An include fragment (a plug file, a file of globals only) or a config snippet shipped with an
-    # app (one block, no ANTLER, no globals) is not a mission of its own: it needs no globals.
-    fragment = (
-        os.path.basename(moos.path).startswith("plug_")
-        or not moos.blocks
-        or (moos.antler is None and not moos.globals)
-    )
-    out += check_globals(moos.globals, span=Span(file=moos.path, line=1), unknown_values=unknown, require=not fragment)
-    out += check_datum(moos, require=not fragment)
+    out += check_globals(moos.globals, span=Span(file=moos.path, line=1), unknown_values=unknown)
+    out += check_mission_globals(moos, require=not is_fragment(moos))
     return out
 
 

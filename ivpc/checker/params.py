@@ -23,6 +23,7 @@ from ivpc.schemas.kinds import ConditionText, FileRef, Templating
 
 __all__ = [
     "BHV_RULES", "MOOS_RULES", "ParamLike", "check_app_params", "check_behavior_params", "check_globals",
+    "check_mission_globals", "is_fragment", "launched_apps",
     "parse_behavior_param",
 ]
 
@@ -216,15 +217,21 @@ S101 = Code("S101", Severity.ERROR, "behavior file not found", _doc(
     "Behaviors = alpah.bhv   // S101",
     "Fix the path (relative to the .moos file)."))
 S110 = Code("S110", Severity.ERROR, "global parameter missing", _doc(
-    "A mission file without one of the globals ServerHost, ServerPort or Community.",
-    "Processes cannot find the MOOSDB, and the helm has no ownship name.",
-    "// S110: no Community = alpha",
-    "Add the global at the top of the .moos file."))
+    "A mission file without the `Community` global. It is an error when the mission launches pHelmIvP "
+    "and a warning when it launches only other apps; ServerHost and ServerPort may be left out (every "
+    "app then uses localhost and port 9000, silently).",
+    "pHelmIvP reports `Community/Vehicle name not found in mission file` as a configuration warning and "
+    "comes up MALCONFIG (no behavior runs); every other appcasting app reports the same warning and runs, "
+    "and pNodeReporter's reports then carry no vehicle name.",
+    "// S110: no Community = alpha\nProcessConfig = ANTLER\n{\n  Run = pHelmIvP @ NewConsole = false\n}",
+    "Add `Community = <vehicle name>` at the top of the .moos file."))
 
 S111 = Code("S111", Severity.WARNING, "datum missing", _doc(
-    "A mission that runs pNodeReporter without the LatOrigin/LongOrigin globals.",
-    "pNodeReporter needs the datum to fill LAT/LON in NODE_REPORT (seed-platform.md §11.4); uSimMarine "
-    "publishes no NAV_LAT/NAV_LONG without it.",
+    "A mission that runs pHelmIvP (an error) or pNodeReporter (a warning) without the LatOrigin/LongOrigin "
+    "globals.",
+    "pHelmIvP reports `No LatOrigin in *.moos file` as a configuration warning and comes up MALCONFIG "
+    "(today's HelmIvP::OnStartUp). pNodeReporter needs the datum to fill LAT/LON in NODE_REPORT "
+    "(seed-platform.md §11.4); uSimMarine publishes no NAV_LAT/NAV_LONG without it.",
     "Community = alpha\n// S111: no LatOrigin / LongOrigin",
     "Add `LatOrigin = 43.825300` and `LongOrigin = -70.330400` (or your area's datum)."))
 
@@ -427,18 +434,53 @@ def check_globals(
     *,
     span: Span | None,
     unknown_values: Callable[[ParamT], bool] = _no_unknowns,
-    require: bool = True,
 ) -> list[Diagnostic]:
-    """Check the global `NAME = value` lines of a mission file (ServerHost, ServerPort, Community, ...).
+    """Check the values of the global `NAME = value` lines of a mission file (ServerHost, ServerPort,
+    Community, ...). Unknown globals are fine (apps may read their own); which globals a mission
+    needs depends on the apps it launches (check_mission_globals)."""
+    return _check_block(GLOBALS, params, span=span, where="the mission file", unknown_values=unknown_values,
+                        on_unknown=lambda _p, _n: None)
 
-    Unknown globals are fine (apps may read their own). `require=False` skips the mandatory-globals
-    check, e.g. for included plug files that are not missions on their own.
-    """
-    out = _check_block(GLOBALS, params, span=span, where="the mission file", unknown_values=unknown_values,
-                       on_unknown=lambda _p, _n: None)
+
+def launched_apps(moos: MoosFile) -> set[str]:
+    """The lower-case programs a mission launches: its ANTLER `Run` lines, or, with no ANTLER
+    block, the apps it has a ProcessConfig block for."""
+    if moos.antler is not None:
+        return {run.program.strip().lower() for run in moos.antler.runs}
+    return {b.app.strip().lower() for b in moos.blocks if b.app.strip().lower() != "antler"}
+
+
+def check_mission_globals(moos: MoosFile, *, require: bool) -> list[Diagnostic]:
+    """S110 and S111: the globals the launched apps need. `require` False for a fragment (a plug
+    file, a config snippet), which is not a mission on its own."""
     if not require:
-        return [d for d in out if d.code != S030.code]
-    return [S110(d.message, d.span, hint=d.hint, severity=d.severity) if d.code == S030.code else d for d in out]
+        return []
+    apps = launched_apps(moos)
+    names = {g.name.strip().lower() for g in moos.globals}
+    helm = "phelmivp" in apps
+    where = Span(file=moos.path, line=1)
+    out: list[Diagnostic] = []
+    if "community" not in names and apps - {"moosdb"}:
+        if helm:
+            out.append(S110("the mission file has no `Community` global: pHelmIvP reports \"Community/Vehicle name "
+                            "not found in mission file\" and comes up MALCONFIG (no behavior runs)", where,
+                            hint="add `Community = <vehicle name>` at the top of the file"))
+        else:
+            out.append(S110("the mission file has no `Community` global: every appcasting app reports \"Community/"
+                            "Vehicle name not found in mission file\" and runs without a vehicle name", where,
+                            severity=Severity.WARNING, hint="add `Community = <vehicle name>` at the top of the file"))
+    if not {"latorigin", "longorigin"} <= names:
+        missing = "LatOrigin" if "latorigin" not in names else "LongOrigin"
+        helm_block = moos.block("pHelmIvP")
+        reporter = moos.block("pNodeReporter")
+        if helm and helm_block is not None:
+            out.append(S111(f"the mission runs pHelmIvP but has no {missing} global: the helm reports \"No "
+                            f"{missing} in *.moos file\" and comes up MALCONFIG (no behavior runs)", helm_block.span,
+                            severity=Severity.ERROR, hint="add the LatOrigin and LongOrigin globals (the local datum)"))
+        elif reporter is not None and ("pnodereporter" in apps or moos.antler is None):
+            out.append(S111("the mission runs pNodeReporter but has no LatOrigin/LongOrigin globals", reporter.span,
+                            hint="add the LatOrigin and LongOrigin globals (the local datum)"))
+    return out
 
 
 # ---------------------------------------------------------------------------------------------
@@ -521,34 +563,23 @@ def parse_behavior_number(text: str) -> float | None:
     return number.value if isinstance(number, Parsed) else None
 
 
+def is_fragment(moos: MoosFile) -> bool:
+    """An include fragment (a plug file, a file of globals only) or a config snippet shipped with an
+    app (one block, no ANTLER, no globals): not a mission of its own, so it needs no globals."""
+    return (os.path.basename(moos.path).lower().startswith("plug")
+            or not moos.blocks
+            or (moos.antler is None and not moos.globals))
+
+
 def check_moos_blocks(moos: MoosFile, _config: object, unknown: Callable[[Param], bool]) -> list[Diagnostic]:
     """The globals and every ProcessConfig block of a .moos file.
 
     Missing behavior files are reported by the loader (P017), so base_dir is not passed here.
-    Only a file that looks like a mission (it has an ANTLER block or any of the mandatory globals)
-    must have all the mandatory globals: plug_*.moos fragments and an app's example config snippet
-    are not missions on their own.
     """
-    name = os.path.basename(moos.path).lower()
-    mandatory = {"serverhost", "serverport", "community"}
-    has_antler = any(b.app.strip().lower() == "antler" for b in moos.blocks)
-    has_global = any(g.name.strip().lower() in mandatory for g in moos.globals)
-    require = not name.startswith("plug") and (has_antler or has_global)
-    out = check_globals(moos.globals, span=moos.blocks[0].span if moos.blocks else None, unknown_values=unknown,
-                        require=require)
+    out = check_globals(moos.globals, span=moos.blocks[0].span if moos.blocks else None, unknown_values=unknown)
     for config in moos.blocks:
         out += check_app_params(config.app, config.params, span=config.span, base_dir=None, unknown_values=unknown)
-    return out + check_datum(moos, require=require)
-
-
-def check_datum(moos: MoosFile, *, require: bool) -> list[Diagnostic]:
-    """S111: a mission (`require`: not a fragment) that runs pNodeReporter without the datum globals."""
-    reporter = next((b for b in moos.blocks if b.app.strip().lower() == "pnodereporter"), None)
-    names = {g.name.strip().lower() for g in moos.globals}
-    if not require or reporter is None or {"latorigin", "longorigin"} <= names:
-        return []
-    return [S111("the mission runs pNodeReporter but has no LatOrigin/LongOrigin globals", reporter.span,
-                 hint="add the LatOrigin and LongOrigin globals (the local datum)")]
+    return out + check_mission_globals(moos, require=not is_fragment(moos))
 
 
 BHV_RULES = (check_behavior_blocks,)

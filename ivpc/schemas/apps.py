@@ -452,16 +452,16 @@ for _schema in APPS:
     for _name in (_schema.name, *_schema.aliases):
         APP_SCHEMAS[_name.lower()] = _schema
 
-_WHY_GLOBAL = "processes need it to join the community"
 GLOBALS = Schema(
     "MOOS globals",
     (
-        P("ServerHost", Text("host name or IP"), "Host of the MOOSDB.", "L800-805", mandatory="error",
-          missing_why=_WHY_GLOBAL),
+        # Without them every app (today's CMOOSApp::Run) silently uses LOCALHOST and 9000, and the
+        # MOOSDB listens on 9000: not a problem. A missing Community is checked per app launched
+        # (ivpc.checker.params.check_mission_globals): pHelmIvP refuses to run without it.
+        P("ServerHost", Text("host name or IP"), "Host of the MOOSDB.", "L800-805", default="localhost"),
         P("ServerPort", Integer(NumberRange(low=1.0, high=65535.0)), "Port of the MOOSDB.", "L800-805",
-          mandatory="error", missing_why=_WHY_GLOBAL),
-        P("Community", VarName(), "Community name; the helm's ownship name.", "L800-805, L1883-1887",
-          mandatory="error", missing_why="it is the community and ownship name"),
+          default="9000"),
+        P("Community", VarName(), "Community name; the helm's ownship name.", "L800-805, L1883-1887"),
         P("MOOSTimeWarp", positive(), "Simulated-time multiplier.", "L6136, L8377", default="1"),
         P("LatOrigin", between(-90, 90, "degrees"), "Latitude of the local datum.", "L9271-9274"),
         P("LongOrigin", between(-180, 180, "degrees"), "Longitude of the local datum.", "L9271-9274"),

@@ -601,11 +601,9 @@ def test_globals() -> None:
     good = "ServerHost = localhost\nServerPort = 9000\nCommunity = alpha\nMOOSTimeWarp = 10\n" \
            "LatOrigin = 43.825300\nLongOrigin = -70.330400"
     assert check_globals(block(good, "a.moos"), span=None) == []
-    [missing] = check_globals(block("ServerHost = localhost\nServerPort = 9000", "a.moos"), span=None)
-    assert missing.code == "S110" and "Community" in missing.message
     bad = good.replace("9000", "90000").replace("43.825300", "143.8").replace("= 10", "= 0")
     assert codes(check_globals(block(bad, "a.moos"), span=None)) == [("S014", 2), ("S014", 4), ("S014", 5)]
-    assert check_globals(block("Foo = bar", "plug.moos"), span=None, require=False) == []
+    assert check_globals(block("Foo = bar", "plug.moos"), span=None) == []
 
 
 # ---------------------------------------------------------------------------------------------
@@ -644,7 +642,7 @@ def test_rule_tuples_check_parsed_files() -> None:
                          "  STRAT_X = 0\n}\n", path="m.moos")
     [moos_rule] = MOOS_RULES
     found = sorted((d.code, d.span.line if d.span else 0) for d in moos_rule(moos, None, unknown))
-    assert found == [("S100", 6), ("S110", 4)]  # unknown parameter; no Community global
+    assert found == [("S100", 6), ("S110", 1)]  # unknown parameter; no Community global
 
 
 # ---------------------------------------------------------------------------------------------
@@ -790,3 +788,42 @@ def test_settings_the_behavior_overrides() -> None:
     keep = "station_pt = 100,250\ncenter_activate = true"
     assert codes(check("BHV_StationKeep", keep)) == [("S041", 1)]
     assert check("BHV_StationKeep", keep + "\nupdates = STATION_UPDATES") == []  # on-demand use, L5458-5506
+
+
+_ANTLER = "ProcessConfig = ANTLER\n{\n  Run = MOOSDB @ NewConsole = false\n{runs}}\n"
+_HELM = "\nProcessConfig = pHelmIvP\n{\n  behaviors = a.bhv\n  domain = course:0:359:360\n}\n"
+
+
+def _mission_globals(globals_text: str, runs: tuple[str, ...], blocks: str = "") -> list[tuple[str, str]]:
+    from ivpc.checker.params import check_mission_globals
+    from ivpc.grammar.moos_parser import parse_moos
+
+    antler = _ANTLER.replace("{runs}", "".join(f"  Run = {r} @ NewConsole = false\n" for r in runs))
+    moos, _ = parse_moos(globals_text + "\n" + antler + blocks, path="m.moos")
+    return [(d.code, d.severity.value) for d in check_mission_globals(moos, require=True)]
+
+
+def test_server_host_and_port_default_silently_like_every_moos_app() -> None:
+    # Today's CMOOSApp uses LOCALHOST and 9000 when the mission file does not say: nothing to report.
+    datum = "LatOrigin = 43.8\nLongOrigin = -70.3\n"
+    assert _mission_globals("Community = alpha\n" + datum, ("pHelmIvP", "uSimMarine"), _HELM) == []
+    # A port out of range is still wrong where it is given.
+    assert [d.code for d in check_globals(block("ServerPort = 0", "a.moos"), span=None)] == ["S014"]
+
+
+def test_community_is_needed_where_an_app_needs_it() -> None:
+    datum = "LatOrigin = 43.8\nLongOrigin = -70.3\n"
+    # pHelmIvP comes up MALCONFIG without it: an error.
+    assert _mission_globals(datum, ("pHelmIvP", "uSimMarine"), _HELM) == [("S110", "error")]
+    # Other apps report a config warning and run.
+    assert _mission_globals(datum, ("uSimMarine", "pNodeReporter")) == [("S110", "warning")]
+    # A MOOSDB alone needs no name (it calls itself "#1").
+    assert _mission_globals(datum, ()) == []
+
+
+def test_the_helm_refuses_a_mission_without_its_datum() -> None:
+    found = _mission_globals("Community = alpha\n", ("pHelmIvP",), _HELM)
+    assert found == [("S111", "error")]
+    # Without a helm, pNodeReporter only loses LAT/LON: a warning.
+    reporter = "\nProcessConfig = pNodeReporter\n{\n  platform_type = kayak\n}\n"
+    assert _mission_globals("Community = alpha\n", ("pNodeReporter",), reporter) == [("S111", "warning")]
