@@ -40,10 +40,17 @@ class Code:
     severity: Severity
     title: str
     doc: str = ""
+    # Whether an error of this code is something the real MOOS-IvP refuses at launch (the helm's
+    # MALCONFIG, an app that exits on its configuration), or that ivpc cannot build a run from:
+    # `ivpc run` and `ivpc compile` refuse exactly those (refuses_run). None: by family, every
+    # family but M (the modes and run-time findings: the real helm launches and then misbehaves).
+    refuses_launch: bool | None = None
     family: str = field(init=False)
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "family", self.code[:1])
+        if self.refuses_launch is None:
+            object.__setattr__(self, "refuses_launch", self.family not in RUNTIME_FAMILIES)
         existing = CODES.get(self.code)
         if existing is not None and existing != self:
             raise ValueError(f"diagnostic code {self.code} declared twice")
@@ -72,6 +79,8 @@ class Code:
 
 
 CODES: dict[str, Code] = {}
+# Families whose errors are findings about how a mission runs, not refusals at launch.
+RUNTIME_FAMILIES = frozenset({"M"})
 
 
 class Related(BaseModel):
@@ -102,6 +111,21 @@ class Diagnostic(BaseModel):
 
 def has_errors(diagnostics: list[Diagnostic]) -> bool:
     return any(d.severity is Severity.ERROR for d in diagnostics)
+
+
+def refuses_run(d: Diagnostic) -> bool:
+    """Whether `d` makes `ivpc run` and `ivpc compile` refuse the mission: an error that the real
+    MOOS-IvP refuses at launch (or that ivpc cannot build a run from). An error that is a finding
+    about the run (a reachable all-stop, a behavior that can never run) is printed and the mission
+    runs, as the real helm would run it; its summary shows what happened."""
+    if d.severity is not Severity.ERROR:
+        return False
+    code = CODES.get(d.code)
+    return code is None or bool(code.refuses_launch)
+
+
+def refusals(diagnostics: list[Diagnostic]) -> list[Diagnostic]:
+    return [d for d in diagnostics if refuses_run(d)]
 
 
 def sort_key(d: Diagnostic) -> tuple[str, int, int, str]:

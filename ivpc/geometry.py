@@ -6,7 +6,8 @@ Formats (shared/notes/seed-platform.md §14, seed-behaviors.md §13; manual §12
 - point:   `x=60, y=-40[, z=..][, label=..]`, or `60,-40[,z]`, or `60,-40:label,home`;
 - seglist: `60,-40:60,-160:...` (plain; `label,foo` components allowed), `pts={60,-40:...},label=..`
            (standard), `format=lawnmower, x=, y=, width=, height=, lane_width=, rows=, degs=|rads=`
-           (or the `lawnmower:` prefix);
+           (or the `lawnmower:` prefix), `format=bowtie, x=, y=, height=, wid1=, wid2=, wid3=[,
+           startx=, starty=]`;
 - polygon: the plain and standard forms above, `label=.., pts="60,-40:..."` (quoted pts),
            `format=radial, x=, y=, radius=, pts=, snap=` (also `radial:`/`radial::` prefixes and the
            positional `radial: x, y, radius, pts[, snap[, label]]`), `format=ellipse, x=, y=,
@@ -396,8 +397,11 @@ def parse_seglist(text: str) -> ParseResult[XYSegList]:
         kind = fields.value.get("format", "").lower()
         if kind == "lawnmower":
             return _lawnmower(raw)
+        if kind == "bowtie":
+            return _bowtie(fields.value)
         if kind:
-            return Invalid(f"`format={kind}` is not a seglist format", "seglist", hint="seglist formats: pts={...} or format=lawnmower")
+            return Invalid(f"`format={kind}` is not a seglist format", "seglist",
+                           hint="seglist formats: pts={...}, format=lawnmower or format=bowtie")
         if "pts" not in fields.value:
             return Invalid(f"`{raw}` has no `pts={{...}}` field", "seglist", hint="write `pts={x,y:x,y:...}` or plain `x,y:x,y`")
         listing = _vertex_list(_strip_braces(fields.value["pts"]), "seglist")
@@ -459,6 +463,45 @@ def _lawnmower(text: str) -> ParseResult[XYSegList]:
     if snap:
         vertices = tuple((_snap(x, snap), _snap(y, snap)) for x, y in vertices)
     return Parsed(XYSegList(vertices=vertices, properties=_properties_of(f, ())))
+
+
+# The order of the ten bow-tie vertices (1-based, as named below) by the quadrant of the start
+# point seen from the centre (today's XYFormatUtilsSegl).
+_BOWTIE_ORDER = {
+    "ne": (8, 7, 5, 1, 2, 9, 10, 6, 4, 3),
+    "se": (2, 1, 5, 7, 8, 3, 4, 6, 10, 9),
+    "sw": (3, 4, 6, 10, 9, 2, 1, 5, 7, 8),
+    "nw": (9, 10, 6, 4, 3, 8, 7, 5, 1, 2),
+}
+
+
+def bowtie_vertices(x: float, y: float, height: float, wid1: float, wid2: float, wid3: float,
+                    start: Vertex | None = None) -> tuple[Vertex, ...]:
+    """`format=bowtie`: two rows of four points at y +/- height/2 (x +/- wid1, x +/- wid2) and two
+    side points at (x +/- wid3, y), visited in the order that suits the start point's quadrant."""
+    top, bottom = y + height / 2, y - height / 2
+    named = {1: (x - wid2, top), 2: (x - wid1, top), 3: (x + wid1, top), 4: (x + wid2, top),
+             5: (x - wid3, y), 6: (x + wid3, y),
+             7: (x - wid2, bottom), 8: (x - wid1, bottom), 9: (x + wid1, bottom), 10: (x + wid2, bottom)}
+    case = "ne"
+    if start is not None and start != (x, y):
+        bearing = math.degrees(math.atan2(start[0] - x, start[1] - y)) % 360.0
+        case = "ne" if bearing < 90 else "se" if bearing < 180 else "sw" if bearing < 270 else "nw"
+    return tuple(named[k] for k in _BOWTIE_ORDER[case])
+
+
+def _bowtie(fields: dict[str, str]) -> ParseResult[XYSegList]:
+    got: dict[str, float] = {}
+    for key in ("x", "y", "height", "wid1", "wid2", "wid3"):
+        value = _number_field(fields, key, "seglist")
+        if isinstance(value, Invalid):
+            return value
+        got[key] = value.value or 0.0
+    start: Vertex | None = None
+    if is_number(fields.get("startx", "")) and is_number(fields.get("starty", "")):
+        start = (float(fields["startx"]), float(fields["starty"]))
+    vertices = bowtie_vertices(got["x"], got["y"], got["height"], got["wid1"], got["wid2"], got["wid3"], start)
+    return Parsed(XYSegList(vertices=vertices, properties=_properties_of(fields, ())))
 
 
 def _project(x: float, y: float, bearing_degs: float, dist: float) -> Vertex:

@@ -308,3 +308,24 @@ def test_formats_of_today_that_ivpc_does_not_generate_are_warnings_not_errors() 
     assert isinstance(wedge, Invalid) and wedge.warning_only
     zigzag = parse_seglist("zigzag: 0, 0, 90, 100, 20, 5")
     assert isinstance(zigzag, Invalid) and zigzag.warning_only
+
+
+def test_bowtie_seglist_test_vector_from_a_distribution_mission() -> None:
+    # s4_delta's survey: `points = format=bowtie, label=dudley_bowtie, x=80, y=-80, wid1=10, ...`.
+    segl = _ok(parse_seglist("format=bowtie, label=dudley_bowtie, x=80, y=-80, wid1=10, wid2=25, wid3=30, height=20"))
+    assert segl.vertices == ((70, -90), (55, -90), (50, -80), (55, -70), (70, -70),  # type: ignore[attr-defined]
+                             (90, -90), (105, -90), (110, -80), (105, -70), (90, -70))
+    assert dict(segl.properties)["label"] == "dudley_bowtie"  # type: ignore[attr-defined]
+    missing = parse_seglist("format=bowtie, x=80, y=-80, wid1=10, wid2=25, height=20")
+    assert isinstance(missing, Invalid) and "wid3" in missing.message
+
+
+@pytest.mark.parametrize("startx,starty,first", [(200, 0, (70, -90)), (200, -200, (70, -70)),
+                                                  (-200, -200, (90, -70)), (-200, 0, (90, -90))])
+def test_bowtie_starts_in_the_start_points_quadrant_order(startx: int, starty: int, first: tuple[int, int]) -> None:
+    # Same ten vertices in every case; the order depends on where the vehicle comes from.
+    text = f"format=bowtie, x=80, y=-80, wid1=10, wid2=25, wid3=30, height=20, startx={startx}, starty={starty}"
+    segl = _ok(parse_seglist(text))
+    assert segl.vertices[0] == first  # type: ignore[attr-defined]
+    base = _ok(parse_seglist("format=bowtie, x=80, y=-80, wid1=10, wid2=25, wid3=30, height=20"))
+    assert sorted(segl.vertices) == sorted(base.vertices)  # type: ignore[attr-defined]

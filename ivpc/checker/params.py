@@ -412,10 +412,14 @@ def check_app_params(
     base_dir: str | None,
     unknown_values: Callable[[ParamT], bool] = _no_unknowns,
 ) -> list[Diagnostic]:
-    """Check one `ProcessConfig = <app>` block. Apps without a schema are accepted as they are."""
+    """Check one `ProcessConfig = <app>` block. Apps without a schema are accepted as they are.
+
+    A `name =` line with no value never reaches the app (MOOS drops it; the parser reports P008),
+    so it is not checked against the schema: `CommsTick =` is not a bad number."""
     schema = APP_SCHEMAS.get(app.strip().lower())
     if schema is None:
         return []
+    params = [p for p in params if not moos_drops(p)]
 
     def on_unknown(param: ParamT, raw_name: str) -> Diagnostic:
         suggestion = _suggest(raw_name, schema)
@@ -427,6 +431,12 @@ def check_app_params(
 
     return _check_block(schema, params, span=span, where=f"ProcessConfig = {app.strip()}",
                         unknown_values=unknown_values, on_unknown=on_unknown, base_dir=base_dir)
+
+
+def moos_drops(param: ParamLike) -> bool:
+    """A block line MOOS's mission reader drops: an empty value, with no `[` or `]` on the line."""
+    raw = str(getattr(param, "raw_value", param.value))
+    return not raw.strip() and "[" not in param.name and "]" not in param.name
 
 
 def check_globals(

@@ -1,7 +1,8 @@
 """`ivpc compile mission.moos [more.moos ...] [-D NAME=VALUE] -o plan.json`: the compiled plan.
 
-Every file is checked first (`ivpc check`); a mission with errors is refused with its
-diagnostics (exit 1). The plan (schema: `ivpc compile --schema`, docs/run.md) holds the IR of
+Every file is checked first (`ivpc check`); a mission that `ivpc run` would refuse (what MOOS-IvP
+refuses at launch, or what the runtime cannot run) is refused with the same diagnostics (exit 1).
+The plan (schema: `ivpc compile --schema`, docs/run.md) holds the IR of
 every community, its app schedule, its helm's behavior set and the routes between communities;
 `ivpc run plan.json` runs it.
 
@@ -49,15 +50,17 @@ def run(argv: list[str]) -> int:
         if path.lower().endswith(".json"):
             print(f"ivpc compile: {path} is already a plan; give the .moos files", file=sys.stderr)
             return EXIT_USAGE
+    # The same decision as `ivpc run` (prepare_plan builds the runner too): compile refuses exactly
+    # what run refuses, with the same diagnostics.
     prepared = prepare_plan(args.files, defines, "ivpc compile")
     if isinstance(prepared, int):
         return prepared
-    plan, diagnostics = prepared
+    plan, diagnostics = prepared.plan, prepared.diagnostics
     console = make_console(sys.stderr)
     if diagnostics:
         print_diagnostics(console, diagnostics)
-    if plan is None:
-        console.print(summary_line(diagnostics))
+    if plan is None or prepared.runner is None:
+        console.print(summary_line(diagnostics) + ": the mission is refused")
         return EXIT_INPUT_ERRORS
     from ivpc.runtime.plan import plan_to_json
 

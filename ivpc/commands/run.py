@@ -2,7 +2,10 @@
 
 Several `.moos` files run together as one multi-vehicle mission (each vehicle's targ file and,
 optionally, the shoreside), with node reports and commands routed between them as pShare and
-the uFld brokers do. Each `.moos` file is checked first: a mission with errors does not run.
+the uFld brokers do. Each `.moos` file is checked first: a mission that MOOS-IvP would refuse
+at launch (the helm's MALCONFIG, an app that exits on its configuration) or that the runtime cannot
+run does not run; any other finding, even an error such as a reachable all-stop, is printed and the
+mission runs as the real helm would run it.
 
 The mission's pMarineViewer DEPLOY button is poked at t=0 (`--no-deploy` to not), `--poke
 T:VAR=VALUE` (or `T:COMMUNITY/VAR=VALUE`) adds or replaces pokes; `--until CONDITION` (a logic
@@ -21,6 +24,7 @@ from __future__ import annotations
 import argparse
 import os
 import sys
+from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
 from ivpc.cli import EXIT_INPUT_ERRORS, EXIT_INTERRUPTED, EXIT_OK, EXIT_USAGE
@@ -29,6 +33,7 @@ from ivpc.commands._options import add_define_option, parse_args
 if TYPE_CHECKING:
     from ivpc.diagnostics import Diagnostic
     from ivpc.runtime.plan import CompiledPlan
+    from ivpc.runtime.runner import Runner, RunOptions
 
 
 def _parser() -> argparse.ArgumentParser:
@@ -54,10 +59,22 @@ def _parser() -> argparse.ArgumentParser:
     return p
 
 
-def prepare_plan(files: list[str], defines: dict[str, str], prog: str
-                 ) -> int | tuple[CompiledPlan | None, list[Diagnostic]]:
-    """Check and load the files into a plan (or read a plan file). An exit code on usage errors;
-    a None plan when the mission has errors."""
+@dataclass
+class Prepared:
+    """A checked mission: its plan and runner (both None when it is refused) and every diagnostic.
+    `ivpc run` and `ivpc compile` refuse exactly when `runner` is None."""
+
+    plan: CompiledPlan | None
+    runner: Runner | None
+    diagnostics: list[Diagnostic]
+
+
+def prepare_plan(files: list[str], defines: dict[str, str], prog: str, options: RunOptions | None = None
+                 ) -> int | Prepared:
+    """Check the files, load them into a plan (or read a plan file) and build its runner: the one
+    place that decides whether a mission is refused (ivpc.diagnostics.refuses_run: what the real
+    MOOS-IvP refuses at launch, or what the runtime cannot run, such as a behavior kind it lacks).
+    An exit code on usage errors."""
     for path in files:
         if not os.path.isfile(path):
             print(f"{prog}: cannot read '{path}': no such file", file=sys.stderr)
@@ -70,6 +87,9 @@ def prepare_plan(files: list[str], defines: dict[str, str], prog: str
             hint = f"run {beside}, whose pHelmIvP block uses it" if beside else "run the .moos file whose pHelmIvP block names it"
             print(f"{prog}: {path}:1:1: a behavior file does not run by itself; {hint}", file=sys.stderr)
             return EXIT_USAGE
+    from ivpc.diagnostics import refusals
+    from ivpc.runtime.runner import Runner
+
     plans = [p for p in files if p.lower().endswith(".json")]
     if plans:
         if len(files) != 1:
@@ -77,31 +97,37 @@ def prepare_plan(files: list[str], defines: dict[str, str], prog: str
             return EXIT_USAGE
         from ivpc.runtime.plan import load_plan
 
-        return load_plan(plans[0])
-    from ivpc.checker.engine import CheckOptions, check_paths
-    from ivpc.diagnostics import has_errors
-    from ivpc.grammar.load import load_mission
-    from ivpc.ir.models import Mission
-    from ivpc.runtime.plan import compile_plan
-    from ivpc.runtime.runner import simulated_app_names
+        plan, diagnostics = load_plan(plans[0])
+    else:
+        from ivpc.checker.engine import CheckOptions, check_paths
+        from ivpc.grammar.load import load_mission
+        from ivpc.ir.models import Mission
+        from ivpc.runtime.plan import compile_plan
+        from ivpc.runtime.runner import simulated_app_names
 
-    checked = check_paths(files, CheckOptions(defines=dict(defines)))
-    diagnostics = list(checked.diagnostics)
-    if has_errors(diagnostics):
-        return None, diagnostics
-    missions: list[Mission] = []
-    for path in files:
-        mission, load_diags = load_mission(path, defines)
-        # The checker already reported what loading finds; keep only errors it might not have.
-        diagnostics.extend(d for d in load_diags if d.severity.value == "error" and d not in diagnostics)
-        if mission is None:
-            return None, diagnostics
-        missions.append(mission)
-    if has_errors(diagnostics):
-        return None, diagnostics
-    plan, plan_diags = compile_plan(missions, simulated_app_names(), defines)
-    diagnostics.extend(plan_diags)
-    return (None if has_errors(diagnostics) else plan), diagnostics
+        checked = check_paths(files, CheckOptions(defines=dict(defines)))
+        diagnostics = list(checked.diagnostics)
+        if refusals(diagnostics):
+            return Prepared(None, None, diagnostics)
+        missions: list[Mission] = []
+        for path in files:
+            mission, load_diags = load_mission(path, defines)
+            # The checker already reported what loading finds; keep only errors it might not have.
+            diagnostics.extend(d for d in load_diags if d.severity.value == "error" and d not in diagnostics)
+            if mission is None:
+                return Prepared(None, None, diagnostics)
+            missions.append(mission)
+        if refusals(diagnostics):
+            return Prepared(None, None, diagnostics)
+        plan, plan_diags = compile_plan(missions, simulated_app_names(), defines)
+        diagnostics.extend(plan_diags)
+    if plan is None or refusals(diagnostics):
+        return Prepared(None, None, diagnostics)
+    runner, build_diags = Runner.build(plan, options)
+    diagnostics.extend(build_diags)
+    if runner is None or refusals(diagnostics):
+        return Prepared(None, None, diagnostics)
+    return Prepared(plan, runner, diagnostics)
 
 
 def run(argv: list[str]) -> int:
@@ -120,7 +146,7 @@ def run(argv: list[str]) -> int:
         print("ivpc run: --limit must be > 0 seconds", file=sys.stderr)
         return EXIT_USAGE
 
-    from ivpc.runtime.runner import Poke, Runner, RunOptions, parse_poke
+    from ivpc.runtime.runner import Poke, RunOptions, parse_poke
 
     pokes: list[Poke] = []
     for text in args.poke:
@@ -139,40 +165,38 @@ def run(argv: list[str]) -> int:
             print(f"ivpc run: --until '{args.until}': {why}", file=sys.stderr)
             return EXIT_USAGE
 
-    from ivpc.diagnostics import has_errors
     from ivpc.report import make_console, print_diagnostics, summary_line
 
     console = make_console(sys.stderr)
     if any(f.endswith(".sh") for f in args.files):  # a launch script: trace it, run what it would start
         from ivpc.commands.nsplug import run as nsplug
+        from ivpc.diagnostics import refusals
         from ivpc.fleet.launched import for_run
 
         launched = for_run(args.files, script_args, nsplug)
         if isinstance(launched, int):
             return launched
-        if not args.quiet or has_errors(launched.diagnostics):
+        if not args.quiet or refusals(launched.diagnostics):
             print_diagnostics(console, launched.diagnostics)
-        if has_errors(launched.diagnostics) or not launched.paths:
+        if refusals(launched.diagnostics) or not launched.paths:
             console.print(f"ivpc run: {args.files[0]} would start no community it made a .moos file for")
             return EXIT_INPUT_ERRORS
         args.files = launched.paths
-    prepared = prepare_plan(args.files, defines, "ivpc run")
-    if isinstance(prepared, int):
-        return prepared
-    plan, diagnostics = prepared
-    if plan is None:
-        print_diagnostics(console, diagnostics)
-        console.print(summary_line(diagnostics))
-        return EXIT_INPUT_ERRORS
     options = RunOptions(duration=args.duration, until=until, pokes=tuple(pokes), default_pokes=not args.no_deploy,
                          seed=args.seed, limit=args.limit, post_ipf=args.ipf)
-    runner, build_diags = Runner.build(plan, options)
-    diagnostics.extend(build_diags)
+    prepared = prepare_plan(args.files, defines, "ivpc run", options)
+    if isinstance(prepared, int):
+        return prepared
+    plan, runner, diagnostics = prepared.plan, prepared.runner, prepared.diagnostics
+    if plan is None or runner is None:
+        print_diagnostics(console, diagnostics)
+        console.print(summary_line(diagnostics) + ": the mission is refused")
+        return EXIT_INPUT_ERRORS
     if diagnostics and not args.quiet:
         print_diagnostics(console, diagnostics)
-    if runner is None or has_errors(diagnostics):
-        console.print(summary_line(diagnostics))
-        return EXIT_INPUT_ERRORS
+        if any(d.severity.value == "error" for d in diagnostics):
+            console.print(summary_line(diagnostics) + ": MOOS-IvP launches this mission, so it runs; the summary "
+                                                      "shows what happens")
     # Named after the mission's first .moos file, also when run from its plan (same log either way).
     mission = os.path.basename(plan.communities[0].source) if plan.communities else os.path.basename(args.files[0])
     out = args.out or f"run_{os.path.splitext(mission)[0]}"

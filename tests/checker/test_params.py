@@ -827,3 +827,17 @@ def test_the_helm_refuses_a_mission_without_its_datum() -> None:
     # Without a helm, pNodeReporter only loses LAT/LON: a warning.
     reporter = "\nProcessConfig = pNodeReporter\n{\n  platform_type = kayak\n}\n"
     assert _mission_globals("Community = alpha\n", ("pNodeReporter",), reporter) == [("S111", "warning")]
+
+
+def test_an_empty_app_parameter_is_dropped_by_moos_not_a_bad_value() -> None:
+    # m4_dingo's pNodeReporter has `CommsTick =`: MOOS drops the line and the app runs (P008 says so).
+    from ivpc.checker.params import MOOS_RULES
+    from ivpc.grammar.moos_parser import parse_moos
+
+    [moos_rule] = MOOS_RULES
+    text = ("Community = alpha\nLatOrigin = 43.8\nLongOrigin = -70.3\n\nProcessConfig = pNodeReporter\n{\n"
+            "  CommsTick =\n  AppTick = fast\n}\n")
+    moos, parse_diags = parse_moos(text, path="m.moos")
+    assert [d.code for d in parse_diags] == ["P008"]
+    found = [(d.code, d.span.line if d.span else 0) for d in moos_rule(moos, None, lambda p: False)]
+    assert found == [("S010", 8)]  # the bad value beside it still fires
