@@ -15,9 +15,27 @@ from ivpc.diagnostics import Code
 from ivpc.ioutil import write_atomic
 
 
+_SEVERITY_MEANS = {
+    "error": "the real helm or app refuses the mission, or the mission certainly does not do what it says",
+    "warning": "the mission runs, but not as written",
+    "info": "style, or what ivpc cannot judge",
+}
+
+
+def in_a_run(code: Code) -> str:
+    """What `ivpc run` does with an error of this code (the severity policy, docs/check.md)."""
+    if code.refuses_launch:
+        return ("**refused**. As an error, it is what the real MOOS-IvP refuses at launch (the helm's MALCONFIG, an "
+                "app that exits) or what the runtime cannot run; `ivpc run` and `ivpc compile` refuse the mission")
+    return ("**runs**. The real helm launches the mission; `ivpc run` prints the finding, runs the mission and its "
+            "summary shows what happens (the all-stop, the behavior that never runs)")
+
+
 def rule_page(code: Code) -> str:
     body = code.doc.strip() or "_No documentation yet._"
-    return f"# {code.code}: {code.title}\n\nDefault severity: **{code.severity.value}**\n\n{body}\n"
+    severity = code.severity.value
+    return (f"# {code.code}: {code.title}\n\nDefault severity: **{severity}** ({_SEVERITY_MEANS[severity]}; "
+            f"[severity policy](../check.md#severities))\n\nAn error of this code in a run: {in_a_run(code)}.\n\n{body}\n")
 
 
 def index_page(codes: list[Code]) -> str:
@@ -28,13 +46,21 @@ def index_page(codes: list[Code]) -> str:
         "catalogue (`python -m ivpc.checker.rule_docs`); `ivpc rules` lists the same table and",
         "`ivpc explain CODE` prints one page in the terminal.",
         "",
+        "Severities follow what the real system does ([severity policy](../check.md#severities)):",
+        "**error** = the real helm or app refuses the mission (MALCONFIG, the app exits), or the mission",
+        "certainly does not do what it says in every run; **warning** = it runs, but not as written;",
+        "**info** = style. The column \"an error in a run\" says whether `ivpc run` refuses the mission for",
+        "an error of that code (what MOOS-IvP refuses at launch) or runs it and shows the effect.",
+        "",
     ]
     family = ""
     for code in codes:
         if code.family != family:
             family = code.family
-            lines += ["", f"## {family}: {family_title(family)}", "", "| code | severity | title |", "|---|---|---|"]
-        lines.append(f"| [{code.code}]({code.code}.md) | {code.severity.value} | {code.title} |")
+            lines += ["", f"## {family}: {family_title(family)}", "", "| code | severity | an error in a run | title |",
+                      "|---|---|---|---|"]
+        run = "refused" if code.refuses_launch else "runs"
+        lines.append(f"| [{code.code}]({code.code}.md) | {code.severity.value} | {run} | {code.title} |")
     return "\n".join(lines) + "\n"
 
 
