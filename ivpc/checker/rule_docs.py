@@ -14,7 +14,6 @@ from ivpc.checker.registry import family_title, load_all_codes
 from ivpc.diagnostics import Code
 from ivpc.ioutil import write_atomic
 
-
 _SEVERITY_MEANS = {
     "error": "the real helm or app refuses the mission, or the mission certainly does not do what it says",
     "warning": "the mission runs, but not as written",
