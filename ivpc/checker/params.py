@@ -216,6 +216,15 @@ S101 = Code("S101", Severity.ERROR, "behavior file not found", _doc(
     "The helm has no behaviors and does not start.",
     "Behaviors = alpah.bhv   // S101",
     "Fix the path (relative to the .moos file)."))
+S102 = Code("S102", Severity.ERROR, "behavior directory not found", _doc(
+    "A pHelmIvP `ivp_behavior_dir` (or `ivp_behavior_dirs`) that is not a directory, with no "
+    "`bhv_dir_not_found_ok = true` in the block.",
+    "The helm reports `Could not find behavior directory` as a configuration warning and comes up "
+    "MALCONFIG: no behavior runs (today's Populator_BehaviorSet). With `bhv_dir_not_found_ok = true` "
+    "it goes on without the directory.",
+    "ProcessConfig = pHelmIvP\n{\n  ivp_behavior_dir = /Users/someone/lib   // S102\n}",
+    "Fix the path (it is read from the mission's folder), remove the line, or add "
+    "`bhv_dir_not_found_ok = true` when the directory is only there on some machines."))
 S110 = Code("S110", Severity.ERROR, "global parameter missing", _doc(
     "A mission file without the `Community` global. It is an error when the mission launches pHelmIvP "
     "and a warning when it launches only other apps; ServerHost and ServerPort may be left out (every "
@@ -461,8 +470,8 @@ def launched_apps(moos: MoosFile) -> set[str]:
 
 
 def check_mission_globals(moos: MoosFile, *, require: bool) -> list[Diagnostic]:
-    """S110 and S111: the globals the launched apps need. `require` False for a fragment (a plug
-    file, a config snippet), which is not a mission on its own."""
+    """S110 and S111: the globals the launched apps need; S102: the helm's behavior directories.
+    `require` False for a fragment (a plug file, a config snippet), which is not a mission on its own."""
     if not require:
         return []
     apps = launched_apps(moos)
@@ -490,7 +499,32 @@ def check_mission_globals(moos: MoosFile, *, require: bool) -> list[Diagnostic]:
         elif reporter is not None and ("pnodereporter" in apps or moos.antler is None):
             out.append(S111("the mission runs pNodeReporter but has no LatOrigin/LongOrigin globals", reporter.span,
                             hint="add the LatOrigin and LongOrigin globals (the local datum)"))
+    return out + _behavior_dirs(moos)
+
+
+def _behavior_dirs(moos: MoosFile) -> list[Diagnostic]:
+    """S102: pHelmIvP behavior directories that do not exist, unless bhv_dir_not_found_ok is true."""
+    helm = moos.block("pHelmIvP")
+    if helm is None:
+        return []
+    values = {p.name.strip().lower(): p.value.strip().lower() for p in helm.params}
+    if "true" in (values.get("bhv_dir_not_found_ok"), values.get("bhv_dirs_not_found_ok")):
+        return []
+    base = os.path.dirname(os.path.abspath(moos.path))
+    out: list[Diagnostic] = []
+    for param in helm.params:
+        if param.name.strip().lower() not in ("ivp_behavior_dir", "ivp_behavior_dirs") or _has_macro(param.value):
+            continue
+        directory = param.value.strip()
+        if directory and not os.path.isdir(os.path.join(base, directory)):
+            out.append(S102(f"behavior directory `{directory}` does not exist: pHelmIvP reports \"Could not find "
+                            f"behavior directory\" and comes up MALCONFIG (no behavior runs)", param.value_span,
+                            hint="fix or remove the line, or add `bhv_dir_not_found_ok = true`"))
     return out
+
+
+def _has_macro(text: str) -> bool:
+    return "$(" in text or "%(" in text
 
 
 # ---------------------------------------------------------------------------------------------
