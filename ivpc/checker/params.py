@@ -13,6 +13,7 @@ from collections.abc import Callable, Sequence
 from typing import Protocol, TypeVar
 
 from ivpc.diagnostics import Code, Diagnostic, Related, Severity
+from ivpc.grammar.nsplug_macros import has_macro_syntax
 from ivpc.ir.models import BehaviorFile, MoosFile, Param
 from ivpc.ir.span import Span
 from ivpc.ir.values import Invalid, closest
@@ -513,7 +514,7 @@ def _behavior_dirs(moos: MoosFile) -> list[Diagnostic]:
     base = os.path.dirname(os.path.abspath(moos.path))
     out: list[Diagnostic] = []
     for param in helm.params:
-        if param.name.strip().lower() not in ("ivp_behavior_dir", "ivp_behavior_dirs") or _has_macro(param.value):
+        if param.name.strip().lower() not in ("ivp_behavior_dir", "ivp_behavior_dirs") or has_macro_syntax(param.value):
             continue
         directory = param.value.strip()
         if directory and not os.path.isdir(os.path.join(base, directory)):
@@ -521,10 +522,6 @@ def _behavior_dirs(moos: MoosFile) -> list[Diagnostic]:
                             f"behavior directory\" and comes up MALCONFIG (no behavior runs)", param.value_span,
                             hint="fix or remove the line, or add `bhv_dir_not_found_ok = true`"))
     return out
-
-
-def _has_macro(text: str) -> bool:
-    return "$(" in text or "%(" in text
 
 
 # ---------------------------------------------------------------------------------------------
