@@ -119,6 +119,10 @@ def test_mutated_templates_through_nsplug_never_raise(data: st.DataObject, ext: 
         path = Path(folder) / f"meta_fuzz.{ext}"
         path.write_text("\n".join(lines), encoding="utf-8", errors="surrogatepass")
         ir, diags = load_file(str(path), macros)
+    if "\x00" in "\n".join(lines):
+        # A NUL byte makes it a file that is not text: one P021 error at 1:1, nothing parsed.
+        assert ir is None and [(d.code, d.span.line if d.span else 0) for d in diags] == [("P021", 1)]
+        return
     assert isinstance(ir, MoosFile | BehaviorFile)
     for d in diags:
         assert d.span is not None and d.span.line >= 1 and d.span.col >= 1
