@@ -162,6 +162,15 @@ def make_targs(src: str, scratch: str, tools: str | None) -> tuple[list[str], st
     if not launched:
         made = sorted(set(os.listdir(work)) - before)
         launched = [os.path.join(work, n) for n in made if n.endswith(".moos")]
+    if not launched:
+        # A script that never reached pAntler here (it waits on `read`, or its stand-ins were not
+        # enough): the mission's own top-level .moos files with an ANTLER block, as pAntler would get.
+        for name in sorted(os.listdir(work)):
+            path = os.path.join(work, name)
+            if name.endswith(".moos") and not name.startswith(("plug", "meta_")) and os.path.isfile(path):
+                with open(path, errors="replace") as f:
+                    if "processconfig = antler" in " ".join(f.read().lower().split()):
+                        launched.append(path)
     launched = [p for p in dict.fromkeys(launched) if os.path.isfile(p)]
     if not launched:
         return [], "the launch script made no .moos file"
