@@ -20,6 +20,14 @@ if { ! command -v dot >/dev/null || ! command -v rsvg-convert >/dev/null; } \
     || { apt-get update -q >/dev/null && apt-get install -y -q graphviz librsvg2-bin >/dev/null; } \
     || echo "note: could not install graphviz/librsvg2-bin; the SVG/PNG tests will skip" >&2
 fi
+# Debian's Chromium runs the browser tests of `ivpc view` (tests/view), driven headless by the
+# playwright package with executable_path=/usr/bin/chromium (Playwright's own browser download is
+# never used). Installed only where we may; elsewhere those tests skip and say why.
+if ! command -v chromium >/dev/null && command -v apt-get >/dev/null && [ "$(id -u)" = 0 ]; then
+  apt-get install -y -q chromium >/dev/null \
+    || { apt-get update -q >/dev/null && apt-get install -y -q chromium >/dev/null; } \
+    || echo "note: could not install chromium; the browser tests of ivpc view will skip" >&2
+fi
 if [ -f solver_c/Makefile ]; then
   make -C solver_c test
 fi

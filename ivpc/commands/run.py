@@ -13,7 +13,7 @@ condition, true in any community) and `--duration SECONDS` end the run; by defau
 every vehicle is idle and stopped after deploying, or after `--limit` seconds (3600).
 
 Outputs go to `--out DIR` (default `run_<mission>`): run.alog, <vehicle>.csv, summary.json,
-track.png, track.svg (docs/run.md). A summary is printed. Ctrl-C stops the run early and still
+track.png, track.svg (docs/run.md); `--view` adds the browser replay view.html (docs/view.md). A summary is printed. Ctrl-C stops the run early and still
 writes what was recorded (exit 130).
 
 Exit codes: 0 ran, 1 errors in the mission, 2 usage or I/O, 130 interrupted.
@@ -56,6 +56,8 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--logstart", type=float, default=0.0, help="the alog's LOGSTART (UTC seconds; default 0)")
     p.add_argument("--no-plot", action="store_true", help="do not write track.png / track.svg")
     p.add_argument("--quiet", "-q", action="store_true", help="no progress bar and no summary")
+    p.add_argument("--view", action="store_true", help="then write the run's view.html (ivpc view) and open it")
+    p.add_argument("--no-open", action="store_true", help="with --view: write view.html but open no browser")
     return p
 
 
@@ -225,4 +227,13 @@ def run(argv: list[str]) -> int:
     if not args.quiet:
         sys.stdout.write(summary_text(result))
         sys.stdout.write(f"wrote {len(written)} files to {out}/\n")
-    return EXIT_INTERRUPTED if result.interrupted else EXIT_OK
+    code = EXIT_INTERRUPTED if result.interrupted else EXIT_OK
+    if args.view:
+        from ivpc.commands.view import make_view, open_page
+
+        sources = [c.source for c in plan.communities if os.path.isfile(c.source)]
+        page = make_view([out], None, sources, quiet=args.quiet, prog="ivpc run")
+        if isinstance(page, int):
+            return code or page
+        open_page(page, serve=False, port=0, no_open=args.no_open, prog="ivpc run")
+    return code
