@@ -7,7 +7,9 @@ Each run is made once with `ivpc run` into --work (default /tmp/ivpc-view-bench)
 afterwards. For each: the time `ivpc view` takes to write the page, the page's size, and in
 headless Debian Chromium (the flags of tests/view) the time from navigation to first paint
 (the map drawn with every track: `window.ivpcView.firstPaint`, a performance.now() reading) and
-to every panel ready, best and worst of --trials loads. Prints a table; asserts nothing.
+to every panel ready, best and worst of --trials loads, and the renderer's main-thread busy time
+up to first paint (Chromium's TaskDuration metric: the page's own work, which a loaded machine
+does not inflate as much as wall time). Prints a table; asserts nothing.
 """
 
 from __future__ import annotations
@@ -65,10 +67,10 @@ def make_run(work: Path, seconds: float, ipf: bool) -> Path:
     return out
 
 
-def open_times(page_path: Path, trials: int) -> list[tuple[float, float]]:
+def open_times(page_path: Path, trials: int) -> list[tuple[float, float, float]]:
     from playwright.sync_api import sync_playwright
 
-    results: list[tuple[float, float]] = []
+    results: list[tuple[float, float, float]] = []
     profile = tempfile.mkdtemp(prefix="ivpc-bench-")
     try:
         with sync_playwright() as p:
@@ -76,12 +78,15 @@ def open_times(page_path: Path, trials: int) -> list[tuple[float, float]]:
                                                            args=CHROMIUM_ARGS, viewport={"width": 1400, "height": 1000})
             for _ in range(trials):
                 page = context.new_page()
+                cdp = context.new_cdp_session(page)
+                cdp.send("Performance.enable")
                 page.goto(page_path.resolve().as_uri())
                 page.wait_for_function("window.ivpcView && window.ivpcView.firstPaint", timeout=120_000)
+                metrics = {m["name"]: m["value"] for m in cdp.send("Performance.getMetrics")["metrics"]}
                 page.wait_for_function("window.ivpcView.ready", timeout=120_000)
                 first = page.evaluate("window.ivpcView.firstPaint")
                 ready = page.evaluate("performance.now()")
-                results.append((first / 1000.0, ready / 1000.0))
+                results.append((first / 1000.0, ready / 1000.0, float(metrics.get("TaskDuration", 0.0))))
                 page.close()
             context.close()
     finally:
@@ -108,16 +113,19 @@ def main_bench() -> int:
         build = time.perf_counter() - started
         size = page.stat().st_size / 1e6
         loads = open_times(page, args.trials)
-        firsts = sorted(f for f, _ in loads)
-        readies = sorted(r for _, r in loads)
+        firsts = sorted(f for f, _, _ in loads)
+        readies = sorted(r for _, r, _ in loads)
+        busy = sorted(b for _, _, b in loads)
         rows.append((f"{seconds / 3600:.2f} h" if seconds >= 3600 else f"{seconds:.0f} s", log_mb, build, size,
-                     firsts[0], firsts[-1], readies[0], readies[-1]))
+                     firsts[0], firsts[-1], busy[0], readies[0], readies[-1]))
     print()
+    print(f"load average {os.getloadavg()[0]:.1f} on {os.cpu_count()} cores; 'main thread' is the renderer's "
+          "busy time up to first paint (Chromium's TaskDuration), the part of first paint that is ours")
     print(f"{'run (3 vehicles + shoreside)':<30} {'logs MB':>8} {'build s':>8} {'page MB':>8} "
-          f"{'first paint s':>16} {'all panels s':>14}")
-    for name, log_mb, build, size, f0, f1, r0, r1 in rows:
+          f"{'first paint s':>16} {'main thread s':>14} {'all panels s':>14}")
+    for name, log_mb, build, size, f0, f1, b0, r0, r1 in rows:
         print(f"{name + (' --ipf' if args.ipf else ''):<30} {log_mb:8.1f} {build:8.1f} {size:8.1f} "
-              f"{f0:7.2f} - {f1:5.2f}  {r0:6.2f} - {r1:5.2f}")
+              f"{f0:7.2f} - {f1:5.2f} {b0:14.2f}  {r0:6.2f} - {r1:5.2f}")
     return 0
 
 

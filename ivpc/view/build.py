@@ -505,9 +505,10 @@ def run_data(run: Run, blobs: Blobs) -> dict[str, Any]:
             "vars": _variables(c, blobs, budget),
         }
         if c.track is not None:
-            entry["track"] = blobs.add_columns(_track_columns(c.track))
+            entry["track"] = blobs.first_paint(blobs.add_columns(_track_columns(c.track)))
             entry["trackSource"] = c.track.source
-            entry["lod"] = [{"eps": round(eps, 4), "data": blobs.add_columns([("i", "d", keep.astype(np.float64), 1.0)])}
+            entry["lod"] = [{"eps": round(eps, 4),
+                             "data": blobs.first_paint(blobs.add_columns([("i", "d", keep.astype(np.float64), 1.0)]))}
                             for eps, keep in _lod_levels(c.track)]
         communities.append(entry)
         for e in c.events:

@@ -23,8 +23,18 @@ Column = tuple[str, str, npt.NDArray[Any], float]
 
 
 class Blobs:
+    """The blobs of a page; `early` are those the map's first paint needs (the page puts them
+    before its script, the others after it, so the map is drawn while the rest still parses)."""
+
     def __init__(self) -> None:
         self.items: list[bytes] = []
+        self.early: set[int] = set()
+
+    def first_paint(self, descriptor: dict[str, object]) -> dict[str, object]:
+        index = descriptor["b"]
+        assert isinstance(index, int)
+        self.early.add(index)
+        return descriptor
 
     def add_json(self, value: object) -> dict[str, object]:
         text = json.dumps(value, separators=(",", ":"), allow_nan=False)

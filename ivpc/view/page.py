@@ -5,7 +5,9 @@ Assets live in `ivpc/view/assets/` as package data: `view.js`, `view.css`, `view
 template) and uPlot 1.6.32 (`uPlot.iife.min.js`, `uPlot.min.css`, MIT, `uPlot.LICENSE`), copied
 from the npm package `uplot@1.6.32` at development time; the page never fetches anything.
 
-The data is a JSON document (blob 0) with one entry per run (`runs`; several for a side-by-side
+The blobs the map's first paint needs come before the page's script, the others after it: the
+browser runs the script and draws the map while it still parses the rest. The data is a JSON
+document (the index blob) with one entry per run (`runs`; several for a side-by-side
 comparison) whose numbers sit in further blobs (ivpc.view.encode).
 """
 
@@ -34,9 +36,13 @@ def render_page(title: str, runs: list[dict[str, Any]], blobs: Blobs, *, compare
     """The whole page. `runs` are run_data() results whose blobs are in `blobs`; blob 0 is
     appended here (the index of runs)."""
     index = {"format": 1, "generator": f"ivpc {__version__}", "title": title, "compare": compare, "runs": runs}
-    head = blobs.add_json(index)
-    tags = [f'<script type="application/octet-stream" id="ivpc-blob-{i}">{base64.b64encode(b).decode("ascii")}</script>'
-            for i, b in enumerate(blobs.items)]
+    head = blobs.first_paint(blobs.add_json(index))
+
+    def tag(i: int) -> str:
+        return f'<script type="application/octet-stream" id="ivpc-blob-{i}">{base64.b64encode(blobs.items[i]).decode("ascii")}</script>'
+
+    early = [tag(i) for i in range(len(blobs.items)) if i in blobs.early]
+    late = [tag(i) for i in range(len(blobs.items)) if i not in blobs.early]
     template = asset("view.html")
     license_text = asset("uPlot.LICENSE")
     parts = {
@@ -46,7 +52,8 @@ def render_page(title: str, runs: list[dict[str, Any]], blobs: Blobs, *, compare
         "/*__UPLOT__*/": f"/* uPlot {UPLOT_VERSION}, https://github.com/leeoniya/uPlot\n{license_text}*/\n"
                          + _script_safe(asset("uPlot.iife.min.js")),
         "/*__VIEW__*/": _script_safe(asset("view.js")),
-        "<!--__BLOBS__-->": "\n".join(tags),
+        "<!--__EARLY_BLOBS__-->": "\n".join(early),
+        "<!--__LATE_BLOBS__-->": "\n".join(late),
     }
     out = template.replace("__TITLE__", parts.pop("__TITLE__"))
     for key, value in parts.items():

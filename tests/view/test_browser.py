@@ -220,11 +220,14 @@ def test_truncated_log_is_viewed_with_a_note(alpha_run: Path, tmp_path: Path, op
 def test_damaged_page_says_so(alpha_page: Path, tmp_path: Path, open_view: OpenView) -> None:
     """A page cut short (a copy that failed half-way) shows a message, never a blank page."""
     html = alpha_page.read_text()
-    damaged = tmp_path / "damaged.html"
-    damaged.write_text(html[: html.index('id="ivpc-blob-3"')] + "</script></body></html>")
-    browser_page = open_view(damaged, ready=False)
-    browser_page.wait_for_selector("#fatal:not([hidden])")
-    assert "could not be shown" in browser_page.inner_text("#fatal")
+    # cut inside the data after the page's script, and before the script itself
+    for k, cut in enumerate((html.rindex('<script type="application/octet-stream"'),
+                             html.index("/* ivpc view: the replay page"))):
+        damaged = tmp_path / f"damaged{k}.html"
+        damaged.write_text(html[:cut] + "</script></body></html>")
+        browser_page = open_view(damaged, ready=False, allow_errors=True)
+        browser_page.wait_for_selector("#fatal:not([hidden])")
+        assert "could not be shown" in browser_page.inner_text("#fatal")
 
 
 def test_compare_two_runs_one_cursor(alpha_run: Path, berta_run: Path, tmp_path: Path, open_view: OpenView) -> None:

@@ -126,7 +126,7 @@ def open_view(browser: Any) -> Iterator[OpenView]:
     """Open a page (optionally at `#t=`), wait until every panel is up; the page must log no error."""
     pages: list[tuple[Any, list[str]]] = []
 
-    def opener(path: Path, t: float | None = None, ready: bool = True) -> Any:
+    def opener(path: Path, t: float | None = None, ready: bool = True, allow_errors: bool = False) -> Any:
         page = browser.new_page()
         errors: list[str] = []
         page.on("pageerror", lambda e: errors.append(str(e)))
@@ -134,7 +134,7 @@ def open_view(browser: Any) -> Iterator[OpenView]:
         page.goto(path.resolve().as_uri() + (f"#t={t}" if t is not None else ""))
         if ready:
             page.wait_for_function("window.ivpcView && window.ivpcView.ready", timeout=30_000)
-        pages.append((page, errors))
+        pages.append((page, [] if allow_errors else errors))
         return page
 
     yield opener

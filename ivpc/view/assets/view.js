@@ -42,8 +42,12 @@ function base64Bytes(text) {
   for (let i = 0; i < bin.length; i++) out[i] = bin.charCodeAt(i);
   return out;
 }
+const parsed = new Promise((resolve) => {
+  if (document.readyState !== "loading") resolve(); else document.addEventListener("DOMContentLoaded", resolve);
+});
 async function inflate(n) {
-  const tag = document.getElementById("ivpc-blob-" + n);
+  let tag = document.getElementById("ivpc-blob-" + n);
+  if (!tag) { await parsed; tag = document.getElementById("ivpc-blob-" + n); }  // a blob after the script
   if (!tag) throw new Error("data blob " + n + " is missing from the page (was the file cut short?)");
   const raw = base64Bytes(tag.textContent);
   const stream = new Blob([raw]).stream().pipeThrough(new DecompressionStream("deflate"));
