@@ -25,6 +25,7 @@ from dataclasses import dataclass, field
 import numpy as np
 import numpy.typing as npt
 
+from ivpc.ir.values import helm_split_quoted
 from ivpc.view.alog import AlogFile, LogProblem, Series
 from ivpc.view.shapes import KINDS, Shape, parse_view
 
@@ -259,25 +260,11 @@ _LISTS = (("active_bhvs", "active"), ("running_bhvs", "running"), ("idle_bhvs", 
 def summary_fields(text: str) -> list[tuple[str, str]]:
     """`key=value` fields split on commas outside double quotes (`ivpdomain="a,0,1,2:..."`)."""
     out: list[tuple[str, str]] = []
-    for part in text.split(",") if '"' not in text else _quoted_split(text):
+    for part in text.split(",") if '"' not in text else helm_split_quoted(text, ","):
         key, eq, value = part.partition("=")
         if eq:
             out.append((key.strip(), value.strip().strip('"')))
     return out
-
-
-def _quoted_split(text: str) -> list[str]:
-    parts: list[str] = []
-    quoted = False
-    start = 0
-    for i, ch in enumerate(text):
-        if ch == '"':
-            quoted = not quoted
-        elif ch == "," and not quoted:
-            parts.append(text[start:i])
-            start = i + 1
-    parts.append(text[start:])
-    return parts
 
 
 def helm_iterations(series: Series, offset: float) -> list[HelmIteration]:
