@@ -13,8 +13,9 @@ condition, true in any community) and `--duration SECONDS` end the run; by defau
 every vehicle is idle and stopped after deploying, or after `--limit` seconds (3600).
 
 Outputs go to `--out DIR` (default `run_<mission>`): run.alog, <vehicle>.csv, summary.json,
-track.png, track.svg (docs/run.md); `--view` adds the browser replay view.html (docs/view.md). A summary is printed. Ctrl-C stops the run early and still
-writes what was recorded (exit 130).
+track.png, track.svg (docs/run.md); `--view` then writes the browser replay view.html and opens
+it (docs/view.md). A summary is printed. Ctrl-C stops the run early and still writes what was
+recorded (exit 130).
 
 Exit codes: 0 ran, 1 errors in the mission, 2 usage or I/O, 130 interrupted.
 """
