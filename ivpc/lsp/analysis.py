@@ -104,6 +104,14 @@ class Analyzer:
             self._pending[path] = self._generation
             self._cond.notify()
 
+    def touch(self, path: str) -> None:
+        """A file changed on disk (not through the editor): check its missions again."""
+        with self._cond:
+            self._generation += 1
+            self._pending.pop(path, None)
+            self._pending[path] = self._generation
+            self._cond.notify()
+
     def version(self, path: str) -> int | None:
         return self._versions.get(path)
 

@@ -215,6 +215,16 @@ def build_server(*, semantic: bool = True) -> IvpcServer:
     def did_close(ls: IvpcServer, params: types.DidCloseTextDocumentParams) -> None:
         changed(ls, params.text_document.uri, closed=True)
 
+    @server.feature(types.WORKSPACE_DID_CHANGE_WATCHED_FILES)
+    def did_change_watched(ls: IvpcServer, params: types.DidChangeWatchedFilesParams) -> None:
+        # Files changed by other programs (a generator, git): their missions are checked again
+        # (the load cache sees the new modification times). Open documents keep the editor's text.
+        for change in params.changes:
+            ls.forget_kind(change.uri)
+            path = ls.document_path(change.uri)
+            if path is not None and ls.analyzer.text(path) is None:
+                ls.analyzer.touch(path)
+
     @server.feature(types.TEXT_DOCUMENT_HOVER)
     @_guard
     async def on_hover(ls: IvpcServer, params: types.HoverParams) -> types.Hover | None:

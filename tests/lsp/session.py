@@ -24,7 +24,7 @@ class Session:
     def __init__(self, client: LanguageClient) -> None:
         self.client = client
         self.checked: list[dict[str, Any]] = []
-        self.versions: dict[str, int] = {}
+        self.versions: dict[str, int | None] = {}  # None: not open (its passes carry no version)
         self.texts: dict[str, str] = {}
 
     def on_checked(self, params: Any) -> None:
@@ -40,12 +40,13 @@ class Session:
         return uri
 
     def change(self, uri: str, text: str) -> int:
-        self.versions[uri] += 1
+        version = (self.versions[uri] or 0) + 1
+        self.versions[uri] = version
         self.texts[uri] = text
         self.client.text_document_did_change(types.DidChangeTextDocumentParams(
-            text_document=types.VersionedTextDocumentIdentifier(uri=uri, version=self.versions[uri]),
+            text_document=types.VersionedTextDocumentIdentifier(uri=uri, version=version),
             content_changes=[types.TextDocumentContentChangeWholeDocument(text=text)]))
-        return self.versions[uri]
+        return version
 
     def edit(self, uri: str, fn: Callable[[list[str]], list[str]]) -> int:
         return self.change(uri, "\n".join(fn(self.texts[uri].split("\n"))))

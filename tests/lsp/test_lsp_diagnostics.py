@@ -9,6 +9,7 @@ from pathlib import Path
 
 import pytest
 from conftest import shared_path
+from lsprotocol import types
 
 from ivpc.checker.config import find_config
 from ivpc.checker.engine import CheckOptions, check_paths, missions_of
@@ -101,3 +102,19 @@ async def test_ivpc_toml_as_typed_configures_the_check(lsp: Session, mission_cop
     await lsp.wait(config, "complete", version)
     assert ("C001", 0) in lsp.codes_at(config)
     assert ("S205", 20) in lsp.codes_at(bhv)  # the configuration is invalid: the defaults apply
+
+
+async def test_file_changed_on_disk_is_checked_again(lsp: Session, mission_copy: Callable[[Path], Path]) -> None:
+    folder = mission_copy(ROOT / "missions" / "alpha")
+    bhv = lsp.open(folder / "alpha.bhv")
+    await lsp.wait(bhv, "fast")
+    moos_path = folder / "alpha.moos"
+    moos = to_uri(str(moos_path))
+    assert not any(d.code == "S100" for d in lsp.client.diagnostics.get(moos, []))
+    moos_path.write_text(moos_path.read_text().replace("  Domain     = speed:0:4:21",
+                                                       "  Domain     = speed:0:4:21\n  bogus_setting = 1"))
+    lsp.client.workspace_did_change_watched_files(types.DidChangeWatchedFilesParams(
+        changes=[types.FileEvent(uri=moos, type=types.FileChangeType.Changed)]))
+    lsp.versions[moos] = None  # not open: its passes carry no version
+    await lsp.wait(moos, "fast", None)
+    assert any(d.code == "S100" for d in lsp.client.diagnostics.get(moos, []))

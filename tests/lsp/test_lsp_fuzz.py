@@ -89,7 +89,8 @@ def documents(tmp_path_factory: pytest.TempPathFactory) -> list[Path]:
     base = tmp_path_factory.mktemp("fuzz")
     for name in ("alpha", "berta"):
         shutil.copytree(ROOT / "missions" / name, base / name)
-    return [base / "alpha" / "alpha.bhv", base / "alpha" / "alpha.moos", base / "berta" / "plug_pHelmIvP.moos"]
+    return [base / "alpha" / "alpha.bhv", base / "alpha" / "alpha.moos", base / "berta" / "plug_pHelmIvP.moos",
+            base / "berta" / "fleet.toml"]
 
 
 positions = st.tuples(st.integers(0, 80), st.integers(0, 90))
@@ -132,7 +133,7 @@ async def _request(client: LanguageClient, uri: str, kind: str, pos: tuple[int, 
 
 @settings(max_examples=20, deadline=None, suppress_health_check=[HealthCheck.too_slow,
                                                                  HealthCheck.function_scoped_fixture])
-@given(document=st.integers(0, 2), ops=operations)
+@given(document=st.integers(0, 3), ops=operations)
 def test_server_survives_random_edits(driver: Driver, documents: list[Path], document: int,
                                       ops: list[tuple[Any, ...]]) -> None:
     path = documents[document]
