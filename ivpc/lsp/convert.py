@@ -8,6 +8,7 @@ needs in `data`: the hint, ivpc's own facts (`data`) and the related spans.
 
 from __future__ import annotations
 
+import math
 import os
 from collections.abc import Callable
 
@@ -85,6 +86,8 @@ def _jsonable(value: object) -> object:
         return {str(k): _jsonable(v) for k, v in value.items()}
     if isinstance(value, (list, tuple, set, frozenset)):
         return [_jsonable(v) for v in value]
+    if isinstance(value, float) and not math.isfinite(value):
+        return str(value)  # JSON has no inf/nan: a client's parser would reject the whole message
     if value is None or isinstance(value, (str, int, float, bool)):
         return value
     return str(value)

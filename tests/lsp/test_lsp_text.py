@@ -72,3 +72,15 @@ def test_span_without_end_covers_the_line_without_indentation() -> None:
     assert (r.start.line, r.start.character, r.end.line, r.end.character) == (2, 4, 2, 13)
     r = span_range(Span(file="/x.bhv", line=3, col=13, end_line=3, end_col=14), line_text)
     assert (r.start.character, r.end.character) == (12, 13)
+
+
+def test_diagnostic_facts_are_strict_json() -> None:
+    import json
+
+    from ivpc.checker.engine import RULE_CRASHED
+    from ivpc.lsp.convert import to_lsp
+
+    d = RULE_CRASHED("x", Span(file="/x.bhv", line=1), data={"witness": {"SPEED": float("inf"), "N": float("nan")}})
+    lsp = to_lsp(d, "/x.bhv", lambda _p, _l: "speed = 1")
+    json.dumps(lsp.data, allow_nan=False)  # raises on inf/nan
+    assert lsp.data["facts"] == {"witness": {"SPEED": "inf", "N": "nan"}}  # type: ignore[index]
