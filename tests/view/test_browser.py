@@ -73,6 +73,9 @@ def shown_states(page: Any, vehicle: str, state: str) -> list[str]:
 
 
 def cursor(page: Any) -> float:
+    """The time field as the user reads it: the page redraws it on the next animation frame after
+    a time change, so wait two frames (the render queued before ours has run) before reading."""
+    page.evaluate("() => new Promise(r => requestAnimationFrame(() => requestAnimationFrame(r)))")
     return float(page.input_value("#time"))
 
 

@@ -1076,7 +1076,8 @@ function bindControls() {
     if (run.ipf) run.ipf.key = null; setTime(S.t); });
   S.listeners.unshift((t) => {
     if (S.from !== "slider") slider.value = t;
-    if (document.activeElement !== time || S.from !== "time") time.value = t.toFixed(2);
+    // never over the text a user is typing (a redraw queued before they focused the field came late)
+    if (document.activeElement !== time) time.value = t.toFixed(2);
     $("#clock").textContent = S.runs[0].meta.utc0 ? new Date((S.runs[0].meta.utc0 + t) * 1000).toISOString().replace("T", " ").slice(0, 22) + " UTC" : `of ${fmtT(S.t1)} s`;
   });
   document.addEventListener("keydown", (e) => {
