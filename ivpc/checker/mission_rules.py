@@ -10,7 +10,6 @@ import os
 from collections.abc import Callable, Iterable, Iterator, Mapping
 from typing import TYPE_CHECKING, Any
 
-from ivpc import sources
 from ivpc.checker.engine import CheckOptions, RuleInput, load_cached
 from ivpc.diagnostics import Code, Diagnostic, Related, Severity
 from ivpc.ir.condition import Node, NumLit, Relation, StrLit, atof, is_number
@@ -247,14 +246,9 @@ def peer_communities(moos: MoosFile) -> list[MoosFile]:
             continue
         if os.path.abspath(path) == os.path.abspath(moos.path):
             continue
-        try:
-            text = sources.read_text(path).lower()
-        except OSError:
-            continue
-        if "ufldshorebroker" not in text and "pshare" not in text:
-            continue
+        # Read as the checker reads it (cached, so a folder's files are parsed once), never grepped.
         peer, _ = load_cached(path, {}, CheckOptions(), True)
-        if isinstance(peer, MoosFile):
+        if isinstance(peer, MoosFile) and (peer.block("uFldShoreBroker") is not None or peer.block("pShare") is not None):
             peers.append(peer)
     return peers
 

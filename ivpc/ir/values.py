@@ -76,6 +76,22 @@ def is_number(text: str) -> bool:
     return bool(_NUMBER_RE.match(text.strip()))
 
 
+_MOOS_NUMERIC = frozenset("1234567890.eE-+")
+_ATOF_PREFIX = re.compile(r"^\s*[+-]?(\d+\.?\d*|\.\d+)([eE][+-]?\d+)?")
+
+
+def is_moos_number(text: str) -> bool:
+    """MOOS's number test (`MOOSIsNumeric`): every character, once trimmed, is a digit or one of
+    `.eE-+` (so `1e`, `+-` and the empty string pass). MOOS apps use it for their booleans."""
+    return all(ch in _MOOS_NUMERIC for ch in text.strip())
+
+
+def moos_atof(text: str) -> float:
+    """C's `atof`: the number at the start of the text, 0 when there is none."""
+    match = _ATOF_PREFIX.match(text)
+    return float(match.group(0)) if match else 0.0
+
+
 def parse_number(text: str) -> ParseResult[float]:
     raw = strip_quotes(text)
     if not raw:
@@ -303,6 +319,45 @@ def split_list(text: str, sep: str = ",") -> list[str]:
     return [part.strip() for part in strip_quotes(text).split(sep)]
 
 
+def split_quoted(text: str, sep: str = ",") -> list[str]:
+    """Split at `sep` except inside double quotes (MOOS-IvP's `parseStringQ`): `a=1, b="x,y"` ->
+    [`a=1`, ` b="x,y"`]. The parts are not trimmed."""
+    if '"' not in text:
+        return text.split(sep)  # nothing quoted (the usual case): the same parts, without the walk
+    parts: list[str] = []
+    current: list[str] = []
+    quoted = False
+    for ch in text:
+        if ch == '"':
+            quoted = not quoted
+        if ch == sep and not quoted:
+            parts.append("".join(current))
+            current = []
+        else:
+            current.append(ch)
+    parts.append("".join(current))
+    return parts
+
+
+def key_value_fields(text: str) -> dict[str, str]:
+    """`a=1, b="x,y"` -> {"a": "1", "b": "\\"x,y\\""}: comma-separated `key=value` parts (commas
+    inside quotes kept), keys lower-cased, values trimmed, parts without `=` left out, the last of a
+    key set twice winning."""
+    fields: dict[str, str] = {}
+    for part in split_quoted(text):
+        if "=" in part:
+            key, value = split_key_value(part)
+            fields[key] = value
+    return fields
+
+
+def split_key_value(part: str) -> tuple[str, str]:
+    """`key=value` at the first `=`: (key trimmed and lower-cased, value trimmed); no `=`: the
+    trimmed, lower-cased part and an empty value (MOOS-IvP's `biteStringX(s, '=')` + `tolower`)."""
+    key, _, value = part.partition("=")
+    return key.strip().lower(), value.strip()
+
+
 @dataclass(frozen=True)
 class NoStarve:
     variables: tuple[str, ...]
@@ -464,3 +519,49 @@ def parse_templating(text: str) -> ParseResult[str]:
                    f"disallow", "templating",
                    hint=f"did you mean `{suggestion}`?" if suggestion else "write clone, spawn or disallow",
                    warning_only=True)
+
+
+@dataclass(frozen=True)
+class ShareRoute:
+    """One route of a pShare `output` line: `src` is sent as `dest` to `route` (`host:port` or
+    `multicast_N`)."""
+
+    src: str
+    dest: str
+    route: str
+
+
+def parse_pshare_output(text: str) -> ParseResult[tuple[ShareRoute, ...]]:
+    """A pShare `output` value, in either of today's forms (pShare's Share.cpp): a value that
+    mentions `route` is the long form `src_name=X, dest_name=Y, route=h:p&h:p` (dest defaults to
+    src); any other is the short form `X->Y:h:p & Z:multicast_8 & h:p@freq`, where each `&` part
+    is `[dest:]host:port` or `[dest:]multicast_N` (dest defaults to X), optionally `@frequency`.
+    A short form without `->` has no route."""
+    raw = text.strip()
+    if "route" in raw or "Route" in raw:
+        fields = key_value_fields(raw)
+        src = strip_quotes(fields.get("src_name", ""))
+        if not src:
+            return Invalid(f"`{raw}` has no `src_name=`", "list", hint="write `src_name=X, dest_name=Y, route=host:port`")
+        dest = strip_quotes(fields.get("dest_name", "")) or src
+        routes = [r for r in fields.get("route", "").split("&") if r]
+        if not routes:
+            return Invalid(f"`{raw}` has no `route=`", "list", hint="write `route=host:port` (several joined by `&`)")
+        return Parsed(tuple(ShareRoute(src, dest, r) for r in routes))
+    src, arrow, rest = raw.partition("->")
+    if not src:
+        return Invalid(f"`{raw}` does not name the variable to share", "list", hint="write `X->Y:host:port`")
+    found: list[ShareRoute] = []
+    for whole in (part.strip() for part in rest.split("&")) if arrow else ():
+        description = whole.partition("@")[0]
+        parts = description.split(":")
+        if parts[-1].startswith("multicast_"):
+            if len(parts) > 2:
+                return Invalid(f"`{whole}` in `{raw}` has too many parts", "list", hint="write `Y:multicast_8`")
+            found.append(ShareRoute(src, parts[0] if len(parts) == 2 else src, parts[-1]))
+            continue
+        if len(parts) not in (2, 3):
+            return Invalid(f"`{whole}` in `{raw}` is not `[dest:]host:port`", "list", hint="write `Y:localhost:9301`")
+        dest = parts[0] if len(parts) == 3 else src
+        found.append(ShareRoute(src, dest, ":".join(parts[-2:])))
+    return Parsed(tuple(found))

@@ -22,6 +22,7 @@ from typing import Literal
 from ivpc.ir.condition import Node, Relation, VarOperand, relations
 from ivpc.ir.models import Behavior, BehaviorFile, MoosFile, ProcessConfig
 from ivpc.ir.span import Span
+from ivpc.ir.values import Parsed, ShareRoute, key_value_fields, parse_pshare_output
 
 AccessKind = Literal["write", "read"]
 
@@ -202,13 +203,14 @@ def _pairs_after_hash(value: str) -> list[tuple[str, str | None]]:
 
 
 def _kv(value: str, key: str) -> str | None:
-    """The value of `key=` in a comma-separated `key=value,...` string (case-insensitive key)."""
-    for part in value.split(","):
-        if "=" in part:
-            k, v = part.split("=", 1)
-            if k.strip().lower() == key:
-                return v.strip().strip('"')
-    return None
+    """The value of `key=` in a comma-separated `key=value,...` string (case-insensitive key), quotes off."""
+    found = key_value_fields(value).get(key)
+    return None if found is None else found.strip('"')
+
+
+def _shared(value: str) -> list[ShareRoute]:
+    parsed = parse_pshare_output(value)
+    return list(parsed.value) if isinstance(parsed, Parsed) else []
 
 
 def app_accesses(block: ProcessConfig) -> list[Access]:
@@ -284,8 +286,7 @@ def app_accesses(block: ProcessConfig) -> list[Access]:
     elif app.startswith("pshare"):
         for p in block.params:
             if p.key == "output":
-                src = _kv(p.value, "src_name")
-                if src:
+                for src in dict.fromkeys(route.src for route in _shared(p.value)):
                     read(src, p.value_span)
     elif app.startswith("uprocesswatch"):
         write("PROC_WATCH_SUMMARY")
@@ -323,7 +324,7 @@ def shared_into_peers(peer: MoosFile) -> list[Access]:
             elif app.startswith("ufldshorebroker") and p.key == "bridge":
                 names = [_kv(p.value, "alias") or _kv(p.value, "src") or ""]
             elif app.startswith("pshare") and p.key == "output":
-                names = [_kv(p.value, "dest_name") or _kv(p.value, "src_name") or ""]
+                names = list(dict.fromkeys(route.dest for route in _shared(p.value)))
             for name in names:
                 if name:
                     out.append(Access(name, "write", f"{block.app} of {label}", "app", p.span))

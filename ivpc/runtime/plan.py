@@ -23,6 +23,7 @@ from pydantic import BaseModel, ConfigDict, ValidationError
 from ivpc.diagnostics import Code, Diagnostic, Severity
 from ivpc.ir.models import IR_VERSION, Mission, MoosFile, ProcessConfig
 from ivpc.ir.span import Span
+from ivpc.ir.values import Invalid, key_value_fields, parse_pshare_output
 
 PLAN_SCHEMA_VERSION = 1
 
@@ -271,37 +272,18 @@ def _port_key(route: str) -> str:
     return f"{host.lower()}:{port}"
 
 
-def _key_values(text: str) -> dict[str, str]:
-    out: dict[str, str] = {}
-    for part in text.split(","):
-        key, eq, value = part.partition("=")
-        if eq:
-            out[key.strip().lower()] = value.strip()
-    return out
-
-
 def _pshare_outputs(block: ProcessConfig) -> list[tuple[str, str, list[str], Span]]:
-    """(src, dest, routes, span) of each `output` line, in both of pShare's syntaxes:
-    `src_name=X, dest_name=Y, route=h:p&h:p` and `X->Y:h:p & h:p`."""
+    """(src, dest, routes, span) of each `output` line's (src, dest) pair, read by the one pShare
+    output parser (`ivpc.ir.values.parse_pshare_output`) that the checker's cross-reference uses."""
     found: list[tuple[str, str, list[str], Span]] = []
     for param in block.get("output"):
-        value = param.value
-        if "src_name=" in value.lower():
-            fields = _key_values(value)
-            src = fields.get("src_name", "")
-            dest = fields.get("dest_name", "") or src
-            routes = _split_route(fields.get("route", ""))
-        else:
-            head, sep, rest = value.partition("->")
-            if sep:
-                dest, _, route_text = rest.partition(":")
-                src = head
-            else:
-                src, _, route_text = value.partition(":")
-                dest = src
-            routes = _split_route(route_text)
-        if src:
-            found.append((src, dest or src, routes, param.value_span))
+        parsed = parse_pshare_output(param.value)
+        if isinstance(parsed, Invalid):
+            continue
+        grouped: dict[tuple[str, str], list[str]] = {}
+        for route in parsed.value:
+            grouped.setdefault((route.src, route.dest), []).append(route.route)
+        found.extend((src, dest, routes, param.value_span) for (src, dest), routes in grouped.items())
     return found
 
 
@@ -309,7 +291,7 @@ def _pshare_inputs(block: ProcessConfig) -> list[str]:
     keys: list[str] = []
     for param in block.get("input"):
         value = param.value
-        fields = _key_values(value)
+        fields = key_value_fields(value)
         route = fields.get("route", value)
         keys.extend(_port_key(r) for r in _split_route(route))
     return keys
@@ -364,7 +346,7 @@ def build_routes(communities: Sequence[CommunityPlan]) -> tuple[list[RoutePlan],
                             routes.append(RoutePlan(kind="shore-broker", source=shore.name,
                                                     src_var=f"{var}_{name.upper()}", dest_var=var, targets=(name,)))
                 elif key == "bridge":
-                    fields = _key_values(param.value)
+                    fields = key_value_fields(param.value)
                     src = fields.get("src", "")
                     alias = fields.get("alias", src)
                     if not src:

@@ -11,10 +11,13 @@ they are only required.
 from __future__ import annotations
 
 import re
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+from typing import Literal
 
 from ivpc.ir import values
 from ivpc.ir.values import Invalid, NumberRange, Parsed, ParseResult
-from ivpc.schemas import Constraint, ParamSpec, Schema, Values
+from ivpc.schemas import Combine, Constraint, Line, ParamSpec, Problem, Schema, Values
 from ivpc.schemas.kinds import (
     Bool,
     ConditionText,
@@ -23,6 +26,7 @@ from ivpc.schemas.kinds import (
     FileRef,
     Integer,
     Kind,
+    MoosBool,
     Number,
     NumberOrToken,
     Pair,
@@ -38,10 +42,11 @@ P = ParamSpec
 
 # Parameters every AppCasting app handles itself (upstream-parsing.md §2.4), plus the MOOS ones.
 COMMON: tuple[ParamSpec, ...] = (
-    P("AppTick", positive("Hz"), "Iterate rate.", "L795-797"),
-    P("CommsTick", positive("Hz"), "Mail rate.", "L795-797"),
-    P("MaxAppTick", nonneg("Hz"), "Upper limit of the iterate rate.", ""),
-    P("IterateMode", Text(), "MOOS iterate mode.", ""),
+    # CMOOSApp reads these with GetConfigurationParam: the first line in the file wins.
+    P("AppTick", positive("Hz"), "Iterate rate.", "L795-797", winner="first", default="4"),
+    P("CommsTick", positive("Hz"), "Mail rate.", "L795-797", winner="first"),
+    P("MaxAppTick", nonneg("Hz"), "Upper limit of the iterate rate.", "", winner="first"),
+    P("IterateMode", Text(), "MOOS iterate mode.", "", winner="first"),
     P("APP_LOGGING", Text(), "`true`/`file`/`off`: the app's own log.", ""),
     P("TERM_REPORT_INTERVAL", between(0, 10, "s", clipped=True), "Console report interval.", ""),
     P("MAX_APPCAST_EVENTS", between(0, 50, clipped=True), "Events kept in the appcast.", ""),
@@ -52,11 +57,15 @@ COMMON: tuple[ParamSpec, ...] = (
 
 
 def _app(name: str, params: tuple[ParamSpec, ...], doc: str, seed: str, *, aliases: tuple[str, ...] = (),
-         constraints: tuple[Constraint, ...] = (), common: bool = True, unknown_is_fatal: str | None = None) -> Schema:
+         constraints: tuple[Constraint, ...] = (), common: bool = True, unknown_is_fatal: str | None = None,
+         winner: Literal["first", "last"] = "first", combine: Mapping[str, Combine] | None = None) -> Schema:
+    """An app's schema. `winner`: most apps walk their block last line first, so the first line of a
+    parameter set twice wins (upstream-parsing.md §2.3); uTimerScript and pBasicContactMgr walk it
+    in file order. Every app gets its block through MOOS, which drops lines with no value."""
     own = {p.name.lower() for p in params}
     shared = tuple(p for p in COMMON if p.name.lower() not in own) if common else ()
     return Schema(name, (*shared, *params), doc=doc, seed=seed, constraints=constraints, aliases=aliases,
-                  unknown_is_fatal=unknown_is_fatal)
+                  unknown_is_fatal=unknown_is_fatal, winner=winner, drops_empty=True, combine=combine or {})
 
 
 def _gains(prefix: str, mandatory: str | None, why: str) -> tuple[ParamSpec, ...]:
@@ -91,20 +100,40 @@ def _time_or_range(positive_only: bool = False) -> Kind:
     return Custom(parse, "seconds `t` or random range `lo:hi`")
 
 
-_EVENT_KEYS = ("var", "val", "time")
+@dataclass(frozen=True)
+class TimerEvent:
+    """One uTimerScript `EVENT`: post `var = value` at script time `time` (a `(lo, hi)` range to
+    draw from; `lo == hi` for a fixed time). `quoted`: the value was in quotes, so it is always
+    posted as a string."""
+
+    var: str
+    value: str
+    quoted: bool
+    time: tuple[float, float]
+
+
+@dataclass(frozen=True)
+class RandomVar:
+    """One uTimerScript `RAND_VAR`: the macro `$[name]`, drawn in [low, high] at `key` (at_start,
+    at_reset or at_post)."""
+
+    name: str
+    low: float
+    high: float
+    key: str
 
 
 def _parse_event(text: str) -> ParseResult[object]:
     """uTimerScript `EVENT = var=<VAR>, val=<value>, time=<t>|<lo:hi>` (seed L9608-9633)."""
     fields: dict[str, str] = {}
-    for part in _split_quoted(text):
-        if not part:
+    for part in values.split_quoted(text):
+        if not part.strip():
             continue
-        key, eq, value = part.partition("=")
-        if not eq:
-            return Invalid(f"`{part}` in the event is not `key=value`", "list",
+        if "=" not in part:
+            return Invalid(f"`{part.strip()}` in the event is not `key=value`", "list",
                            hint="write `var=<VAR>, val=<value>, time=<t>`; quote values that contain commas")
-        fields[key.strip().lower()] = value.strip()
+        field_name, value = values.split_key_value(part)
+        fields[field_name] = value
     for key in ("var", "time"):
         if key not in fields:
             return Invalid(f"the event has no `{key}=`", "list", hint="write `var=<VAR>, val=<value>, time=<t>`")
@@ -114,35 +143,27 @@ def _parse_event(text: str) -> ParseResult[object]:
     when = _time_or_range().parse(fields["time"])
     if isinstance(when, Invalid):
         return when
-    return Parsed(fields)
+    raw_value = fields.get("val", "")
+    quoted = len(raw_value) >= 2 and raw_value[0] == raw_value[-1] == '"'
+    return Parsed(TimerEvent(fields["var"], raw_value[1:-1] if quoted else raw_value, quoted, time_span(when.value)))
 
 
-def _split_quoted(text: str) -> list[str]:
-    parts: list[str] = []
-    current: list[str] = []
-    quoted = False
-    for ch in text:
-        if ch == '"':
-            quoted = not quoted
-        if ch == "," and not quoted:
-            parts.append("".join(current).strip())
-            current = []
-        else:
-            current.append(ch)
-    parts.append("".join(current).strip())
-    return parts
+def time_span(numbers: object) -> tuple[float, float]:
+    """A uTimerScript time as read by its schema kind, `(t,)` or `(lo, hi)`, as `(lo, hi)`."""
+    assert isinstance(numbers, tuple)
+    return float(numbers[0]), float(numbers[-1])
 
 
 def _parse_randvar(text: str) -> ParseResult[object]:
     """uTimerScript `RAND_VAR = varname=<M>, min=<lo>, max=<hi>, key=at_start|at_reset|at_post` (L9782-9797)."""
     fields: dict[str, str] = {}
-    for part in _split_quoted(text):
-        key, eq, value = part.partition("=")
-        if part and not eq:
-            return Invalid(f"`{part}` in the random variable is not `key=value`", "list",
+    for part in values.split_quoted(text):
+        if part.strip() and "=" not in part:
+            return Invalid(f"`{part.strip()}` in the random variable is not `key=value`", "list",
                            hint="write `varname=ANG, min=0, max=359, key=at_reset`")
-        if eq:
-            fields[key.strip().lower()] = value.strip()
+        if "=" in part:
+            name, value = values.split_key_value(part)
+            fields[name] = value
     for key in ("varname", "min", "max"):
         if key not in fields:
             return Invalid(f"the random variable has no `{key}=`", "list",
@@ -153,24 +174,98 @@ def _parse_randvar(text: str) -> ParseResult[object]:
     if low.value > high.value:
         return Invalid(f"the random variable's min ({fields['min']}) is above its max ({fields['max']})", "order",
                        hint="swap min and max")
-    if "key" in fields:
-        when = values.parse_enum(fields["key"], ("at_start", "at_reset", "at_post"))
-        if isinstance(when, Invalid):
-            return Invalid(f"random variable `key={fields['key']}`: {when.message}", "enum", hint=when.hint)
-    return Parsed(fields)
+    when = values.parse_enum(fields.get("key", "at_start"), ("at_start", "at_reset", "at_post"))
+    if isinstance(when, Invalid):
+        return Invalid(f"random variable `key={fields['key']}`: {when.message}", "enum", hint=when.hint)
+    return Parsed(RandomVar(fields["varname"], low.value, high.value, when.value))
 
 
-def _parse_alert(text: str) -> ParseResult[object]:
-    """pBasicContactMgr `ALERT = var=<VAR>, val=<content>` (seed L10213-10225, L10403-10408)."""
-    fields: dict[str, str] = {}
-    for part in _split_quoted(text):
-        key, eq, value = part.partition("=")
-        if eq:
-            fields[key.strip().lower()] = value.strip()
-    if "var" not in fields:
-        return Invalid(f"`{text.strip()}` has no `var=`", "list",
-                       hint='write `var=CONTACT_INFO, val="name=avd_$[VNAME] # contact=$[VNAME]"`')
-    return Parsed(fields)
+# pBasicContactMgr `alert` components (today's BasicContactMgr::handleConfigAlert): the ones the
+# runtime models, and the ones it accepts without modelling.
+_ALERT_MODELLED = frozenset({"id", "var", "val", "pattern", "on_flag", "onflag", "alert_range", "cpa_range"})
+_ALERT_ACCEPTED = frozenset({"off_flag", "offflag", "region", "alert_range_color", "cpa_range_color", "match_type",
+                             "ignore_type", "match_group", "ignore_group"})
+_ALERT_HINT = 'write `ALERT = id=avd, var=CONTACT_INFO, val="name=avd_$[VNAME] # contact=$[VNAME]"`'
+
+
+@dataclass(frozen=True)
+class AlertSpec:
+    """One pBasicContactMgr alert, its `alert` lines merged by `id` as the app merges them.
+
+    `flags` are the (var, value) posts made when the alert fires for a contact (a line's
+    `var=`/`val=` pair, and each `on_flag=VAR=value`); `alert_range` / `cpa_range` are the alert's
+    own ranges (None: the block's ALERT_RANGE / ALERT_CPA_RANGE); `lines` the lines that made it.
+    """
+
+    id: str
+    flags: tuple[tuple[str, str], ...] = ()
+    alert_range: float | None = None
+    cpa_range: float | None = None
+    lines: tuple[Line, ...] = ()
+
+
+def read_alerts(lines: Sequence[Line]) -> tuple[tuple[AlertSpec, ...], list[Problem]]:
+    """The alerts of a pBasicContactMgr block (seed L10213-10225; today's handleConfigAlert).
+
+    Lines with the same `id` (none: `no_id`) make one alert. A line's `var=` and `val=` (or
+    `pattern=`) give one post only together, on that line. A component the app does not handle
+    makes it drop the rest of the line (`Failed alert config`); an alert none of whose lines gives
+    a post posts nothing. Both are warnings: the app runs.
+    """
+    merged: dict[str, dict[str, object]] = {}
+    problems: list[Problem] = []
+    spec = CONTACT_MGR_ALERT
+    for line in lines:
+        parts = [values.split_key_value(part) for part in values.split_quoted(line.value) if part.strip()]
+        alert_id = next((v for k, v in parts if k == "id" and v), "no_id")
+        entry = merged.setdefault(alert_id, {"flags": [], "alert_range": None, "cpa_range": None, "lines": []})
+        flags: list[tuple[str, str]] = entry["flags"]  # type: ignore[assignment]
+        entry_lines: list[Line] = entry["lines"]  # type: ignore[assignment]
+        entry_lines.append(line)
+        var = pattern = ""
+        failed = False
+        for key, value in parts:
+            text = values.strip_quotes(value)
+            ok = True
+            if key == "var":
+                var = text
+            elif key in ("val", "pattern"):
+                pattern = text
+            elif key in ("on_flag", "onflag"):
+                flag_var, eq, flag_value = text.partition("=")
+                ok = bool(eq and flag_var.strip() and flag_value.strip())
+                if ok:
+                    flags.append((flag_var.strip(), values.strip_quotes(flag_value)))
+            elif key in ("alert_range", "cpa_range"):
+                ok = values.is_number(text)
+                if ok:
+                    entry[key] = float(text)
+            elif key not in _ALERT_ACCEPTED and key != "id":
+                ok = False
+            if not ok:
+                problems.append(Problem(
+                    line, spec, f"pBasicContactMgr does not handle the alert component `{key}={value}` and drops the "
+                    f"rest of the line (`Failed alert config`)", "list", hint=_ALERT_HINT, warning_only=True))
+                failed = True
+                break
+        if var and pattern and not failed:
+            flags.append((var, pattern))
+    alerts: list[AlertSpec] = []
+    for alert_id, entry in merged.items():
+        flags = entry["flags"]  # type: ignore[assignment]
+        entry_lines = entry["lines"]  # type: ignore[assignment]
+        if not flags:
+            problems.append(Problem(
+                entry_lines[0], spec, f"alert `{alert_id}` posts nothing: none of its lines gives both `var=` and "
+                f"`val=` (or an `on_flag=VAR=value`)", "list", hint=_ALERT_HINT, warning_only=True))
+        alert_range, cpa_range = entry["alert_range"], entry["cpa_range"]
+        alerts.append(AlertSpec(alert_id, tuple(flags), alert_range if isinstance(alert_range, float) else None,
+                                cpa_range if isinstance(cpa_range, float) else None, tuple(entry_lines)))
+    return tuple(alerts), problems
+
+
+def _read_alerts(lines: Sequence[Line]) -> tuple[object, list[Problem]]:
+    return read_alerts(lines)
 
 
 def _parse_run(text: str) -> ParseResult[object]:
@@ -226,7 +321,8 @@ HELM = _app(
           default="terse"),
         P("OK_SKEW", NumberOrToken(("ANY",), nonneg("s")), "Maximum clock skew of incoming mail.", "L1906-1910",
           default="60"),
-        P("START_ENGAGED", Bool(), "Start engaged.", "L1917-1923", aliases=("ACTIVE_START",), default="false"),
+        P("START_ENGAGED", Bool(), "Start engaged.", "L1917-1923", aliases=("ACTIVE_START", "START_IN_DRIVE",
+                                                                             "START_INDRIVE"), default="false"),
         P("ALLOW_DISENGAGE", Bool(), "If false, the helm cannot be disengaged once engaged.", "L1852, L1864-1871",
           aliases=("ALLOW_DISENGAGED",), default="true"),
         P("DISENGAGE_ON_ALLSTOP", Bool(), "Disengage on all-stop.", "L1855, L1889-1892",
@@ -235,7 +331,6 @@ HELM = _app(
         P("NODE_SKEW", Text("`vname, secs`"), "Timestamp correction for one vehicle's node reports.", ""),
         P("SEED_RANDOM", Bool(), "Seed the random generator (today's helm).", ""),
         P("GOALS_MANDATORY", Bool(), "Today's helm option.", ""),
-        P("START_IN_DRIVE", Bool(), "Today's helm option.", "", aliases=("START_INDRIVE",)),
         P("HELM_ALIAS", Text(), "Today's helm option.", ""),
         P("STANDBY", Text(), "Today's helm option.", ""),
         P("ALLOW_PARK", Bool(), "Today's helm option.", ""),
@@ -253,6 +348,7 @@ HELM = _app(
         P("KCACHE", Text(), "Today's helm option.", ""),
     ),
     "The IvP helm.", "L1846-1978",
+    # pHelmIvP walks its block last line first (HelmIvP.cpp:1273): the first line of the file wins.
     # upstream-parsing.md §2.4 (HelmIvP.cpp:1338-1342).
     unknown_is_fatal="pHelmIvP turns any config warning into MALCONFIG and builds no behaviors",
 )
@@ -265,34 +361,40 @@ SIM = _app(
         P("START_POS", Text("`x=..,y=..,heading=..,speed=..,depth=..` or `x,y,hdg,spd,dep`"), "Initial pose.", ""),
         P("PREFIX", VarName(), "Prefix of the published navigation variables.", "L1577-1607", default="USM"),
         P("TURN_RATE", between(0, 100, clipped=True), "Turn rate.", "", default="70"),
+        P("TURN_SPD_LOSS", between(0, 1), "Fraction of speed lost at full rudder.", "", default="0.85"),
         P("THRUST_FACTOR", nonneg(), "Thrust to speed factor without a thrust map.", "", default="20"),
         P("THRUST_MAP", Custom(_thrust_map, "`thrust:speed, ...`"), "Thrust to speed map.", ""),
-        P("THRUST_REFLECT", Bool(), "Mirror the map for negative thrust.", ""),
-        P("MAX_ACCELERATION", nonneg("m/s^2"), "Acceleration limit; 0 = none.", ""),
+        P("THRUST_REFLECT", Bool(), "Mirror the map for negative thrust.", "", default="false"),
+        P("MAX_ACCELERATION", nonneg("m/s^2"), "Acceleration limit; 0 = none.", "", default="0"),
         P("MAX_DECELERATION", nonneg("m/s^2"), "Deceleration limit.", "L6447-6450", aliases=("DECELERATION",),
           default="0.5"),
-        P("MAX_DEPTH_RATE", nonneg("m/s"), "Maximum depth rate.", ""),
-        P("MAX_DEPTH_RATE_SPEED", positive("m/s"), "Speed at which the maximum depth rate is reached.", ""),
-        P("BUOYANCY_RATE", Number(), "Rise rate at zero speed.", ""),
-        *(P(n, Number(), "External force component.", "") for n in ("FORCE_X", "FORCE_Y", "FORCE_THETA")),
-        P("FORCE_VECTOR", Text("`ang,mag`"), "External force as a vector.", ""),
-        P("SIM_PAUSE", Bool(), "Start paused.", ""),
-        P("DUAL_STATE", Bool(), "Also publish ground truth under PREFIX_GT.", ""),
+        P("MAX_DEPTH_RATE", nonneg("m/s"), "Maximum depth rate.", "", default="0.5"),
+        P("MAX_DEPTH_RATE_SPEED", positive("m/s"), "Speed at which the maximum depth rate is reached.", "",
+          default="2"),
+        P("BUOYANCY_RATE", Number(), "Rise rate at zero speed.", "", default="0.025"),
+        *(P(n, Number(), "External force component.", "", default="0", aliases=(alias,))
+          for n, alias in (("FORCE_X", "DRIFT_X"), ("FORCE_Y", "DRIFT_Y"), ("FORCE_THETA", "ROTATE_SPEED"))),
+        P("FORCE_VECTOR", Text("`ang,mag`"), "External force as a vector.", "", aliases=("DRIFT_VECTOR",)),
+        P("SIM_PAUSE", Bool(), "Start paused.", "", default="false"),
+        P("DUAL_STATE", Bool(), "Also publish ground truth under PREFIX_GT.", "", default="false"),
+        P("MAX_SPEED", nonneg("m/s"), "Speed limit of the published speed (uSimMarineV22).", "", default="5"),
+        P("MAX_RUDDER_DEGS_PER_SEC", nonneg(), "Rudder change limit per second; 0 = none (uSimMarineV22).", "",
+          default="0"),
         P("DEFAULT_WATER_DEPTH", nonneg("m"), "Water depth for altitude.", ""),
         *(P(n, Number(), "Legacy start pose.", "") for n in ("StartLon", "StartLat", "StartHeading", "StartDepth",
                                                            "StartSpeed")),
         # uSimMarineV22 parameters (inventory of today's apps).
         *(P(n, Text(), "Parameter of uSimMarineV22.", "") for n in (
-            "DEPTH_CONTROL", "DRIFT_VECTOR", "DRIFT_X", "DRIFT_Y", "MAX_RUDDER_DEGS_PER_SEC", "MAX_SPEED",
+            "DEPTH_CONTROL",
             "MAX_TRIM_DELAY", "MAXRUDDER", "MAXTHRUST", "POLAR_PLOT", "POST_DES_RUDDER", "POST_DES_THRUST",
-            "POST_NAVPOS_SUMMARY", "ROTATE_SPEED", "SPEED_FACTOR", "TRIM_TOLERANCE", "TURN_SPD_LOSS",
+            "POST_NAVPOS_SUMMARY", "SPEED_FACTOR", "TRIM_TOLERANCE",
             "TURN_SPD_MAP_FULL_RATE", "TURN_SPD_MAP_FULL_SPEED", "TURN_SPD_MAP_NULL_RATE",
             "TURN_SPD_MAP_NULL_SPEED", "WIND_CONDITIONS", "WORMHOLE", "SPEED_PID_KP", "SPEED_PID_KD",
             "SPEED_PID_KI", "SPEED_PID_INTEGRAL_LIMIT", "YAW_PID_KP", "YAW_PID_KD", "YAW_PID_KI",
             "YAW_PID_INTEGRAL_LIMIT")),
     ),
     "The marine vehicle simulator.", "L1571-1614",
-    aliases=("uSimMarineV22",),
+    aliases=("uSimMarineV22", "uSimMarineV23"),
 )
 
 _PID_WHY = "the controller refuses to start without its gains"
@@ -300,20 +402,23 @@ PID = _app(
     "pMarinePID",
     (
         *_gains("YAW", "error", _PID_WHY),
-        P("MAXRUDDER", nonneg(), "Rudder limit.", "", mandatory="error", missing_why=_PID_WHY),
+        P("MAXRUDDER", nonneg(), "Rudder limit.", "", mandatory="error", missing_why=_PID_WHY, default="100"),
         *_gains("SPEED", "error", _PID_WHY),
-        P("MAXTHRUST", nonneg(), "Thrust limit.", "", mandatory="error", missing_why=_PID_WHY),
+        P("MAXTHRUST", nonneg(), "Thrust limit.", "", mandatory="error", missing_why=_PID_WHY, default="100"),
         P("SPEED_FACTOR", nonneg(), "Open-loop thrust = factor x speed; 0 = closed loop.", "", default="0"),
-        P("DEPTH_CONTROL", Bool(), "Control depth too.", "", default="false"),
+        # No default: pMarinePIDV22's engine starts with depth control on (upstream-runtime.md §7.4),
+        # the older pMarinePID reads a missing DEPTH_CONTROL as false; the runtime models V22.
+        P("DEPTH_CONTROL", Bool(), "Control depth too (on unless set, in pMarinePIDV22).", ""),
         *_gains("Z_TO_PITCH", None, ""),
         *_gains("PITCH", None, ""),
         P("MAXPITCH", nonneg("degrees"), "Pitch limit.", "", default="15"),
         P("MAXELEVATOR", nonneg(), "Elevator limit.", "", default="13"),
         P("VERBOSE", Text(), "Console output.", ""),
-        P("ACTIVE_START", Bool(), "Start with control on.", ""),
+        P("ACTIVE_START", Bool(), "Start with control on.", "", default="false"),
         P("TARDY_HELM_THRESHOLD", nonneg("s"), "Stale-helm limit.", "", default="2"),
         P("TARDY_NAV_THRESHOLD", nonneg("s"), "Stale-navigation limit.", "", default="2"),
-        P("SIM_INSTABILITY", Text(), "Injected rudder bias.", ""),
+        P("SIM_INSTABILITY", Number(NumberRange(low=0.0, high=100.0), clipped=True, atof_by="pMarinePID"),
+          "Injected rudder bias.", "", default="0"),
         P("LOGPATH", Text(), "Log directory.", ""),
         *(P(n, Text(), "Parameter of pMarinePIDV22.", "") for n in (
             "DEPRECATED", "MAX_SAT_DEP_DEBUG", "MAX_SAT_HDG_DEBUG", "MAX_SAT_SPD_DEBUG", "OUTPUT_SUFFIX")),
@@ -328,17 +433,18 @@ PID = _app(
 NODE_REPORTER = _app(
     "pNodeReporter",
     (
-        P("PLATFORM_TYPE", Text(), "KAYAK, UUV, GLIDER, ...", "", aliases=("VESSEL_TYPE",)),
-        P("PLATFORM_LENGTH", nonneg("m"), "Vehicle length.", "", aliases=("VESSEL_LENGTH",)),
+        P("PLATFORM_TYPE", Text(), "KAYAK, UUV, GLIDER, ...", "", aliases=("VESSEL_TYPE",), default="unknown"),
+        P("PLATFORM_LENGTH", nonneg("m"), "Vehicle length.", "", aliases=("VESSEL_LENGTH",), default="0"),
         P("NODE_REPORT_OUTPUT", VarName(), "Output variable.", "", default="NODE_REPORT_LOCAL"),
         P("ALT_NAV_PREFIX", VarName(), "Prefix of a second (ground-truth) navigation source.", ""),
+        P("ALT_NAV_NAME", Text(), "Name of the second navigation source's reports (default `<community>_GT`).", ""),
         P("BLACKOUT_INTERVAL", nonneg("s"), "Seconds between reports when blacked out.", ""),
         P("BLACKOUT_VARIANCE", nonneg("s"), "Random variance of the blackout.", ""),
-        P("NOHELM_THRESHOLD", nonneg("s"), "Seconds without helm mail before MODE becomes NOHELM.", ""),
+        P("NOHELM_THRESHOLD", nonneg("s"), "Seconds without helm mail before MODE becomes NOHELM.", "", default="5"),
         P("CROSSFILL_POLICY", Enum(("literal", "fill-empty", "use-latest")), "Local/global position fill policy.", "",
           aliases=("CROSS_FILL_POLICY",)),
         *(P(n, Text(), "Parameter of today's pNodeReporter.", "") for n in (
-            "PLATFORM_COLOR", "ALLOW_COLOR_CHANGE", "ALT_NAV_GROUP", "ALT_NAV_NAME", "COORD_POLICY_GLOBAL",
+            "PLATFORM_COLOR", "ALLOW_COLOR_CHANGE", "ALT_NAV_GROUP", "COORD_POLICY_GLOBAL",
             "EXTRAP_ENABLED", "EXTRAP_HDG_THRESH", "EXTRAP_HDG_THRES", "EXTRAP_MAX_GAP", "EXTRAP_POS_THRESH",
             "GROUP", "HDG_ERROR", "JSON_REPORT", "NAV_GRACE_PERIOD", "PAUSED", "PLAT_REPORT_INPUT",
             "PLAT_REPORT_OUTPUT", "PLATFORM_ASPECT", "PLATFORM_BEAM", "PLATFORM_GROUP", "PLATFORM_VSOURCE",
@@ -359,16 +465,21 @@ TIMER_SCRIPT = _app(
         P("FORWARD_VAR", VarName(), "Fast-forward variable.", "L9730-9743", aliases=("FORWARD_VARIABLE",),
           default="UTS_FORWARD"),
         P("RESET_VAR", VarName(), "Reset variable.", "L9637-9643", aliases=("RESET_VARIABLE",), default="UTS_RESET"),
-        P("RESET_TIME", NumberOrToken(("none", "all-posted", "end"), positive("s")), "When the script resets itself.",
-          "L9645-9654", default="none"),
-        P("RESET_MAX", NumberOrToken(("nolimit", "unlimited", "any"), Integer(NumberRange(low=0.0))),
+        P("RESET_TIME", NumberOrToken(("none", "all-posted", "end"), positive("s"),
+                                      otherwise="uTimerScript warns `Invalid reset_time parameter value` and keeps none"),
+          "When the script resets itself.", "L9645-9654", default="none"),
+        P("RESET_MAX", NumberOrToken(("nolimit", "unlimited", "any"), Integer(NumberRange(low=0.0)),
+                                     otherwise="uTimerScript warns `Invalid reset_max parameter value` and runs with "
+                                               "no limit"),
           "Maximum number of resets.", "L9656-9663", default="nolimit"),
         P("SHUFFLE", Bool(), "Re-draw random event times on each reset.", "L9422, L9668", default="true"),
         P("UPON_AWAKE", Enum(("n/a", "reset", "restart")), "Action when the conditions turn true.", "L9670-9679",
           default="n/a"),
         P("SCRIPT_ATOMIC", Bool(), "Do not re-check conditions mid-script.", "L9724-9729", default="false"),
-        P("DELAY_START", _time_or_range(), "Delay added on the first pass.", "L9399-9404", aliases=("START_DELAY",)),
-        P("DELAY_RESET", _time_or_range(), "Delay added after each reset.", "L10159", aliases=("DELAY_RESTART",)),
+        P("DELAY_START", _time_or_range(), "Delay added on the first pass.", "L9399-9404", aliases=("START_DELAY",),
+          default="0"),
+        P("DELAY_RESET", _time_or_range(), "Delay added after each reset.", "L10159", aliases=("DELAY_RESTART",),
+          default="0"),
         P("TIME_WARP", _time_or_range(positive_only=True), "Script time multiplier, or a random range.",
           "L9828-9843", default="1"),
         P("RAND_VAR", Custom(_parse_randvar, "`varname=<M>, min=<lo>, max=<hi>, key=at_start|at_reset|at_post`"),
@@ -380,13 +491,16 @@ TIMER_SCRIPT = _app(
         P("TIME_ZERO", Text(), "Time reference (today's uTimerScript).", ""),
     ),
     "Posts a script of timed (optionally random) events.", "L9372-10162",
+    winner="last",
 )
+
+CONTACT_MGR_ALERT = P("ALERT", Text("`id=<name>, var=<VAR>, val=<content>` (lines with one id make one alert)"),
+                      "An alert posted when a contact comes close.", "L10213-10225", repeatable=True)
 
 CONTACT_MGR = _app(
     "pBasicContactMgr",
     (
-        P("ALERT", Custom(_parse_alert, "`var=<VAR>, val=<content>`"), "An alert posted when a contact comes close.",
-          "L10213-10225", repeatable=True),
+        CONTACT_MGR_ALERT,
         P("ALERT_RANGE", nonneg("m"), "Range inside which a contact is alerted.", "L10329-10371", default="1000"),
         P("ALERT_CPA_RANGE", nonneg("m"), "Range inside which the CPA test applies.", "L10329-10371", default="1000"),
         P("ALERT_CPA_TIME", nonneg("s"), "Look-ahead of the CPA test.", "L10329-10371", default="0"),
@@ -404,6 +518,7 @@ CONTACT_MGR = _app(
             "RECAP_INTERVAL", "HOLD_ALERTS_FOR_HELM", "OWNSHIP_GROUP", "OWNSHIP_TYPE")),
     ),
     "Keeps contact records from NODE_REPORTs and posts alerts that spawn contact behaviors.", "L10163-10573",
+    winner="last", combine={"ALERT": _read_alerts},
     constraints=(Constraint("no-effect", _cpa_range, anchor="ALERT_CPA_RANGE",
                             hint="make ALERT_CPA_RANGE larger than ALERT_RANGE, or drop it",
                             doc="ALERT_CPA_RANGE <= ALERT_RANGE makes the CPA test useless (seed L10411-10464)."),),
@@ -414,20 +529,20 @@ LOGGER = _app(
     (
         P("File", Text(), "Log file name.", ""),
         P("PATH", Text("directory"), "Log directory.", ""),
-        P("FileTimeStamp", Bool(), "Time-stamp the log name.", ""),
+        P("FileTimeStamp", MoosBool("pLogger"), "Time-stamp the log name.", ""),
         P("SyncLog", Text("`true @ period`"), "Synchronous log.", ""),
-        P("AsyncLog", Bool(), "Asynchronous (alog) log.", ""),
-        P("WildCardLogging", Bool(), "Log every variable.", ""),
+        P("AsyncLog", MoosBool("pLogger"), "Asynchronous (alog) log.", ""),
+        P("WildCardLogging", MoosBool("pLogger"), "Log every variable.", ""),
         P("WildCardOmitPattern", Text(), "Variables not to log.", "", repeatable=True),
-        P("WildCardExclusionLog", Bool(), "Log the omitted variables separately.", ""),
+        P("WildCardExclusionLog", MoosBool("pLogger"), "Log the omitted variables separately.", ""),
         P("Log", Text("`VAR @ period [NOSYNC]`"), "Log one variable.", "", repeatable=True),
-        P("LogAuxSrc", Bool(), "Log the auxiliary source.", ""),
-        P("CompressAlogs", Bool(), "Compress the logs.", ""),
+        P("LogAuxSrc", MoosBool("pLogger"), "Log the auxiliary source.", ""),
+        P("CompressAlogs", MoosBool("pLogger"), "Compress the logs.", ""),
         P("DoublePrecision", Integer(NumberRange(low=0.0)), "Digits of doubles.", ""),
         P("LoggingDirectorySummaryFile", Text(), "Summary file name.", ""),
-        P("MarkDataType", Bool(), "Mark the data type.", ""),
-        P("MarkExternalCommunityMessages", Bool(), "Mark messages from other communities.", ""),
-        P("UTCLogDirectories", Bool(), "Name log directories in UTC.", ""),
+        P("MarkDataType", MoosBool("pLogger"), "Mark the data type.", ""),
+        P("MarkExternalCommunityMessages", MoosBool("pLogger"), "Mark messages from other communities.", ""),
+        P("UTCLogDirectories", MoosBool("pLogger"), "Name log directories in UTC.", ""),
     ),
     "The MOOS logger.", "",
 )

@@ -63,17 +63,31 @@ class Number(Kind):
     # True when the tool clips an out-of-range value instead of rejecting it.
     clipped: bool = False
     unit: str = ""
+    # The app reads the value with C's atof (`tool` names it): a text that is no number is read
+    # as the number it starts with (0 when none), silently; a warning that says so.
+    atof_by: str = ""
 
     def parse(self, text: str) -> ParseResult[object]:
         number = values.parse_number(text)
+        if isinstance(number, Invalid) and self.atof_by and values.strip_quotes(text):
+            read = values.moos_atof(values.strip_quotes(text))
+            if self.allowed is not None and self.clipped:
+                low, high = self.allowed.low, self.allowed.high
+                read = max(read, low) if low is not None else read
+                read = min(read, high) if high is not None else read
+            return Invalid(f"{number.message}: {self.atof_by} reads it as {read:g}", number.reason, hint=number.hint,
+                           warning_only=True, value=read)
         if isinstance(number, Invalid) or self.allowed is None:
             return number
         problem = values.check_range(number.value, self.allowed, values.strip_quotes(text))
         if problem is None:
             return number
         if self.clipped:
+            low, high = self.allowed.low, self.allowed.high
+            clipped = max(number.value, low) if low is not None else number.value
+            clipped = min(clipped, high) if high is not None else clipped
             return Invalid(problem.message + " (the value is clipped into range)", "range", hint=problem.hint,
-                           warning_only=True)
+                           warning_only=True, value=clipped)
         return problem
 
     def describe(self) -> str:
@@ -124,6 +138,29 @@ class Bool(Kind):
 
 
 @dataclass(frozen=True)
+class MoosBool(Kind):
+    """A boolean read with MOOS's `GetConfigurationParam(name, bool&)`: true for `true` (any case)
+    or a number > 0, false for anything else, silently. Anything but true/false or a number is
+    read as false: a warning that says so."""
+
+    app: str = "the app"
+
+    def parse(self, text: str) -> ParseResult[object]:
+        raw = values.strip_quotes(text)
+        if raw.lower() == "true":
+            return Parsed(True)
+        if raw.lower() == "false":
+            return Parsed(False)
+        if raw and values.is_moos_number(raw):
+            return Parsed(values.moos_atof(raw) > 0)
+        return Invalid(f"{self.app} reads `{raw}` as false: a MOOS boolean is true only for `true` or a number > 0",
+                       "bool", hint="write true or false", warning_only=True, value=False)
+
+    def describe(self) -> str:
+        return "true/false (or a number: > 0 is true)"
+
+
+@dataclass(frozen=True)
 class Enum(Kind):
     choices: tuple[str, ...] = ()
     case_sensitive: bool = False
@@ -142,6 +179,8 @@ class NumberOrToken(Kind):
 
     tokens: tuple[str, ...] = ()
     number: Kind = field(default_factory=Number)
+    # What the tool does with any other value, when it runs anyway (a warning then, not an error).
+    otherwise: str | None = None
 
     def parse(self, text: str) -> ParseResult[object]:
         raw = values.strip_quotes(text)
@@ -153,8 +192,11 @@ class NumberOrToken(Kind):
             # Neither a number nor a token: name both; a number that fails (1.5 for an integer,
             # or out of range) keeps the number kind's own message.
             words = " or ".join(f"`{t}`" for t in self.tokens)
-            return Invalid(f"`{raw}` is not allowed: write {self.number.describe()}, or {words}", parsed.reason,
-                           hint=f"write a number or {words}")
+            then = f": {self.otherwise}" if self.otherwise else ""
+            return Invalid(f"`{raw}` is not allowed: write {self.number.describe()}, or {words}{then}", parsed.reason,
+                           hint=f"write a number or {words}", warning_only=self.otherwise is not None)
+        if isinstance(parsed, Invalid) and self.otherwise:
+            return Invalid(f"{parsed.message}: {self.otherwise}", parsed.reason, hint=parsed.hint, warning_only=True)
         return parsed
 
     def describe(self) -> str:

@@ -17,15 +17,15 @@ with the *first* line of the file and uTimerScript with the *last*.
 
 from __future__ import annotations
 
-import math
 import random
 from typing import NamedTuple, Protocol
 
 from ivpc.diagnostics import Code, Diagnostic, Severity
 from ivpc.geometry import GeoOrigin
 from ivpc.ir.models import Param, ProcessConfig
-from ivpc.ir.values import Invalid, is_number, parse_bool, strip_quotes
+from ivpc.ir.values import Invalid
 from ivpc.runtime.moosdb import MoosApp
+from ivpc.schemas import ParamSpec, Problem, Schema
 
 # ------------------------------------------------------------------------------------ codes
 
@@ -118,121 +118,88 @@ class SimApp(MoosApp):
 
 
 class ConfigReader:
-    """Reads one app's block the way today's apps do, collecting problems instead of raising.
+    """One app's block as its schema reads it (`Schema.read`), collecting problems as values.
 
-    `last_line_wins` is True for the apps that iterate the block in file order (uTimerScript),
-    whose scalar setters end with the last line; the others end with the first line.
+    Every value, and its default, comes from the schema (`ivpc.schemas.apps`): `number`,
+    `flag` and `text` return the value the app uses (the winning line's, else the schema's
+    default). A winning line the schema cannot read becomes an R100 problem saying what the app
+    uses instead.
     """
 
-    def __init__(self, block: ProcessConfig, *, last_line_wins: bool = False) -> None:
+    def __init__(self, block: ProcessConfig, schema: Schema) -> None:
         self.block = block
-        self.last_line_wins = last_line_wins
+        self.schema = schema
+        self.reading = schema.read(block.params)
         self.problems: list[ConfigProblem] = []
+        self._reported: set[int] = set()
+        self._by_line: dict[int, Problem] = {}
+        for found in self.reading.problems:
+            if found.line is not None and found.spec is not None:
+                self._by_line.setdefault(id(found.line), found)
 
-    def param(self, *names: str) -> Param | None:
-        """The effective line among every spelling in `names` (aliases), or None."""
-        keys = {n.lower() for n in names}
-        found = [p for p in self.block.params if p.key in keys and p.value != ""]
-        if not found:
-            return None
-        return found[-1] if self.last_line_wins else found[0]
+    def _spec(self, name: str) -> ParamSpec:
+        spec = self.schema.lookup(name)
+        if spec is None:
+            raise KeyError(f"{self.schema.name} has no parameter {name} in its schema")
+        return spec
 
-    def all(self, *names: str) -> list[Param]:
-        """Every line with one of these names, in file order."""
-        keys = {n.lower() for n in names}
-        return [p for p in self.block.params if p.key in keys]
+    def param(self, name: str) -> Param | None:
+        """The line the app uses for `name` (any of its spellings), or None."""
+        spec = self._spec(name)
+        line = self.reading.line(spec.name, spec.winner or self.schema.winner)
+        return line if isinstance(line, Param) else None
+
+    def all(self, name: str) -> list[Param]:
+        """Every line of `name` (any of its spellings) that the app receives, in file order."""
+        return [p for p in self.reading.lines.get(self._spec(name).name, []) if isinstance(p, Param)]
+
+    def each(self, name: str) -> list[tuple[Param, object | None, Problem | None]]:
+        """Every line of a repeatable parameter with its typed value (None when it does not read)
+        and its problem, in file order."""
+        return [(line, value, self._by_line.get(id(line))) for line, value in self.reading.each(self._spec(name).name)
+                if isinstance(line, Param)]
 
     def problem(self, param: Param | None, message: str, *, code: Code = R100, hint: str | None = None) -> None:
         self.problems.append(ConfigProblem(param, message, code, hint))
 
-    def number(self, *names: str, default: float, low: float | None = None, high: float | None = None,
-               clip: bool = False) -> float:
-        """A number; out of `[low, high]` it is clipped (`clip`) or rejected (default kept)."""
-        p = self.param(*names)
-        if p is None:
-            return default
-        raw = strip_quotes(p.value)
-        if not is_number(raw) or not math.isfinite(float(raw)):
-            self.problem(p, f"`{p.name} = {p.value}`: not a number; the default {default:g} is used",
-                         hint=f"write a number, e.g. `{p.name} = {default:g}`")
-            return default
-        value = float(raw)
-        if (low is not None and value < low) or (high is not None and value > high):
-            bounds = f"[{'-inf' if low is None else f'{low:g}'}, {'inf' if high is None else f'{high:g}'}]"
-            if clip:
-                return min(max(value, low if low is not None else value), high if high is not None else value)
-            self.problem(p, f"`{p.name} = {p.value}`: outside {bounds}; the default {default:g} is used",
-                         hint=f"give a value in {bounds}")
-            return default
+    def value(self, name: str) -> object:
+        """The value the app uses: the winning line's, else the schema's default (None if none)."""
+        spec = self._spec(name)
+        line = self.param(name)
+        if line is not None and id(line) not in self._reported:
+            self._reported.add(id(line))
+            found = self._by_line.get(id(line))
+            if found is not None and not found.warning_only:
+                used = f"the default {spec.default} is used" if spec.default is not None else "it is ignored"
+                self.problem(line, f"`{line.name} = {line.value}`: {found.message}; {used}", hint=found.hint)
+            elif found is not None and found.value is None:
+                # Read differently from what it says, and the message says how (a clipped number
+                # or a boolean read as false is used as such, silently, as the app does).
+                self.problem(line, f"`{line.name} = {line.value}`: {found.message}", hint=found.hint)
+        value = self.reading.values.get(spec.name)
+        if value is None and spec.default is not None:
+            default = spec.kind.parse(spec.default)  # the winning line did not read: the app keeps it
+            value = None if isinstance(default, Invalid) else default.value
         return value
 
-    def flag(self, *names: str, default: bool) -> bool:
-        p = self.param(*names)
-        if p is None:
-            return default
-        parsed = parse_bool(p.value)
-        if isinstance(parsed, Invalid):
-            self.problem(p, f"`{p.name} = {p.value}`: {parsed.message}; the default {str(default).lower()} is used",
-                         hint=parsed.hint)
-            return default
-        return parsed.value
+    def number(self, name: str) -> float:
+        value = self.value(name)
+        return float(value) if isinstance(value, int | float) and not isinstance(value, bool) else 0.0
 
-    def text(self, *names: str, default: str) -> str:
-        p = self.param(*names)
-        return default if p is None else p.value
+    def optional_number(self, name: str) -> float | None:
+        value = self.value(name)
+        return float(value) if isinstance(value, int | float) and not isinstance(value, bool) else None
 
-    def app_tick(self, default: float = 4.0) -> float:
+    def flag(self, name: str) -> bool:
+        return self.value(name) is True
+
+    def text(self, name: str) -> str:
+        value = self.value(name)
+        return value if isinstance(value, str) else ""
+
+    def app_tick(self) -> float:
         """`AppTick` (GetConfigurationParam: the first line in the file wins)."""
-        found = [p for p in self.block.params if p.key == "apptick" and p.value != ""]
-        if not found:
-            return default
-        raw = strip_quotes(found[0].value)
-        if not is_number(raw) or float(raw) < 0:
-            self.problem(found[0], f"`AppTick = {found[0].value}`: not a non-negative number; {default:g} Hz is used",
-                         hint="write e.g. `AppTick = 4`")
-            return default
-        return float(raw)
-
-
-def parse_range(text: str) -> tuple[float, float] | None:
-    """`v` or `lo:hi` (lo <= hi), as uTimerScript times, delays and warps are written."""
-    raw = strip_quotes(text)
-    parts = raw.split(":")
-    if len(parts) > 2 or not all(is_number(p) for p in parts):
-        return None
-    low, high = float(parts[0]), float(parts[-1])
-    if not (math.isfinite(low) and math.isfinite(high)) or low > high:
-        return None
-    return low, high
-
-
-def split_outside_quotes(text: str, sep: str = ",") -> list[str]:
-    """Split at `sep` except inside double quotes (MOOS strings quote values with commas)."""
-    if len(sep) == 1 and '"' not in text:
-        return text.split(sep)  # nothing quoted (the usual case): the same parts, without the walk
-    parts: list[str] = []
-    current: list[str] = []
-    quoted = False
-    for ch in text:
-        if ch == '"':
-            quoted = not quoted
-        if ch == sep and not quoted:
-            parts.append("".join(current))
-            current = []
-        else:
-            current.append(ch)
-    parts.append("".join(current))
-    return parts
-
-
-def key_values(text: str) -> dict[str, str]:
-    """`a=1, b="x,y"` -> {"a": "1", "b": "\"x,y\""}, keys lower-cased, first `=` splits."""
-    fields: dict[str, str] = {}
-    for part in split_outside_quotes(text):
-        key, eq, value = part.partition("=")
-        if eq:
-            fields[key.strip().lower()] = value.strip()
-    return fields
+        return self.number("AppTick")
 
 
 def format_value(value: float) -> str:

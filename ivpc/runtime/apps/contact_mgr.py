@@ -29,24 +29,16 @@ from dataclasses import dataclass, field
 
 from ivpc.geometry import GeoOrigin, XYPolygon, latlon_to_local, local_to_latlon, radial_vertices
 from ivpc.ir.models import Param, ProcessConfig
-from ivpc.ir.values import is_number, strip_quotes
-from ivpc.runtime.apps.base import R102, ConfigProblem, ConfigReader, SimApp, format_value, key_values
+from ivpc.ir.values import strip_quotes
+from ivpc.runtime.apps.base import R102, ConfigProblem, ConfigReader, SimApp, format_value
 from ivpc.runtime.apps.node_reporter import NodeRecord, parse_node_report
 from ivpc.runtime.moosdb import Message
-
-
-@dataclass(frozen=True)
-class Alert:
-    var: str
-    value: str
-    alert_range: float | None = None
-    cpa_range: float | None = None
-    param: Param | None = None
+from ivpc.schemas.apps import CONTACT_MGR, CONTACT_MGR_ALERT, AlertSpec
 
 
 @dataclass(frozen=True)
 class ContactMgrConfig:
-    alerts: tuple[Alert, ...] = ()
+    alerts: tuple[AlertSpec, ...] = ()
     alert_range: float = 1000.0
     alert_cpa_range: float = 1000.0
     alert_cpa_time: float = 0.0
@@ -146,7 +138,7 @@ class ContactMgr(SimApp):
             return None
         return math.hypot(contact.x - own_x, contact.y - own_y)
 
-    def _triggered(self, contact: Contact, alert: Alert, distance: float) -> bool:
+    def _triggered(self, contact: Contact, alert: AlertSpec, distance: float) -> bool:
         alert_range = self.config.alert_range if alert.alert_range is None else alert.alert_range
         cpa_range = self.config.alert_cpa_range if alert.cpa_range is None else alert.cpa_range
         if distance < alert_range:
@@ -174,9 +166,10 @@ class ContactMgr(SimApp):
                 if index in contact.fired or not self._triggered(contact, alert, distance):
                     continue
                 contact.fired.add(index)
-                var, value = self.render(alert.var, contact), self.render(alert.value, contact)
-                self.notify(var, value)
-                self.alert_log.append((now, f"{var}={value}"))
+                for flag_var, flag_value in alert.flags:
+                    var, value = self.render(flag_var, contact), self.render(flag_value, contact)
+                    self.notify(var, value)
+                    self.alert_log.append((now, f"{var}={value}"))
         self._post_lists(now)
         if self.config.display_radii:
             self._post_radii()
@@ -227,41 +220,21 @@ class ContactMgr(SimApp):
             self._post_changed("VIEW_POLYGON", polygon.spec(), key=f"VIEW_POLYGON:{label}")
 
 
-def _parse_alert(param: Param) -> Alert | str:
-    fields = key_values(param.value)
-    var = fields.get("var", "")
-    if not var:
-        return "no `var=`"
-    ranges: dict[str, float | None] = {}
-    for key in ("alert_range", "cpa_range"):
-        raw = fields.get(key)
-        if raw is None:
-            ranges[key] = None
-        elif is_number(raw) and float(raw) >= 0:
-            ranges[key] = float(raw)
-        else:
-            return f"`{key}={raw}` is not a range >= 0"
-    return Alert(var, strip_quotes(fields.get("val", "")), ranges["alert_range"], ranges["cpa_range"], param)
-
-
 def build_contact_mgr(block: ProcessConfig, community: str, rng: random.Random, *,
                       origin: GeoOrigin | None = None) -> ContactMgr | list[ConfigProblem]:
-    r = ConfigReader(block)
-    alerts: list[Alert] = []
-    for p in r.all("ALERT"):
-        alert = _parse_alert(p)
-        if isinstance(alert, str):
-            r.problem(p, f"ALERT dropped: {alert}", code=R102,
-                      hint='write `ALERT = var=CONTACT_INFO, val="name=avd_$[VNAME] # contact=$[VNAME]"`')
-        else:
-            alerts.append(alert)
+    r = ConfigReader(block, CONTACT_MGR)
+    # The alert lines merged by id, as the app merges them; their problems are warnings (R102).
+    for found in r.reading.problems:
+        if found.spec is CONTACT_MGR_ALERT and isinstance(found.line, Param):
+            r.problem(found.line, f"ALERT: {found.message}", code=R102, hint=found.hint)
+    alerts = r.reading.combined.get("ALERT", ())
     config = ContactMgrConfig(
-        alerts=tuple(alerts),
-        alert_range=r.number("ALERT_RANGE", default=1000.0, low=0.0),
-        alert_cpa_range=r.number("ALERT_CPA_RANGE", default=1000.0, low=0.0),
-        alert_cpa_time=r.number("ALERT_CPA_TIME", default=0.0, low=0.0),
-        contact_max_age=r.number("CONTACT_MAX_AGE", default=3600.0, low=0.0),
-        display_radii=r.flag("DISPLAY_RADII", default=False),
+        alerts=tuple(a for a in alerts if isinstance(a, AlertSpec)) if isinstance(alerts, tuple) else (),
+        alert_range=r.number("ALERT_RANGE"),
+        alert_cpa_range=r.number("ALERT_CPA_RANGE"),
+        alert_cpa_time=r.number("ALERT_CPA_TIME"),
+        contact_max_age=r.number("CONTACT_MAX_AGE"),
+        display_radii=r.flag("DISPLAY_RADII"),
         app_tick=r.app_tick(),
     )
     app = ContactMgr(block.app, community, config, origin=origin)

@@ -31,6 +31,7 @@ from ivpc.ir.models import ProcessConfig
 from ivpc.ir.values import is_number, strip_quotes
 from ivpc.runtime.apps.base import R101, ConfigProblem, ConfigReader, SimApp
 from ivpc.runtime.moosdb import Message
+from ivpc.schemas.apps import PID
 
 
 def angle180(degrees: float) -> float:
@@ -247,16 +248,17 @@ def _gains(r: ConfigReader, prefix: str, missing: list[str], mandatory: bool) ->
         name = f"{prefix}_PID_{part}"
         if r.param(name) is None and mandatory:
             missing.append(name)
-        values[part] = r.number(name, default=0.0)
-    limit = r.number(f"{prefix}_PID_INTEGRAL_LIMIT", f"{prefix}_PID_KI_LIMIT", default=0.0, low=0.0)
+        values[part] = r.number(name)
+    limit = r.number(f"{prefix}_PID_INTEGRAL_LIMIT")
     return Gains(values["KP"], values["KD"], values["KI"], limit)
 
 
 def pid_config(block: ProcessConfig) -> tuple[PidConfig | None, list[ConfigProblem]]:
     """Read a pMarinePID block; None (with R101 problems) when today's app would not start."""
-    r = ConfigReader(block)
+    r = ConfigReader(block, PID)
     missing: list[str] = []
-    depth_control = r.flag("DEPTH_CONTROL", default=True)
+    # Not set: on, as pMarinePIDV22's engine starts (the schema has no default: see DEPTH_CONTROL there).
+    depth_control = r.value("DEPTH_CONTROL") is not False
     yaw = _gains(r, "YAW", missing, True)
     if r.param("MAXRUDDER") is None:
         missing.append("MAXRUDDER")
@@ -270,18 +272,18 @@ def pid_config(block: ProcessConfig) -> tuple[PidConfig | None, list[ConfigProbl
     config = PidConfig(
         yaw=yaw,
         speed=speed,
-        max_rudder=r.number("MAXRUDDER", default=100.0, low=0.0),
-        max_thrust=r.number("MAXTHRUST", default=100.0, low=0.0),
-        speed_factor=r.number("SPEED_FACTOR", default=0.0),
+        max_rudder=r.number("MAXRUDDER"),
+        max_thrust=r.number("MAXTHRUST"),
+        speed_factor=r.number("SPEED_FACTOR"),
         depth_control=depth_control,
         z_to_pitch=z_to_pitch,
         pitch=pitch,
-        max_pitch=r.number("MAXPITCH", default=15.0, low=0.0),
-        max_elevator=r.number("MAXELEVATOR", default=13.0, low=0.0),
-        active_start=r.flag("ACTIVE_START", default=False),
-        tardy_helm=r.number("TARDY_HELM_THRESHOLD", default=2.0, low=0.0),
-        tardy_nav=r.number("TARDY_NAV_THRESHOLD", default=2.0, low=0.0),
-        sim_instability=r.number("SIM_INSTABILITY", default=0.0),
+        max_pitch=r.number("MAXPITCH"),
+        max_elevator=r.number("MAXELEVATOR"),
+        active_start=r.flag("ACTIVE_START"),
+        tardy_helm=r.number("TARDY_HELM_THRESHOLD"),
+        tardy_nav=r.number("TARDY_NAV_THRESHOLD"),
+        sim_instability=r.number("SIM_INSTABILITY"),
         app_tick=r.app_tick(),
     )
     if missing:

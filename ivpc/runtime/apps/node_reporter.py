@@ -25,9 +25,10 @@ from dataclasses import dataclass
 
 from ivpc.geometry import GeoOrigin, local_to_latlon
 from ivpc.ir.models import ProcessConfig
-from ivpc.ir.values import is_number, strip_quotes
-from ivpc.runtime.apps.base import ConfigProblem, ConfigReader, SimApp, key_values
+from ivpc.ir.values import is_number, key_value_fields, strip_quotes
+from ivpc.runtime.apps.base import ConfigProblem, ConfigReader, SimApp
 from ivpc.runtime.moosdb import Message
+from ivpc.schemas.apps import NODE_REPORTER
 
 
 @dataclass(frozen=True)
@@ -58,7 +59,7 @@ _ALIASES = {"utc_time": "time", "time": "time", "spd": "speed", "speed": "speed"
 def parse_node_report(text: str) -> NodeRecord | None:
     """A NODE_REPORT string, or None without a NAME or a position (x/y or lat/lon)."""
     fields: dict[str, str] = {}
-    for key, value in key_values(text).items():
+    for key, value in key_value_fields(text).items():
         canonical = _ALIASES.get(key)
         if canonical is not None:
             fields.setdefault(canonical, strip_quotes(value))
@@ -128,7 +129,7 @@ class NodeReporter(SimApp):
                 elif message.var == "IVPHELM_ALLSTOP":
                     self.allstop = text.strip()
                 else:
-                    modes = key_values(text).get("modes")
+                    modes = key_value_fields(text).get("modes")
                     if modes is not None:
                         first = modes.split("#", 1)[0]
                         self.helm_mode = "" if first in ("", "none") else first.split("@", 1)[-1]
@@ -183,15 +184,15 @@ class NodeReporter(SimApp):
 
 def build_node_reporter(block: ProcessConfig, community: str, rng: random.Random, *,
                         origin: GeoOrigin | None = None) -> NodeReporter | list[ConfigProblem]:
-    r = ConfigReader(block)
+    r = ConfigReader(block, NODE_REPORTER)
     alt_prefix = r.param("ALT_NAV_PREFIX")
     config = ReporterConfig(
-        platform_type=r.text("PLATFORM_TYPE", "VESSEL_TYPE", default="unknown"),
-        platform_length=r.number("PLATFORM_LENGTH", "VESSEL_LENGTH", default=0.0, low=0.0),
-        output=r.text("NODE_REPORT_OUTPUT", default="NODE_REPORT_LOCAL"),
+        platform_type=r.text("PLATFORM_TYPE"),
+        platform_length=r.number("PLATFORM_LENGTH"),
+        output=r.text("NODE_REPORT_OUTPUT"),
         alt_nav_prefix=alt_prefix.value.rstrip("_") if alt_prefix is not None else None,
-        alt_nav_name=r.text("ALT_NAV_NAME", default="") or None,
-        nohelm_threshold=r.number("NOHELM_THRESHOLD", default=5.0, low=0.0),
+        alt_nav_name=r.text("ALT_NAV_NAME") or None,
+        nohelm_threshold=r.number("NOHELM_THRESHOLD"),
         app_tick=r.app_tick(),
     )
     app = NodeReporter(block.app, community or "unknown", config, origin=origin)

@@ -34,6 +34,7 @@ from ivpc.ir.models import Param, ProcessConfig
 from ivpc.ir.values import is_number, strip_quotes
 from ivpc.runtime.apps.base import ConfigProblem, ConfigReader, SimApp
 from ivpc.runtime.moosdb import Message
+from ivpc.schemas.apps import SIM
 
 
 @dataclass(frozen=True)
@@ -384,14 +385,18 @@ def _thrust_points(reader: ConfigReader, param: Param | None) -> tuple[tuple[flo
 
 
 def sim_config(block: ProcessConfig, origin: GeoOrigin | None = None) -> tuple[SimConfig, list[ConfigProblem]]:
-    """Read a uSimMarine block with today's defaults; bad values keep the default and are reported."""
-    r = ConfigReader(block)
+    """Read a uSimMarine block through its schema (values and defaults); bad values keep the
+    default and are reported."""
+    r = ConfigReader(block, SIM)
     v22 = block.app.lower().startswith("usimmarinev2")
     start = Pose()
     # Pose parameters are applied as today's app processes the block, last line first, so the
     # first line of the file has the final say.
-    for p in reversed(r.all("START_X", "START_Y", "START_HEADING", "START_SPEED", "START_DEPTH", "START_POS",
-                            "StartHeading", "StartSpeed", "StartDepth", "StartLat", "StartLon")):
+    pose_lines = [p for name in ("START_X", "START_Y", "START_HEADING", "START_SPEED", "START_DEPTH", "START_POS",
+                                 "StartHeading", "StartSpeed", "StartDepth", "StartLat", "StartLon")
+                  for p in r.all(name)]
+    order = {id(p): i for i, p in enumerate(block.params)}
+    for p in sorted(pose_lines, key=lambda p: order[id(p)], reverse=True):
         key = p.key
         if key == "start_pos":
             pose = parse_start_pos(p.value, start)
@@ -422,9 +427,9 @@ def sim_config(block: ProcessConfig, origin: GeoOrigin | None = None) -> tuple[S
             r.problem(p, f"`{p.name} = {p.value}`: depth must be >= 0; 0 is used", hint="write a depth >= 0")
             value = 0.0
         start = replace(start, **{field_name: value})
-    force_x = r.number("FORCE_X", "DRIFT_X", default=0.0)
-    force_y = r.number("FORCE_Y", "DRIFT_Y", default=0.0)
-    vector = r.param("FORCE_VECTOR", "DRIFT_VECTOR")
+    force_x = r.number("FORCE_X")
+    force_y = r.number("FORCE_Y")
+    vector = r.param("FORCE_VECTOR")
     if vector is not None:
         force = force_from_vector(vector.value)
         if force is None:
@@ -432,29 +437,25 @@ def sim_config(block: ProcessConfig, origin: GeoOrigin | None = None) -> tuple[S
                       hint="write e.g. `FORCE_VECTOR = 90,0.5`")
         else:
             force_x, force_y = force
-    thrust_map = ThrustMap(
-        _thrust_points(r, r.param("THRUST_MAP")),
-        r.number("THRUST_FACTOR", default=20.0, low=0.0),
-        r.flag("THRUST_REFLECT", default=False),
-    )
+    thrust_map = ThrustMap(_thrust_points(r, r.param("THRUST_MAP")), r.number("THRUST_FACTOR"), r.flag("THRUST_REFLECT"))
     config = SimConfig(
         start=start,
-        prefix=r.text("PREFIX", default="USM"),
-        turn_rate=r.number("TURN_RATE", default=70.0, low=0.0, high=100.0, clip=True),
+        prefix=r.text("PREFIX"),
+        turn_rate=r.number("TURN_RATE"),
         thrust_map=thrust_map,
-        turn_speed_loss=r.number("TURN_SPD_LOSS", default=0.85, low=0.0, high=1.0),
-        max_acceleration=r.number("MAX_ACCELERATION", default=0.0, low=0.0),
-        max_deceleration=r.number("MAX_DECELERATION", "DECELERATION", default=0.5, low=0.0),
-        max_depth_rate=r.number("MAX_DEPTH_RATE", default=0.5, low=0.0),
-        max_depth_rate_speed=r.number("MAX_DEPTH_RATE_SPEED", default=2.0, low=0.0),
-        buoyancy_rate=r.number("BUOYANCY_RATE", default=0.025),
+        turn_speed_loss=r.number("TURN_SPD_LOSS"),
+        max_acceleration=r.number("MAX_ACCELERATION"),
+        max_deceleration=r.number("MAX_DECELERATION"),
+        max_depth_rate=r.number("MAX_DEPTH_RATE"),
+        max_depth_rate_speed=r.number("MAX_DEPTH_RATE_SPEED"),
+        buoyancy_rate=r.number("BUOYANCY_RATE"),
         force_x=force_x,
         force_y=force_y,
-        force_theta=r.number("FORCE_THETA", "ROTATE_SPEED", default=0.0),
-        paused=r.flag("SIM_PAUSE", default=False),
-        dual_state=r.flag("DUAL_STATE", default=False),
-        max_speed=r.number("MAX_SPEED", default=5.0, low=0.0),
-        max_rudder_rate=r.number("MAX_RUDDER_DEGS_PER_SEC", default=0.0, low=0.0),
+        force_theta=r.number("FORCE_THETA"),
+        paused=r.flag("SIM_PAUSE"),
+        dual_state=r.flag("DUAL_STATE"),
+        max_speed=r.number("MAX_SPEED"),
+        max_rudder_rate=r.number("MAX_RUDDER_DEGS_PER_SEC"),
         v22=v22,
         app_tick=r.app_tick(),
     )

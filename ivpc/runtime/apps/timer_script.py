@@ -46,11 +46,9 @@ from ivpc.runtime.apps.base import (
     ConfigReader,
     SimApp,
     format_value,
-    key_values,
-    parse_range,
-    split_outside_quotes,
 )
 from ivpc.runtime.moosdb import Message
+from ivpc.schemas.apps import TIMER_SCRIPT, RandomVar, TimerEvent, time_span
 
 Value = str | float
 Range = tuple[float, float]
@@ -66,14 +64,6 @@ class EventSpec:
     time: Range
     index: int
     param: Param | None = None
-
-
-@dataclass(frozen=True)
-class RandomVar:
-    name: str
-    low: float
-    high: float
-    key: str  # at_start | at_reset | at_post
 
 
 @dataclass(frozen=True)
@@ -395,63 +385,17 @@ class TimerScript(SimApp):
 # ------------------------------------------------------------------------------------ config
 
 
-def _parse_event(param: Param, index: int) -> EventSpec | str:
-    fields: dict[str, str] = {}
-    for part in split_outside_quotes(param.value):
-        if not part.strip():
-            continue
-        key, eq, value = part.partition("=")
-        if not eq:
-            return f"`{part}` is not `key=value`"
-        fields[key.strip().lower()] = value.strip()
-    if "var" not in fields or not fields["var"]:
-        return "no `var=`"
-    if "time" not in fields:
-        return "no `time=`"
-    when = parse_range(fields["time"])
-    if when is None or when[0] < 0:
-        return f"`time={fields['time']}` is not a time >= 0 or a range `lo:hi`"
-    raw_value = fields.get("val", "")
-    quoted = len(raw_value) >= 2 and raw_value[0] == raw_value[-1] == '"'
-    return EventSpec(fields["var"], raw_value[1:-1] if quoted else raw_value, quoted, when, index, param)
-
-
-def _parse_rand_var(param: Param) -> RandomVar | str:
-    fields = key_values(param.value)
-    name = fields.get("varname", "")
-    if not name:
-        return "no `varname=`"
-    low, high = fields.get("min", ""), fields.get("max", "")
-    if not (is_number(low) and is_number(high)) or float(low) > float(high):
-        return "`min=` and `max=` must be numbers with min <= max"
-    key = fields.get("key", "at_start").lower()
-    if key not in ("at_start", "at_reset", "at_post"):
-        return f"`key={key}` is not at_start, at_reset or at_post"
-    return RandomVar(name, float(low), float(high), key)
-
-
-def _range_param(r: ConfigReader, names: tuple[str, ...], default: Range, *, positive: bool = False) -> Range:
-    p = r.param(*names)
-    if p is None:
-        return default
-    parsed = parse_range(p.value)
-    if parsed is None or parsed[0] < 0 or (positive and parsed[0] <= 0):
-        r.problem(p, f"`{p.name} = {p.value}`: not {'> 0' if positive else '>= 0'} seconds or a range `lo:hi`; "
-                     "the default is used", hint=f"write e.g. `{p.name} = {'1' if positive else '10'}` or `10:60`")
-        return default
-    return parsed
-
-
 def timer_config(block: ProcessConfig) -> tuple[TimerConfig, list[ConfigProblem]]:
-    r = ConfigReader(block, last_line_wins=True)
+    """Read a uTimerScript block through its schema: events and random variables are the schema's
+    typed values; an entry that does not read is dropped (R102), a bad scalar keeps its default."""
+    r = ConfigReader(block, TIMER_SCRIPT)
     events: list[EventSpec] = []
-    for p in r.all("EVENT"):
-        event = _parse_event(p, len(events))
-        if isinstance(event, str):
-            r.problem(p, f"EVENT dropped: {event}", code=R102,
+    for p, event, problem in r.each("EVENT"):
+        if isinstance(event, TimerEvent):
+            events.append(EventSpec(event.var, event.value, event.quoted, event.time, len(events), p))
+        elif problem is not None:
+            r.problem(p, f"EVENT dropped: {problem.message}", code=R102,
                       hint="write `EVENT = var=<VAR>, val=<value>, time=<t>`; quote values that contain commas")
-        else:
-            events.append(event)
     conditions: list[Condition] = []
     for p in r.all("CONDITION"):
         condition, diagnostics = parse_condition(p.value, span=p.value_span)
@@ -461,63 +405,41 @@ def timer_config(block: ProcessConfig) -> tuple[TimerConfig, list[ConfigProblem]
         else:
             conditions.append(condition)
     random_vars: list[RandomVar] = []
-    for p in r.all("RAND_VAR", "RANDVAR"):
-        rv = _parse_rand_var(p)
-        if isinstance(rv, str):
-            r.problem(p, f"RAND_VAR dropped: {rv}", code=R102,
-                      hint="write `RAND_VAR = varname=ANG, min=0, max=359, key=at_reset`")
-        else:
+    for p, rv, problem in r.each("RAND_VAR"):
+        if isinstance(rv, RandomVar):
             random_vars.append(rv)
-    reset_time: float | str = "none"
-    rt = r.param("RESET_TIME")
-    if rt is not None:
-        word = strip_quotes(rt.value).lower()
-        if word in ("all-posted", "end"):
-            reset_time = "all-posted"
-        elif is_number(word) and float(word) > 0:
-            reset_time = float(word)
-        elif word != "none":
-            r.problem(rt, f"`RESET_TIME = {rt.value}` is not none, all-posted, end or seconds > 0; none is used",
-                      hint="write `RESET_TIME = all-posted`")
-    reset_max: int | None = None
-    rm = r.param("RESET_MAX")
-    if rm is not None:
-        word = strip_quotes(rm.value).lower()
-        if is_number(word) and float(word) >= 0 and float(word).is_integer():
-            reset_max = int(float(word))
-        elif word not in ("nolimit", "unlimited", "any"):
-            r.problem(rm, f"`RESET_MAX = {rm.value}` is not a whole number >= 0 or nolimit; nolimit is used",
-                      hint="write `RESET_MAX = unlimited` or a count")
-    upon_awake = "n/a"
-    ua = r.param("UPON_AWAKE")
-    if ua is not None:
-        word = strip_quotes(ua.value).lower()
-        if word in ("n/a", "reset", "restart"):
-            upon_awake = word
-        else:
-            r.problem(ua, f"`UPON_AWAKE = {ua.value}` is not n/a, reset or restart; n/a is used",
-                      hint="write `UPON_AWAKE = restart`")
+        elif problem is not None:
+            r.problem(p, f"RAND_VAR dropped: {problem.message}", code=R102,
+                      hint="write `RAND_VAR = varname=ANG, min=0, max=359, key=at_reset`")
+    reset_time = r.value("RESET_TIME")
+    reset_max = r.value("RESET_MAX")
     config = TimerConfig(
         events=tuple(events),
         conditions=tuple(conditions),
-        paused=r.flag("PAUSED", default=False),
-        pause_var=r.text("PAUSE_VAR", "PAUSE_VARIABLE", default="UTS_PAUSE"),
-        forward_var=r.text("FORWARD_VAR", "FORWARD_VARIABLE", default="UTS_FORWARD"),
-        reset_var=r.text("RESET_VAR", "RESET_VARIABLE", default="UTS_RESET"),
-        reset_time=reset_time,
-        reset_max=reset_max,
-        shuffle=r.flag("SHUFFLE", default=True),
-        upon_awake=upon_awake,
-        atomic=r.flag("SCRIPT_ATOMIC", default=False),
-        delay_start=_range_param(r, ("DELAY_START", "START_DELAY"), (0.0, 0.0)),
-        delay_reset=_range_param(r, ("DELAY_RESET", "DELAY_RESTART"), (0.0, 0.0)),
-        time_warp=_range_param(r, ("TIME_WARP",), (1.0, 1.0), positive=True),
+        paused=r.flag("PAUSED"),
+        pause_var=r.text("PAUSE_VAR"),
+        forward_var=r.text("FORWARD_VAR"),
+        reset_var=r.text("RESET_VAR"),
+        reset_time=float(reset_time) if isinstance(reset_time, float) else
+        ("all-posted" if reset_time in ("all-posted", "end") else "none"),
+        reset_max=reset_max if isinstance(reset_max, int) and not isinstance(reset_max, bool) else None,
+        shuffle=r.flag("SHUFFLE"),
+        upon_awake=r.text("UPON_AWAKE"),
+        atomic=r.flag("SCRIPT_ATOMIC"),
+        delay_start=_range(r, "DELAY_START"),
+        delay_reset=_range(r, "DELAY_RESET"),
+        time_warp=_range(r, "TIME_WARP"),
         random_vars=tuple(random_vars),
-        script_name=r.text("SCRIPT_NAME", default="unnamed"),
-        status_var=r.text("STATUS_VAR", default="UTS_STATUS"),
+        script_name=r.text("SCRIPT_NAME"),
+        status_var=r.text("STATUS_VAR"),
         app_tick=r.app_tick(),
     )
     return config, r.problems
+
+
+def _range(r: ConfigReader, name: str) -> Range:
+    value = r.value(name)
+    return time_span(value) if isinstance(value, tuple) else (0.0, 0.0)
 
 
 def build_timer_script(block: ProcessConfig, community: str, rng: random.Random, *,

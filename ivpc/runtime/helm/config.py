@@ -11,8 +11,8 @@ from dataclasses import dataclass
 from ivpc.diagnostics import Code, Diagnostic, Severity
 from ivpc.ir.models import MoosFile, Param
 from ivpc.ir.span import Span
-from ivpc.ir.values import Invalid, parse_bool, parse_number
 from ivpc.runtime.ivpfunction import DomainVar, IvPDomain
+from ivpc.schemas.apps import HELM
 
 R005 = Code(
     "R005",
@@ -66,16 +66,9 @@ class HelmConfig:
 DEFAULT_DOMAIN = IvPDomain((DomainVar("speed", 0.0, 4.0, 21), DomainVar("course", 0.0, 359.0, 360)))
 
 
-def _bool_param(text: str, what: str, default: bool, span: Span, diags: list[Diagnostic]) -> bool:
-    parsed = parse_bool(text)
-    if isinstance(parsed, Invalid):
-        diags.append(R006(f"{what}: {parsed.message}; using {str(default).lower()}", span, hint="use true or false"))
-        return default
-    return parsed.value
-
-
 def helm_config_from_moos(moos: MoosFile, *, report_cpu: bool = False, post_ipf: bool = True) -> tuple[HelmConfig | None, list[Diagnostic]]:
-    """The helm configuration of a mission's pHelmIvP block."""
+    """The helm configuration of a mission's pHelmIvP block, read through its schema (values and
+    defaults from `ivpc.schemas.apps.HELM`); a value the helm cannot use keeps the default (R006)."""
     diags: list[Diagnostic] = []
     block = moos.block("pHelmIvP")
     file_span = Span(file=moos.path, line=1)
@@ -87,38 +80,25 @@ def helm_config_from_moos(moos: MoosFile, *, report_cpu: bool = False, post_ipf:
     if not variables:
         return None, [R005("the pHelmIvP block has no usable domain line", block.span,
                            hint="add e.g. `Domain = course:0:359:360` and `Domain = speed:0:4:21`")]
-    values: dict[str, Param] = {}
-    for param in block.params:
-        # The helm reads its block in reverse file order, each line overwriting the last, so the
-        # first line in the file is the one that sticks.
-        values.setdefault(param.key, param)
-    kwargs: dict[str, object] = {}
-    for keys, attribute in ((("start_engaged", "active_start", "start_in_drive"), "start_engaged"),
-                            (("allow_disengage", "allow_disengaged"), "allow_disengage"),
-                            (("disengage_on_allstop", "disengaged_on_allstop"), "disengage_on_allstop")):
-        for key in keys:
-            if key in values:
-                default = attribute == "allow_disengage"
-                kwargs[attribute] = _bool_param(values[key].value, key, default, values[key].value_span, diags)
-    if "other_override_var" in values:
-        kwargs["other_override_var"] = values["other_override_var"].value
-    tick = 4.0
-    if "apptick" in values:
-        number = parse_number(values["apptick"].value)
-        if isinstance(number, Invalid) or number.value < 0:
-            diags.append(R006(f"AppTick {values['apptick'].value!r} is not a rate; using 4", values["apptick"].value_span,
-                              hint="AppTick is in Hz, e.g. 4"))
-        else:
-            tick = number.value
+    reading = HELM.read(block.params)
+    used = {"START_ENGAGED", "ALLOW_DISENGAGE", "DISENGAGE_ON_ALLSTOP", "OTHER_OVERRIDE_VAR", "AppTick"}
+    for problem in reading.problems:
+        if problem.spec is not None and problem.spec.name in used and isinstance(problem.line, Param):
+            default = problem.spec.default
+            kept = f"; using {default}" if default is not None else "; it is ignored"
+            diags.append(R006(f"{problem.line.name}: {problem.message}{kept}", problem.line.value_span, hint=problem.hint))
+    values = reading.values
+    other = values.get("OTHER_OVERRIDE_VAR")
     community = moos.global_value("community")
+    tick = values.get("AppTick")
     return HelmConfig(
         domain=IvPDomain(variables),
-        start_engaged=bool(kwargs.get("start_engaged", False)),
-        allow_disengage=bool(kwargs.get("allow_disengage", True)),
-        disengage_on_allstop=bool(kwargs.get("disengage_on_allstop", False)),
-        other_override_var=str(kwargs["other_override_var"]) if "other_override_var" in kwargs else None,
+        start_engaged=values.get("START_ENGAGED") is True,
+        allow_disengage=values.get("ALLOW_DISENGAGE") is not False,
+        disengage_on_allstop=values.get("DISENGAGE_ON_ALLSTOP") is True,
+        other_override_var=other if isinstance(other, str) else None,
         community=community.value if community else "",
-        app_tick=tick,
+        app_tick=float(tick) if isinstance(tick, float) else 4.0,
         report_cpu=report_cpu,
         post_ipf=post_ipf,
     ), diags

@@ -33,6 +33,7 @@ from ivpc.runtime.helm.settings import (
     R004,
     Slot,
     Template,
+    add_condition,
     condition_vars,
     flag_key,
     set_param,
@@ -181,8 +182,14 @@ class Helm(MoosApp):
                      duration=float(default_duration) if isinstance(default_duration, (int, float)) else None)
         self._by_id[id(behavior)] = slot
         errors: list[tuple[str, Span | None]] = []
+        # The block's conditions come parsed from the IR, one per `condition` line in order.
+        conditions = iter(spec.conditions)
         for param in params:
-            problem = set_param(slot, param.name, param.value, self._register_later)
+            condition = next(conditions, None) if normalize_behavior_key(param.name) == "condition" else None
+            if condition is not None:
+                problem = add_condition(slot, condition, self._register_later)
+            else:
+                problem = set_param(slot, param.name, param.value, self._register_later)
             if problem is not None:
                 errors.append((f"{param.name} = {param.value}: {problem}", param.span))
         for name, value in extra:

@@ -173,13 +173,13 @@ def set_param(slot: Slot, raw_name: str, raw_value: str, register: Register) -> 
         bhv.name = name.value
         return None
     if key == "condition":
+        # Only an `updates` post brings condition text at run time; the file's conditions come
+        # parsed from the IR (`add_condition`).
         condition, diags = parse_behavior_condition(value)
         if condition.root is None:
             bad = next((d.message for d in diags if d.severity is Severity.ERROR), "does not parse")
             return f"bad condition: {bad}"
-        slot.conditions.append(condition)
-        register(*condition_vars(condition))
-        return None
+        return add_condition(slot, condition, register)
     general = GENERAL_SCHEMA.lookup(key)
     if general is None:
         return _set_behavior_param(slot, key, value, register)
@@ -224,6 +224,16 @@ def _set_behavior_param(slot: Slot, key: str, value: str, register: Register) ->
         # behavior's business (it accepted it), so it is simply not kept.
         add_flag(slot, flag_key(key), value, register)
     return problem
+
+
+def add_condition(slot: Slot, condition: Condition, register: Register) -> str | None:
+    """One run condition, as the IR holds it (`Behavior.conditions`): the behavior runs only while
+    all of them hold."""
+    if condition.root is None:
+        return "bad condition: it does not parse"
+    slot.conditions.append(condition)
+    register(*condition_vars(condition))
+    return None
 
 
 def add_flag(slot: Slot, kind: str, value: str, register: Register) -> str | None:

@@ -141,7 +141,9 @@ def test_default_ranges_are_a_kilometre() -> None:
 
 
 def test_per_alert_ranges() -> None:
-    body = "ALERT_RANGE = 100\nALERT = var=NEAR, val=$[VNAME], alert_range=20\nALERT = var=MID, val=$[VNAME]"
+    # Two alerts need two ids: lines with the same id (or none) make one alert, as in today's app.
+    body = ("ALERT_RANGE = 100\nALERT = id=near, var=NEAR, val=$[VNAME], alert_range=20\n"
+            "ALERT = id=mid, var=MID, val=$[VNAME]")
     sched, posts = community(body, Traffic({"c": (50.0, 0.0, 0.0, 0.0)}))
     sched.run_until(1.0)
     assert alerts(posts, "MID") == [(0.0, "c")] and alerts(posts, "NEAR") == []
@@ -186,7 +188,9 @@ def test_cpa_distance_is_the_minimum_over_sampled_times(own: tuple[float, float,
 
 
 def test_each_alert_fires_once_at_its_own_range() -> None:
-    body = "ALERT_RANGE = 100\nALERT = var=NEAR, val=$[VNAME], alert_range=20\nALERT = var=MID, val=$[VNAME]"
+    # Two alerts need two ids: lines with the same id (or none) make one alert, as in today's app.
+    body = ("ALERT_RANGE = 100\nALERT = id=near, var=NEAR, val=$[VNAME], alert_range=20\n"
+            "ALERT = id=mid, var=MID, val=$[VNAME]")
     sched, posts = community(body, Traffic({"c": (60.0, 0.0, 270.0, 2.0)}))
     sched.run_until(40.0)
     # MID at once (60 m < 100 m); NEAR when the range drops below 20 m (t > 20); each once.
