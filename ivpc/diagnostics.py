@@ -34,6 +34,10 @@ class Code:
 
     `doc` is Markdown with the sections "What it detects", "Why it matters", "Example" and "Fix"
     (see docs/rules/); keep it to a paragraph or two each.
+
+    `removed`: a code no stage reports any more keeps its entry, with why it went, so that it is
+    never given another meaning (a tombstone, as long-lived linters keep them); making a
+    diagnostic of it is a bug.
     """
 
     code: str
@@ -45,6 +49,7 @@ class Code:
     # `ivpc run` and `ivpc compile` refuse exactly those (refuses_run). None: by family, every
     # family but M (the modes and run-time findings: the real helm launches and then misbehaves).
     refuses_launch: bool | None = None
+    removed: str | None = None
     family: str = field(init=False)
 
     def __post_init__(self) -> None:
@@ -67,6 +72,8 @@ class Code:
         data: dict[str, object] | None = None,
     ) -> Diagnostic:
         """Make a diagnostic of this code; the only way stages create diagnostics."""
+        if self.removed is not None:
+            raise ValueError(f"diagnostic code {self.code} was removed ({self.removed}); it is never reported")
         return Diagnostic(
             code=self.code,
             severity=severity or self.severity,

@@ -29,7 +29,15 @@ from typing import NamedTuple
 from pydantic import BaseModel, ConfigDict
 
 from ivpc.ir.condition import atof, is_number
-from ivpc.ir.values import Invalid, Parsed, ParseResult, parse_enum, strip_quotes
+from ivpc.ir.values import (
+    Invalid,
+    Parsed,
+    ParseResult,
+    parse_enum,
+    split_key_value,
+    split_quoted,
+    strip_quotes,
+)
 
 Vertex = tuple[float, float]
 
@@ -214,38 +222,17 @@ def _point_in_convex(vertices: tuple[Vertex, ...], x: float, y: float) -> bool:
 # Tokenizing
 
 
-def _split_top_level(text: str, sep: str = ",") -> list[str]:
-    """Split on `sep` outside `{...}` and outside double quotes."""
-    parts: list[str] = []
-    depth = 0
-    quoted = False
-    current: list[str] = []
-    for ch in text:
-        if ch == '"':
-            quoted = not quoted
-        elif not quoted and ch == "{":
-            depth += 1
-        elif not quoted and ch == "}":
-            depth = max(0, depth - 1)
-        if ch == sep and depth == 0 and not quoted:
-            parts.append("".join(current).strip())
-            current = []
-        else:
-            current.append(ch)
-    parts.append("".join(current).strip())
-    return parts
-
-
-def _key_values(text: str, what: str) -> ParseResult[dict[str, str]]:
+def _fields_of(text: str, what: str) -> ParseResult[dict[str, str]]:
+    """The `key=value` fields of a geometry spec (outside quotes and braces); every part must be one."""
     fields: dict[str, str] = {}
-    for part in _split_top_level(text):
+    for part in (p.strip() for p in split_quoted(text, braces=True)):
         if not part:
             continue
         if "=" not in part:
             return Invalid(f"`{part}` in the {what} `{text}` is not `key=value`", what,
                            hint="write every field as key=value, separated by commas")
-        key, _, value = part.partition("=")
-        fields[key.strip().lower()] = strip_quotes(value.strip())
+        key, value = split_key_value(part)
+        fields[key] = strip_quotes(value)
     return Parsed(fields)
 
 
@@ -391,7 +378,7 @@ def parse_seglist(text: str) -> ParseResult[XYSegList]:
         return Invalid("the `zigzag:` pattern is not modelled by ivpc; its points are not checked", "seglist",
                        warning_only=True)
     if "=" in raw:
-        fields = _key_values(raw, "seglist")
+        fields = _fields_of(raw, "seglist")
         if isinstance(fields, Invalid):
             return fields
         kind = fields.value.get("format", "").lower()
@@ -424,7 +411,7 @@ def parse_seglist(text: str) -> ParseResult[XYSegList]:
 
 def _lawnmower(text: str) -> ParseResult[XYSegList]:
     """The boustrophedon pattern of seed-platform.md §14.3 (honouring rows and rads precedence)."""
-    fields = _key_values(text, "lawnmower pattern")
+    fields = _fields_of(text, "lawnmower pattern")
     if isinstance(fields, Invalid):
         return fields
     f = dict(fields.value)
@@ -576,10 +563,10 @@ def _polygon_shape(raw: str) -> ParseResult[_Shape]:
             body = raw[len(prefix):]
             if "=" not in body and maker is _radial:
                 return _radial_positional(body)
-            fields = _key_values(body, "polygon")
+            fields = _fields_of(body, "polygon")
             return fields if isinstance(fields, Invalid) else maker(fields.value)
     if "=" in raw:
-        fields = _key_values(raw, "polygon")
+        fields = _fields_of(raw, "polygon")
         if isinstance(fields, Invalid):
             return fields
         kind = fields.value.get("format", "").lower()

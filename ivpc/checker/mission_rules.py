@@ -10,12 +10,12 @@ import os
 from collections.abc import Callable, Iterable, Iterator, Mapping
 from typing import TYPE_CHECKING, Any
 
-from ivpc.checker.engine import CheckOptions, RuleInput, load_cached
+from ivpc.checker.inputs import CheckOptions, RuleInput, load_cached
 from ivpc.diagnostics import Code, Diagnostic, Related, Severity
-from ivpc.ir.condition import Node, NumLit, Relation, StrLit, atof, is_number
+from ivpc.ir.condition import Node, NumLit, Relation, StrLit
 from ivpc.ir.models import Behavior, Domain, MoosFile
 from ivpc.ir.span import Span
-from ivpc.ir.values import Parsed
+from ivpc.ir.values import Parsed, atof, helm_is_number
 from ivpc.ir.xref import (
     Access,
     behavior_kind,
@@ -311,14 +311,6 @@ def _did_you_mean(var: str, writers: dict[str, list[Access]]) -> str | None:
     return near[0] if near else None
 
 
-def _is_number(text: str) -> bool:
-    try:
-        float(text)
-    except ValueError:
-        return False
-    return True
-
-
 def check_types(inp: RuleInput) -> list[Diagnostic]:
     uses: dict[str, dict[str, tuple[Span | None, str]]] = {}
 
@@ -340,7 +332,7 @@ def check_types(inp: RuleInput) -> list[Diagnostic]:
             text = f"{cond.text}"
             if isinstance(rel.right, NumLit):
                 note(var, "number", rel.span or cond.span, text)
-            elif isinstance(rel.right, StrLit) and not _is_number(rel.right.value) and rel.op != "==":
+            elif isinstance(rel.right, StrLit) and not helm_is_number(rel.right.value) and rel.op != "==":
                 note(var, "string", rel.span or cond.span, text)
     out = []
     for var, kinds in uses.items():
@@ -453,7 +445,7 @@ def _posted_value_constraints(encoder: Encoder, posted: Mapping[str, frozenset[s
             continue
         options = [value.tag == UNSET]
         for constant in sorted(posted[name]):
-            if is_number(constant):
+            if helm_is_number(constant):
                 options.append(z3.And(value.tag == DOUBLE, value.dbl == z3.RealVal(str(decimal_of(atof(constant))))))
             else:
                 options.append(z3.And(value.tag == STRING, raw_equals(value, constant)))
@@ -531,9 +523,9 @@ def check_decisions(inp: RuleInput) -> list[Diagnostic]:
             if value is None:
                 continue
             if isinstance(value, float):
-                if not any(is_number(c) and atof(c) == value for c in constants):
+                if not any(helm_is_number(c) and atof(c) == value for c in constants):
                     return False
-            elif not any(not is_number(c) and c == value for c in constants):
+            elif not any(not helm_is_number(c) and c == value for c in constants):
                 return False
         return True
 

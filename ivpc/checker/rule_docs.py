@@ -32,6 +32,9 @@ def in_a_run(code: Code) -> str:
 
 def rule_page(code: Code) -> str:
     body = code.doc.strip() or "_No documentation yet._"
+    if code.removed is not None:
+        return (f"# {code.code}: {code.title} (removed)\n\n**Removed**: {code.removed} It is no longer reported; "
+                f"the code keeps this meaning and is never reused.\n\n{body}\n")
     severity = code.severity.value
     return (f"# {code.code}: {code.title}\n\nDefault severity: **{severity}** ({_SEVERITY_MEANS[severity]}; "
             f"[severity policy](../check.md#severities))\n\nAn error of this code in a run: {in_a_run(code)}.\n\n{body}\n")
@@ -59,7 +62,11 @@ def index_page(codes: list[Code]) -> str:
             lines += ["", f"## {family}: {family_title(family)}", "", "| code | severity | an error in a run | title |",
                       "|---|---|---|---|"]
         run = "refused" if code.refuses_launch else "runs"
-        lines.append(f"| [{code.code}]({code.code}.md) | {code.severity.value} | {run} | {code.title} |")
+        if code.removed is not None:
+            severity, run = "removed", "-"
+        else:
+            severity = code.severity.value
+        lines.append(f"| [{code.code}]({code.code}.md) | {severity} | {run} | {code.title} |")
     return "\n".join(lines) + "\n"
 
 

@@ -16,14 +16,15 @@ def run_rules(argv: list[str]) -> int:
     args = parser.parse_args(argv)
     codes = [c for c in load_all_codes() if c.code.startswith(args.prefix.upper())]
     if args.format == "json":
-        print(json.dumps([{"code": c.code, "severity": c.severity.value, "title": c.title} for c in codes], indent=2))
+        print(json.dumps([{"code": c.code, "severity": "removed" if c.removed else c.severity.value, "title": c.title}
+                          for c in codes], indent=2))
         return 0
     family = ""
     for c in codes:
         if c.family != family:
             family = c.family
             print(f"\n{family}: {family_title(family)}")
-        print(f"  {c.code}  {c.severity.value:<7}  {c.title}")
+        print(f"  {c.code}  {'removed' if c.removed else c.severity.value:<7}  {c.title}")
     return 0
 
 

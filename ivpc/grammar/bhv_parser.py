@@ -15,13 +15,13 @@ from __future__ import annotations
 
 import functools
 import re
-from collections.abc import Callable
 from dataclasses import dataclass, field
 
 from lark import Lark
 from lark.exceptions import LarkError
 
 from ivpc.diagnostics import Code, Diagnostic, Severity
+from ivpc.grammar.logic import parse_condition
 from ivpc.grammar.moos_parser import LineItem, line_span, scan_lines
 from ivpc.ir.condition import Condition
 from ivpc.ir.models import (
@@ -39,7 +39,7 @@ from ivpc.ir.models import (
 from ivpc.ir.modes import ModeEntry
 from ivpc.ir.sourcemap import LineOrigin, SourceMap
 from ivpc.ir.span import Span
-from ivpc.ir.values import Invalid, parse_templating
+from ivpc.ir.values import Invalid, helm_is_number, parse_templating, split_quoted_at
 
 # ---- diagnostic codes (P050-P099: .bhv) ----------------------------------------------------------
 
@@ -317,25 +317,6 @@ def bhv_grammar() -> Lark:
     )
 
 
-ConditionParser = Callable[..., tuple[Condition, list[Diagnostic]]]
-
-
-def _fallback_parse_condition(
-    text: str, *, span: Span | None = None, allow_root_double_equals: bool = True
-) -> tuple[Condition, list[Diagnostic]]:
-    return Condition(text=text, root=None, span=span), []
-
-
-def condition_parser() -> ConditionParser:
-    """The logic engineer's `parse_condition` when it exists; otherwise conditions stay unparsed."""
-    try:
-        from ivpc.grammar import logic
-    except ImportError:
-        return _fallback_parse_condition
-    parse: ConditionParser | None = getattr(logic, "parse_condition", None)
-    return parse or _fallback_parse_condition
-
-
 # ---- the state machine ---------------------------------------------------------------------------
 
 
@@ -373,40 +354,9 @@ class _OpenSet:
     close_span: Span | None = None
 
 
-def is_number(text: str) -> bool:
-    """The helm's `isNumber` (§3.4): optional `+`, digits with at most one `.`, `-` only up front."""
-    t = text.strip()
-    if not t:
-        return False
-    if t.startswith("+"):
-        t = t[1:]
-    t = t.lstrip("-")
-    return bool(t) and bool(re.fullmatch(r"\d+\.?\d*|\.\d+", t))
-
-
 def _unbalanced_close(line: str) -> bool:
     """A trailing `}` that closes no `{` of its own line: the author meant to close the block."""
     return line.endswith("}") and line.count("}") > line.count("{")
-
-
-def split_quoted(text: str, sep: str = ",") -> list[tuple[int, str]]:
-    """Split on `sep` outside `"..."` and `{...}` (the helm's parseStringQ); (offset, item) pairs."""
-    out: list[tuple[int, str]] = []
-    depth = 0
-    in_quote = False
-    start = 0
-    for i, ch in enumerate(text):
-        if ch == '"':
-            in_quote = not in_quote
-        elif not in_quote and ch == "{":
-            depth += 1
-        elif not in_quote and ch == "}":
-            depth = max(depth - 1, 0)
-        elif ch == sep and not in_quote and depth == 0:
-            out.append((start, text[start:i]))
-            start = i + 1
-    out.append((start, text[start:]))
-    return out
 
 
 class _BhvReader:
@@ -424,7 +374,6 @@ class _BhvReader:
         self.bhv: _OpenBehavior | None = None
         self.set: _OpenSet | None = None
         self.misc_start: Span | None = None
-        self.parse_condition = condition_parser()
 
     # -- spans
     def span(self, piece: _Piece, start: int | None = None, end: int | None = None) -> Span:
@@ -655,7 +604,7 @@ class _BhvReader:
             )
         rest_start = p.start + space + 1
         rest = p.item.text[rest_start : p.end]
-        for offset, chunk in split_quoted(rest):
+        for offset, chunk in split_quoted_at(rest, braces=True):
             a = rest_start + offset
             b = a + len(chunk)
             if "=" in chunk:
@@ -677,7 +626,7 @@ class _BhvReader:
                 )
                 continue
             quoted = len(right) >= 2 and right.startswith('"') and right.endswith('"')
-            numeric = is_number(right)
+            numeric = helm_is_number(right)
             value = right[1:-1] if quoted and not numeric else right
             var_off = a + (len(chunk[:eq]) - len(chunk[:eq].lstrip()))
             val_off = a + eq + 1 + (len(chunk[eq + 1 :]) - len(chunk[eq + 1 :].lstrip()))
@@ -780,7 +729,7 @@ class _BhvReader:
                 # The helm replaces every `,` by `=` before parsing (§3.5); lengths are unchanged,
                 # so spans into the original value stay right.
                 text = param.value.replace(",", "=")
-                cond, cdiags = self.parse_condition(text, span=param.value_span)
+                cond, cdiags = parse_condition(text, span=param.value_span)
                 conditions.append(cond)
                 self.diags.extend(cdiags)
             elif key.replace("_flag", "flag") in FLAG_KINDS:
@@ -873,7 +822,7 @@ class _BhvReader:
                     hint="put the `}` on its own line",
                 )
             )
-        cond, cdiags = self.parse_condition(line, span=self.span(p), allow_root_double_equals=False)
+        cond, cdiags = parse_condition(line, span=self.span(p), allow_root_double_equals=False)
         self.diags.extend(cdiags)
         index = len(self.set.conditions)
         self.set.conditions.append(cond)

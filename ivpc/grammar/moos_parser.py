@@ -37,6 +37,7 @@ from ivpc.ir.models import (
 )
 from ivpc.ir.sourcemap import SourceMap
 from ivpc.ir.span import Span
+from ivpc.ir.values import atof
 
 # ---- diagnostic codes (P001-P049: .moos) ---------------------------------------------------------
 
@@ -663,12 +664,6 @@ def _helm_domain(helm: ProcessConfig, diags: list[Diagnostic]) -> tuple[Domain, 
     return tuple(out)
 
 
-def _atof(text: str) -> float:
-    """C `atof`: the longest numeric prefix, 0 when there is none (today's helm uses it, §6.1)."""
-    m = re.match(r"\s*[+-]?(\d+\.?\d*|\.\d+)([eE][+-]?\d+)?", text)
-    return float(m.group(0)) if m else 0.0
-
-
 def _atoi(text: str) -> int:
     m = re.match(r"\s*[+-]?\d+", text)
     return int(m.group(0)) if m else 0
@@ -682,10 +677,10 @@ def parse_domain_value(value: str, span: Span) -> tuple[Domain | None, str]:
     name = fields[0]
     if not name:
         return None, "empty variable name"
-    low, high = _atof(fields[1]), _atof(fields[2])
+    low, high = atof(fields[1]), atof(fields[2])
     delta_form = fields[3].lower().startswith("delta=")
     if delta_form:
-        delta = _atof(fields[3][6:])
+        delta = atof(fields[3][6:])
         if not (0 < delta <= high - low):
             return None, f"delta {fields[3][6:]!r} must be positive and at most high-low"
         points = int((high - low) // delta) + 1

@@ -11,13 +11,14 @@ One evaluator (ivpc.ir.evaluate) and one Z3 encoding (ivpc.checker) give these n
 
 from __future__ import annotations
 
-import re
 from collections.abc import Iterator
 from typing import Annotated, Literal
 
 from pydantic import BaseModel, ConfigDict, Field
 
 from ivpc.ir.span import Span
+from ivpc.ir.values import HELM_BLANKS, helm_is_number
+from ivpc.ir.values import atof as atof
 
 RelOp = Literal["=", "==", "!=", "<", "<=", ">", ">="]
 
@@ -166,32 +167,14 @@ def variables(node: Node) -> list[str]:
 
 # --- How today's helm reads numbers and blanks (shared by the parser, evaluator and Z3 encoding) ---
 
-# The blank characters the helm's trim removes. Tabs are already spaces inside conditions; CR/LF
-# can reach a string value posted by another process.
-BLANKS = " \t\r\n"
-
-# `isNumber` (upstream-parsing.md §3.4): after trimming, an optional leading `+`, then any number of
-# `-`, then digits with at most one `.`, and at least one digit. No exponents.
-_NUMBER_RE = re.compile(r"\+?-*(?:[0-9]+(?:\.[0-9]*)?|\.[0-9]+)")
-
-# The prefix C `atof` converts: one optional sign, digits, an optional fraction and exponent
-# (`1e2` is not a number to `isNumber`, but `atof` reads it as 100).
-_ATOF_RE = re.compile(r"[+-]?(?:[0-9]+(?:\.[0-9]*)?|\.[0-9]+)(?:[eE][+-]?[0-9]+)?")
+# The number tests and atof live with the other value helpers (`ivpc.ir.values`); the condition
+# parser, the evaluator and the Z3 encoding import them from here too.
+BLANKS = HELM_BLANKS
+is_number = helm_is_number
 
 
 def helm_trim(text: str) -> str:
     return text.strip(BLANKS)
-
-
-def is_number(text: str) -> bool:
-    """Whether the helm reads `text` as a number (`isNumber`, trimming first)."""
-    return _NUMBER_RE.fullmatch(helm_trim(text)) is not None
-
-
-def atof(text: str) -> float:
-    """C `atof`: the longest numeric prefix after leading blanks, else 0.0 (so `--5` reads as 0)."""
-    match = _ATOF_RE.match(text.lstrip(BLANKS + "\v\f"))
-    return float(match.group(0)) if match else 0.0
 
 
 def unquote(text: str) -> str:

@@ -22,9 +22,6 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Generic, TypeVar
 
-from ivpc.ir.condition import atof as _helm_atof
-from ivpc.ir.condition import is_number as _is_helm_number
-
 T = TypeVar("T")
 T_co = TypeVar("T_co", covariant=True)
 
@@ -72,23 +69,43 @@ def strip_quotes(text: str) -> str:
     return text
 
 
-def is_number(text: str) -> bool:
+# The number tests, one each, named by whose rule they follow (tests/test_architecture.py fails if
+# another module defines one):
+#
+# * `is_number_literal`: a whole decimal or scientific literal (`-2.5`, `1e3`), the form the
+#   schemas require of a numeric parameter;
+# * `helm_is_number`: MOOS-IvP's `isNumber` (MBUtils), used by the helm and the IvP apps: after
+#   trimming blanks, an optional `+`, any number of `-`, then digits with at most one `.` (no
+#   exponent); what makes a condition literal, an initialize value or a flag value a double;
+# * `moos_is_numeric`: MOOS core's `MOOSIsNumeric`: every character, once trimmed, is a digit or
+#   one of `.eE-+` (so `1e` and `+-` pass), used by `GetConfigurationParam`'s booleans;
+# * `atof`: C's `atof`, the number the text starts with (0 when none).
+
+HELM_BLANKS = " \t\r\n"
+_HELM_NUMBER_RE = re.compile(r"\+?-*(?:[0-9]+(?:\.[0-9]*)?|\.[0-9]+)")
+# The exponent matters only where a text is not `helm_is_number` (every condition use checks that first).
+_ATOF_RE = re.compile(r"[+-]?(?:[0-9]+(?:\.[0-9]*)?|\.[0-9]+)(?:[eE][+-]?[0-9]+)?")
+_MOOS_NUMERIC = frozenset("1234567890.eE-+")
+
+
+def is_number_literal(text: str) -> bool:
+    """A whole decimal or scientific literal, surrounding whitespace aside."""
     return bool(_NUMBER_RE.match(text.strip()))
 
 
-_MOOS_NUMERIC = frozenset("1234567890.eE-+")
-_ATOF_PREFIX = re.compile(r"^\s*[+-]?(\d+\.?\d*|\.\d+)([eE][+-]?\d+)?")
+def helm_is_number(text: str) -> bool:
+    """MOOS-IvP's `isNumber`, as the helm applies it (trimming blanks first)."""
+    return _HELM_NUMBER_RE.fullmatch(text.strip(HELM_BLANKS)) is not None
 
 
-def is_moos_number(text: str) -> bool:
-    """MOOS's number test (`MOOSIsNumeric`): every character, once trimmed, is a digit or one of
-    `.eE-+` (so `1e`, `+-` and the empty string pass). MOOS apps use it for their booleans."""
+def moos_is_numeric(text: str) -> bool:
+    """MOOS's `MOOSIsNumeric`: every character, once trimmed, a digit or one of `.eE-+`."""
     return all(ch in _MOOS_NUMERIC for ch in text.strip())
 
 
-def moos_atof(text: str) -> float:
-    """C's `atof`: the number at the start of the text, 0 when there is none."""
-    match = _ATOF_PREFIX.match(text)
+def atof(text: str) -> float:
+    """C `atof`: the longest numeric prefix after leading blanks, else 0.0 (so `--5` reads as 0)."""
+    match = _ATOF_RE.match(text.lstrip(HELM_BLANKS + "\v\f"))
     return float(match.group(0)) if match else 0.0
 
 
@@ -130,19 +147,9 @@ def helm_split(text: str, sep: str) -> list[str]:
 
 def helm_split_quoted(text: str, sep: str) -> list[str]:
     """The helm's `parseStringQ`: as `helm_split`, but `sep` inside double quotes does not split."""
-    parts: list[str] = []
-    current: list[str] = []
-    quoted = False
-    for ch in text:
-        if ch == '"':
-            quoted = not quoted
-        if ch == sep and not quoted:
-            parts.append("".join(current))
-            current = []
-        else:
-            current.append(ch)
-    if current:
-        parts.append("".join(current))
+    parts = split_quoted(text, sep)
+    if parts[-1] == "":
+        parts.pop()
     return parts
 
 
@@ -302,13 +309,13 @@ def parse_duration(text: str) -> ParseResult[float | None]:
     raw = text.strip(" \t\r\n")
     if raw in ("no-time-limit", "-1"):
         return Parsed(None)
-    if not _is_helm_number(raw):
+    if not helm_is_number(raw):
         return Invalid(
             f"`{raw}` is not a duration: allowed seconds >= 0 or `no-time-limit`",
             "duration",
             hint="write a number of seconds, or `no-time-limit`",
         )
-    seconds = _helm_atof(raw)
+    seconds = atof(raw)
     if seconds < 0:
         return Invalid(f"duration {raw} is negative: allowed seconds >= 0, `no-time-limit` or `-1`", "range",
                        hint="write a number of seconds >= 0, or `no-time-limit`")
@@ -319,24 +326,32 @@ def split_list(text: str, sep: str = ",") -> list[str]:
     return [part.strip() for part in strip_quotes(text).split(sep)]
 
 
-def split_quoted(text: str, sep: str = ",") -> list[str]:
-    """Split at `sep` except inside double quotes (MOOS-IvP's `parseStringQ`): `a=1, b="x,y"` ->
-    [`a=1`, ` b="x,y"`]. The parts are not trimmed."""
-    if '"' not in text:
+def split_quoted(text: str, sep: str = ",", *, braces: bool = False) -> list[str]:
+    """Split at `sep` except inside double quotes (MOOS-IvP's `parseStringQ`) and, with `braces`,
+    inside `{...}`: `a=1, b="x,y"` -> [`a=1`, ` b="x,y"`]. The parts are not trimmed."""
+    if '"' not in text and not (braces and "{" in text):
         return text.split(sep)  # nothing quoted (the usual case): the same parts, without the walk
-    parts: list[str] = []
-    current: list[str] = []
+    return [part for _, part in split_quoted_at(text, sep, braces=braces)]
+
+
+def split_quoted_at(text: str, sep: str = ",", *, braces: bool = False) -> list[tuple[int, str]]:
+    """`split_quoted`, each part with its offset in `text`."""
+    out: list[tuple[int, str]] = []
+    depth = 0
     quoted = False
-    for ch in text:
+    start = 0
+    for i, ch in enumerate(text):
         if ch == '"':
             quoted = not quoted
-        if ch == sep and not quoted:
-            parts.append("".join(current))
-            current = []
-        else:
-            current.append(ch)
-    parts.append("".join(current))
-    return parts
+        elif braces and not quoted and ch == "{":
+            depth += 1
+        elif braces and not quoted and ch == "}":
+            depth = max(depth - 1, 0)
+        elif ch == sep and not quoted and depth == 0:
+            out.append((start, text[start:i]))
+            start = i + 1
+    out.append((start, text[start:]))
+    return out
 
 
 def key_value_fields(text: str) -> dict[str, str]:
@@ -371,13 +386,13 @@ def parse_nostarve(text: str) -> ParseResult[NoStarve]:
     if len(parts) < 2:
         return Invalid(f"`{text.strip()}` is not `VAR, ..., seconds`", "list",
                        hint="list the variables, then the allowed staleness in seconds, e.g. `NAV_X, NAV_Y, 5`")
-    seconds = _helm_atof(parts[-1])
+    seconds = atof(parts[-1])
     if seconds <= 0:
-        shown = parts[-1] if _is_helm_number(parts[-1]) else f"`{parts[-1]}` (read as {_fmt(seconds)})"
+        shown = parts[-1] if helm_is_number(parts[-1]) else f"`{parts[-1]}` (read as {_fmt(seconds)})"
         return Invalid(f"staleness {shown} must be > 0 seconds", "range",
                        hint="end the list with a positive number of seconds, e.g. `NAV_X, 5`")
     result = NoStarve(tuple(parts[:-1]), seconds)
-    if not _is_helm_number(parts[-1]):
+    if not helm_is_number(parts[-1]):
         return Invalid(f"`{parts[-1]}` is not a number: today's helm reads it as {_fmt(seconds)}", "list",
                        hint="end the list with a plain number of seconds", warning_only=True, value=result)
     return Parsed(result)
@@ -446,11 +461,11 @@ def parse_depth_levels(text: str) -> ParseResult[tuple[DepthLevel, ...]]:
             return Invalid(f"`{raw}` has an empty depth level", "list", hint="write `depth,seconds:depth,seconds`")
         if len(fields) > 2:
             return Invalid(f"`{part}` is not `depth,seconds`", "list", hint="write `depth,seconds:depth,seconds`")
-        if not all(_is_helm_number(f) for f in fields):
+        if not all(helm_is_number(f) for f in fields):
             return Invalid(f"`{part}` is not `depth,seconds` with numbers", "list",
                            hint="write `depth,seconds:depth,seconds`")
-        depth = _helm_atof(fields[0])
-        hold = _helm_atof(fields[1]) if len(fields) == 2 else 0.0
+        depth = atof(fields[0])
+        hold = atof(fields[1]) if len(fields) == 2 else 0.0
         if depth < 0 or hold < 0:
             return Invalid(f"`{part}`: depth and hold time must be >= 0", "range", hint="use non-negative numbers")
         levels.append(DepthLevel(depth, hold))

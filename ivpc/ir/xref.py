@@ -202,7 +202,7 @@ def _pairs_after_hash(value: str) -> list[tuple[str, str | None]]:
     return pairs
 
 
-def _kv(value: str, key: str) -> str | None:
+def _field(value: str, key: str) -> str | None:
     """The value of `key=` in a comma-separated `key=value,...` string (case-insensitive key), quotes off."""
     found = key_value_fields(value).get(key)
     return None if found is None else found.strip('"')
@@ -259,9 +259,9 @@ def app_accesses(block: ProcessConfig) -> list[Access]:
     elif app.startswith("utimerscript"):
         for p in block.params:
             if p.key == "event":
-                event_var = _kv(p.raw_value, "var")
+                event_var = _field(p.raw_value, "var")
                 if event_var:
-                    event_value = _kv(p.raw_value, "val")
+                    event_value = _field(p.raw_value, "val")
                     write(event_var, p.value_span, _constant(event_value) if event_value is not None else None)
         write("UTS_STATUS")
     elif app.startswith("pbasiccontactmgr") or app.startswith("pcontactmgr"):
@@ -270,7 +270,7 @@ def app_accesses(block: ProcessConfig) -> list[Access]:
         write("CONTACTS_RECAP")
         for p in block.params:
             if p.key == "alert":
-                alert_var = _kv(p.raw_value, "var")
+                alert_var = _field(p.raw_value, "var")
                 if alert_var:
                     write(alert_var, p.value_span)
         read("NODE_REPORT")
@@ -279,8 +279,8 @@ def app_accesses(block: ProcessConfig) -> list[Access]:
     elif app.startswith("ufldnodebroker"):
         for p in block.params:
             if p.key == "bridge":
-                alias = _kv(p.raw_value, "alias")
-                src = _kv(p.raw_value, "src")
+                alias = _field(p.raw_value, "alias")
+                src = _field(p.raw_value, "src")
                 if alias or src:
                     out.append(Access(alias or src or "", "write", f"{label} (bridge from shoreside)", "app", p.value_span))
     elif app.startswith("pshare"):
@@ -322,7 +322,7 @@ def shared_into_peers(peer: MoosFile) -> list[Access]:
             if app.startswith("ufldshorebroker") and p.key == "qbridge":
                 names = [v for v in p.value.split(",") if v]
             elif app.startswith("ufldshorebroker") and p.key == "bridge":
-                names = [_kv(p.value, "alias") or _kv(p.value, "src") or ""]
+                names = [_field(p.value, "alias") or _field(p.value, "src") or ""]
             elif app.startswith("pshare") and p.key == "output":
                 names = list(dict.fromkeys(route.dest for route in _shared(p.value)))
             for name in names:

@@ -40,7 +40,7 @@ from ivpc.ir.condition import Condition
 from ivpc.ir.evaluate import holds
 from ivpc.ir.models import MoosFile, ProcessConfig
 from ivpc.ir.span import Span
-from ivpc.ir.values import is_number
+from ivpc.ir.values import is_number_literal
 from ivpc.runtime.apps import APPS, factory_for, mission_origin
 from ivpc.runtime.apps.base import AppFactory, SimApp
 from ivpc.runtime.helm import Helm, helm_config_from_moos
@@ -60,6 +60,8 @@ waits for NAV_* forever.
 Example: an ivpc build without the simulator module.
 
 Fix: reinstall ivpc; report the problem if it persists.""",
+    removed="the app registry imports every app module with the runtime, so an app the registry "
+            "knows is always there (the runner probed for it with ImportError).",
 )
 R161 = Code(
     "R161",
@@ -125,7 +127,7 @@ def typed_value(text: str) -> Value:
     raw = text.strip()
     if len(raw) >= 2 and raw[0] == raw[-1] == '"':
         return raw[1:-1]
-    if is_number(raw):
+    if is_number_literal(raw):
         return float(raw)
     return raw
 

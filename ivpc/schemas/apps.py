@@ -237,7 +237,7 @@ def read_alerts(lines: Sequence[Line]) -> tuple[tuple[AlertSpec, ...], list[Prob
                 if ok:
                     flags.append((flag_var.strip(), values.strip_quotes(flag_value)))
             elif key in ("alert_range", "cpa_range"):
-                ok = values.is_number(text)
+                ok = values.is_number_literal(text)
                 if ok:
                     entry[key] = float(text)
             elif key not in _ALERT_ACCEPTED and key != "id":
@@ -286,7 +286,7 @@ def _thrust_map(text: str) -> ParseResult[object]:
         if not part:
             continue
         fields = part.split(":")
-        if len(fields) != 2 or not all(values.is_number(f) for f in fields):
+        if len(fields) != 2 or not all(values.is_number_literal(f) for f in fields):
             return Invalid(f"`{part}` in the thrust map is not `thrust:speed`", "list", hint="write `0:0, 20:1, 40:2, ...`")
         points.append((float(fields[0]), float(fields[1])))
     return Parsed(tuple(points))

@@ -70,7 +70,7 @@ class Number(Kind):
     def parse(self, text: str) -> ParseResult[object]:
         number = values.parse_number(text)
         if isinstance(number, Invalid) and self.atof_by and values.strip_quotes(text):
-            read = values.moos_atof(values.strip_quotes(text))
+            read = values.atof(values.strip_quotes(text))
             if self.allowed is not None and self.clipped:
                 low, high = self.allowed.low, self.allowed.high
                 read = max(read, low) if low is not None else read
@@ -151,8 +151,8 @@ class MoosBool(Kind):
             return Parsed(True)
         if raw.lower() == "false":
             return Parsed(False)
-        if raw and values.is_moos_number(raw):
-            return Parsed(values.moos_atof(raw) > 0)
+        if raw and values.moos_is_numeric(raw):
+            return Parsed(values.atof(raw) > 0)
         return Invalid(f"{self.app} reads `{raw}` as false: a MOOS boolean is true only for `true` or a number > 0",
                        "bool", hint="write true or false", warning_only=True, value=False)
 
@@ -188,7 +188,7 @@ class NumberOrToken(Kind):
             if raw.lower() == token.lower():
                 return Parsed(token)
         parsed = self.number.parse(raw)
-        if isinstance(parsed, Invalid) and not values.is_number(raw):
+        if isinstance(parsed, Invalid) and not values.is_number_literal(raw):
             # Neither a number nor a token: name both; a number that fails (1.5 for an integer,
             # or out of range) keeps the number kind's own message.
             words = " or ".join(f"`{t}`" for t in self.tokens)

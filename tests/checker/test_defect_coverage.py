@@ -45,7 +45,8 @@ def _covered() -> set[str]:
 
 
 def test_every_check_code_has_a_seeded_case() -> None:
-    checkable = {c.code for c in load_all_codes() if not c.code.startswith(EXEMPT_FAMILIES)} - set(EXEMPT)
+    checkable = {c.code for c in load_all_codes()
+                 if not c.code.startswith(EXEMPT_FAMILIES) and c.removed is None} - set(EXEMPT)
     missing = sorted(checkable - _covered())
     assert missing == [], f"codes without a seeded-defect case under {CASES}: {missing}"
 

@@ -629,7 +629,8 @@ def test_every_schema_code_is_documented() -> None:
 def test_rule_tuples_check_parsed_files() -> None:
     from types import SimpleNamespace
 
-    from ivpc.checker.params import BHV_RULES, MOOS_RULES
+    from ivpc.checker.engine import app_params_rule
+    from ivpc.checker.params import BHV_RULES
     from ivpc.grammar.bhv_parser import parse_bhv
     from ivpc.grammar.moos_parser import parse_moos
 
@@ -640,7 +641,7 @@ def test_rule_tuples_check_parsed_files() -> None:
     assert (diag.code, diag.span.line if diag.span else 0) == ("S001", 4)
     moos, _ = parse_moos("ServerHost = localhost\nServerPort = 9000\n\nProcessConfig = uSimMarine\n{\n"
                          "  STRAT_X = 0\n}\n", path="m.moos")
-    [moos_rule] = MOOS_RULES
+    moos_rule = app_params_rule  # the engine's rule (the config is not used)
     found = sorted((d.code, d.span.line if d.span else 0) for d in moos_rule(moos, None, unknown))
     assert found == [("S100", 6), ("S110", 1)]  # unknown parameter; no Community global
 
@@ -760,10 +761,10 @@ def test_spawned_contact_behaviors_must_complete_outside_the_alert_range() -> No
 
 
 def test_node_reporter_needs_the_datum() -> None:
-    from ivpc.checker.params import MOOS_RULES
+    from ivpc.checker.engine import app_params_rule
     from ivpc.grammar.moos_parser import parse_moos
 
-    [moos_rule] = MOOS_RULES
+    moos_rule = app_params_rule  # the engine's rule (the config is not used)
     base = "ServerHost = localhost\nServerPort = 9000\nCommunity = alpha\n"
     block = "\nProcessConfig = pNodeReporter\n{\n  PLATFORM_TYPE = KAYAK\n}\n"
     moos, _ = parse_moos(base + block, path="alpha.moos")
@@ -831,10 +832,10 @@ def test_the_helm_refuses_a_mission_without_its_datum() -> None:
 
 def test_an_empty_app_parameter_is_dropped_by_moos_not_a_bad_value() -> None:
     # m4_dingo's pNodeReporter has `CommsTick =`: MOOS drops the line and the app runs (P008 says so).
-    from ivpc.checker.params import MOOS_RULES
+    from ivpc.checker.engine import app_params_rule
     from ivpc.grammar.moos_parser import parse_moos
 
-    [moos_rule] = MOOS_RULES
+    moos_rule = app_params_rule  # the engine's rule (the config is not used)
     text = ("Community = alpha\nLatOrigin = 43.8\nLongOrigin = -70.3\n\nProcessConfig = pNodeReporter\n{\n"
             "  CommsTick =\n  AppTick = fast\n}\n")
     moos, parse_diags = parse_moos(text, path="m.moos")

@@ -9,7 +9,9 @@ from pathlib import Path
 
 from conftest import shared_path
 
-from ivpc.checker.params import MOOS_RULES, check_behavior_params
+from ivpc.checker.config import CheckConfig
+from ivpc.checker.engine import app_params_rule
+from ivpc.checker.params import check_behavior_params
 from ivpc.diagnostics import Diagnostic
 from ivpc.grammar.load import load_file
 from ivpc.ir.models import BehaviorFile, MoosFile, Param
@@ -29,8 +31,7 @@ def _check_file(path: Path) -> list[Diagnostic]:
     elif isinstance(loaded, MoosFile):
         # The engine's entry point: globals are required of mission-like files only (not of
         # plug_*.moos fragments or an app's example config snippet).
-        [moos_rule] = MOOS_RULES
-        out += moos_rule(loaded, None, _unexpanded)
+        out += app_params_rule(loaded, CheckConfig(), _unexpanded)
     return out
 
 

@@ -12,8 +12,10 @@ from lark import Lark
 
 from ivpc.diagnostics import CODES
 from ivpc.grammar import bhv_parser
-from ivpc.grammar.bhv_parser import is_number, parse_bhv, split_quoted
+from ivpc.grammar.bhv_parser import parse_bhv
 from ivpc.ir.models import BehaviorFile
+from ivpc.ir.values import helm_is_number as is_number
+from ivpc.ir.values import split_quoted_at
 
 
 def lalr_conflicts(grammar: str, caplog: pytest.LogCaptureFixture) -> list[str]:
@@ -202,7 +204,7 @@ def test_is_number_matches_the_helm(text: str, expected: bool) -> None:
 
 
 def test_split_quoted_respects_quotes_and_braces() -> None:
-    assert [s for _, s in split_quoted('A="x,y", B={1,2}, C=3')] == ['A="x,y"', " B={1,2}", " C=3"]
+    assert [s for _, s in split_quoted_at('A="x,y", B={1,2}, C=3', braces=True)] == ['A="x,y"', " B={1,2}", " C=3"]
 
 
 def test_quoted_initialize_value_is_a_string() -> None:

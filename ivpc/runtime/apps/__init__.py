@@ -32,7 +32,7 @@ from ivpc.diagnostics import Diagnostic
 from ivpc.geometry import GeoOrigin
 from ivpc.ir.models import MoosFile, ProcessConfig
 from ivpc.ir.span import Span
-from ivpc.ir.values import is_number, strip_quotes
+from ivpc.ir.values import is_number_literal, strip_quotes
 from ivpc.runtime.apps.base import R103, AppFactory, SimApp
 from ivpc.runtime.apps.contact_mgr import build_contact_mgr
 from ivpc.runtime.apps.marine_pid import build_marine_pid
@@ -92,7 +92,7 @@ def mission_origin(moos: MoosFile) -> GeoOrigin | None:
     if lat is None or lon is None:
         return None
     lat_text, lon_text = strip_quotes(lat.value), strip_quotes(lon.value)
-    if not (is_number(lat_text) and is_number(lon_text)):
+    if not (is_number_literal(lat_text) and is_number_literal(lon_text)):
         return None
     return GeoOrigin(float(lat_text), float(lon_text))
 

@@ -28,7 +28,7 @@ from dataclasses import dataclass
 
 from ivpc.geometry import GeoOrigin
 from ivpc.ir.models import ProcessConfig
-from ivpc.ir.values import is_number, strip_quotes
+from ivpc.ir.values import is_number_literal, strip_quotes
 from ivpc.runtime.apps.base import R101, ConfigProblem, ConfigReader, SimApp
 from ivpc.runtime.moosdb import Message
 from ivpc.schemas.apps import PID
@@ -144,7 +144,7 @@ class MarinePID(SimApp):
             value = message.value
             if isinstance(value, str):
                 text = strip_quotes(value)
-                if not is_number(text):
+                if not is_number_literal(text):
                     continue
                 value = float(text)
             if not math.isfinite(value):

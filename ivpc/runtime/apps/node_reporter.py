@@ -25,7 +25,7 @@ from dataclasses import dataclass
 
 from ivpc.geometry import GeoOrigin, local_to_latlon
 from ivpc.ir.models import ProcessConfig
-from ivpc.ir.values import is_number, key_value_fields, strip_quotes
+from ivpc.ir.values import is_number_literal, key_value_fields, strip_quotes
 from ivpc.runtime.apps.base import ConfigProblem, ConfigReader, SimApp
 from ivpc.runtime.moosdb import Message
 from ivpc.schemas.apps import NODE_REPORTER
@@ -69,7 +69,7 @@ def parse_node_report(text: str) -> NodeRecord | None:
 
     def number(key: str) -> float | None:
         raw = fields.get(key)
-        return float(raw) if raw is not None and is_number(raw) and math.isfinite(float(raw)) else None
+        return float(raw) if raw is not None and is_number_literal(raw) and math.isfinite(float(raw)) else None
 
     x, y, lat, lon = number("x"), number("y"), number("lat"), number("lon")
     if (x is None or y is None) and (lat is None or lon is None):

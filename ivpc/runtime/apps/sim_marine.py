@@ -31,7 +31,7 @@ from dataclasses import dataclass, replace
 
 from ivpc.geometry import GeoOrigin, latlon_to_local, local_to_latlon
 from ivpc.ir.models import Param, ProcessConfig
-from ivpc.ir.values import is_number, strip_quotes
+from ivpc.ir.values import is_number_literal, strip_quotes
 from ivpc.runtime.apps.base import ConfigProblem, ConfigReader, SimApp
 from ivpc.runtime.moosdb import Message
 from ivpc.schemas.apps import SIM
@@ -108,7 +108,7 @@ class SimConfig:
 def force_from_vector(text: str) -> tuple[float, float] | None:
     """`"ang,mag"` (compass degrees, m/s) -> (fx, fy), or None when it does not parse."""
     parts = strip_quotes(text).split(",")
-    if len(parts) != 2 or not all(is_number(p) for p in parts):
+    if len(parts) != 2 or not all(is_number_literal(p) for p in parts):
         return None
     ang, mag = math.radians(float(parts[0])), float(parts[1])
     return mag * math.sin(ang), mag * math.cos(ang)
@@ -130,7 +130,7 @@ def parse_start_pos(text: str, base: Pose) -> Pose | str:
         if len(parts) > 5:
             return f"`{raw}` has more than five fields (x,y,heading,speed,depth)"
         for name, part in zip(_POSITIONAL, parts, strict=False):
-            if not is_number(part):
+            if not is_number_literal(part):
                 return f"`{part}` is not a number"
             fields[name] = float(part)
     else:
@@ -139,7 +139,7 @@ def parse_start_pos(text: str, base: Pose) -> Pose | str:
             known = _POS_KEYS.get(key.strip().lower())
             if not eq or known is None:
                 return f"`{part}` is not one of x=, y=, heading=, speed=, depth="
-            if not is_number(value):
+            if not is_number_literal(value):
                 return f"`{value}` is not a number"
             fields[known] = float(value)
     pose = replace(base, **fields)
@@ -190,7 +190,7 @@ class SimMarine(SimApp):
         if isinstance(message.value, float):
             return message.value if math.isfinite(message.value) else None
         text = strip_quotes(message.value)
-        return float(text) if is_number(text) else None
+        return float(text) if is_number_literal(text) else None
 
     def _handle(self, message: Message) -> None:
         var = message.var
@@ -371,7 +371,7 @@ def _thrust_points(reader: ConfigReader, param: Param | None) -> tuple[tuple[flo
         if not part:
             continue
         fields = part.split(":")
-        if len(fields) != 2 or not all(is_number(f) for f in fields):
+        if len(fields) != 2 or not all(is_number_literal(f) for f in fields):
             reader.problem(param, f"THRUST_MAP: `{part}` is not `thrust:speed`; the map is ignored",
                            hint="write `THRUST_MAP = 0:0, 20:1, 40:2, 60:3, 80:4, 100:5`")
             return ()
@@ -406,7 +406,7 @@ def sim_config(block: ProcessConfig, origin: GeoOrigin | None = None) -> tuple[S
                 start = pose
             continue
         raw = strip_quotes(p.value)
-        if not is_number(raw):
+        if not is_number_literal(raw):
             r.problem(p, f"`{p.name} = {p.value}`: not a number; it is ignored", hint=f"write e.g. `{p.name} = 0`")
             continue
         value = float(raw)

@@ -39,7 +39,7 @@ from ivpc.grammar.logic import parse_condition
 from ivpc.ir.condition import Condition, variables
 from ivpc.ir.evaluate import holds
 from ivpc.ir.models import Param, ProcessConfig
-from ivpc.ir.values import is_number, strip_quotes
+from ivpc.ir.values import is_number_literal, strip_quotes
 from ivpc.runtime.apps.base import (
     R102,
     ConfigProblem,
@@ -97,7 +97,7 @@ _NUMBER_PREFIX = re.compile(r"^\s*[+-]?(\d+\.?\d*|\.\d+)([eE][+-]?\d+)?")
 
 def _operand(text: str) -> float:
     text = text.strip()
-    return float(text) if is_number(text) else 0.0
+    return float(text) if is_number_literal(text) else 0.0
 
 
 def evaluate_arithmetic(expr: str) -> str | None:
@@ -235,7 +235,7 @@ class TimerScript(SimApp):
                 self._pending_reset = True
             if message.var == cfg.forward_var:
                 amount = message.value if isinstance(message.value, float) else (
-                    float(strip_quotes(message.value)) if is_number(strip_quotes(message.value)) else None)
+                    float(strip_quotes(message.value)) if is_number_literal(strip_quotes(message.value)) else None)
                 if amount is not None:
                     self._forward.append(amount)
             if message.var == "UTS_NEXT" and text == "next":
@@ -365,7 +365,7 @@ class TimerScript(SimApp):
 
         text = expand_arithmetic(_MACRO.sub(macro, spec.value))
         var = _MACRO.sub(macro, spec.var)
-        if not spec.quoted and not has_idx and is_number(text):
+        if not spec.quoted and not has_idx and is_number_literal(text):
             return var, float(text)
         return var, text
 

@@ -20,7 +20,7 @@ from ivpc.ir.models import Behavior as BehaviorSpec
 from ivpc.ir.models import BehaviorFile, Initialization, Param, normalize_behavior_key
 from ivpc.ir.modes import ModeEntry
 from ivpc.ir.span import Span
-from ivpc.ir.values import Invalid, is_number, parse_number, split_updates, strip_quotes
+from ivpc.ir.values import Invalid, is_number_literal, parse_number, split_updates, strip_quotes
 from ivpc.runtime.behavior import Behavior
 from ivpc.runtime.behaviors import BEHAVIORS
 from ivpc.runtime.coupler import expand_to_domain
@@ -370,7 +370,7 @@ class Helm(MoosApp):
         for key, var in (("X", "X"), ("Y", "Y"), ("SPD", "SPEED"), ("SPEED", "SPEED"), ("HDG", "HEADING"),
                          ("HEADING", "HEADING"), ("DEP", "DEPTH"), ("DEPTH", "DEPTH"), ("TIME", "UTC"),
                          ("LAT", "LAT"), ("LON", "LONG")):
-            if key in fields and is_number(fields[key]):
+            if key in fields and is_number_literal(fields[key]):
                 self.buffer.set(prefix + var, float(fields[key]), stamp)
 
     def iterate(self) -> None:
@@ -662,7 +662,7 @@ class Helm(MoosApp):
         var, wanted = slot.duration_reset
         for value in self.buffer.all_since_last_iteration(var):
             matches = (isinstance(value, str) and strip_quotes(value) == wanted) or (
-                isinstance(value, float) and is_number(wanted) and float(wanted) == value)
+                isinstance(value, float) and is_number_literal(wanted) and float(wanted) == value)
             if matches and slot.clock_start is not None:
                 slot.clock_start = self.buffer.now
                 slot.paused_total = 0.0

@@ -16,13 +16,13 @@ from dataclasses import dataclass, field
 from ivpc.diagnostics import Code, Severity
 from ivpc.grammar.logic import parse_behavior_condition
 from ivpc.ir.condition import Condition, variables
-from ivpc.ir.condition import is_number as helm_is_number
 from ivpc.ir.models import FLAG_KINDS, normalize_behavior_key
 from ivpc.ir.models import Behavior as BehaviorSpec
 from ivpc.ir.values import (
     Flag,
     Invalid,
     NoStarve,
+    helm_is_number,
     parse_behavior_name,
     strip_quotes,
 )
