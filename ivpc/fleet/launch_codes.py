@@ -30,6 +30,7 @@ The code is kept so that it never gets another meaning; a suppression naming it 
 ## Fix
 Nothing to do.
 """,
+        removed="launch scripts are traced under bash now, so ivpc's own reader that reported it is gone.",
     )
 
 

@@ -25,7 +25,7 @@ from collections.abc import Callable, Iterator
 from dataclasses import dataclass, field
 
 from ivpc.geometry import XYPolygon, parse_polygon
-from ivpc.ir.values import Parsed
+from ivpc.ir.values import Parsed, atof, helm_is_number
 
 # The stock vehicle-name sets (lib_mbutil VQuals: getIndexVName1..4) and colors (getIndexVColor).
 _NAMES_1 = (
@@ -101,34 +101,6 @@ def glibc_rand(seed: int) -> Iterator[int]:
             if len(r) > 1024:  # keep the last 34 words only
                 r = r[-34:]
                 k = 34
-
-
-def is_number(text: str) -> bool:
-    """MOOS-IvP's isNumber: digits, at most one '.', a '-' only before any digit or point, a leading '+'."""
-    if len(text) > 1 and text[0] == "+":
-        text = text[1:]
-    digits = points = 0
-    for c in text:
-        if c.isdigit() and c.isascii():
-            digits += 1
-        elif c == ".":
-            points += 1
-            if points > 1:
-                return False
-        elif c == "-":
-            if digits or points:
-                return False
-        else:
-            return False
-    return digits > 0
-
-
-def _atof(text: str) -> float:
-    """C's atof on a string that passed is_number (a '-' after a '-' reads as 0)."""
-    try:
-        return float(text)
-    except ValueError:
-        return 0.0
 
 
 def snap(value: float, step: float) -> float:
@@ -298,25 +270,25 @@ class PickPos:
         return True
 
     def _amt(self, text: str) -> bool:
-        if not is_number(text) or int(_atof(text)) <= 0:
+        if not helm_is_number(text) or int(atof(text)) <= 0:
             return False
-        self.amt = int(_atof(text))
+        self.amt = int(atof(text))
         return True
 
     def _vix(self, text: str) -> bool:
-        if not is_number(text) or int(_atof(text)) < 0:
+        if not helm_is_number(text) or int(atof(text)) < 0:
             return False
-        self.vname_start = int(_atof(text))
+        self.vname_start = int(atof(text))
         return True
 
     def _maxtries(self, text: str) -> bool:
         # accepted and checked, but pickpos never hands it to its point generator
-        return is_number(text) and int(_atof(text)) > 0
+        return helm_is_number(text) and int(atof(text)) > 0
 
     def _nonneg(self, name: str, text: str) -> bool:
-        if not is_number(text) or _atof(text) < 0:
+        if not helm_is_number(text) or atof(text) < 0:
             return False
-        setattr(self, name, _atof(text))
+        setattr(self, name, atof(text))
         return True
 
     def _format(self, text: str) -> bool:
@@ -338,11 +310,11 @@ class PickPos:
                 param, _, value = pair.partition("=")
                 param, value = param.strip(), value.strip()
                 if param == "x":
-                    x_set = x_set or is_number(value)
+                    x_set = x_set or helm_is_number(value)
                 elif param == "y":
-                    y_set = y_set or is_number(value)
+                    y_set = y_set or helm_is_number(value)
                 elif param == "hdg":
-                    ok = ok and is_number(value)
+                    ok = ok and helm_is_number(value)
                 else:
                     ok = False
             if ok and x_set and y_set:
@@ -374,7 +346,7 @@ class PickPos:
         seen = set()
         for part in spec.split(","):
             param, _, value = part.partition("=")
-            if param.strip() not in ("x", "y", "rad") or not is_number(value.strip()):
+            if param.strip() not in ("x", "y", "rad") or not helm_is_number(value.strip()):
                 return False
             seen.add(param.strip())
         if seen != {"x", "y", "rad"}:
@@ -386,15 +358,15 @@ class PickPos:
     def _range(text: str, low_limit: float, high_limit: float) -> tuple[float, float] | None:
         """`N` or `LOW:HIGH` within the limits (pickpos's --hdg/--spd ranges); None if invalid."""
         parts = text.split(":") if ":" in text else [text, text]
-        if len(parts) != 2 or not all(is_number(p) for p in parts):
+        if len(parts) != 2 or not all(helm_is_number(p) for p in parts):
             return None
-        low, high = _atof(parts[0]), _atof(parts[1])
+        low, high = atof(parts[0]), atof(parts[1])
         if not (low_limit <= low < high_limit and low_limit <= high < high_limit) or low > high:
             return None
         return low, high
 
     def _hdg(self, text: str) -> bool:
-        if is_number(text) or ":" in text:
+        if helm_is_number(text) or ":" in text:
             picked = self._range(text, -180, 360)
             if picked is None:
                 return False
@@ -402,16 +374,16 @@ class PickPos:
             return True
         if "," in text:
             parts = text.split(",")
-            if len(parts) != 3 or not all(is_number(p) for p in parts):
+            if len(parts) != 3 or not all(helm_is_number(p) for p in parts):
                 return False
-            x, y, relbng = (_atof(p) for p in parts)
+            x, y, relbng = (atof(p) for p in parts)
             if not -180 <= relbng < 360:
                 return False
             self.hdg_type, self.hdg = "rbng", (x, y, relbng)
         return True
 
     def _spd(self, text: str) -> bool:
-        if is_number(text) or ":" in text:
+        if helm_is_number(text) or ":" in text:
             picked = self._range(text, 0, math.inf)
             if picked is None:
                 return False
@@ -600,7 +572,7 @@ class PickPos:
                 fields = dict(p.partition("=")[::2] for p in position.split(","))
                 heading = 0.0
                 if fields.get("x", "") and fields.get("y", ""):
-                    angle = _rel_ang(_atof(fields["x"]), _atof(fields["y"]), low, high)
+                    angle = _rel_ang(atof(fields["x"]), atof(fields["y"]), low, high)
                     heading = _angle180(angle - relbng)
                 headings.append(heading)
         return headings
