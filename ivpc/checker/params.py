@@ -16,11 +16,11 @@ from ivpc.diagnostics import Code, Diagnostic, Related, Severity
 from ivpc.grammar.nsplug_macros import has_macro_syntax
 from ivpc.ir.models import BehaviorFile, MoosFile, Param
 from ivpc.ir.span import Span
-from ivpc.ir.values import Invalid, closest
-from ivpc.schemas import ParamSpec, Schema
+from ivpc.ir.values import closest
+from ivpc.schemas import Line, ParamSpec, Problem, Schema
 from ivpc.schemas.apps import APP_SCHEMAS, GLOBALS
 from ivpc.schemas.behaviors import BEHAVIOR_SCHEMAS, KNOWN_UNMODELLED, parse_behavior_param
-from ivpc.schemas.kinds import ConditionText, FileRef, Templating
+from ivpc.schemas.kinds import FileRef, Templating
 
 __all__ = [
     "BHV_RULES", "ParamLike", "check_app_params", "check_behavior_params", "check_globals",
@@ -29,18 +29,8 @@ __all__ = [
 ]
 
 
-class ParamLike(Protocol):
-    """Matches ivpc.ir.models.Param: one `name = value` line with spans of the line and the value."""
-
-    @property
-    def name(self) -> str: ...
-    @property
-    def value(self) -> str: ...
-    @property
-    def span(self) -> Span: ...
-    @property
-    def value_span(self) -> Span: ...
-
+# One `name = value` line with spans of the line and the value (ivpc.ir.models.Param matches it).
+ParamLike = Line
 
 ParamT = TypeVar("ParamT", bound=ParamLike)
 
@@ -269,13 +259,6 @@ def _severity(name: str) -> Severity:
     return Severity.ERROR if name == "error" else Severity.WARNING
 
 
-def _value_diagnostic(param: ParamLike, spec: ParamSpec, invalid: Invalid, where: str) -> Diagnostic:
-    code = _REASON_CODES.get(invalid.reason, S025)
-    severity = Severity.WARNING if invalid.warning_only else None
-    return code(f"`{param.name.strip()}` in {where}: {invalid.message}", param.value_span, hint=invalid.hint,
-                severity=severity, data={"parameter": spec.name, "value": param.value})
-
-
 def _suggest(name: str, schema: Schema) -> str | None:
     match = closest(name.lower(), schema.known_names())
     return schema.spelled(match) if match else None
@@ -291,11 +274,16 @@ def _check_block(
     on_unknown: Callable[[ParamT, str], Diagnostic | None],
     base_dir: str | None = None,
 ) -> list[Diagnostic]:
+    """The schema reads the block (`Schema.read`); this reports what it found, and the lints about
+    the text itself: unknown and old names, a parameter set twice, a file that is not there."""
     out: list[Diagnostic] = []
+    reading = schema.read(params, unknown_values=unknown_values)
+    problems: dict[int, list[Problem]] = {}
+    for each in reading.problems:
+        if each.line is not None and each.spec is not None and each.reason != "mandatory":
+            problems.setdefault(id(each.line), []).append(each)
     first_line: dict[str, ParamT] = {}
-    # The line whose value the tool uses (the last one): cross-parameter findings point at it.
-    last_line: dict[str, ParamT] = {}
-    parsed: dict[str, object] = {}
+    used = "first" if schema.winner == "first" else "last"
     for param in params:
         raw_name = param.name.strip()
         spec = schema.lookup(raw_name.removeprefix("_"))
@@ -310,54 +298,40 @@ def _check_block(
                             data={"parameter": spec.name}))
         earlier = first_line.get(spec.name)
         if earlier is not None and not spec.repeatable and earlier.value.strip() != param.value.strip():
-            out.append(S006(f"`{spec.name}` is set twice in {where}: only the last value (`{param.value.strip()}`) "
+            winning = earlier if used == "first" else param
+            out.append(S006(f"`{spec.name}` is set twice in {where}: only the {used} value (`{winning.value.strip()}`) "
                             f"is used", param.span, hint="delete the line that should not apply",
                             related=(Related(span=earlier.span, message="first set here"),),
                             data={"parameter": spec.name}))
         first_line.setdefault(spec.name, param)
-        last_line[spec.name] = param
-        if isinstance(spec.kind, ConditionText):
-            continue
-        if unknown_values(param):
-            # Configured but not knowable: no default stands in for it, so no constraint judges it.
-            parsed.pop(spec.name, None)
-            continue
-        result = spec.kind.parse(param.value)
-        if isinstance(result, Invalid):
+        found = problems.get(id(param))
+        if found:
             if not isinstance(spec.kind, Templating):  # reported by the .bhv parser (P066) for every type
-                out.append(_value_diagnostic(param, spec, result, where))
-            parsed.pop(spec.name, None)
-            if result.warning_only:
-                parsed[spec.name] = result.value if result.value is not None else param.value.strip()
+                out.extend(_problem_diagnostic(param, spec, each, where) for each in found)
             continue
-        parsed[spec.name] = result.value
-        if isinstance(spec.kind, FileRef) and base_dir is not None:
+        if isinstance(spec.kind, FileRef) and base_dir is not None and not unknown_values(param):
             path = os.path.join(base_dir, param.value.strip())
             if not os.path.exists(path):
                 out.append(S101(f"`{spec.name}` file `{param.value.strip()}` does not exist (looked in {base_dir})",
                                 param.value_span, hint="fix the path; it is relative to the .moos file"))
-    configured = frozenset(first_line)
-    for spec in schema.params:
-        if spec.mandatory and spec.name not in configured:
-            why = f": {spec.missing_why}" if spec.missing_why else ""
-            out.append(S030(f"{where} has no `{spec.name}`{why}", span, hint=f"add `{spec.name} = ...`",
-                            severity=_severity(spec.mandatory)))
-    values: dict[str, object] = {}
-    for spec in schema.params:
-        if spec.default is not None and spec.name not in configured:
-            default = spec.kind.parse(spec.default)
-            if not isinstance(default, Invalid):
-                values[spec.name] = default.value
-    values.update(parsed)
-    for constraint in schema.constraints:
-        message = constraint.check(values, configured)
-        if message is None:
-            continue
-        anchor = last_line.get(constraint.anchor)
-        code = _CONSTRAINT_CODES.get(constraint.kind, S031)
-        out.append(code(f"{where}: {message}", anchor.span if anchor else span, hint=constraint.hint,
-                        severity=_severity(constraint.severity)))
+    for each in reading.problems:
+        line = each.line
+        if each.reason == "mandatory":
+            out.append(S030(f"{where} {each.message}", span, hint=each.hint,
+                            severity=_severity(each.severity or "error")))
+        elif each.reason in _CONSTRAINT_CODES and each.spec is None:
+            code = _CONSTRAINT_CODES.get(each.reason, S031)
+            out.append(code(f"{where}: {each.message}", line.span if line is not None else span,
+                            hint=each.hint, severity=_severity(each.severity or "warning")))
+
     return out
+
+
+def _problem_diagnostic(param: ParamLike, spec: ParamSpec, problem: Problem, where: str) -> Diagnostic:
+    code = _REASON_CODES.get(problem.reason, S025)
+    severity = Severity.WARNING if problem.warning_only else None
+    return code(f"`{param.name.strip()}` in {where}: {problem.message}", param.value_span, hint=problem.hint,
+                severity=severity, data={"parameter": spec.name, "value": param.value})
 
 
 # ---------------------------------------------------------------------------------------------
@@ -433,11 +407,10 @@ def check_app_params(
     """Check one `ProcessConfig = <app>` block. Apps without a schema are accepted as they are.
 
     A `name =` line with no value never reaches the app (MOOS drops it; the parser reports P008),
-    so it is not checked against the schema: `CommsTick =` is not a bad number."""
+    so the schema does not read it (`Schema.drops_empty`): `CommsTick =` is not a bad number."""
     schema = APP_SCHEMAS.get(app.strip().lower())
     if schema is None:
         return []
-    params = [p for p in params if not moos_drops(p)]
 
     def on_unknown(param: ParamT, raw_name: str) -> Diagnostic:
         suggestion = _suggest(raw_name, schema)
@@ -449,12 +422,6 @@ def check_app_params(
 
     return _check_block(schema, params, span=span, where=f"ProcessConfig = {app.strip()}",
                         unknown_values=unknown_values, on_unknown=on_unknown, base_dir=base_dir)
-
-
-def moos_drops(param: ParamLike) -> bool:
-    """A block line MOOS's mission reader drops: an empty value, with no `[` or `]` on the line."""
-    raw = str(getattr(param, "raw_value", param.value))
-    return not raw.strip() and "[" not in param.name and "]" not in param.name
 
 
 def check_globals(

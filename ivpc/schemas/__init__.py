@@ -59,7 +59,8 @@ class ParamSpec:
 
 
 class Line(Protocol):
-    """One `name = value` line (`ivpc.ir.models.Param` is one)."""
+    """One `name = value` line with the spans of the line and of the value (`ivpc.ir.models.Param`
+    is one)."""
 
     @property
     def name(self) -> str: ...
@@ -67,6 +68,8 @@ class Line(Protocol):
     def value(self) -> str: ...
     @property
     def span(self) -> Span: ...
+    @property
+    def value_span(self) -> Span: ...
 
 
 LineT = TypeVar("LineT", bound=Line)

@@ -186,10 +186,6 @@ class ConfigReader:
         value = self.value(name)
         return float(value) if isinstance(value, int | float) and not isinstance(value, bool) else 0.0
 
-    def optional_number(self, name: str) -> float | None:
-        value = self.value(name)
-        return float(value) if isinstance(value, int | float) and not isinstance(value, bool) else None
-
     def flag(self, name: str) -> bool:
         return self.value(name) is True
 
