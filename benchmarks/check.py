@@ -14,11 +14,11 @@ import statistics
 import subprocess
 import sys
 import time
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
-import ivpc.checker.z3_encoding as z3_encoding
+import ivpc.checker.smt.decide as smt_decide
 from ivpc.checker.engine import CheckOptions, check_paths, clear_load_cache
 from ivpc.checker.targets import collect_targets
 
@@ -51,16 +51,18 @@ def _time_each(targets: list[Path], semantic: bool, repeat: int) -> tuple[list[f
 def _timed_queries() -> list[float]:
     """Wrap the checker's one solver choke point to record each query's seconds."""
     durations: list[float] = []
-    original = z3_encoding.check
+    original = smt_decide._check_scoped
 
-    def timed(solver: Any, tracked: Mapping[str, Any] | None = None) -> z3_encoding.CheckResult:
+    def timed(
+        solver: Any, formulas: Sequence[Any], rlimit: int, tracked: Mapping[str, Any] | None = None
+    ) -> smt_decide.Answer:
         start = time.perf_counter()
         try:
-            return original(solver, tracked)
+            return original(solver, formulas, rlimit, tracked)
         finally:
             durations.append(time.perf_counter() - start)
 
-    z3_encoding.check = timed
+    smt_decide._check_scoped = timed
     return durations
 
 
@@ -82,10 +84,10 @@ def main() -> None:
             f"{label:<26} total {sum(times):7.2f} s   p50 {statistics.median(ms):7.1f} ms   "
             f"p95 {_percentile(ms, 0.95):7.1f} ms   max {max(ms):7.1f} ms"
         )
-    limit_ms = z3_encoding.SolverConfig().timeout_ms
+    limit = smt_decide.SolverConfig()
     print(
         f"Z3 queries                 {len(queries) // REPEAT} a pass, slowest {max(queries, default=0) * 1000:.1f} ms "
-        f"(per-query limit {limit_ms} ms); solver gave up (M090): {gave_up}"
+        f"(per-query rlimit {limit.rlimit:,}, wall-clock guard {limit.timeout_ms} ms); solver gave up (M090): {gave_up}"
     )
     help_ms = _median_run([sys.executable, "-m", "ivpc", "check", "--help"])
     bare_ms = _median_run([sys.executable, "-c", "pass"])

@@ -11,7 +11,7 @@ the same folder). Keys (all optional; `-` and `_` are interchangeable):
     severity = { S012 = "warning" }  # severity overrides
     fail-on = "warning"              # exit 1 on warnings too
     z3-rlimit = 10000000             # per-query Z3 resource limit of the semantic checks
-    z3-timeout-ms = 60000            # wall-clock guard per query (the rlimit decides first)
+    z3-timeout-ms = 600000           # wall-clock guard per query (the rlimit decides first)
 
     [vehicles.henry]                 # each vehicle's defines; each vehicle is checked
     VNAME = "henry"
@@ -66,9 +66,11 @@ class CheckConfig(BaseModel):
     severity: dict[str, Severity] = {}
     fail_on: Severity = Field(default=Severity.ERROR, alias="fail-on")
     # Z3 is bounded by its resource counter, which stops at the same point on every machine; the
-    # wall clock is a guard far above it, so a busy machine never changes an answer.
+    # wall clock is a guard far above it, so a busy machine never changes an answer (a query that
+    # uses its whole rlimit takes seconds of CPU; ten minutes is far above that even on a machine
+    # shared by many jobs).
     z3_rlimit: int = Field(default=10_000_000, alias="z3-rlimit", gt=0)
-    z3_timeout_ms: int = Field(default=60_000, alias="z3-timeout-ms", gt=0)
+    z3_timeout_ms: int = Field(default=600_000, alias="z3-timeout-ms", gt=0)
     vehicles: dict[str, dict[str, str]] = {}
     # Where the configuration came from (set by `find_config`; not a key users write).
     source: str | None = Field(default=None, exclude=True)

@@ -6,31 +6,18 @@ Codes M100–M149 (the Z3-backed mode rules are M001–M099 in ivpc.checker.sema
 
 from __future__ import annotations
 
-import os
-from collections.abc import Callable, Iterable, Iterator, Mapping
-from typing import TYPE_CHECKING, Any
+from collections.abc import Iterable, Iterator
+from typing import Any
 
-from ivpc.checker.inputs import CheckOptions, RuleInput, load_cached
+from ivpc.checker.inputs import RuleInput
+from ivpc.checker.writers import mission_writers
 from ivpc.diagnostics import Code, Diagnostic, Related, Severity
 from ivpc.ir.condition import Node, NumLit, Relation, StrLit
-from ivpc.ir.models import Behavior, Domain, MoosFile
+from ivpc.ir.models import Behavior, Domain
 from ivpc.ir.span import Span
-from ivpc.ir.values import Parsed, atof, helm_is_number
-from ivpc.ir.xref import (
-    Access,
-    behavior_kind,
-    is_written,
-    mission_accesses,
-    posted_values,
-    relation_vars,
-    shared_into_peers,
-    unmodelled_apps,
-    written_by,
-)
+from ivpc.ir.values import Parsed, helm_is_number
+from ivpc.ir.xref import Access, behavior_kind, is_written, relation_vars
 from ivpc.schemas.behaviors import BEHAVIOR_SCHEMAS
-
-if TYPE_CHECKING:  # z3 is imported only when the semantic checks run
-    from ivpc.checker.z3_encoding import Encoder, ModeEncoding
 
 # Decision variables each behavior type builds its IvP function over (upstream-parsing.md §6.2).
 # A behavior whose variables are not all in the helm domain gets an empty domain and, when it
@@ -73,9 +60,15 @@ A behavior whose IvP function is over a variable that the pHelmIvP `domain` line
 a ConstantDepth or GoToDepth on a course/speed helm, a ConstantSpeed on a course-only helm.
 
 ## Why it matters
-Today's helm builds the behavior with an empty domain and says nothing at start-up; the first
-time its conditions hold it posts `BHV_ERROR = Null IvPDomain given to Behavior` and stays idle,
-so the vehicle does not do what the mission says, in the middle of a run.
+Today's helm builds the behavior with an empty domain and says nothing at start-up (no
+MALCONFIG): each time its conditions hold it posts `BHV_ERROR = Null IvPDomain given to Behavior`
+and stays idle, so whenever the mission counts on it, it does nothing.
+
+Severity: an error when the behavior can run (some reachable situation, with values the mission's
+writers can post, satisfies its conditions; the witness is in the diagnostic's data): the
+mission then certainly does not do what this behavior says, in every run that gets there. A
+behavior that can never run gets the "can never run" finding (M020, M022) instead, and no M101;
+one Z3 could not decide gets M101 as a warning.
 
 ## Example
 ```
@@ -176,23 +169,44 @@ def check_domain(inp: RuleInput) -> list[Diagnostic]:
     helm = inp.context.moos.block("pHelmIvP")
     domain_text = ", ".join(f"{d.name}" for d in domain)
     out = []
+    queries = None
     for b in inp.bhv.behaviors:
         needs = decided_variables(b.type, names)
         missing = [v for v in needs if v not in names]
         if missing:
-            out.append(
-                DOMAIN_LACKS_VARIABLE(
-                    f"{b.type} '{b.name or '?'}' decides {', '.join(needs)} but the helm domain has only "
-                    f"{domain_text}: when it runs the helm posts 'Null IvPDomain given to Behavior'",
-                    b.span,
-                    related=(Related(span=helm.span, message="the pHelmIvP block and its domain lines"),)
-                    if helm
-                    else (),
-                    hint=f"add 'domain = {missing[0]}:LOW:HIGH:POINTS' to pHelmIvP, or remove the behavior",
-                )
-            )
+            from ivpc.checker.semantic import rule_analysis
+            from ivpc.checker.smt.analysis import BehaviorQueries
+
+            queries = queries or BehaviorQueries(rule_analysis(inp))
+            finding = _null_domain(b, needs, missing, domain_text, helm.span if helm else None, queries)
+            out += [finding] if finding is not None else []
         out += _domain_bound_params(b, domain)
     return out
+
+
+def _null_domain(
+    b: Behavior, needs: tuple[str, ...], missing: list[str], domain_text: str, helm: Span | None, queries: Any
+) -> Diagnostic | None:
+    """M101 for a behavior whose domain lacks `missing`: an error when it can run, nothing when it
+    never runs (M020 / M022 say so, and the null domain never shows), a warning when undecided."""
+    from ivpc.checker.smt.decide import Proved, Undecided
+
+    runs = queries.can_run(b)
+    if isinstance(runs, Proved):
+        return None
+    undecided = isinstance(runs, Undecided)
+    found = None if undecided else queries.analysis.behavior_witness(b)
+    return DOMAIN_LACKS_VARIABLE(
+        f"{b.type} '{b.name or '?'}' decides {', '.join(needs)} but the helm domain has only "
+        f"{domain_text}: when it runs the helm posts 'Null IvPDomain given to Behavior'"
+        + (f" (could not decide whether it can run: {runs.reason})" if undecided else ""),
+        b.span,
+        related=(Related(span=helm, message="the pHelmIvP block and its domain lines"),) if helm else (),
+        hint=f"add 'domain = {missing[0]}:LOW:HIGH:POINTS' to pHelmIvP, or remove the behavior",
+        severity=Severity.WARNING if undecided else None,
+        data={"missing": missing, "runs": "undecided" if undecided else "yes",
+              "witness": found if isinstance(found, dict) else None},
+    )
 
 
 def _domain_bound_params(b: Behavior, domain: tuple[Domain, ...]) -> list[Diagnostic]:
@@ -230,29 +244,6 @@ def _domain_bound_params(b: Behavior, domain: tuple[Domain, ...]) -> list[Diagno
     return out
 
 
-def peer_communities(moos: MoosFile) -> list[MoosFile]:
-    """The other communities of a multi-community mission: the other .moos files in the folder that
-    share variables (uFldShoreBroker, pShare), when this one receives shared variables."""
-    if moos.block("uFldNodeBroker") is None and moos.block("pShare") is None:
-        return []
-    folder = os.path.dirname(moos.path)
-    names = sorted(os.listdir(folder or "."))
-    # Beside templates, targ_* files are their outputs; in a folder of generated files they are the mission.
-    templates = any(n.startswith("meta_") and n.endswith(".moos") for n in names)
-    peers = []
-    for name in names:
-        path = os.path.join(folder, name)
-        if not name.endswith(".moos") or name.startswith("plug_") or (templates and name.startswith("targ_")):
-            continue
-        if os.path.abspath(path) == os.path.abspath(moos.path):
-            continue
-        # Read as the checker reads it (cached, so a folder's files are parsed once), never grepped.
-        peer, _ = load_cached(path, {}, CheckOptions(), True)
-        if isinstance(peer, MoosFile) and (peer.block("uFldShoreBroker") is not None or peer.block("pShare") is not None):
-            peers.append(peer)
-    return peers
-
-
 def _reads(inp: RuleInput) -> Iterator[tuple[str, Span | None, str]]:
     for b in inp.bhv.behaviors:
         for cond in b.conditions:
@@ -270,14 +261,7 @@ def _cond_vars(node: Node, default: Span | None) -> Iterable[tuple[str, Span | N
 
 
 def _mission_writers(inp: RuleInput) -> dict[str, list[Access]]:
-    """Who writes each variable: this community's behaviors and apps, and what other communities of
-    the mission share into it."""
-    moos = inp.context.moos if inp.context is not None else None
-    accesses = mission_accesses(inp.bhv, moos)
-    if moos is not None:
-        for peer in peer_communities(moos):
-            accesses += shared_into_peers(peer)
-    return written_by(accesses)
+    return mission_writers(inp.bhv, inp.context.moos if inp.context is not None else None)
 
 
 def check_unwritten(inp: RuleInput) -> list[Diagnostic]:
@@ -355,18 +339,26 @@ def check_types(inp: RuleInput) -> list[Diagnostic]:
 
 MISSING_DECISION = Code(
     "M105",
-    Severity.ERROR,
+    Severity.WARNING,
     "reachable situation with no behavior deciding a mandatory variable (MissingDecVars)",
     doc="""\
 ## What it detects
-A situation the mission can reach (the witness assignment of MOOS variables shows one) in which at
-least one behavior that produces an objective function runs, but no running behavior decides one
-of the helm's mandatory decision variables: a depth-domain helm whose only depth behavior runs in
-`LOITERING` while a waypoint behavior runs in `RETURNING`.
+A situation the mission can reach (the witness assignment of MOOS variables shows one, using
+only values the mission's writers can post) in which at least one behavior that produces an
+objective function runs, but no running behavior decides one of the helm's mandatory decision
+variables: a depth-domain helm whose only depth behavior runs in `LOITERING` while a waypoint
+behavior runs in `RETURNING`.
 
 ## Why it matters
-Today's helm then posts `IVPHELM_ALLSTOP = MissingDecVars:depth` and, from the next iteration on,
-zero for every decision (`DESIRED_SPEED = 0`): the vehicle stops in the middle of the mission.
+Today's helm then posts `IVPHELM_ALLSTOP = MissingDecVars:depth` (and `BHV_ERROR`) and zero for
+every decision (`DESIRED_SPEED = 0`): the vehicle stops there. It does not refuse the mission:
+it stays in DRIVE and resumes as soon as a behavior decides the variable again.
+
+Severity: a warning, since the all-stop holds only in the situations the witness shows (often a
+moment the mission passes through: deployed before the survey is started, or after the last
+behavior completed); `ivpc run` goes ahead and its summary shows the all-stop. It is an error
+only when no behavior can ever decide the variable (none exists, or none can run): then the
+vehicle never moves in any run.
 
 ## Example
 ```
@@ -396,6 +388,9 @@ While the vehicle is in that mode the helm has no objective function: it posts
 `IVPHELM_ALLSTOP = NothingToDo` and then zero decisions, so the vehicle stops. Usually a behavior's
 condition names the mode wrongly, or the mode was declared and forgotten.
 
+Severity: a warning. The helm does not refuse the mission; it stays in DRIVE while nothing runs
+(as it does after the last behavior of a mission completes) and resumes when the mode changes.
+
 ## Example
 ```
 set MODE = LOITERING { MODE = ACTIVE  LOITER = true }
@@ -408,127 +403,20 @@ Add a behavior for the mode, or correct the conditions that should select it.
 )
 
 
-def _runs_formula(encoder: Encoder, encoding: ModeEncoding, behavior: Behavior) -> Any:
-    """Z3: the behavior's conditions hold after the mode set is evaluated (completion aside)."""
-    return encoder.conditions([c.root for c in behavior.conditions], dict(encoding.final))
-
-
-def _posted_value_sets(inp: RuleInput, mode_vars: set[str]) -> dict[str, frozenset[str]]:
-    """Per variable whose every writer posts a known constant, those constants: `RETURN` posted
-    only as `true` / `false` is never `A`. Variables written by something that computes its value,
-    declared external, or the helm's mode variables are not listed (they stay free); nothing is
-    listed when some app ivpc does not model may post anything."""
-    moos = inp.context.moos if inp.context is not None else None
-    if moos is None or any(unmodelled_apps(m) for m in (moos, *peer_communities(moos))):
-        return {}
-    writers = _mission_writers(inp)
-    external = set(inp.config.external)
-    out: dict[str, frozenset[str]] = {}
-    for name in writers:
-        if name in mode_vars or name in external:
-            continue
-        posted = posted_values(name, writers)
-        if posted is not None:
-            out[name] = posted
-    return out
-
-
-def _posted_value_constraints(encoder: Encoder, posted: Mapping[str, frozenset[str]]) -> list[Any]:
-    """`_posted_value_sets` as Z3 constraints on the encoder's input variables (or unset)."""
-    import z3
-
-    from ivpc.checker.z3_encoding import DOUBLE, STRING, UNSET, decimal_of, raw_equals
-
-    constraints = []
-    for name, value in list(encoder.inputs.items()):
-        if name not in posted:
-            continue
-        options = [value.tag == UNSET]
-        for constant in sorted(posted[name]):
-            if helm_is_number(constant):
-                options.append(z3.And(value.tag == DOUBLE, value.dbl == z3.RealVal(str(decimal_of(atof(constant))))))
-            else:
-                options.append(z3.And(value.tag == STRING, raw_equals(value, constant)))
-        constraints.append(z3.Or(*options))
-    return constraints
-
-
-def _initial_values(inp: RuleInput) -> dict[str, str | float]:
-    """What `initialize` lines post at start-up (the first line for a variable wins, like MOOSDB's type)."""
-    values: dict[str, str | float] = {}
-    for init in inp.bhv.initializations:
-        if "$(" not in init.value:
-            values.setdefault(init.var, float(init.value) if init.numeric else init.value)
-    return values
-
-
-def _minimise_towards(
-    witness: dict[str, str | float],
-    start: dict[str, str | float],
-    holds: Callable[[dict[str, str | float]], bool],
-) -> dict[str, str | float]:
-    """The smallest change from the start-up state that still makes `holds` true: each variable, in
-    name order, goes back to its initial value (or unset, if it has none) when that keeps `holds`.
-    Returns only the variables that differ from the start-up state."""
-    current = {**start, **witness}
-    for name in sorted(witness):
-        trial = dict(current)
-        if name in start:
-            trial[name] = start[name]
-        else:
-            del trial[name]
-        if holds(trial):
-            current = trial
-    return {k: v for k, v in current.items() if start.get(k) != v}
-
-
 def check_decisions(inp: RuleInput) -> list[Diagnostic]:
     """M105 (MissingDecVars) with a witness; M106 (a reachable mode where nothing can run)."""
-    import z3
-
-    from ivpc.checker.semantic import analysis_for
-    from ivpc.checker.z3_encoding import DOUBLE, STRING, SolverConfig, Verdict, solve
-    from ivpc.ir.evaluate import all_hold, evaluate_modes, iterate_modes
+    from ivpc.checker.semantic import rule_analysis
+    from ivpc.checker.smt.analysis import BehaviorQueries
+    from ivpc.checker.smt.decide import Proved
+    from ivpc.ir.evaluate import evaluate_modes
 
     behaviors = list(inp.bhv.behaviors)
     if not behaviors:
         return []
-    config = SolverConfig.from_settings(inp.config.z3_rlimit, inp.config.z3_timeout_ms)
     entries = list(inp.bhv.modes)
-    analysis = analysis_for(inp.bhv, config)
-    encoder, encoding, restriction = analysis.shared()
-    runs = {id(b): _runs_formula(encoder, encoding, b) for b in behaviors}
-    # A variable the helm initializes is posted at start-up and can never be unset again, nor change
-    # type (MOOSDB keeps the type of the first post); every other value is free.
-    start = _initial_values(inp)
-    posted = _posted_value_sets(inp, set(analysis.mode_vars))
-    restriction = z3.And(
-        restriction,
-        *[encoder.var(var).tag == (DOUBLE if isinstance(value, float) else STRING) for var, value in start.items()],
-        *_posted_value_constraints(encoder, posted),
-    )
-
-    def running(values: dict[str, str | float], b: Behavior) -> bool:
-        return all_hold(b.conditions, iterate_modes(entries, {**start, **values}))
-
-    def admissible(values: dict[str, str | float]) -> bool:
-        """`restriction` in the evaluator's terms: initialized variables keep their type, and a
-        variable posted only as known constants holds one of them (or is unset)."""
-        for var, initial in start.items():
-            value = values.get(var)
-            if value is None or isinstance(value, float) != isinstance(initial, float):
-                return False
-        for var, constants in posted.items():
-            value = values.get(var)
-            if value is None:
-                continue
-            if isinstance(value, float):
-                if not any(helm_is_number(c) and atof(c) == value for c in constants):
-                    return False
-            elif not any(not helm_is_number(c) and c == value for c in constants):
-                return False
-        return True
-
+    analysis = rule_analysis(inp)
+    queries = BehaviorQueries(analysis)
+    start = analysis.start()
     out: list[Diagnostic] = []
     domain = inp.context.moos.helm_domain if inp.context is not None else ()
     names = tuple(d.name for d in domain)
@@ -539,54 +427,42 @@ def check_decisions(inp: RuleInput) -> list[Diagnostic]:
         if d.optional or not producers:
             continue
         deciders = [b for b in behaviors if d.name in decided_variables(b.type, names)]
-        goal = z3.And(
-            z3.Or(*[runs[id(b)] for b in producers]),
-            *[z3.Not(runs[id(b)]) for b in deciders],
-            restriction,
-        )
-        result = solve(encoder, goal, config)
-        if result.verdict is not Verdict.SAT:
-            continue
-
-        def missing(values: dict[str, str | float], var: str = d.name, deciders: list[Behavior] = deciders) -> bool:
-            return any(running(values, b) for b in producers) and not any(running(values, b) for b in deciders)
-
-        concrete = {k: v for k, v in encoder.witness(result.model).items() if v is not None}
-        if not missing(concrete):
-            continue  # the encoding's situation does not replay in the evaluator: claim nothing
-        witness = _minimise_towards(concrete, start, missing)
-        culprit = next(b for b in producers if running(witness, b))
+        _, witness = queries.missing_decision(producers, deciders)
+        if witness is None:
+            continue  # never, undecided, or the encoding's situation does not replay: claim nothing
+        situation = {**start, **witness}
+        culprit = next(b for b in producers if analysis.running(b, situation))
         shown = ", ".join(f"{k} = {v}" for k, v in sorted(witness.items())) or "nothing is posted"
-        modes = evaluate_modes(entries, {**start, **witness})
+        modes = evaluate_modes(entries, situation)
         if modes:
             shown += " (" + ", ".join(f"{k} = {v}" for k, v in sorted(modes.items())) + ")"
+        never_decided = all(isinstance(queries.can_run(b), Proved) for b in deciders)
         out.append(
             MISSING_DECISION(
                 f"when {shown}, {culprit.type} '{culprit.name or '?'}' runs but no running behavior decides "
-                f"'{d.name}': the helm all-stops with MissingDecVars:{d.name}",
+                f"'{d.name}': the helm all-stops with MissingDecVars:{d.name}"
+                + (f"; no behavior can ever decide '{d.name}', so the vehicle never moves" if never_decided else ""),
                 culprit.span,
                 related=(Related(span=d.span, message=f"'{d.name}' is a mandatory decision variable here"),),
                 hint=f"add a behavior that decides {d.name} in this situation, or mark the domain '{d.name}:...:optional'",
-                data={"witness": dict(witness), "modes": modes, "variable": d.name},
+                severity=Severity.ERROR if never_decided else None,
+                data={"witness": dict(witness), "modes": modes, "variable": d.name, "ever_decided": not never_decided},
             )
         )
+    values = analysis.input_values()
     leaves = [v for v in analysis.values if not v.is_else and v.value in analysis.reachable.get(v.var, {})]
     for info in leaves:
         if any(other.var == info.var and other.value.startswith(info.value + ":") for other in analysis.values):
             continue  # a parent mode: its children say what runs
-        witness = {k: v for k, v in analysis.reachable[info.var][info.value].items() if isinstance(v, (str, float))}
-        example = {**start, **witness}
+        example = {**start, **analysis.reachable[info.var][info.value]}
         if (
             example.get(info.var) != info.value  # assigned this iteration, not a stale previous value
             and evaluate_modes(entries, example).get(info.var) == info.value
-            and admissible(example)
-            and any(running(witness, b) for b in behaviors)
+            and values.admissible(example)
+            and any(analysis.running(b, example) for b in behaviors)
         ):
             continue  # the mode's own witness runs a behavior: no solver needed
-        in_mode = z3.And(analysis.assigned(encoding, info.var, info.value), restriction)
-        if solve(encoder, in_mode, config).verdict is not Verdict.SAT:
-            continue  # not reachable once the posted values are taken into account
-        if solve(encoder, z3.And(in_mode, z3.Or(*runs.values())), config).verdict is Verdict.UNSAT:
+        if isinstance(queries.anything_runs_in(info.var, info.value, behaviors), Proved):
             out.append(
                 NOTHING_RUNS_IN_MODE(
                     f"{info.var} = {info.value} is reachable but no behavior can run in it: the helm posts "

@@ -103,7 +103,7 @@ def peers_of(mission: Mission, missions: list[Mission]) -> list[MoosFile]:
     others = [m.moos for m in missions if m is not mission and m.moos is not None]
     if others:
         return others
-    from ivpc.checker.mission_rules import peer_communities
+    from ivpc.checker.writers import peer_communities
 
     return peer_communities(moos)
 

@@ -65,13 +65,19 @@ class ModeFacts(_Frozen):
     behavior_witnesses: tuple[Witness | None, ...] = ()
     # Notes about a mode variable as a whole (e.g. M011 "`Mode` is not `MODE`").
     variable_notes: dict[str, tuple[str, ...]] = Field(default_factory=dict)
-    # (behavior index, var, leaf value) -> whether the behavior can run while the mode is that leaf.
-    matrix: dict[str, bool] = Field(default_factory=dict)
+    # (behavior index, var, leaf value) -> whether the behavior can run while the mode is that leaf:
+    # True, False, or None when the solver gave no answer (undecided: nothing is claimed).
+    matrix: dict[str, bool | None] = Field(default_factory=dict)
 
 
 def matrix_key(behavior_index: int, var: str, value: str) -> str:
     """The key of one matrix cell in `ModeFacts.matrix` (a string, so the facts serialise as JSON)."""
     return f"{behavior_index}|{var}|{value}"
+
+
+def matrix_cell(cell: bool | None) -> str:
+    """How every renderer names a matrix cell: `runs`, `never`, or `undecided` (no answer)."""
+    return "undecided" if cell is None else "runs" if cell else "never"
 
 
 # ---------------------------------------------------------------------------------------------
@@ -143,7 +149,7 @@ class ModeModel(_Frozen):
     vehicle: str | None = None
     variables: tuple[ModeVariable, ...] = ()
     behaviors: tuple[BehaviorSummary, ...] = ()
-    matrix: dict[str, bool] = Field(default_factory=dict)
+    matrix: dict[str, bool | None] = Field(default_factory=dict)
 
     def leaves(self) -> list[ModeNode]:
         return [n for v in self.variables for n in v.nodes if n.leaf]

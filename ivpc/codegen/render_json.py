@@ -60,7 +60,8 @@ def model_document(model: ModeModel, *, matrix: bool = False) -> dict[str, objec
                 {
                     "behavior": b.name,
                     "index": b.index,
-                    "runs": [bool(model.matrix.get(matrix_key(b.index, leaf.var, leaf.value))) for leaf in leaves],
+                    # null: the solver gave no answer for that cell (undecided).
+                    "runs": [model.matrix.get(matrix_key(b.index, leaf.var, leaf.value), False) for leaf in leaves],
                 }
                 for b in model.behaviors
             ],
@@ -187,7 +188,7 @@ JSON_SCHEMA: dict[str, object] = {
                                     "properties": {
                                         "behavior": {"type": "string"},
                                         "index": {"type": "integer"},
-                                        "runs": {"type": "array", "items": {"type": "boolean"}},
+                                        "runs": {"type": "array", "items": {"type": ["boolean", "null"]}},
                                     },
                                 },
                             },

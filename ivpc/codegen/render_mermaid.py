@@ -7,7 +7,7 @@ unreachable ones dashed grey with the reason in the label.
 
 from __future__ import annotations
 
-from ivpc.codegen.modes import ModeModel, matrix_key
+from ivpc.codegen.modes import ModeModel, matrix_cell, matrix_key
 
 CLASS_DEFS = (
     "classDef realizable fill:#c8f0c8,stroke:#207020",
@@ -70,7 +70,7 @@ def matrix_markdown(model: ModeModel) -> str:
     rule = "|---|" + "---|" * len(leaves)
     rows = [
         f"| {b.name} | "
-        + " | ".join("runs" if model.matrix.get(matrix_key(b.index, leaf.var, leaf.value)) else "never" for leaf in leaves)
+        + " | ".join(matrix_cell(model.matrix.get(matrix_key(b.index, leaf.var, leaf.value), False)) for leaf in leaves)
         + " |"
         for b in model.behaviors
     ]

@@ -10,7 +10,15 @@ from rich.console import Console
 from rich.table import Table
 from rich.tree import Tree
 
-from ivpc.codegen.modes import BehaviorSummary, ModeModel, ModeNode, ModeVariable, Witness, matrix_key
+from ivpc.codegen.modes import (
+    BehaviorSummary,
+    ModeModel,
+    ModeNode,
+    ModeVariable,
+    Witness,
+    matrix_cell,
+    matrix_key,
+)
 from ivpc.report import escape
 
 STATUS_STYLE = {
@@ -88,7 +96,8 @@ def _behavior_notes(behaviors: Sequence[BehaviorSummary]) -> list[str]:
 
 
 def matrix_table(model: ModeModel) -> Table:
-    """Behaviors x leaf modes: `runs` where the behavior can run while the mode is that leaf."""
+    """Behaviors x leaf modes: `runs` where the behavior can run while the mode is that leaf,
+    `undecided` where the solver gave no answer."""
     leaves = model.leaves()
     table = Table(title="behaviors x leaf modes", title_justify="left")
     table.add_column("behavior")
@@ -98,8 +107,8 @@ def matrix_table(model: ModeModel) -> Table:
     for behavior in model.behaviors:
         row = [escape(behavior.name)]
         for leaf in leaves:
-            runs = model.matrix.get(matrix_key(behavior.index, leaf.var, leaf.value), False)
-            row.append("[green]runs[/green]" if runs else "[dim]never[/dim]")
+            cell = matrix_cell(model.matrix.get(matrix_key(behavior.index, leaf.var, leaf.value), False))
+            row.append({"runs": "[green]runs[/green]", "never": "[dim]never[/dim]"}.get(cell, f"[yellow]{cell}[/yellow]"))
         table.add_row(*row)
     return table
 

@@ -20,11 +20,12 @@ from ivpc.commands._options import parse_args, write_output
 
 if TYPE_CHECKING:
     from ivpc.checker.config import CheckConfig
-    from ivpc.checker.semantic import ModeAnalysis
-    from ivpc.checker.z3_encoding import SolverConfig
+    from ivpc.checker.smt.analysis import ModeAnalysis
+    from ivpc.checker.smt.decide import SolverConfig
+    from ivpc.checker.writers import ValueSets
     from ivpc.codegen.modes import ModeFacts, ModeModel, NodeReason
     from ivpc.diagnostics import Diagnostic
-    from ivpc.ir.models import BehaviorFile
+    from ivpc.ir.models import BehaviorFile, MoosFile
 
 FORMATS = ("tree", "dot", "svg", "png", "mermaid", "json")
 
@@ -55,6 +56,7 @@ def build_parser() -> argparse.ArgumentParser:
 class Target:
     vehicle: str | None
     bhv: BehaviorFile
+    moos: MoosFile | None = None
 
 
 def run(argv: list[str]) -> int:
@@ -94,7 +96,8 @@ def run(argv: list[str]) -> int:
         if not targets and not errors:
             print(f"ivpc modes: {args.path}: no behavior file to render", file=sys.stderr)
         return EXIT_INPUT_ERRORS
-    from ivpc.checker.z3_encoding import SolverConfig
+    from ivpc.checker.smt.decide import SolverConfig
+    from ivpc.checker.writers import mission_value_sets
 
     solver = SolverConfig.from_settings(
         args.z3_rlimit or getattr(config, "z3_rlimit", None),
@@ -103,7 +106,12 @@ def run(argv: list[str]) -> int:
     from ivpc.codegen.modes import build_mode_model
 
     models = [
-        build_mode_model(t.bhv, analyse(t.bhv, solver, matrix=args.matrix), vehicle=t.vehicle) for t in targets
+        build_mode_model(
+            t.bhv,
+            analyse(t.bhv, solver, matrix=args.matrix, value_sets=mission_value_sets(t.bhv, t.moos, config.external)),
+            vehicle=t.vehicle,
+        )
+        for t in targets
     ]
     return _emit(models, args)
 
@@ -119,7 +127,7 @@ def load_targets(
     from ivpc.checker.missions import load_missions
 
     missions, diagnostics = load_missions(path, defines, vehicle, include_paths, config)
-    return [Target(m.vehicle, bhv) for m in missions for bhv in m.bhvs], diagnostics
+    return [Target(m.vehicle, bhv, m.moos) for m in missions for bhv in m.bhvs], diagnostics
 
 
 # ---------------------------------------------------------------------------------------------
@@ -127,35 +135,44 @@ def load_targets(
 # ---------------------------------------------------------------------------------------------
 
 
-def analyse(bhv: BehaviorFile, solver: SolverConfig | None = None, *, matrix: bool = False) -> ModeFacts:
-    """Run the checker's mode analysis on one file and return what the renderers need."""
-    from ivpc.checker.semantic import analysis_for, behavior_witness, mode_findings
+def analyse(
+    bhv: BehaviorFile,
+    solver: SolverConfig | None = None,
+    *,
+    matrix: bool = False,
+    value_sets: ValueSets | None = None,
+) -> ModeFacts:
+    """Run the checker's mode analysis on one file (in its mission, with the mission's value sets)
+    and return what the renderers need."""
+    from ivpc.checker.semantic import analysis_for, mode_findings
+    from ivpc.checker.smt.decide import Undecided
     from ivpc.codegen.modes import ModeFacts
 
-    analysis = analysis_for(bhv, solver)
+    analysis = analysis_for(bhv, solver, value_sets)
     findings = mode_findings(bhv, analysis) if bhv.modes else []
-    witnesses = tuple(
-        (behavior_witness(analysis, b) if any(c.root is not None for c in b.conditions) else {})
-        for b in bhv.behaviors
-    )
+    # None: proved never to run; {}: runs with no witness to show (no conditions, or undecided).
+    witnesses: list[dict[str, object] | None] = []
+    for b in bhv.behaviors:
+        found = analysis.behavior_witness(b) if any(c.root is not None for c in b.conditions) else {}
+        witnesses.append({} if isinstance(found, Undecided) else None if found is None else dict(found))
     notes: dict[str, tuple[str, ...]] = {}
     for d in findings:
         if d.code == "M011":  # a mode variable spelled like another one but for case
-            entry = next((e for e in bhv.modes if e.span is not None and e.span == d.span), None)
-            if entry is not None:
-                notes[entry.var] = (*notes.get(entry.var, ()), d.message)
+            var = str(d.data["var"])
+            notes[var] = (*notes.get(var, ()), d.message)
     return ModeFacts(
         reachable={var: {k: dict(v) for k, v in values.items()} for var, values in analysis.reachable.items()},
         unknown=tuple((var, value) for var, value, _ in analysis.unknown),
         reasons=_reasons(bhv, analysis, findings),
-        behavior_witnesses=witnesses,
+        behavior_witnesses=tuple(witnesses),
         variable_notes=notes,
-        matrix=_matrix(bhv, analysis, witnesses) if matrix else {},
+        matrix=_matrix(bhv, analysis, tuple(witnesses)) if matrix else {},
     )
 
 
 def _reasons(bhv: BehaviorFile, analysis: ModeAnalysis, findings: list[Diagnostic]) -> dict[str, dict[str, NodeReason]]:
-    """The checker's M001/M002/M003 finding for each dead declared value, shortened for a label."""
+    """The checker's M001/M002/M003 finding for each dead declared value, shortened for a label
+    from the finding's data (never from its message text)."""
     from ivpc.codegen.modes import NodeReason
 
     out: dict[str, dict[str, NodeReason]] = {}
@@ -168,57 +185,69 @@ def _reasons(bhv: BehaviorFile, analysis: ModeAnalysis, findings: list[Diagnosti
                 continue
             if d.data.get("value") not in (info.value, entry.value):
                 continue
-            overwriters = tuple(
-                f"line {r.span.line}" for r in d.related if r.message == "overwrites it" and r.span is not None
-            )
-            names = d.data.get("overwritten_by")
-            labels = tuple(
-                f"set {info.var} = {name} ({where})"
-                for name, where in zip(names if isinstance(names, list) else [], overwriters, strict=False)
-            )
             out.setdefault(info.var, {})[info.value] = NodeReason(
-                code=d.code, reason=_short_reason(d), message=d.message, overwritten_by=labels
+                code=d.code, reason=_short_reason(d), message=d.message, overwritten_by=_overwriter_labels(d)
             )
             break
     return out
 
 
+def _block_label(fact: object) -> str:
+    """`set MODE = Bravo (line 33)` from a set-block fact of a finding's data."""
+    if not isinstance(fact, dict):
+        return "a later block"
+    line = f" (line {fact['line']})" if fact.get("line") is not None else ""
+    return f"set {fact.get('var')} = {fact.get('value')}{line}"
+
+
+def _overwriter_labels(d: Diagnostic) -> tuple[str, ...]:
+    overwriters = d.data.get("overwriters")
+    return tuple(_block_label(o) for o in overwriters) if isinstance(overwriters, list) else ()
+
+
 def _short_reason(d: Diagnostic) -> str:
-    message = d.message
-    if d.code == "M002":
-        # "... never survives the iteration: the later block `set MODE = Bravo` (line 33) then assigns ..."
-        how = message.split(": ", 1)[1] if ": " in message else message
-        how = how.split(";")[0].split(". Under")[0]
-        return "overwritten: " + how.replace("`", "")
-    if d.code == "M003":
-        return "shadowed: " + message.split(": ", 1)[-1].replace("`", "")
-    return message.split(": ", 1)[-1].replace("`", "")
+    """A one-line reason for a dead mode value, from the facts of its finding."""
+    data = d.data
+    why = data.get("why")
+    if why == "overwritten":
+        overwriters = data.get("overwriters")
+        if not isinstance(overwriters, list) or not overwriters:
+            return "overwritten by a later block"
+        first = overwriters[0]
+        assigns = first.get("assigns", []) if isinstance(first, dict) else []
+        is_else = first.get("else", []) if isinstance(first, dict) else []
+        what = " or ".join(
+            f"its else value {v}" if k < len(is_else) and is_else[k] else str(v) for k, v in enumerate(assigns)
+        )
+        return f"overwritten: the later block {_block_label(first)} then assigns {what}"
+    if why == "shadowed":
+        return (
+            f"shadowed: an earlier block with the same parent, {_block_label(data.get('sibling'))}, always matches "
+            "first (the first matching sibling wins)"
+        )
+    if why == "parent-unreachable":
+        return f"its parent condition {data.get('var')} = {data.get('parent')} never holds when it is evaluated"
+    if why == "conditions-never-hold":
+        listed = data.get("conditions")
+        conditions = [str(c) for c in listed] if isinstance(listed, list) else []
+        return f"{' and '.join(conditions)} never {'holds' if len(conditions) == 1 else 'hold'} when this block is evaluated"
+    if why == "earlier-blocks":
+        return "its conditions never hold given the blocks before it"
+    return "its conditions can never all hold"
 
 
-def _matrix(bhv: BehaviorFile, analysis: ModeAnalysis, witnesses: tuple[object, ...]) -> dict[str, bool]:
-    """For each behavior and leaf mode: can the behavior run while the mode is that leaf? (Z3)"""
-    import z3
-
-    from ivpc.checker.z3_encoding import Verdict, solve
+def _matrix(bhv: BehaviorFile, analysis: ModeAnalysis, witnesses: tuple[object, ...]) -> dict[str, bool | None]:
+    """For each behavior and leaf mode: can the behavior run while the mode is that leaf? True,
+    False, or None where Z3 gave no answer (rendered as undecided)."""
+    from ivpc.checker.smt.analysis import leaf_modes, runs_at_leaf
     from ivpc.codegen.modes import matrix_key, parent_of
 
-    out: dict[str, bool] = {}
-    leaves: list[tuple[str, str]] = []
-    for var in analysis.mode_vars:
-        values = [i.value for i in analysis.values if i.var == var]
-        leaves += [(var, v) for v in values if not any(parent_of(o) == v for o in values)]
+    out: dict[str, bool | None] = {}
+    leaves = leaf_modes(analysis, lambda other, value: parent_of(other) == value)
     for index, behavior in enumerate(bhv.behaviors):
-        roots = [c.root for c in behavior.conditions]
         for var, value in leaves:
             key = matrix_key(index, var, value)
-            if witnesses[index] is None or value not in analysis.reachable.get(var, {}):
-                out[key] = False
-                continue
-            encoder, encoding, restriction = analysis.fresh()
-            goal = encoder.conditions(roots, dict(encoding.final))
-            at_leaf = encoding.final[var].s == z3.StringVal(value)
-            result = solve(encoder, z3.And(goal, at_leaf, restriction), analysis.config)
-            out[key] = result.verdict is not Verdict.UNSAT
+            out[key] = False if witnesses[index] is None else runs_at_leaf(analysis, behavior, var, value)
     return out
 
 
@@ -274,6 +303,3 @@ def _emit(models: list[ModeModel], args: argparse.Namespace) -> int:
 
 def _write_bytes(data: bytes, args: argparse.Namespace) -> int:
     return write_output(data, args.output, "ivpc modes")
-    sys.stdout.buffer.write(data) if hasattr(sys.stdout, "buffer") else sys.stdout.write(data.decode("utf-8"))
-    sys.stdout.flush()
-    return EXIT_OK

@@ -1,7 +1,7 @@
 """THE evaluator of logic conditions and mode sets: the meaning the runtime uses.
 
 It models today's helm (shared/notes/upstream-parsing.md §4.2-4.3 and §5.2); the checker's Z3
-encoding (ivpc.checker.z3_encoding) must agree with it, and property tests hold the two equal.
+encoding (ivpc.checker.smt.encode) must agree with it, and property tests hold the two equal.
 
 Values. `values` maps a variable name to its current value, a `str` or a `float`; a name that is
 absent has never been posted ("unset"). Names are case-sensitive.

@@ -20,7 +20,7 @@ from dataclasses import dataclass
 from typing import Literal
 
 from ivpc.ir.condition import Node, Relation, VarOperand, relations
-from ivpc.ir.models import Behavior, BehaviorFile, MoosFile, ProcessConfig
+from ivpc.ir.models import FLAG_KINDS, Behavior, BehaviorFile, MoosFile, ProcessConfig, normalize_behavior_key
 from ivpc.ir.span import Span
 from ivpc.ir.values import Parsed, ShareRoute, key_value_fields, parse_pshare_output
 
@@ -37,6 +37,9 @@ class Access:
     # For a write: the constant it posts, when the file says it (`initialize X = 1`, `endflag =
     # RETURN = true`, a viewer button's `DEPLOY=true`); None when the value is computed at run time.
     value: str | None = None
+    # For what another community shares: the variables of that community whose posts arrive as
+    # this one (fnmatch patterns: a shoreside's `qbridge = DEPLOY` sends DEPLOY_ALL and DEPLOY_*).
+    origin: tuple[str, ...] = ()
 
 
 # Variables a behavior type publishes by itself (besides flags), by type name without "BHV_".
@@ -153,6 +156,16 @@ def behavior_accesses(bhv: BehaviorFile) -> list[Access]:
                 out.append(
                     Access(flag.var, "write", f"{label} ({flag.kind})", "flag", flag.span, _constant(flag.value))
                 )
+        for param in b.params:
+            # A flag of the behavior's own kind (Waypoint's wptflag and cycleflag, ZigZag's zigflag,
+            # CutRange's pursueflag, OpRegionV24's breached_poly_flag, ...): `VAR = value` too.
+            key = normalize_behavior_key(param.name)
+            if key.endswith("flag") and key.replace("_flag", "flag") not in FLAG_KINDS and "=" in param.value:
+                var, posted = param.value.split("=", 1)
+                if var.strip() and " " not in var.strip():
+                    out.append(
+                        Access(var.strip(), "write", f"{label} ({key})", "flag", param.span, _constant(posted))
+                    )
         for cond in b.conditions:
             if cond.root is not None:
                 for var, rel in relation_vars(cond.root):
@@ -318,16 +331,17 @@ def shared_into_peers(peer: MoosFile) -> list[Access]:
     for block in peer.blocks:
         app = block.app.lower()
         for p in block.params:
-            names: list[str] = []
+            names: list[tuple[str, tuple[str, ...]]] = []
             if app.startswith("ufldshorebroker") and p.key == "qbridge":
-                names = [v for v in p.value.split(",") if v]
+                names = [(v, (f"{v}_ALL", f"{v}_*")) for v in p.value.split(",") if v]
             elif app.startswith("ufldshorebroker") and p.key == "bridge":
-                names = [_field(p.value, "alias") or _field(p.value, "src") or ""]
+                src = _field(p.value, "src") or ""
+                names = [(_field(p.value, "alias") or src, (src,) if src else ())]
             elif app.startswith("pshare") and p.key == "output":
-                names = list(dict.fromkeys(route.dest for route in _shared(p.value)))
-            for name in names:
+                names = list(dict.fromkeys((route.dest, (route.src,)) for route in _shared(p.value)))
+            for name, origin in names:
                 if name:
-                    out.append(Access(name, "write", f"{block.app} of {label}", "app", p.span))
+                    out.append(Access(name, "write", f"{block.app} of {label}", "app", p.span, origin=origin))
     return out
 
 

@@ -197,15 +197,15 @@ def build_index(root: str, config: CheckConfig) -> MissionIndex:
 
 def add_witnesses(index: MissionIndex) -> None:
     """The mode witnesses of the Z3 pass that just ran (its analyses are cached per file)."""
-    from ivpc.checker.semantic import analysis_for
-    from ivpc.checker.z3_encoding import SolverConfig
+    from ivpc.checker.semantic import mission_analysis
+    from ivpc.checker.smt.decide import SolverConfig
 
     solver = SolverConfig.from_settings(index.config.z3_rlimit, index.config.z3_timeout_ms)
     for view in index.views:
         for bhv in view.bhvs:
             if not bhv.modes:
                 continue
-            analysis = analysis_for(bhv, solver)
+            analysis = mission_analysis(bhv, view.moos, solver, index.config.external)
             for info in analysis.values:
                 reached = analysis.reachable.get(info.var, {})
                 if info.value in reached:

@@ -33,7 +33,6 @@ EXEMPT = {
     "P021": "a file that is not text cannot carry an `// expect:` mark; tests/test_terminal_output.py "
             "seeds binary .moos/.bhv files and their clean twins",
     "P072": "unparsable trailing text: no input is known to cause it (a guard for a bug in the grammar)",
-    "M090": "solver timeout or cancel: depends on machine speed, a case would assert on wall time",
 }
 
 _CODE = re.compile(r"^[A-Z][0-9]{3}$")

@@ -8,7 +8,8 @@ from pathlib import Path
 
 import pytest
 
-from ivpc.checker.semantic import ModeAnalysis, behavior_witness, check_semantics
+from ivpc.checker.semantic import check_semantics
+from ivpc.checker.smt.analysis import ModeAnalysis
 from ivpc.diagnostics import Diagnostic
 from ivpc.grammar.bhv_parser import parse_bhv
 from ivpc.ir.evaluate import all_hold, evaluate_modes, iterate_modes
@@ -192,7 +193,10 @@ def test_shipped_missions_are_clean(mission: str) -> None:
 
 
 def test_z3_is_not_imported_at_start_up() -> None:
-    code = "import sys, ivpc.cli, ivpc.checker.semantic, ivpc.ir.evaluate; print('z3' in sys.modules)"
+    code = (
+        "import sys, ivpc.cli, ivpc.checker.semantic, ivpc.checker.mission_rules, ivpc.checker.smt, "
+        "ivpc.ir.evaluate; print('z3' in sys.modules)"
+    )
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert out.stdout.strip() == "False"
 
@@ -231,8 +235,8 @@ def test_every_behavior_of_a_clean_mission_has_a_witness_that_runs_it(mission: s
     bhv, _ = parse_bhv(path.read_text(), path=str(path))
     analysis = ModeAnalysis(list(bhv.modes))
     for b in bhv.behaviors:
-        witness = behavior_witness(analysis, b)
-        assert witness is not None, b.name
+        witness = analysis.behavior_witness(b)
+        assert isinstance(witness, dict), b.name
         values = {k: v for k, v in witness.items() if isinstance(v, str | float)}
         assert all_hold(b.conditions, iterate_modes(bhv.modes, values)), (b.name, witness)
 

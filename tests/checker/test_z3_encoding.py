@@ -13,18 +13,10 @@ import z3
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from ivpc.checker.z3_encoding import (
-    CheckResult,
-    Encoder,
-    SolverConfig,
-    Verdict,
-    Witness,
-    check,
-    decode_string,
-    make_solver,
-    minimise_witness,
-    solve,
-)
+from ivpc.checker.smt.decide import Answer, Proved, Refuted, SolverConfig, Undecided, decide
+from ivpc.checker.smt.encode import Encoder, decode_string
+from ivpc.checker.smt.witness import Witness, minimise_witness
+from ivpc.checker.writers import ValueSet
 from ivpc.grammar.logic import parse_condition
 from ivpc.ir.condition import And, Condition, Node, Not, NumLit, Or, Relation, StrLit, VarOperand, atof
 from ivpc.ir.evaluate import Value, evaluate, evaluate_modes, iterate_modes
@@ -83,26 +75,24 @@ def forced_value(encoder: Encoder, formula: z3.BoolRef, values: dict[str, Value]
     pairs = encoder.substitution(values)
     formula = z3.simplify(z3.substitute(formula, *pairs))
     constraints = [z3.substitute(c, *pairs) for c in encoder.all_constraints]
-    # Z3's string reasoning is randomised: a query that runs out of time with one seed is usually
-    # decided at once with another, so each query gets a few seeds before "unknown" fails the test.
+    # Z3's string reasoning is randomised: a query that runs out of resources with one seed is
+    # usually decided at once with another, so each query gets a few seeds before "undecided"
+    # fails the test.
     first = _decide(constraints)
-    assert first.verdict is Verdict.SAT, first.reason
+    assert isinstance(first, Refuted), first
     value = bool(z3.is_true(first.model.eval(formula, model_completion=True)))
     second = _decide([*constraints, formula != z3.BoolVal(value)])
-    assert second.verdict is Verdict.UNSAT, (second.verdict, values)
+    assert isinstance(second, Proved), (second, values)
     return value
 
 
-def _decide(assertions: list[z3.BoolRef]) -> CheckResult:
-    result = None
+def _decide(assertions: list[z3.BoolRef]) -> Answer:
+    answer: Answer = Undecided("no seed tried")
     for seed in (0, 1, 2):
-        solver = make_solver(SolverConfig(timeout_ms=20_000, seed=seed))
-        solver.add(*assertions)
-        result = check(solver)
-        if result.verdict is not Verdict.UNKNOWN:
+        answer = decide(z3.And(*assertions), config=SolverConfig(seed=seed))
+        if not isinstance(answer, Undecided):
             break
-    assert result is not None
-    return result
+    return answer
 
 
 @SLOW
@@ -121,8 +111,8 @@ def test_models_run_through_the_evaluator(tree: Node) -> None:
     encoder = Encoder()
     formula = encoder.condition(tree)
     for goal, expected in ((formula, True), (z3.Not(formula), False)):
-        result = solve(encoder, goal, SolverConfig(timeout_ms=3_000))
-        if result.verdict is Verdict.SAT:
+        result = decide(goal, encoder, SolverConfig(rlimit=2_000_000))
+        if isinstance(result, Refuted):
             witness = encoder.witness(result.model)
             values = {k: v for k, v in witness.items() if v is not None}
             assert evaluate(tree, values) is expected, witness
@@ -161,15 +151,15 @@ def test_witness_is_minimised_with_the_evaluator() -> None:
     assert minimise_witness(witness, lambda v: evaluate(root, v)) == {"RETURN": "true"}
 
 
-def test_unknown_is_a_result_not_an_exception() -> None:
-    solver = make_solver(SolverConfig(timeout_ms=1))
+def test_undecided_is_an_answer_not_an_exception() -> None:
     x, y, z = z3.Ints("x y z")
-    # A hard nonlinear problem the solver cannot finish in 1 ms.
-    solver.add(x * x * x + y * y * y == z * z * z, x > 1000, y > 1000, z > 1000)
-    result = check(solver)
-    assert result.verdict in (Verdict.UNKNOWN, Verdict.UNSAT)
-    if result.verdict is Verdict.UNKNOWN:
-        assert result.reason
+    # A hard nonlinear problem the solver cannot finish within a tiny resource limit: the same
+    # answer on every machine, however loaded.
+    hard = z3.And(x * x * x + y * y * y == z * z * z, x > 1000, y > 1000, z > 1000)
+    answers = {decide(hard, config=SolverConfig(rlimit=2_000)) for _ in range(3)}
+    assert len(answers) == 1
+    (answer,) = answers
+    assert isinstance(answer, Undecided) and answer.reason
 
 
 def test_unsat_core_names_the_tracked_assumptions() -> None:
@@ -179,8 +169,8 @@ def test_unsat_core_names_the_tracked_assumptions() -> None:
     c = parse_condition("SPEED > 1")[0].root
     assert a is not None and b is not None and c is not None
     tracked = {"first": encoder.condition(a), "second": encoder.condition(b), "third": encoder.condition(c)}
-    result = solve(encoder, z3.BoolVal(True), tracked=tracked)
-    assert result.verdict is Verdict.UNSAT
+    result = decide(z3.BoolVal(True), encoder, tracked=tracked)
+    assert isinstance(result, Proved)
     assert sorted(result.core) == ["first", "second"]
 
 
@@ -226,20 +216,16 @@ def mode_result(encoder: Encoder, entries: list[ModeEntry], values: dict[str, Va
     for name in VARS + ["M2"]:
         encoder.var(name)
     pairs = encoder.substitution(values)
-    solver = make_solver(SolverConfig(timeout_ms=60_000))
-    solver.add(*[z3.substitute(c, *pairs) for c in encoder.all_constraints])
-    result = check(solver)
-    assert result.verdict is Verdict.SAT, result.reason
+    constraints = [z3.substitute(c, *pairs) for c in encoder.all_constraints]
+    result = decide(z3.And(*constraints))
+    assert isinstance(result, Refuted), result
     out: dict[str, str] = {}
     for var, final in encoding.final.items():
         present = z3.substitute(encoding.present[var], *pairs)
         if z3.is_true(result.model.eval(present, model_completion=True)):
             # The final string is determined: check that no other value is possible.
             text = result.model.eval(z3.substitute(final.s, *pairs), model_completion=True)
-            solver.push()
-            solver.add(z3.substitute(final.s, *pairs) != text)
-            assert check(solver).verdict is Verdict.UNSAT
-            solver.pop()
+            assert isinstance(decide(z3.And(*constraints, z3.substitute(final.s, *pairs) != text)), Proved)
             out[var] = decode_string(result.model, z3.substitute(final.s, *pairs))
     return out
 
@@ -290,10 +276,10 @@ def test_unreachable_modes_are_confirmed_by_enumeration(entries: list[ModeEntry]
         encoder = Encoder()
         encoding = encoder.modes(entries)
         goal = z3.And(encoding.present[var], encoding.final[var].s == z3.StringVal(value))
-        result = solve(encoder, goal, SolverConfig(timeout_ms=30_000))
-        if result.verdict is Verdict.UNSAT:
+        result = decide(goal, encoder)
+        if isinstance(result, Proved):
             assert (var, value) not in reachable_by_enumeration, (var, value)
-        elif result.verdict is Verdict.SAT:
+        elif isinstance(result, Refuted):
             witness = {k: v for k, v in encoder.witness(result.model).items() if v is not None}
             assert evaluate_modes(entries, witness).get(var) == value, witness
 
@@ -324,8 +310,9 @@ def restricted_cases(draw: st.DrawFn) -> tuple[list[ModeEntry], dict[str, Value]
 def test_finite_mode_versions_agree_with_the_evaluator(case: tuple[list[ModeEntry], dict[str, Value], Node]) -> None:
     """The checker's path: previous mode values restricted, relations decided by cases."""
     entries, values, behavior_condition = case
-    encoder = Encoder()
-    encoding = encoder.modes(entries, previous_values=candidate_values(entries))
+    previous = {var: ValueSet(strings=frozenset(options)) for var, options in candidate_values(entries).items()}
+    encoder = Encoder(values=previous)
+    encoding = encoder.modes(entries)
     formula = encoder.condition(behavior_condition, dict(encoding.final))
     for name in VARS + ["M2"]:
         encoder.var(name)
@@ -337,9 +324,9 @@ def test_finite_mode_versions_agree_with_the_evaluator(case: tuple[list[ModeEntr
 @given(mode_sets())
 def test_checker_unreachable_modes_are_unreachable_over_many_iterations(entries: list[ModeEntry]) -> None:
     """The checker's fixpoint vs a breadth-first simulation of helm iterations over small value sets."""
-    from ivpc.checker.semantic import ModeAnalysis
+    from ivpc.checker.smt.analysis import ModeAnalysis
 
-    analysis = ModeAnalysis(entries, SolverConfig(timeout_ms=10_000))
+    analysis = ModeAnalysis(entries, SolverConfig(rlimit=2_000_000))
     domains = small_value_sets(entries)
     inputs = ["A", "B"]
     combos = list(itertools.product(*(domains[n] for n in inputs)))
@@ -370,3 +357,33 @@ def test_checker_unreachable_modes_are_unreachable_over_many_iterations(entries:
             assert evaluate_modes(entries, values).get(info.var) == info.value
         else:
             assert key not in reached, key
+
+
+# ---- value sets (ivpc.checker.writers): the encoding's restriction means `ValueSet.allows` ----
+
+value_sets_st = st.builds(
+    lambda strings, numbers, free, unset, kind: ValueSet(
+        strings=frozenset(strings) if kind != "number" else frozenset(),
+        numbers=frozenset(numbers) if kind != "string" else frozenset(),
+        free=free,
+        unset=unset,
+        kind=kind,
+    ),
+    st.lists(strings, max_size=3),
+    st.lists(st.sampled_from(FLOATS), max_size=3),
+    st.booleans(),
+    st.booleans(),
+    st.sampled_from([None, "string", "number"]),
+)
+
+
+@settings(max_examples=200, deadline=None)
+@given(value_sets_st, st.one_of(st.none(), values_st))
+def test_value_set_restriction_agrees_with_allows(allowed: ValueSet, value: Value | None) -> None:
+    encoder = Encoder(values={"X": allowed})
+    encoder.var("X")
+    pairs = encoder.substitution({} if value is None else {"X": value})
+    restriction = z3.simplify(z3.And(*[z3.substitute(c, *pairs) for c in encoder.constraints]))
+    # The other side constraints (the short-decimal bound of an unset double) need a model; the
+    # restriction itself is decided by substitution alone.
+    assert isinstance(decide(restriction), Refuted) is allowed.allows(value), (allowed, value)

@@ -186,3 +186,41 @@ def test_every_mode_the_evaluator_reaches_is_drawn_realizable(
     final = evaluate_modes(_CORRECTED.modes, values).get("MODE")
     if final is not None:
         assert final in _REALIZABLE
+
+
+def test_matrix_shows_an_undecided_cell_as_undecided() -> None:
+    # With a tiny resource limit Z3 answers the modes but not the component match between two
+    # variables: the cell is neither `runs` nor `never` (issue 19: no answer is no claim).
+    from ivpc.checker.smt.decide import SolverConfig
+    from ivpc.codegen import render_json, render_mermaid, render_tree
+
+    bhv = load(ROOT / "tests" / "data" / "z3_heavy.bhv")
+    m = build_mode_model(bhv, analyse(bhv, SolverConfig(rlimit=20_000), matrix=True))
+    survey = next(b for b in m.behaviors if b.name == "survey")
+    assert survey.runs  # not proved never to run
+    assert m.matrix[matrix_key(survey.index, "MODE", "ACTIVE:SURVEYING")] is None
+    assert m.matrix[matrix_key(survey.index, "MODE", "INACTIVE")] is False  # its mode condition fails
+    assert "undecided" in render_tree.render([m], matrix=True, width=160)
+    assert "| undecided |" in render_mermaid.matrix_markdown(m)
+    rows = {r["behavior"]: r["runs"] for r in json_rows(render_json.render([m], matrix=True))}
+    assert None in rows["survey"] and False in rows["survey"]
+
+
+def json_rows(text: str) -> list[dict[str, object]]:
+    import json
+
+    matrix = json.loads(text)["files"][0]["matrix"]
+    return list(matrix["rows"])
+
+
+def test_dead_mode_reasons_come_from_the_findings_data_not_their_text() -> None:
+    from ivpc.checker.semantic import analysis_for, mode_findings
+    from ivpc.commands.modes import _reasons
+
+    bhv = load(EXAMPLES / "figure14.bhv")
+    analysis = analysis_for(bhv)
+    findings = mode_findings(bhv, analysis)
+    reworded = [d.model_copy(update={"message": "reworded: " + d.message.replace(":", ";")}) for d in findings]
+    short = {var: {value: r.reason for value, r in reasons.items()} for var, reasons in _reasons(bhv, analysis, findings).items()}
+    again = {var: {value: r.reason for value, r in reasons.items()} for var, reasons in _reasons(bhv, analysis, reworded).items()}
+    assert short == again and short["MODE"]["Alpha"].startswith("overwritten: the later block set MODE = Bravo")

@@ -2,7 +2,7 @@
 
 It must agree with ivpc.ir.evaluate (the runtime's meaning) on every assignment inside the
 model space described below; tests/checker/test_z3_encoding.py holds the two equal with
-hypothesis. This module imports z3 at its top, so only checker functions import it (lazily).
+hypothesis. This module imports z3 at its top; only ivpc.checker.smt imports it.
 
 The model of a MOOS variable
 ----------------------------
@@ -58,23 +58,21 @@ encoded over the current versions, and an entry that fires (all conditions, or e
 its modevar conditions) creates a new version holding its constant full value. The final version
 is the value after the iteration; it is stale (the previous value) when no entry fires.
 
-Solving: `make_solver` builds a solver with a fixed random seed and a per-query time limit; each
-encoder keeps one such solver incrementally (`Encoder.solver`: side constraints asserted once,
-each query in its own push/pop scope); `check` is the one place a solver is run. `unknown` is a
-result (`Verdict.UNKNOWN`, with Z3's reason) that the caller turns into an info diagnostic, never
-an exception. Models become witness assignments (`dict[str, str | float | None]`), minimised with
-the evaluator to the variables that matter. Numeric strings are costly for Z3 even where no value
-is numeric, so `solve` first asks without their definitions (see there).
+Inputs restricted by what writes them: an encoder built with `values` (ivpc.checker.writers)
+constrains each input variable, when it is created, to the values its writers can post (unset only
+where that is possible); a closed set's strings make relations with literals a case split.
+
+Solving is ivpc.checker.smt.decide's (one `decide` function, bounded by Z3's resource limit).
+Models become witness assignments (`dict[str, str | float | None]`, `Encoder.witness`), made
+small with the evaluator by ivpc.checker.smt.witness.
 """
 
 from __future__ import annotations
 
-import enum
-import itertools
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from fractions import Fraction
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import z3
 
@@ -98,6 +96,9 @@ from ivpc.ir.condition import (
 from ivpc.ir.evaluate import compare as evaluate_compare
 from ivpc.ir.modes import ModeEntry
 
+if TYPE_CHECKING:
+    from ivpc.checker.writers import ValueSet
+
 UNSET, DOUBLE, STRING = 0, 1, 2
 
 Witness = dict[str, str | float | None]
@@ -112,27 +113,6 @@ class Bounds:
     max_magnitude: int = 10**9
     # Blanks at either end of one `:`-part, for `==` between two variables only.
     max_pad: int = 3
-
-
-@dataclass(frozen=True)
-class SolverConfig:
-    """Per-query limits. A fixed seed makes results reproducible from run to run.
-
-    A query is bounded by `rlimit`, Z3's resource counter (steps of its procedures): it stops at
-    the same point on a quiet and on a busy machine, so the same input always gets the same
-    answer. `timeout_ms` is only a last-resort guard against a query that would run for minutes;
-    it is far above what any `rlimit`-bounded query needs on a machine under load.
-    """
-
-    @classmethod
-    def from_settings(cls, rlimit: int | None, timeout_ms: int | None) -> SolverConfig:
-        """The limits a user configured (`z3-rlimit`, `z3-timeout-ms`), the defaults elsewhere."""
-        default = cls()
-        return cls(rlimit=rlimit or default.rlimit, timeout_ms=timeout_ms or default.timeout_ms)
-
-    rlimit: int = 20_000_000
-    timeout_ms: int = 120_000
-    seed: int = 0
 
 
 # ---------------------------------------------------------------------------------------------
@@ -199,6 +179,7 @@ class SymValue:
     # Lazily built views, cached: numeric view, parts.
     _numeric: tuple[Any, Any] | None = None
     _parts: tuple[Any, list[Any]] | None = None
+    _raw: dict[str, Any] = field(default_factory=dict)
 
     @property
     def s(self) -> Any:
@@ -226,14 +207,24 @@ def _canonical(raw: str) -> tuple[Any, Any]:
 
 
 def raw_equals(v: SymValue, raw: str) -> Any:
-    """`v`'s raw string is `raw` (whatever its tag)."""
-    quoted, inner = _canonical(raw)
-    return z3.And(v.quoted == quoted, v.u == inner)
+    """`v`'s raw string is `raw` (whatever its tag); built once per value and constant."""
+    term = v._raw.get(raw)
+    if term is None:
+        quoted, inner = _canonical(raw)
+        term = v._raw[raw] = z3.And(v.quoted == quoted, v.u == inner)
+    return term
 
 
 @dataclass(frozen=True)
 class Const:
     value: str | float
+
+
+def _side_key(side: SymValue | Const) -> tuple[str, str]:
+    """A side as a cache key: a value by its (unique) label, a constant by type and value."""
+    if isinstance(side, Const):
+        return ("str" if isinstance(side.value, str) else "num", repr(side.value))
+    return ("sym", side.label)
 
 
 Side = SymValue | Const
@@ -268,8 +259,16 @@ class Encoder:
     Every formula returned is meaningful only together with `self.all_constraints`.
     """
 
-    def __init__(self, bounds: Bounds | None = None, *, unparsed_is_free: bool = False) -> None:
+    def __init__(
+        self,
+        bounds: Bounds | None = None,
+        *,
+        unparsed_is_free: bool = False,
+        values: Mapping[str, ValueSet] | None = None,
+    ) -> None:
         self.bounds = bounds or Bounds()
+        # What each input variable can hold (ivpc.checker.writers); a variable not listed is free.
+        self.values: Mapping[str, ValueSet] = values or {}
         # A condition that failed to parse is false for the evaluator (the helm would not start);
         # a checker that must not draw conclusions from it makes it a free Boolean instead.
         self.unparsed_is_free = unparsed_is_free
@@ -282,31 +281,16 @@ class Encoder:
         self.inputs: dict[str, SymValue] = {}
         self._fresh = 0
         self._trim_cache: dict[str, Any] = {}
+        self._compare_cache: dict[tuple[str, tuple[str, str], tuple[str, str]], Any] = {}
         # One incremental solver per configuration holds the side constraints asserted so far;
-        # each query is a push/pop scope on it, so Z3 keeps what it learnt about them.
-        self._solvers: dict[tuple[int, int, int, bool], tuple[Any, list[int]]] = {}
+        # each query is a push/pop scope on it, so Z3 keeps what it learnt about them
+        # (ivpc.checker.smt.decide owns them).
+        self.solvers: dict[tuple[int, int, int, bool], tuple[Any, list[int]]] = {}
 
     @property
     def all_constraints(self) -> list[Any]:
         """Every side constraint: a formula means exactly what the evaluator says together with these."""
         return [*self.constraints, *self.numeric_definitions]
-
-    def solver(self, config: SolverConfig, *, numeric: bool = True) -> Any:
-        """The incremental solver for `config`, with every side constraint built so far asserted
-        (without the numeric-string definitions unless `numeric`).
-
-        Side constraints only define auxiliary constants, so asserting them at the base level, for
-        all later queries, changes no answer.
-        """
-        key = (config.rlimit, config.timeout_ms, config.seed, numeric)
-        if key not in self._solvers:
-            self._solvers[key] = (make_solver(config), [0, 0])
-        solver, asserted = self._solvers[key]
-        for k, constraints in enumerate([self.constraints, self.numeric_definitions] if numeric else [self.constraints]):
-            if asserted[k] < len(constraints):
-                solver.add(*constraints[asserted[k] :])
-                asserted[k] = len(constraints)
-        return solver
 
     # -- values --
 
@@ -331,6 +315,9 @@ class Encoder:
                 z3.Implies(z3.Not(value.quoted), z3.Not(_enclosed(value.u))),
             ]
             self.inputs[name] = value
+            allowed = self.values.get(name)
+            if allowed is not None:
+                self.restrict(value, allowed)
         return value
 
     def env(self, names: Sequence[str]) -> dict[str, SymValue]:
@@ -506,6 +493,41 @@ class Encoder:
             return z3.BoolVal(is_tag)
         return side.tag == tag
 
+    def restrict(self, v: SymValue, allowed: ValueSet) -> None:
+        """Constrain `v` to the values its variable can hold (see ivpc.checker.writers): unset
+        only where that is possible, a string or a double of the start-up type, and one of the
+        known constants unless the set is free. A closed set's strings are remembered for case
+        splits (`finite`).
+
+        Written as the allowed tags plus, per tag, "this tag implies one of the constants": Z3
+        decides that form several times faster than one disjunction of (tag, value) pairs."""
+        tags: list[Any] = [v.tag == UNSET] if allowed.unset else []
+        for tag, kind in ((STRING, "string"), (DOUBLE, "number")):
+            if allowed.kind not in (None, kind):
+                continue
+            if allowed.free:
+                tags.append(v.tag == tag)
+            elif tag == STRING and allowed.strings:
+                tags.append(v.tag == STRING)
+                strings = [raw_equals(v, c) for c in sorted(allowed.strings)]
+                self.constraints.append(z3.Implies(v.tag == STRING, z3.Or(*strings)))
+            elif tag == DOUBLE and allowed.numbers:
+                tags.append(v.tag == DOUBLE)
+                if all(self.in_model_space(n) for n in allowed.numbers):
+                    numbers = [v.dbl == _num_const(n) for n in sorted(allowed.numbers)]
+                    self.constraints.append(z3.Implies(v.tag == DOUBLE, z3.Or(*numbers)))
+                # else a constant the encoding cannot hold: any double
+        self.constraints.append(z3.Or(*tags) if tags else z3.BoolVal(False))
+        if not allowed.free:
+            v.finite = tuple(sorted(allowed.strings)) if allowed.kind != "number" else ()
+
+    def in_model_space(self, value: float) -> bool:
+        """Whether a double is one the encoding represents exactly (see `Bounds`)."""
+        if value != value or value in (float("inf"), float("-inf")):
+            return False
+        q = decimal_of(value)
+        return abs(q) < self.bounds.max_magnitude and (q * 10**self.bounds.max_fraction_digits).denominator == 1
+
     def restrict_strings(self, v: SymValue, values: Sequence[str]) -> None:
         """Constrain `v`, when it is a string, to one of `values` (and remember it for case splits)."""
         self.constraints.append(z3.Implies(v.tag == STRING, z3.Or(*[raw_equals(v, c) for c in values])))
@@ -524,27 +546,35 @@ class Encoder:
         else:
             return None
         other = a if swap else b
-        string_cases = []
-        for c in sym.finite or ():
-            pair = (other, Const(c)) if swap else (Const(c), other)
-            holds = self.compare(op, *pair)
-            if not z3.is_false(holds):
-                string_cases.append(z3.And(raw_equals(sym, c), holds))
+        assert isinstance(other, Const)
+        # Two constants: the evaluator's answer is the formula's value (the soundness tests hold
+        # both to it), so each case is the constant or nothing.
+        string_cases = [
+            raw_equals(sym, c)
+            for c in sym.finite or ()
+            if evaluate_compare(op, *((other.value, c) if swap else (c, other.value)))
+        ]
         as_string = z3.And(sym.tag == STRING, z3.Or(*string_cases)) if string_cases else z3.BoolVal(False)
         as_double = z3.And(sym.tag == DOUBLE, self._typed_compare(op, a, b, only_a=DOUBLE if not swap else None,
                                                                  only_b=DOUBLE if swap else None))
         return z3.Or(as_string, as_double)
 
     def compare(self, op: RelOp, a: Side, b: Side) -> Any:
-        """The relation `a op b` over two typed sides, exactly as `ivpc.ir.evaluate.compare`."""
+        """The relation `a op b` over two typed sides, exactly as `ivpc.ir.evaluate.compare`.
+
+        Built once per pair of sides and operator: behaviors and set blocks repeat relations."""
         if isinstance(a, Const) and isinstance(b, Const):
             # Two constants (the cases of a finite-valued variable): the evaluator's answer is the
             # formula's value, and costs nothing to build. The soundness tests hold both to it.
             return z3.BoolVal(evaluate_compare(op, a.value, b.value))
-        finite = self._finite_compare(op, a, b)
-        if finite is not None:
-            return finite
-        return self._typed_compare(op, a, b)
+        key = (op, _side_key(a), _side_key(b))
+        term = self._compare_cache.get(key)
+        if term is None:
+            term = self._finite_compare(op, a, b)
+            if term is None:
+                term = self._typed_compare(op, a, b)
+            self._compare_cache[key] = term
+        return term
 
     def _typed_compare(self, op: RelOp, a: Side, b: Side, only_a: int | None = None, only_b: int | None = None) -> Any:
         cases: list[Any] = []
@@ -698,7 +728,6 @@ class Encoder:
         env: Mapping[str, SymValue] | None = None,
         *,
         track: bool = False,
-        previous_values: Mapping[str, Sequence[str]] | None = None,
     ) -> ModeEncoding:
         """One `ModeSet::evaluate` iteration over the inputs (or `env`), as formulas.
 
@@ -706,14 +735,13 @@ class Encoder:
         in its trace (`definition`), so a caller can pass it as a tracked assumption and get the
         entries responsible for an unsat answer.
 
-        With `previous_values`, each listed mode variable's previous value is unset or one of the
-        given strings (never a double), and every version is known to range over finitely many
-        constants, which lets relations with literals be decided by cases.
+        A mode variable's previous value is its input, restricted like any input (`values`): when
+        that set is closed, every version ranges over finitely many constants, which lets
+        relations with literals be decided by cases.
         """
-        for var, allowed in (previous_values or {}).items():
-            previous = (env or {}).get(var) or self.var(var)
-            self.constraints.append(z3.Or(previous.tag == UNSET, previous.tag == STRING))
-            self.restrict_strings(previous, list(allowed))
+        for var in dict.fromkeys(e.var for e in entries):
+            if var in self.values and var not in (env or {}):
+                self.var(var)  # the restricted previous values first, before any entry reads them
         current: dict[str, SymValue] = dict(env or {})
         start: dict[str, SymValue] = {}
         fired: dict[str, list[Any]] = {}
@@ -857,161 +885,3 @@ def _quirk_match(n: int, m: int, eq: Callable[[int, int], Any]) -> Any:
         return memo[key]
 
     return outer(0)
-
-
-# ---------------------------------------------------------------------------------------------
-# Solving
-# ---------------------------------------------------------------------------------------------
-
-
-class Verdict(enum.StrEnum):
-    SAT = "sat"
-    UNSAT = "unsat"
-    UNKNOWN = "unknown"
-
-
-@dataclass
-class CheckResult:
-    verdict: Verdict
-    model: Any = None
-    # Names of the tracked assumptions in the unsat core (UNSAT only).
-    core: list[str] = field(default_factory=list)
-    # Z3's reason for `unknown` (for example "timeout" or "canceled").
-    reason: str = ""
-
-
-# Z3 5.x made its new sequence solver (`nseq`) the default; on this encoding's side constraints
-# (numeric views of free strings) it runs out of resources where the classic `seq` solver, the
-# default of every 4.x release, answers in milliseconds. The choice is explicit so that the answer
-# does not depend on the installed release's default.
-STRING_SOLVER = "seq"
-
-
-def make_solver(config: SolverConfig | None = None) -> Any:
-    """A solver with a fixed seed, the explicit string solver and the per-query limits."""
-    config = config or SolverConfig()
-    solver = z3.Solver()
-    solver.set("string_solver", STRING_SOLVER)
-    solver.set("rlimit", config.rlimit)
-    solver.set("timeout", config.timeout_ms)
-    solver.set("random_seed", config.seed)
-    return solver
-
-
-def check(solver: Any, tracked: Mapping[str, Any] | None = None) -> CheckResult:
-    """Run the solver: the one choke point. `tracked` are named assumptions for unsat cores."""
-    literals = []
-    for name, formula in (tracked or {}).items():
-        literal = z3.Bool(f"track:{name}")
-        solver.add(z3.Implies(literal, formula))
-        literals.append(literal)
-    try:
-        answer = solver.check(*literals)
-    except z3.Z3Exception as error:  # e.g. resource limits inside a tactic
-        return CheckResult(Verdict.UNKNOWN, reason=str(error))
-    if answer == z3.sat:
-        return CheckResult(Verdict.SAT, model=solver.model())
-    if answer == z3.unsat:
-        core = [str(lit).removeprefix("track:") for lit in solver.unsat_core()]
-        return CheckResult(Verdict.UNSAT, core=core)
-    return CheckResult(Verdict.UNKNOWN, reason=solver.reason_unknown())
-
-
-def solve(
-    encoder: Encoder,
-    goal: Any,
-    config: SolverConfig | None = None,
-    tracked: Mapping[str, Any] | None = None,
-) -> CheckResult:
-    """Is `goal` satisfiable together with the encoder's side constraints?
-
-    When Z3 answers `unknown` and there are few input variables, the query is retried once per
-    combination of their type tags (unset / double / string), each with an eighth of the resource
-    limit (at most `_MAX_SPLIT_QUERIES` of them): Z3's string solver often gives up on a
-    disjunction over types that it decides at once when the types are fixed. The split covers every case, so it changes no answer, only whether
-    one is found. (Not for tracked queries: their cores would not combine.)
-
-    First try, when the goal reads a string as a number somewhere: the query without the
-    numeric-string definitions, assuming no such string is a number. That is exact for the
-    models it finds (a non-numeric string never needs its value), and without the definitions the
-    problem is a relaxation, so `unsat` is final when the assumptions are not in the core. Only
-    otherwise is the full query run; each of the two has the resource limit.
-    """
-    config = config or SolverConfig()
-    if encoder.numeric_views:
-        assumed = {f"{_NON_NUMERIC}{i}": z3.Not(ok) for i, ok in enumerate(encoder.numeric_views)}
-        relaxed = _check_scoped(encoder.solver(config, numeric=False), [goal], {**(tracked or {}), **assumed})
-        if relaxed.verdict is Verdict.SAT:
-            return relaxed
-        if relaxed.verdict is Verdict.UNSAT and not any(name.startswith(_NON_NUMERIC) for name in relaxed.core):
-            return relaxed
-    result = _check_scoped(encoder.solver(config), [goal], tracked)
-    if result.verdict is not Verdict.UNKNOWN or tracked or not 0 < len(encoder.inputs) <= _MAX_SPLIT_INPUTS:
-        return result
-    share = SolverConfig(rlimit=max(1, config.rlimit // 8), timeout_ms=config.timeout_ms, seed=config.seed)
-    undecided = False
-    names = sorted(encoder.inputs)
-    combinations = itertools.product((UNSET, DOUBLE, STRING), repeat=len(names))
-    # At most three full limits' worth of shares, counted, not timed: the same answer everywhere.
-    for tags in itertools.islice(combinations, _MAX_SPLIT_QUERIES):
-        fixed_types = [encoder.inputs[n].tag == t for n, t in zip(names, tags, strict=True)]
-        answer = _check_scoped(encoder.solver(share), [goal, *fixed_types])
-        if answer.verdict is Verdict.SAT:
-            return answer
-        undecided = undecided or answer.verdict is Verdict.UNKNOWN
-    if len(names) > 0 and 3 ** len(names) > _MAX_SPLIT_QUERIES:
-        return result
-    return result if undecided else CheckResult(Verdict.UNSAT)
-
-
-def _check_scoped(solver: Any, formulas: Sequence[Any], tracked: Mapping[str, Any] | None = None) -> CheckResult:
-    """`check` with `formulas` (and the tracked assumptions) asserted only for this query."""
-    solver.push()
-    try:
-        solver.add(*formulas)
-        return check(solver, tracked)
-    finally:
-        solver.pop()
-
-
-_MAX_SPLIT_INPUTS = 4
-_MAX_SPLIT_QUERIES = 24
-_NON_NUMERIC = "non-numeric#"
-
-
-def minimise_witness(witness: Witness, holds: Callable[[dict[str, str | float]], bool]) -> Witness:
-    """Drop every variable that can stay unset while `holds` (run with the evaluator) stays true.
-
-    Greedy, one variable at a time in name order, so the result is deterministic.
-    """
-    current = {k: v for k, v in witness.items() if v is not None}
-    if not holds(current):
-        return {k: v for k, v in witness.items() if v is not None}
-    for name in sorted(current):
-        trial = {k: v for k, v in current.items() if k != name}
-        if holds(trial):
-            current = trial
-    return dict(current)
-
-
-def prettify_witness(
-    witness: Witness,
-    holds: Callable[[dict[str, str | float]], bool],
-    candidates: Mapping[str, Sequence[str | float]],
-) -> Witness:
-    """Replace solver-chosen values (`""`, `"\\x12"`, 0.000001) by familiar ones where possible.
-
-    For each variable, in name order, the first candidate (values the mission itself uses for
-    it) that keeps `holds` true replaces the model's value. `holds` runs the evaluator, so the
-    result is still a witness.
-    """
-    current = {k: v for k, v in witness.items() if v is not None}
-    for name in sorted(current):
-        for candidate in candidates.get(name, ()):
-            if candidate == current[name]:
-                break
-            trial = {**current, name: candidate}
-            if holds(trial):
-                current = trial
-                break
-    return dict(current)
