@@ -87,6 +87,14 @@ class ValueSets(Mapping[str, ValueSet]):
     def __getitem__(self, var: str) -> ValueSet:
         return self.sets.get(var, FREE)
 
+    def __contains__(self, var: object) -> bool:
+        """Whether `var` has a value set of its own (every other variable is free)."""
+        return var in self.sets
+
+    def get(self, var: str, default: ValueSet | None = None) -> ValueSet | None:  # type: ignore[override]
+        """The variable's own value set, or `default` (the encoder leaves such a variable free)."""
+        return self.sets.get(var, default)
+
     def __iter__(self) -> Iterator[str]:
         return iter(self.sets)
 
@@ -191,7 +199,12 @@ def value_sets(
     # A variable the mission only initializes is set from outside it: an operator's or a launch
     # script's poke (`uPokeDB ... DEPLOY=true`), or an app's output under a name of its own (the
     # PATH_FOUND of a planner ivpc does not model). Like one nothing writes, it stays free.
-    free |= {var for var, found in writers.items() if found and all(a.category == "initialize" for a in found)}
+    # (Not a mode variable: its set blocks write it too.)
+    free |= {
+        var
+        for var, found in writers.items()
+        if var not in mode_vars and found and all(a.category == "initialize" for a in found)
+    }
     out: dict[str, ValueSet] = {}
     for var in sorted(set(writers) | mode_vars | set(initial)):
         found = writers.get(var, [])

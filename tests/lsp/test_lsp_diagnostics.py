@@ -28,13 +28,15 @@ async def test_template_defect_at_its_line_then_fixed(lsp: Session, mission_copy
     await lsp.wait(uri, "complete")
     codes = lsp.codes_at(uri)
     assert ("S041", 34) in codes
-    assert ("M106", 13) in codes  # RETURNING reachable, nothing runs in it: the Z3 pass
+    # StationKeep on all_apps.moos's course-only helm, and STATION_KEEP can be poked true: the Z3
+    # pass proves it can run, so its null domain is an error.
+    assert ("M101", 45) in codes
     version = lsp.edit(uri, lambda lines: [ln for ln in lines if not ln.strip().startswith("perpetual")])
     await lsp.wait(uri, "fast", version)
     assert not any(code == "S041" for code, _ in lsp.codes_at(uri))
     await lsp.wait(uri, "complete", version)
     assert not any(code == "S041" for code, _ in lsp.codes_at(uri))
-    assert any(code == "M106" for code, _ in lsp.codes_at(uri))
+    assert any(code == "M101" for code, _ in lsp.codes_at(uri))
 
 
 async def test_plug_file_problem_in_the_plug_file(lsp: Session, mission_copy: Callable[[Path], Path]) -> None:
