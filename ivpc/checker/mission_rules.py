@@ -85,6 +85,9 @@ PARAMETER_WITHOUT_EFFECT = Code(
     "M102",
     Severity.ERROR,
     "parameter the helm domain refuses, clips or ignores",
+    # The error is BHV_AvoidCollision::setParam refusing collision_depth without a depth domain:
+    # the helm goes MALCONFIG at launch (the clipped and ignored values are warnings).
+    refuses_launch=True,
     doc="""\
 ## What it detects
 A behavior parameter whose meaning depends on a helm decision variable (the schema's `domain_var`
