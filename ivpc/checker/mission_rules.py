@@ -17,7 +17,7 @@ from ivpc.ir.models import Behavior, Domain
 from ivpc.ir.span import Span
 from ivpc.ir.values import Parsed, helm_is_number
 from ivpc.ir.xref import Access, behavior_kind, is_written, relation_vars
-from ivpc.schemas.behaviors import BEHAVIOR_SCHEMAS
+from ivpc.schemas.behaviors import behavior_schema
 
 # Decision variables each behavior type builds its IvP function over (upstream-parsing.md §6.2).
 # A behavior whose variables are not all in the helm domain gets an empty domain and, when it
@@ -93,12 +93,14 @@ PARAMETER_WITHOUT_EFFECT = Code(
 A behavior parameter whose meaning depends on a helm decision variable (the schema's `domain_var`
 in docs/behaviors.md): an AvoidCollision `collision_depth` on a helm without a `depth` domain
 variable (an error), or at or beyond the upper end of the `depth` domain (a warning: ignored); a
-Waypoint or Loiter `speed` above the upper end of the `speed` domain (a warning: clipped).
+Waypoint or Loiter `speed` above the upper end of the `speed` domain (a warning: clipped); a LegRun
+`speed` above it (an error: refused).
 
 ## Why it matters
 Today's helm refuses `collision_depth` when its domain has no depth and goes MALCONFIG; a depth at
 or beyond the domain's end is accepted and never applied; a speed beyond the domain is silently
-lowered to its upper end, so the vehicle goes slower than the file says.
+lowered to its upper end, so the vehicle goes slower than the file says; a LegRun refuses such a
+speed (MALCONFIG).
 
 ## Example
 ```
@@ -214,7 +216,7 @@ def _null_domain(
 
 def _domain_bound_params(b: Behavior, domain: tuple[Domain, ...]) -> list[Diagnostic]:
     """M102: the parameters of `b` whose schema ties them to a helm decision variable (domain_var)."""
-    schema = BEHAVIOR_SCHEMAS.get(b.type)
+    schema = behavior_schema(b.type)
     if schema is None:
         return []
     by_name = {d.name: d for d in domain}
@@ -239,6 +241,11 @@ def _domain_bound_params(b: Behavior, domain: tuple[Domain, ...]) -> list[Diagno
                     f"{spec.name} = {p.value.strip()} is at or beyond the end of the helm's {var.name} domain "
                     f"({var.high:g}): today's helm accepts it and ignores it", p.span, severity=Severity.WARNING,
                     hint=f"use a value below {var.high:g}, or remove {spec.name}"))
+            elif "refuse-high" in rules and parsed.value > var.high:
+                out.append(PARAMETER_WITHOUT_EFFECT(
+                    f"{spec.name} = {p.value.strip()} is beyond the end of the helm's {var.name} domain "
+                    f"({var.high:g}): today's helm refuses it (MALCONFIG)", p.span,
+                    hint=f"use a value up to {var.high:g}, or widen the {var.name} domain"))
             elif "clip-high" in rules and parsed.value > var.high:
                 out.append(PARAMETER_WITHOUT_EFFECT(
                     f"{spec.name} = {p.value.strip()} is beyond the end of the helm's {var.name} domain ({var.high:g}): "

@@ -19,7 +19,13 @@ from ivpc.ir.span import Span
 from ivpc.ir.values import closest
 from ivpc.schemas import Line, ParamSpec, Problem, Schema
 from ivpc.schemas.apps import APP_SCHEMAS, GLOBALS
-from ivpc.schemas.behaviors import BEHAVIOR_SCHEMAS, KNOWN_UNMODELLED, parse_behavior_param
+from ivpc.schemas.behaviors import (
+    BEHAVIOR_SCHEMAS,
+    KNOWN_UNMODELLED,
+    behavior_schema,
+    installed_plugins,
+    parse_behavior_param,
+)
 from ivpc.schemas.kinds import FileRef, Templating
 
 __all__ = [
@@ -67,11 +73,22 @@ S003 = Code("S003", Severity.ERROR, "behavior type in the wrong case", _doc(
     "Behavior = BHV_waypoint   // S003: did you mean `BHV_Waypoint`?",
     "Spell the type exactly as listed."))
 S004 = Code("S004", Severity.WARNING, "unknown behavior type", _doc(
-    "A behavior type that is neither in the manual nor in today's helm (an error when it is close to a "
-    "known type, which suggests a typo).",
-    "The helm can only load it from a dynamic behavior library (IVP_BEHAVIOR_DIRS); otherwise it fails to start.",
+    "A behavior type that is neither in the manual, nor in today's helm, nor declared by an installed ivpc "
+    "plugin (an error when it is close to a known type, which suggests a typo).",
+    "The real helm can only load it from a dynamic behavior library (IVP_BEHAVIOR_DIRS), otherwise it fails to "
+    "start; ivpc neither checks its parameters nor runs it (`ivpc run` refuses the mission, R001).",
     "Behavior = BHV_Waypiont   // S004: did you mean `BHV_Waypoint`?",
-    "Fix the spelling, or make sure the behavior library is on IVP_BEHAVIOR_DIRS."))
+    "Fix the spelling. A behavior of your own (a lab's C++ behavior) becomes known to ivpc through a plugin: a "
+    "Python package that declares its schema and runtime class under the entry-point group `ivpc.behaviors` "
+    "(docs/plugins.md)."))
+S007 = Code("S007", Severity.ERROR, "behavior plugin not usable", _doc(
+    "A behavior type declared by an installed ivpc plugin (entry-point group `ivpc.behaviors`) whose plugin "
+    "could not be used: its code failed to import, its entry point gives something other than a "
+    "`BehaviorPlugin`, its schema is named differently, two plugins declare the type, or it would replace a "
+    "built-in behavior.",
+    "ivpc cannot check the block's parameters nor run the behavior; the message says what went wrong.",
+    "Behavior = BHV_Pulse   // S007: the plugin `pulse:PLUGIN` for BHV_Pulse failed to load: ImportError: ...",
+    "Fix the plugin package (docs/plugins.md), or uninstall it."))
 S005 = Code("S005", Severity.WARNING, "deprecated parameter name", _doc(
     "An old spelling of a parameter that today's helm still accepts but its source marks deprecated, such as "
     "`zaic_peakwidth` for `peakwidth`. (Old names today's helm refuses, such as `period_length`, are S001.)",
@@ -354,7 +371,7 @@ def check_behavior_params(
 ) -> list[Diagnostic]:
     """Check one `Behavior = <type> { ... }` block's parameters against the behavior's schema."""
     type_name = behavior_type.strip()
-    schema = BEHAVIOR_SCHEMAS.get(type_name)
+    schema = behavior_schema(type_name)
     if schema is None:
         return _unmodelled_type(type_name, span)
     behavior_name = next((p.value.strip() for p in params if p.name.strip().lower() in ("name", "descriptor")), "")
@@ -375,7 +392,13 @@ def check_behavior_params(
     return _check_block(schema, params, span=span, where=where, unknown_values=unknown_values, on_unknown=on_unknown)
 
 
+_PLUGINS = "an ivpc plugin (entry-point group `ivpc.behaviors`, docs/plugins.md)"
+
+
 def _unmodelled_type(type_name: str, span: Span | None) -> list[Diagnostic]:
+    problem = installed_plugins().problems.get(type_name)
+    if problem is not None:
+        return [S007(problem, span, hint="fix or remove the plugin (docs/plugins.md)")]
     if type_name in KNOWN_UNMODELLED:
         return [S002(f"{type_name} is a behavior of today's MOOS-IvP that the manual does not describe: its "
                      f"parameters are not checked", span)]
@@ -386,10 +409,13 @@ def _unmodelled_type(type_name: str, span: Span | None) -> list[Diagnostic]:
                          f"case-sensitively", span, hint=f"write `{candidate}`")]
     suggestion = closest(type_name, known, case_sensitive=True)
     if suggestion:
-        return [S004(f"unknown behavior type `{type_name}`", span, hint=f"did you mean `{suggestion}`?",
+        return [S004(f"unknown behavior type `{type_name}`: neither today's MOOS-IvP nor an installed plugin has it",
+                     span, hint=f"did you mean `{suggestion}`? (a behavior of your own is declared by {_PLUGINS})",
                      severity=Severity.ERROR)]
-    return [S004(f"unknown behavior type `{type_name}`: the helm can load it only from a behavior library "
-                 f"on IVP_BEHAVIOR_DIRS", span, hint="check the spelling, or the IVP_BEHAVIOR_DIRS setting")]
+    return [S004(f"unknown behavior type `{type_name}`: neither today's MOOS-IvP nor an installed plugin has it; the "
+                 f"real helm can load it only from a behavior library on IVP_BEHAVIOR_DIRS, ivpc only from "
+                 f"{_PLUGINS}", span,
+                 hint="check the spelling, or install the ivpc plugin that declares it (docs/plugins.md)")]
 
 
 # ---------------------------------------------------------------------------------------------
@@ -549,7 +575,7 @@ def check_respawn_loops(bhv: BehaviorFile, moos: MoosFile, unknown: Callable[[Pa
                     alert_vars.add(value.strip())
     out: list[Diagnostic] = []
     for behavior in bhv.behaviors:
-        schema = BEHAVIOR_SCHEMAS.get(behavior.type)
+        schema = behavior_schema(behavior.type)
         if schema is None or schema.lookup("completed_dist") is None:
             continue
         updates = _last_value(behavior.params, "updates", unknown)

@@ -20,7 +20,11 @@ from collections.abc import Callable
 from ivpc.ir import values
 from ivpc.ir.condition import atof, is_number
 from ivpc.ir.values import Invalid, NumberRange, Parsed, ParseResult
-from ivpc.schemas import Constraint, ParamSpec, Schema, Values
+from ivpc.schemas import Constraint, ParamSpec, Schema, Values, plugins
+from ivpc.schemas.bhv.fixed_turn import FIXED_TURN
+from ivpc.schemas.bhv.hs_line import HS_LINE
+from ivpc.schemas.bhv.leg_run import LEG_RUN
+from ivpc.schemas.bhv.zig_zag import ZIG_ZAG
 from ivpc.schemas.kinds import (
     ConditionText,
     Duration,
@@ -47,65 +51,23 @@ from ivpc.schemas.kinds import (
     parse_end_speed,
     parse_hint_list,
 )
+from ivpc.schemas.readers import (
+    NONNEG,
+    POSITIVE,
+    SETBOOL,
+    TRUEFALSE,
+    anynum,
+    anytext,
+    atof_num,
+    clip_min0,
+    clip_range,
+    nonneg,
+    positive,
+    strict_range,
+    var,
+)
 
 P = ParamSpec
-
-# ---------------------------------------------------------------------------------------------
-# How the helm reads numbers (lib_mbutil): the names say which reader a parameter's branch uses.
-
-NONNEG = NumberRange(low=0.0)
-POSITIVE = NumberRange(low=0.0, low_inclusive=False)
-
-
-def nonneg(unit: str = "") -> HelmNumber:
-    """`setNonNegDoubleOnString` (or `isNumber` and `>= 0`): refuses other text and < 0."""
-    return HelmNumber(allowed=NONNEG, unit=unit)
-
-
-def positive(unit: str = "") -> HelmNumber:
-    """`setPosDoubleOnString` (or `isNumber` and `> 0`): refuses other text and <= 0."""
-    return HelmNumber(allowed=POSITIVE, unit=unit)
-
-
-def anynum(unit: str = "") -> HelmNumber:
-    """`setDoubleOnString` (or `isNumber` alone): any plain number."""
-    return HelmNumber(unit=unit)
-
-
-def clip_min0(unit: str = "") -> HelmNumber:
-    """`isNumber`, then `vclip_min(value, 0)`: a negative number is clipped to 0."""
-    return HelmNumber(clip=NONNEG, unit=unit)
-
-
-def strict_range(low: float, high: float, unit: str = "") -> HelmNumber:
-    """`isNumber` and low <= value <= high (`setDoubleStrictRngOnString`): refuses the rest."""
-    return HelmNumber(allowed=NumberRange(low, high), unit=unit)
-
-
-def clip_range(low: float, high: float, unit: str = "") -> HelmNumber:
-    """`isNumber`, then `vclip(value, low, high)`."""
-    return HelmNumber(clip=NumberRange(low, high), unit=unit)
-
-
-def atof_num(allowed: NumberRange | None = None, unit: str = "") -> HelmNumber:
-    """`atof(value)` with no `isNumber` check: any text, `abc` read as 0 (then the range)."""
-    return HelmNumber(allowed=allowed, reads="atof", unit=unit)
-
-
-SETBOOL = HelmBool("setbool")
-TRUEFALSE = HelmBool("truefalse")
-
-
-def var(*, empty: str = "refuse", white: str = "refuse", words: tuple[str, ...] = (), warn_why: str = "",
-        what: str = "MOOS variable") -> HelmText:
-    """A variable name: `setNonWhiteVarOnString` by default (no empty value, no white space)."""
-    return HelmText(what=what, empty=empty, white=white, words=words, warn_why=warn_why)
-
-
-def anytext(what: str = "string") -> HelmText:
-    """Any text, the empty one included."""
-    return HelmText(what=what, empty="ok", white="ok")
-
 
 def _flags(name: str, doc: str, seed: str, extra: tuple[str, ...] = (), *, underscore: bool = True) -> ParamSpec:
     """A flag parameter; today's helm takes the `_flag` spelling of the general ones too (`end_flag`)."""
@@ -808,23 +770,31 @@ MODELLED: tuple[Schema, ...] = (
     CONSTANT_SPEED, GOTO_DEPTH, MEMORY_TURN_LIMIT, STATION_KEEP, TIMER, AVOID_COLLISION, CUT_RANGE, SHADOW,
     TRAIL, BEARING_LINE,
 )
+# Today's behaviors that the manual does not describe: one module each in ivpc.schemas.bhv, and
+# one entry each here.
+TODAYS: tuple[Schema, ...] = (
+    LEG_RUN,
+    ZIG_ZAG,
+    FIXED_TURN,
+    HS_LINE,
+)
 CONTACT_BEHAVIORS = frozenset({"BHV_AvoidCollision", "BHV_CutRange", "BHV_Shadow", "BHV_Trail"})
 
 
-def _with_general(schema: Schema) -> Schema:
+def with_general(schema: Schema) -> Schema:
+    """The schema with the general IvPBehavior parameters it does not define itself."""
     own = {spec.name for spec in schema.params}
     general = tuple(spec for spec in GENERAL if spec.name not in own)
     return Schema(schema.name, (*general, *schema.params), doc=schema.doc, seed=schema.seed,
                   constraints=schema.constraints, retired=schema.retired)
 
 
-BEHAVIOR_SCHEMAS: dict[str, Schema] = {schema.name: _with_general(schema) for schema in MODELLED}
+BEHAVIOR_SCHEMAS: dict[str, Schema] = {schema.name: with_general(schema) for schema in (*MODELLED, *TODAYS)}
 # The general parameters alone: what the helm checks for every behavior type.
 GENERAL_SCHEMA = Schema("IvPBehavior", GENERAL, doc="The parameters every behavior takes.")
 
-# Behavior types of today's MOOS-IvP that the manual does not describe (static factory, 46 kinds,
-# plus the dynamically loaded ones found in the corpus; upstream-parsing.md §3.5, §8.4): known
-# types whose parameters are not modelled.
+# Behavior types of today's MOOS-IvP (static factory, 46 kinds, plus the dynamically loaded ones
+# found in the corpus; upstream-parsing.md §3.5, §8.4) whose parameters are not modelled yet.
 KNOWN_UNMODELLED: frozenset[str] = frozenset(
     "BHV_" + n for n in (
         "OpRegionRecover", "OpRegionV24", "LegRun", "ZigZag", "FullStop", "FixTurn", "FixedTurn", "Convoy",
@@ -835,7 +805,32 @@ KNOWN_UNMODELLED: frozenset[str] = frozenset(
         # Built from source but only loadable dynamically (IVP_BEHAVIOR_DIRS).
         "HeadingHysteresis", "AbortToPoint", "RangePulse", "TimeOut", "HAttractor",
     )
-)
+) - BEHAVIOR_SCHEMAS.keys()
+
+_BUILTIN = frozenset(BEHAVIOR_SCHEMAS) | KNOWN_UNMODELLED
+
+
+def installed_plugins() -> plugins.Plugins:
+    """The behavior plugins installed (ivpc.schemas.plugins); none may replace a known type."""
+    return plugins.plugins(_BUILTIN)
+
+
+def behavior_schema(behavior_type: str) -> Schema | None:
+    """The schema of a behavior type: a built-in one, else an installed plugin's (with the general
+    parameters added), else None."""
+    schema = BEHAVIOR_SCHEMAS.get(behavior_type)
+    if schema is not None:
+        return schema
+    found = installed_plugins().loaded.get(behavior_type)
+    if found is None:
+        return None
+    wrapped = _PLUGIN_SCHEMAS.get(id(found.plugin))
+    if wrapped is None or wrapped[0] is not found.plugin:
+        wrapped = _PLUGIN_SCHEMAS[id(found.plugin)] = (found.plugin, with_general(found.plugin.schema))
+    return wrapped[1]
+
+
+_PLUGIN_SCHEMAS: dict[int, tuple[plugins.BehaviorPlugin, Schema]] = {}
 
 
 def parse_behavior_param(behavior_type: str, name: str, value: str) -> tuple[object | None, str | None]:
@@ -846,7 +841,7 @@ def parse_behavior_param(behavior_type: str, name: str, value: str) -> tuple[obj
     For behavior types whose parameters are not modelled only the general IvPBehavior parameters
     are checked (the raw text is returned for the others); `condition` values are not checked here.
     """
-    schema = BEHAVIOR_SCHEMAS.get(behavior_type)
+    schema = behavior_schema(behavior_type)
     if schema is None:
         if GENERAL_SCHEMA.lookup(name.strip().removeprefix("_")) is None:
             return value.strip(), None
