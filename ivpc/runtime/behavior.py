@@ -96,6 +96,11 @@ class Behavior:
 
     KIND: ClassVar[str] = ""
     DOMAIN_NEEDS: ClassVar[tuple[str, ...]] = ()
+    # Whether a new instance is perpetual before its configuration says (today's LegRun is).
+    DEFAULT_PERPETUAL: ClassVar[bool] = False
+    # Behavior-specific flag parameters whose names do not end in `flag` (ZigZag's `portflagx`):
+    # the engine keeps their `VAR=value` lines for `post_flags(kind)` like the `...flag` ones.
+    FLAG_PARAMS: ClassVar[frozenset[str]] = frozenset()
 
     def __init__(self, helm: HelmServices, domain: IvPDomain) -> None:
         self.helm = helm
@@ -121,6 +126,10 @@ class Behavior:
     def info_vars(self) -> tuple[str, ...]:
         """Extra variables the behavior reads from the info buffer (subscribed by the helm)."""
         return ()
+
+    def on_set_param_complete(self) -> None:
+        """Called after the configuration is applied: at helm start, after a spawn's parameters and
+        after every `updates` post that changed a parameter (today's onSetParamComplete)."""
 
     # --- per-iteration hooks (seed §7) ---------------------------------------------------------
 
@@ -208,6 +217,19 @@ class Behavior:
     def add_info_vars(self, *names: str) -> None:
         """Register more variables to read at any time (registered at the end of the iteration)."""
         self.helm.register_info_vars(self, names)
+
+    @property
+    def perpetual(self) -> bool:
+        """Whether the behavior survives completion (`perpetual`); a services object without the
+        engine's bookkeeping (a test fake) answers the class default."""
+        ask = getattr(self.helm, "behavior_perpetual", None)
+        return bool(ask(self)) if callable(ask) else self.DEFAULT_PERPETUAL
+
+    def make_perpetual(self) -> None:
+        """Make the behavior perpetual (as `repeat` > 0 does in today's LegRun)."""
+        tell = getattr(self.helm, "behavior_set_perpetual", None)
+        if callable(tell):
+            tell(self)
 
     def contact(self, name: str) -> ContactState | None:
         """The contact's latest report from `<NAME>_NAV_*`, or None if X or Y is unknown."""

@@ -11,7 +11,10 @@ from ivpc.runtime.behaviors.avoid_collision import AvoidCollision
 from ivpc.runtime.behaviors.bearing_line import BearingLine
 from ivpc.runtime.behaviors.constant import ConstantDepth, ConstantHeading, ConstantSpeed
 from ivpc.runtime.behaviors.cut_range import CutRange
+from ivpc.runtime.behaviors.fixed_turn import FixedTurn
 from ivpc.runtime.behaviors.goto_depth import GoToDepth
+from ivpc.runtime.behaviors.hs_line import HSLine
+from ivpc.runtime.behaviors.leg_run import LegRun
 from ivpc.runtime.behaviors.loiter import Loiter
 from ivpc.runtime.behaviors.memory_turn_limit import MemoryTurnLimit
 from ivpc.runtime.behaviors.op_region import OpRegion
@@ -22,16 +25,46 @@ from ivpc.runtime.behaviors.station_keep import StationKeep
 from ivpc.runtime.behaviors.timer import Timer
 from ivpc.runtime.behaviors.trail import Trail
 from ivpc.runtime.behaviors.waypoint import Waypoint
+from ivpc.runtime.behaviors.zig_zag import ZigZag
+from ivpc.schemas.behaviors import installed_plugins
 
 _CLASSES: tuple[type[Behavior], ...] = (
     Waypoint, Loiter, ConstantSpeed, ConstantHeading, ConstantDepth, StationKeep, Timer, BearingLine,
     OpRegion, PeriodicSurface, PeriodicSpeed, AvoidCollision,
     CutRange, Shadow, Trail, GoToDepth, MemoryTurnLimit,
+    # Today's behaviors outside the manual (one entry each).
+    LegRun,
+    ZigZag,
+    FixedTurn,
+    HSLine,
 )
 
 BEHAVIORS: dict[str, type[Behavior]] = {cls.KIND: cls for cls in _CLASSES}
 
 
+def plugin_classes() -> tuple[dict[str, type[Behavior]], dict[str, str]]:
+    """The runtime classes of the installed behavior plugins (ivpc.schemas.plugins), and why the
+    plugins without a usable one do not run: no class, or not a Behavior of that KIND."""
+    classes: dict[str, type[Behavior]] = {}
+    problems = dict(installed_plugins().problems)
+    for kind, found in installed_plugins().loaded.items():
+        cls = found.plugin.runtime
+        if cls is None:
+            problems[kind] = (f"the plugin `{found.source}` declares {kind} without a runtime class: ivpc check "
+                              f"checks it, ivpc run cannot run it")
+        elif not (isinstance(cls, type) and issubclass(cls, Behavior)) or cls.KIND != kind:
+            problems[kind] = (f"the plugin `{found.source}` gives {kind} a runtime that is not an "
+                              f"ivpc.runtime.behavior.Behavior subclass with KIND = {kind!r}")
+        else:
+            classes[kind] = cls
+    return classes, problems
+
+
+def all_behaviors() -> dict[str, type[Behavior]]:
+    """The runtime's behaviors and those of the installed plugins, by type."""
+    return {**plugin_classes()[0], **BEHAVIORS}
+
+
 def behavior_class(kind: str) -> type[Behavior] | None:
-    """The class of a behavior type, or None if the runtime does not implement it."""
-    return BEHAVIORS.get(kind)
+    """The class of a behavior type (a plugin's included), or None if the runtime has none."""
+    return BEHAVIORS.get(kind) or plugin_classes()[0].get(kind)

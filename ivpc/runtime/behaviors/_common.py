@@ -23,7 +23,7 @@ from ivpc.runtime.coupler import couple
 from ivpc.runtime.ivpfunction import IvPDomain, IvPFunction
 from ivpc.runtime.reflector import ReflectorSpec, UnderlyingFunction, reflect
 from ivpc.runtime.zaic import BuildError, PeakComponent, zaic_peak
-from ivpc.schemas.behaviors import BEHAVIOR_SCHEMAS, parse_behavior_param
+from ivpc.schemas.behaviors import behavior_schema, parse_behavior_param
 from ivpc.schemas.kinds import IGNORED
 
 Setter = Callable[[str, object], str | None]
@@ -295,7 +295,7 @@ class ParamTableMixin(Behavior):
         and ignores (`ipf_type = bogus`) changes nothing."""
         key = name.strip().lower().removeprefix("_")
         typed: object = value.strip()
-        if self.KIND in BEHAVIOR_SCHEMAS:
+        if behavior_schema(self.KIND) is not None:
             typed, problem = parse_behavior_param(self.KIND, key, value)
             if problem is not None:
                 return problem

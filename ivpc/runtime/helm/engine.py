@@ -22,7 +22,7 @@ from ivpc.ir.modes import ModeEntry
 from ivpc.ir.span import Span
 from ivpc.ir.values import Invalid, is_number_literal, parse_number, split_updates, strip_quotes
 from ivpc.runtime.behavior import Behavior
-from ivpc.runtime.behaviors import BEHAVIORS
+from ivpc.runtime.behaviors import all_behaviors, plugin_classes
 from ivpc.runtime.coupler import expand_to_domain
 from ivpc.runtime.helm.config import R005, HelmConfig
 from ivpc.runtime.helm.publish import Publication, desired_name, modeset_description
@@ -72,7 +72,7 @@ class Helm(MoosApp):
         super().__init__(config.name, config.app_tick)
         self.config = config
         self.domain = config.domain
-        self.registry: Registry = registry if registry is not None else BEHAVIORS
+        self.registry: Registry = registry if registry is not None else all_behaviors()
         self.buffer = InfoBuffer()
         self.posts = Publication(self.notify, self.buffer, self.domain)
         self.slots: list[Slot] = []
@@ -140,9 +140,11 @@ class Helm(MoosApp):
     def _configure_spec(self, spec: BehaviorSpec, prefix: str, names: list[tuple[str, Span]]) -> None:
         cls = self.registry.get(spec.type)
         if cls is None:
-            known = ", ".join(sorted(self.registry)) or "none yet"
-            self.diagnostics.append(R001(f"unknown behavior kind {spec.type!r}", spec.span,
-                                         hint=f"the kinds are case-sensitive; known: {known}"))
+            problem = plugin_classes()[1].get(spec.type)
+            message = problem or (f"unknown behavior kind {spec.type!r}: ivpc runs the behaviors of today's MOOS-IvP "
+                                  f"it models and those of installed plugins (entry-point group `ivpc.behaviors`)")
+            self.diagnostics.append(R001(message, spec.span, hint="check the spelling (kinds are case-sensitive), or "
+                                         "install the ivpc plugin that declares it (docs/plugins.md)"))
             return
         slot, errors = self._instantiate(spec.type, cls, spec, spec.params, ())
         for message, span in errors:
@@ -179,7 +181,8 @@ class Helm(MoosApp):
         # complete at once unless configured, as today's helm does); `duration` overrides it.
         default_duration = getattr(cls, "DEFAULT_DURATION", None)
         slot = Slot(kind=kind, spec=spec, behavior=behavior,
-                     duration=float(default_duration) if isinstance(default_duration, (int, float)) else None)
+                     duration=float(default_duration) if isinstance(default_duration, (int, float)) else None,
+                     perpetual=cls.DEFAULT_PERPETUAL)
         self._by_id[id(behavior)] = slot
         errors: list[tuple[str, Span | None]] = []
         # The block's conditions come parsed from the IR, one per `condition` line in order.
@@ -259,6 +262,15 @@ class Helm(MoosApp):
         slot = self._by_id.get(id(behavior))
         if slot is not None:
             self._post_flags(slot, flag_key(kind))
+
+    def behavior_perpetual(self, behavior: Behavior) -> bool:
+        slot = self._by_id.get(id(behavior))
+        return slot.perpetual if slot is not None else behavior.DEFAULT_PERPETUAL
+
+    def behavior_set_perpetual(self, behavior: Behavior) -> None:
+        slot = self._by_id.get(id(behavior))
+        if slot is not None:
+            slot.perpetual = True
 
     def community_name(self) -> str:
         """The helm's community: the vehicle's name (today's `m_us_name`)."""
@@ -411,6 +423,7 @@ class Helm(MoosApp):
     def _helm_start_messages(self) -> None:
         for slot in self.slots:
             self._by_id[id(slot.behavior)] = slot
+            slot.behavior.on_set_param_complete()
             slot.behavior.on_helm_start()
         self.posts.flush()
 
@@ -654,6 +667,8 @@ class Helm(MoosApp):
                                  + "; ".join(reasons), "", True)
             else:
                 slot.upd_ok += 1
+            if len(bad) < len(pairs.value):
+                slot.behavior.on_set_param_complete()
             self._subscribe_slot(slot)
 
     def _check_duration_reset(self, slot: Slot) -> None:
@@ -704,6 +719,7 @@ class Helm(MoosApp):
         self.spawn_count += 1
         self._add_slot(slot)
         self._by_id[id(slot.behavior)] = slot
+        slot.behavior.on_set_param_complete()
         slot.behavior.on_helm_start()
         self._post_flags(slot, "spawnflag")
         self._life_event("spawn", slot)

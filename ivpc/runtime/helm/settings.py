@@ -218,7 +218,8 @@ def set_param(slot: Slot, raw_name: str, raw_value: str, register: Register) -> 
 def _set_behavior_param(slot: Slot, key: str, value: str, register: Register) -> str | None:
     """A parameter of the behavior itself (not one of IvPBehavior's)."""
     problem = slot.behavior.set_param(key, value)
-    if problem is None and key.endswith(("flag", "flags")) and ("=" in value or value.lower() == "clearall"):
+    flag_like = key.endswith(("flag", "flags")) or key in getattr(slot.behavior, "FLAG_PARAMS", ())
+    if problem is None and flag_like and ("=" in value or value.lower() == "clearall"):
         # A behavior-specific flag (cycleflag, wptflag) the behavior accepted: kept, with its
         # [if] clause, for `post_flags(kind)`. A value the engine cannot read as a flag is the
         # behavior's business (it accepted it), so it is simply not kept.
