@@ -409,9 +409,8 @@ def _unmodelled_type(type_name: str, span: Span | None) -> list[Diagnostic]:
                          f"case-sensitively", span, hint=f"write `{candidate}`")]
     suggestion = closest(type_name, known, case_sensitive=True)
     if suggestion:
-        return [S004(f"unknown behavior type `{type_name}`: neither today's MOOS-IvP nor an installed plugin has it",
-                     span, hint=f"did you mean `{suggestion}`? (a behavior of your own is declared by {_PLUGINS})",
-                     severity=Severity.ERROR)]
+        return [S004(f"unknown behavior type `{type_name}`: neither today's MOOS-IvP nor an installed plugin "
+                     f"(docs/plugins.md) has it", span, hint=f"did you mean `{suggestion}`?", severity=Severity.ERROR)]
     return [S004(f"unknown behavior type `{type_name}`: neither today's MOOS-IvP nor an installed plugin has it; the "
                  f"real helm can load it only from a behavior library on IVP_BEHAVIOR_DIRS, ivpc only from "
                  f"{_PLUGINS}", span,

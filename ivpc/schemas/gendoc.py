@@ -15,7 +15,7 @@ from pathlib import Path
 from ivpc.ioutil import write_atomic
 from ivpc.schemas import ParamSpec, Schema
 from ivpc.schemas.apps import APPS, GLOBALS
-from ivpc.schemas.behaviors import CONTACT, CONTACT_BEHAVIORS, GENERAL, KNOWN_UNMODELLED, MODELLED
+from ivpc.schemas.behaviors import CONTACT, CONTACT_BEHAVIORS, GENERAL, KNOWN_UNMODELLED, MODELLED, TODAYS
 
 DOC_PATH = Path(__file__).resolve().parents[2] / "docs" / "behaviors.md"
 
@@ -109,6 +109,15 @@ def render() -> str:
         out += _schema_section(schema, general | (contact if schema.name in CONTACT_BEHAVIORS else set()), helm=True)
     out += [
         "## Behaviors of today's MOOS-IvP not in the manual",
+        "",
+        "Modelled from today's source (`ivp/src/lib_behaviors-marine/`, `lib_bhvutil/`), one module each in",
+        "`ivpc/schemas/bhv/`; what they do at run time is in docs/behaviors-runtime.md.",
+        "",
+    ]
+    for schema in TODAYS:
+        out += _schema_section(schema, general, helm=True)
+    out += [
+        "## Behaviors of today's MOOS-IvP not modelled yet",
         "",
         "Known types whose parameters ivpc does not check (info S002):",
         "",

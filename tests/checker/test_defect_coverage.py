@@ -33,6 +33,8 @@ EXEMPT = {
     "P021": "a file that is not text cannot carry an `// expect:` mark; tests/test_terminal_output.py "
             "seeds binary .moos/.bhv files and their clean twins",
     "P072": "unparsable trailing text: no input is known to cause it (a guard for a bug in the grammar)",
+    "S007": "a behavior plugin that cannot be used: needs a broken plugin package installed "
+            "(tests/test_plugins.py installs one and checks S007)",
 }
 
 _CODE = re.compile(r"^[A-Z][0-9]{3}$")

@@ -18,7 +18,7 @@ from ivpc.checker.params import (
 )
 from ivpc.diagnostics import CODES, Diagnostic, Severity
 from ivpc.ir.span import Span
-from ivpc.schemas.behaviors import BEHAVIOR_SCHEMAS
+from ivpc.schemas.behaviors import BEHAVIOR_SCHEMAS, MODELLED
 
 
 @dataclass(frozen=True)
@@ -252,7 +252,7 @@ SEED_LISTINGS: dict[str, str] = {
 
 
 def test_every_modelled_behavior_has_a_seed_listing() -> None:
-    assert set(SEED_LISTINGS) == set(BEHAVIOR_SCHEMAS)
+    assert set(SEED_LISTINGS) == {schema.name for schema in MODELLED}
 
 
 # What today's helm refuses in the listings as printed (setParam of today's behaviors, and the real

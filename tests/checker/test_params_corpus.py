@@ -89,6 +89,16 @@ def test_todays_parameter_inventory_is_known() -> None:
         ("S005", "summit_delta", "warning"): 1,
         # `points` and its alias `polygon` both set: only the last applies.
         ("S006", "points", "warning"): 1,
+        # Today's LegRun, ZigZag, FixedTurn: placeholder `example` where LegRun reads a point (p1, p2 and
+        # their old names vx1, vx2, which draw S005 too) or a leg; `turn_spec = ..., turn=180, dir=port`
+        # (180 is no direction, `dir` no turn field); ZigZag hints other than its four.
+        ("S019", "p1", "error"): 2,
+        ("S019", "p2", "error"): 2,
+        ("S005", "p1", "warning"): 1,
+        ("S005", "p2", "warning"): 1,
+        ("S025", "leg", "error"): 1,
+        ("S018", "turn_spec", "error"): 1,
+        ("S018", "visual_hints", "error"): 1,
     }
 
 

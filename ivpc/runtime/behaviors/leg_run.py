@@ -288,17 +288,17 @@ class LegRun(ParamTableMixin):
 
     def _set_leg_len(self, typed: object) -> bool:
         shape = self.shape
-        return isinstance(typed, float) and shape.set_by_centre(*shape.centre(), shape.angle(), typed)
+        return (typed := _num(typed)) is not None and shape.set_by_centre(*shape.centre(), shape.angle(), typed)
 
     def _mod_leg_len(self, typed: object) -> bool:
-        return isinstance(typed, float) and self._set_leg_len(self.shape.length() + typed)
+        return (typed := _num(typed)) is not None and self._set_leg_len(self.shape.length() + typed)
 
     def _set_leg_ang(self, typed: object) -> bool:
         shape = self.shape
-        return isinstance(typed, float) and shape.set_by_centre(*shape.centre(), typed, shape.length())
+        return (typed := _num(typed)) is not None and shape.set_by_centre(*shape.centre(), typed, shape.length())
 
     def _mod_leg_ang(self, typed: object) -> bool:
-        return isinstance(typed, float) and self._set_leg_ang(self.shape.angle() + typed)
+        return (typed := _num(typed)) is not None and self._set_leg_ang(self.shape.angle() + typed)
 
     def _shift(self, typed: object) -> bool:
         shape = self.shape
@@ -307,13 +307,13 @@ class LegRun(ParamTableMixin):
         return shape.set_by_centre(typed[0], typed[1], shape.angle(), shape.length())
 
     def _set_radius_min(self, typed: object) -> bool:
-        if not isinstance(typed, float) or typed <= 0:
+        if (typed := _num(typed)) is None or typed <= 0:
             return False
         self.shape.radius_min = typed
         return True
 
     def _set_gap(self, typed: object) -> bool:
-        if not isinstance(typed, float):
+        if (typed := _num(typed)) is None:
             return False
         self.shape.point_gap = max(typed, 0.5)
         self.shape.changed()
@@ -332,7 +332,7 @@ class LegRun(ParamTableMixin):
 
     def _set_radius(self, which: tuple[int, ...], *, relative: bool = False) -> Assign:
         def assign(typed: object) -> bool:
-            if not isinstance(typed, float):
+            if (typed := _num(typed)) is None:
                 return False
             return all(self.shape.set_radius((i,), self.shape.radius[i] + typed if relative else typed) for i in which)
 
@@ -340,7 +340,7 @@ class LegRun(ParamTableMixin):
 
     def _set_ext(self, which: tuple[int, ...], *, relative: bool = False) -> Assign:
         def assign(typed: object) -> bool:
-            if not isinstance(typed, float):
+            if (typed := _num(typed)) is None:
                 return False
             for i in which:
                 value = self.shape.ext[i] + typed if relative else typed
@@ -354,7 +354,7 @@ class LegRun(ParamTableMixin):
 
     def _set_bias(self, which: tuple[int, ...], *, relative: bool = False) -> Assign:
         def assign(typed: object) -> bool:
-            if not isinstance(typed, float):
+            if (typed := _num(typed)) is None:
                 return False
             for i in which:
                 self.shape.bias[i] = max(-100.0, min(100.0, self.shape.bias[i] + typed if relative else typed))
@@ -626,3 +626,8 @@ class LegRun(ParamTableMixin):
             "DIST_NP": legs.dist_to_next(self.x, self.y), "DIST_PP": legs.dist_to_previous(self.x, self.y),
             "PCT_NP": legs.pct_to_next(self.x, self.y), "LEG_ODO": self.odometer.total,
             "LEG_ID": self.leg_count1 + self.leg_count2, "WRAPS": 0})
+
+
+def _num(typed: object) -> float | None:
+    """The schema's number as a float (the readers give ints for whole clipped values), else None."""
+    return float(typed) if isinstance(typed, int | float) and not isinstance(typed, bool) else None

@@ -143,10 +143,21 @@ def _resume_mode(v: Values, _configured: frozenset[str]) -> str | None:
             "init leg direction, check init_leg_mode param.\" when it starts, and the helm halts")
 
 
-def _shift_without_leg(v: Values, configured: frozenset[str]) -> str | None:
-    if "shift_pt" not in configured or ({"p1", "p2"} <= configured) or "leg" in configured:
-        return None
-    return "`shift_pt` moves the leg's centre, but no leg is set: today's helm refuses the line (MALCONFIG)"
+# Changes of the leg or of a radius that today's LegRun refuses while there is nothing to change.
+_NEEDS_LEG = ("shift_pt", "leg_ang", "leg_ang_mod", "leg_len_mod")
+_NEEDS_RADIUS = {"turn1_rad_mod": ("turn1_rad",), "turn2_rad_mod": ("turn2_rad",),
+                 "turn_rad_mod": ("turn1_rad", "turn2_rad")}
+
+
+def _change_without_base(v: Values, configured: frozenset[str]) -> str | None:
+    leg = ({"p1", "p2"} <= configured) or "leg" in configured
+    for name in _NEEDS_LEG:
+        if name in configured and not leg:
+            return f"`{name}` changes the leg, but no leg is set: today's helm refuses the line (MALCONFIG)"
+    for name, radii in _NEEDS_RADIUS.items():
+        if name in configured and "turn_rad" not in configured and not set(radii) <= configured:
+            return f"`{name}` changes a turn radius that is not set: today's helm refuses the line (MALCONFIG)"
+    return None
 
 
 def _no_speed(v: Values, configured: frozenset[str]) -> str | None:
@@ -160,8 +171,10 @@ CONSTRAINTS = (
                doc="Both end points and both turn radii must be set, else the behavior does nothing."),
     Constraint("no-effect", _resume_mode, anchor="init_leg_mode", hint="use fixed, close_turn or far_turn",
                severity="warning", doc="`init_leg_mode = resume` makes today's LegRun post BHV_ERROR."),
-    Constraint("missing", _shift_without_leg, anchor="shift_pt", hint="set `p1` and `p2` (or `leg`) before `shift_pt`",
-               severity="error", doc="`shift_pt` needs the leg set first (the helm refuses it otherwise)."),
+    Constraint("missing", _change_without_base, anchor="name", hint="set `p1` and `p2` (or `leg`) and the turn radii first",
+               severity="error", doc="`shift_pt`, `leg_ang`, `leg_ang_mod` and `leg_len_mod` need the leg set first, "
+               "`turn*_rad_mod` the radius (the helm refuses them otherwise; an `updates` post is judged when it "
+               "arrives)."),
     Constraint("missing", _no_speed, anchor="name", hint="set `speed`",
                doc="Without `speed` (or `leg_spds`) the vehicle does not move."),
 )

@@ -30,7 +30,7 @@ def helm_values(result: HelmRun, var: str) -> list[str | float]:
 
 
 def test_every_seed_behavior_is_registered() -> None:
-    assert set(BEHAVIORS) == {
+    assert set(BEHAVIORS) >= {
         "BHV_Waypoint", "BHV_OpRegion", "BHV_Loiter", "BHV_PeriodicSpeed", "BHV_PeriodicSurface",
         "BHV_ConstantDepth", "BHV_ConstantHeading", "BHV_ConstantSpeed", "BHV_GoToDepth", "BHV_MemoryTurnLimit",
         "BHV_StationKeep", "BHV_Timer", "BHV_BearingLine", "BHV_AvoidCollision", "BHV_CutRange", "BHV_Shadow",

@@ -53,11 +53,19 @@ SAMPLES = ("1", "-1", "0", "150", "abc", "true", "yes", "forever", "best", "pres
            "x=1,y=2", "0,0:10,0:10,10", "0,0:50,20:100,0:100,100:0,100", "A=b", "", "lots")
 
 
+# Values whose fate depends on the behavior's state or on the helm's domain, which a lone value
+# does not show: today's LegRun refuses a change of a leg or radius not set yet (the checker's
+# constraints see the whole block) and a speed above the helm's speed domain (M102 sees the domain).
+STATEFUL = {("BHV_LegRun", name) for name in (
+    "leg_ang", "leg_ang_mod", "leg_len_mod", "shift_pt", "turn1_rad_mod", "turn2_rad_mod", "turn_rad_mod",
+    "turn1_ext_mod", "turn2_ext_mod", "turn_ext_mod", "speed", "leg_spds")}
+
+
 @pytest.mark.parametrize("kind", sorted(BEHAVIORS))
 def test_runtime_accepts_and_rejects_values_exactly_as_the_checker(kind: str) -> None:
     differences = []
     for spec in BEHAVIOR_SCHEMAS[kind].params:
-        if spec.name in GENERAL_NAMES:
+        if spec.name in GENERAL_NAMES or (kind, spec.name) in STATEFUL:
             continue
         for value in SAMPLES:
             _, checker = parse_behavior_param(kind, spec.name, value)
