@@ -11,9 +11,9 @@ for that turn.
 from __future__ import annotations
 
 from ivpc.ir import condition
-from ivpc.ir.values import Invalid, Parsed, ParseResult, helm_split_quoted, parse_flag
+from ivpc.ir.values import Flag, Invalid, Parsed, ParseResult, helm_split_quoted
 from ivpc.schemas import Constraint, ParamSpec, Schema, Values
-from ivpc.schemas.kinds import HelmCustom, HelmEnum, HelmNumber, parse_hint_list
+from ivpc.schemas.kinds import HelmCustom, HelmEnum, HelmNumber, parse_helm_flag, parse_hint_list
 from ivpc.schemas.readers import NONNEG, SETBOOL, anynum, nonneg, positive, var
 
 P = ParamSpec
@@ -47,8 +47,8 @@ def parse_turn_spec(text: str) -> ParseResult[object]:
             return Invalid(f"`{key}` is not a turn field: today's helm takes {', '.join(sorted(_TURN_FIELDS))}",
                            "list", hint=hint)
         if field == "flag":
-            pair = parse_flag(value)
-            if isinstance(pair, Invalid):
+            pair = parse_helm_flag(value)
+            if isinstance(pair, Invalid) or not isinstance(pair.value, Flag):
                 return Invalid(f"`flag={value}` is not `flag=VAR=value`", "list", hint=hint)
             flags.append((pair.value.var, pair.value.value))
         elif field == "key":

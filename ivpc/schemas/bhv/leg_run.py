@@ -104,8 +104,8 @@ def parse_repeat(text: str) -> ParseResult[object]:
         return Parsed("forever")
     if not condition.is_number(raw):
         shown = f"`{raw}` is not a number" if raw else "an empty value"
-        return Parsed(IGNORED, Invalid(f"{shown}: today's helm ignores the line", "number",
-                                       hint="write a whole number >= 0 or `forever`", warning_only=True))
+        return Invalid(f"{shown}: today's helm ignores the line", "number", hint="write a whole number >= 0 or `forever`",
+                       warning_only=True, value=IGNORED)
     number = int(condition.atof(raw))
     if number < 0:
         return Invalid(f"{raw} is out of range: allowed >= 0 (or `forever`)", "range", hint="write a whole number >= 0")
