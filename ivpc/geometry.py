@@ -1,17 +1,25 @@
 """Geometry of MOOS-IvP, shared by checker and runtime: the local x/y <-> lat/lon projection about
-the mission's datum (`GeoOrigin`), and the geometry strings: points, seglists and (convex) polygons.
+the mission's datum (`GeoOrigin`), and the geometry strings: points, seglists and (convex) polygons,
+read as today's string2Point / string2SegList / string2Poly (lib_geometry; read, not copied) read
+them, and checked against them (tests/data/geometry_formats.json).
 
-Formats (shared/notes/seed-platform.md §14, seed-behaviors.md §13; manual §12, L7917-8260):
+Formats (shared/notes/seed-platform.md §14, seed-behaviors.md §13; manual §12, L7917-8260; today's
+source):
 
 - point:   `x=60, y=-40[, z=..][, label=..]`, or `60,-40[,z]`, or `60,-40:label,home`;
 - seglist: `60,-40:60,-160:...` (plain; `label,foo` components allowed), `pts={60,-40:...},label=..`
-           (standard), `format=lawnmower, x=, y=, width=, height=, lane_width=, rows=, degs=|rads=`
-           (or the `lawnmower:` prefix), `format=bowtie, x=, y=, height=, wid1=, wid2=, wid3=[,
-           startx=, starty=]`;
+           (standard), and the patterns (fields read loosely, unknown ones ignored):
+           `format=lawnmower, x=, y=, width=, height=, lane_width=|swath=, rows=, degs=, startx=,
+           starty=, snap=` (or the `lawnmower:` prefix), `format=bowtie, x=, y=, height=, wid1=,
+           wid2=, wid3=[, startx=, starty=]`, `zigzag: x, y, angle, length, period, amplitude[, snap]`
+           (`format=zigzag` is never read by today's helm);
 - polygon: the plain and standard forms above, `label=.., pts="60,-40:..."` (quoted pts),
            `format=radial, x=, y=, radius=, pts=, snap=` (also `radial:`/`radial::` prefixes and the
            positional `radial: x, y, radius, pts[, snap[, label]]`), `format=ellipse, x=, y=,
-           major=, minor=, pts=, degs=|rads=, snap=` (also `ellipse:`), and the legacy
+           major=, minor=, pts=, degs=|rads=, snap=` (also `ellipse:`), `format=oval, x=, y=, rad=,
+           len=, ang=`, `format=wedge|piewedge, x=, y=, lang=, rang=, range=, pts=`,
+           `format=rangewedge, ..., range_min=, range_max=`, `pylon: x1=, y1=, x2=, y2=, axis_pad=,
+           perp_pad=` (`format=pylon` is never read by today's helm), and the legacy
            `format,radial:60,-40:radius,60:pts,8:snap,1:label,home`.
 
 A polygon must have at least 3 distinct vertices and be convex: for every edge, all other vertices
@@ -33,7 +41,6 @@ from ivpc.ir.values import (
     Invalid,
     Parsed,
     ParseResult,
-    parse_enum,
     split_key_value,
     split_quoted,
     strip_quotes,
@@ -295,9 +302,11 @@ def _unknown_field(fields: dict[str, str], allowed: Iterable[str], what: str) ->
 
 
 def _snap(value: float, snap: float | None) -> float:
+    """snapToStep: round half away from zero to a multiple of `snap` (no change without one)."""
     if not snap or snap <= 0:
         return value
-    return math.floor(value / snap + 0.5) * snap
+    scaled = value / snap
+    return float(int(scaled - 0.5) if scaled < 0 else int(scaled + 0.5)) * snap
 
 
 def _strip_braces(text: str) -> str:
@@ -375,20 +384,19 @@ def parse_seglist(text: str) -> ParseResult[XYSegList]:
     if lowered.startswith("lawnmower:"):
         return _lawnmower(raw.split(":", 1)[1])
     if lowered.startswith("zigzag:"):
-        return Invalid("the `zigzag:` pattern is not modelled by ivpc; its points are not checked", "seglist",
-                       warning_only=True)
+        return _zigzag(raw.split(":", 1)[1])
+    pattern = _seglist_pattern(raw)
+    if pattern is not None:
+        return pattern
     if "=" in raw:
         fields = _fields_of(raw, "seglist")
         if isinstance(fields, Invalid):
             return fields
         kind = fields.value.get("format", "").lower()
-        if kind == "lawnmower":
-            return _lawnmower(raw)
-        if kind == "bowtie":
-            return _bowtie(fields.value)
         if kind:
             return Invalid(f"`format={kind}` is not a seglist format", "seglist",
-                           hint="seglist formats: pts={...}, format=lawnmower or format=bowtie")
+                           hint="seglist formats: pts={...}, format=lawnmower, format=bowtie, or zigzag: x,y,ang,len,"
+                                "period,amplitude")
         if "pts" not in fields.value:
             return Invalid(f"`{raw}` has no `pts={{...}}` field", "seglist", hint="write `pts={x,y:x,y:...}` or plain `x,y:x,y`")
         listing = _vertex_list(_strip_braces(fields.value["pts"]), "seglist")
@@ -409,90 +417,147 @@ def parse_seglist(text: str) -> ParseResult[XYSegList]:
     return Parsed(XYSegList(vertices=vertices, properties=properties))
 
 
+# ---------------------------------------------------------------------------------------------
+# Seglist patterns (today's string2SegList, lib_geometry/XYFormatUtilsSegl.cpp; read, not copied)
+#
+# Today's parser tries the standard form, then (when the text, white space removed, contains
+# `format=zigzag`, `format=lawnmower` or `format=bowtie`) that pattern, then the `zigzag:` and
+# `lawnmower:` prefixes, then the plain form. The patterns read their fields loosely: a field they
+# do not know is ignored (a `vname=` in Delta's survey updates), a field that is not a number
+# where one is wanted is as good as missing. `format=zigzag` never parses (its reader wants six
+# numbers and meets the `format=zigzag` field): only `zigzag: x, y, ang, len, period, amp[, snap]`.
+
+
+def _loose_fields(text: str) -> dict[str, str]:
+    """`key=value` parts split at top-level commas, keys lower-cased, the last one winning; a part
+    without `=` is a key with an empty value."""
+    fields: dict[str, str] = {}
+    for part in split_quoted(text, braces=True):
+        key, _, value = part.partition("=")
+        fields[key.strip().lower()] = strip_quotes(value.strip())
+    return fields
+
+
+def _numbers(fields: dict[str, str], keys: Iterable[str]) -> dict[str, float]:
+    """The given fields that are plain numbers (the others are as good as missing)."""
+    return {k: float(fields[k]) for k in keys if k in fields and is_number(fields[k])}
+
+
+def _snap_all(vertices: Iterable[Vertex], step: float) -> tuple[Vertex, ...]:
+    return tuple((_snap(x, step), _snap(y, step)) for x, y in vertices)
+
+
+def _seglist_pattern(raw: str) -> ParseResult[XYSegList] | None:
+    """A `format=` pattern of today's seglist parser, or None when the text names none."""
+    squeezed = "".join(raw.split()).lower()
+    if "format=" not in squeezed:
+        return None
+    if "format=zigzag" in squeezed:
+        return Invalid("`format=zigzag` is never read by today's helm: write `zigzag: x, y, angle, length, period, "
+                       "amplitude`", "seglist", hint="e.g. `zigzag: 0, 0, 90, 200, 40, 20`")
+    if "format=lawnmower" in squeezed:
+        return _lawnmower(raw)
+    if "format=bowtie" in squeezed:
+        return _bowtie(raw)
+    return None
+
+
 def _lawnmower(text: str) -> ParseResult[XYSegList]:
-    """The boustrophedon pattern of seed-platform.md §14.3 (honouring rows and rads precedence)."""
-    fields = _fields_of(text, "lawnmower pattern")
-    if isinstance(fields, Invalid):
-        return fields
-    f = dict(fields.value)
-    if "swath" in f and "lane_width" not in f:
-        f["lane_width"] = f["swath"]
+    """`format=lawnmower, x, y, width, height, lane_width|swath[, degs, rows, startx, starty, snap]`.
+
+    As today's reader: x, y, width, height and the lane width must be plain numbers; `rows` is
+    `ew`/`east-west` (the default) or `ns`/`north-south`, anything else meaning ew; ew swaps width
+    and height and turns the pattern 90 degrees; an angle below 1 degree (0, or negative) is not
+    applied; a size <= 0 keeps the pattern block's default (width 40, length 80, lane 10); the
+    vertices are snapped to `snap` (default 0.00001).
+    """
     what = "lawnmower pattern"
-    got: dict[str, float] = {}
-    for key in ("x", "y", "width", "height", "lane_width"):
-        value = _number_field(f, key, what)
-        if isinstance(value, Invalid):
-            return value
-        got[key] = value.value or 0.0
-    for key in ("startx", "starty", "degs", "rads", "snap"):
-        value = _number_field(f, key, what, required=False)
-        if isinstance(value, Invalid):
-            return value
-        if value.value is not None:
-            got[key] = value.value
-    unknown = _unknown_field(f, ("format", "x", "y", "width", "height", "lane_width", "swath", "rows", "degs", "rads",
-                                 "startx", "starty", "snap"), what)
-    if unknown:
-        return unknown
-    if got["width"] <= 0 or got["height"] <= 0 or got["lane_width"] <= 0:
-        return Invalid("the lawnmower pattern needs width, height and lane_width > 0", what, hint="use positive sizes")
-    rows = parse_enum(f.get("rows", "north-south"), ("north-south", "east-west", "ns", "ew"))
-    if isinstance(rows, Invalid):
-        return Invalid(f"lawnmower `rows={f.get('rows')}`: {rows.message}", what, hint=rows.hint)
-    angle = math.degrees(got["rads"]) if "rads" in got else got.get("degs", 0.0)
-    width, height = got["width"], got["height"]
-    if rows.value in ("east-west", "ew"):
-        width, height = height, width
+    fields = _loose_fields(text)
+    if "swath" in fields and "lane_width" not in fields:
+        fields["lane_width"] = fields["swath"]
+    got = _numbers(fields, ("x", "y", "width", "height", "lane_width", "degs", "startx", "starty", "snap"))
+    missing = [k for k in ("x", "y", "width", "height", "lane_width") if k not in got]
+    if missing:
+        return Invalid(f"the {what} needs {', '.join(f'`{k}=`' for k in missing)} (a plain number)", what,
+                       hint="e.g. `format=lawnmower, x=0, y=-80, width=100, height=60, lane_width=15`")
+    rows = fields.get("rows", "ew")
+    rows = {"east-west": "ew", "north-south": "ns"}.get(rows, rows)
+    angle = got.get("degs", 0.0)
+    width, length = got["width"], got["height"]
+    if rows != "ns":
+        width, length = length, width
         angle += 90.0
-    vertices = lawnmower_vertices(got["x"], got["y"], width, height, got["lane_width"], angle,
+    width = width if width > 0 else 40.0
+    length = length if length > 0 else 80.0
+    lane = got["lane_width"] if got["lane_width"] > 0 else 10.0
+    vertices = lawnmower_vertices(got["x"], got["y"], width, length, lane, angle if angle >= 1 else 0.0,
                                   start=(got.get("startx", 0.0), got.get("starty", 0.0)))
-    snap = got.get("snap")
-    if snap:
-        vertices = tuple((_snap(x, snap), _snap(y, snap)) for x, y in vertices)
-    return Parsed(XYSegList(vertices=vertices, properties=_properties_of(f, ())))
-
-
-# The order of the ten bow-tie vertices (1-based, as named below) by the quadrant of the start
-# point seen from the centre (today's XYFormatUtilsSegl).
-_BOWTIE_ORDER = {
-    "ne": (8, 7, 5, 1, 2, 9, 10, 6, 4, 3),
-    "se": (2, 1, 5, 7, 8, 3, 4, 6, 10, 9),
-    "sw": (3, 4, 6, 10, 9, 2, 1, 5, 7, 8),
-    "nw": (9, 10, 6, 4, 3, 8, 7, 5, 1, 2),
-}
-
-
-def bowtie_vertices(x: float, y: float, height: float, wid1: float, wid2: float, wid3: float,
-                    start: Vertex | None = None) -> tuple[Vertex, ...]:
-    """`format=bowtie`: two rows of four points at y +/- height/2 (x +/- wid1, x +/- wid2) and two
-    side points at (x +/- wid3, y), visited in the order that suits the start point's quadrant."""
-    top, bottom = y + height / 2, y - height / 2
-    named = {1: (x - wid2, top), 2: (x - wid1, top), 3: (x + wid1, top), 4: (x + wid2, top),
-             5: (x - wid3, y), 6: (x + wid3, y),
-             7: (x - wid2, bottom), 8: (x - wid1, bottom), 9: (x + wid1, bottom), 10: (x + wid2, bottom)}
-    case = "ne"
-    if start is not None and start != (x, y):
-        bearing = math.degrees(math.atan2(start[0] - x, start[1] - y)) % 360.0
-        case = "ne" if bearing < 90 else "se" if bearing < 180 else "sw" if bearing < 270 else "nw"
-    return tuple(named[k] for k in _BOWTIE_ORDER[case])
-
-
-def _bowtie(fields: dict[str, str]) -> ParseResult[XYSegList]:
-    got: dict[str, float] = {}
-    for key in ("x", "y", "height", "wid1", "wid2", "wid3"):
-        value = _number_field(fields, key, "seglist")
-        if isinstance(value, Invalid):
-            return value
-        got[key] = value.value or 0.0
-    start: Vertex | None = None
-    if is_number(fields.get("startx", "")) and is_number(fields.get("starty", "")):
-        start = (float(fields["startx"]), float(fields["starty"]))
-    vertices = bowtie_vertices(got["x"], got["y"], got["height"], got["wid1"], got["wid2"], got["wid3"], start)
+    snap = got.get("snap", 0.00001)
+    if snap > 0:
+        vertices = _snap_all(vertices, snap)
     return Parsed(XYSegList(vertices=vertices, properties=_properties_of(fields, ())))
 
 
+def _bowtie(text: str) -> ParseResult[XYSegList]:
+    """`format=bowtie, x, y, height, wid1, wid2, wid3[, startx, starty]`: ten vertices round a
+    bow tie centred on (x, y); the start corner is the quadrant of (startx, starty) seen from the
+    centre (north-east without one)."""
+    what = "bowtie pattern"
+    fields = _loose_fields(text)
+    got = _numbers(fields, ("x", "y", "height", "wid1", "wid2", "wid3", "startx", "starty"))
+    missing = [k for k in ("x", "y", "height", "wid1", "wid2", "wid3") if k not in got]
+    if missing:
+        return Invalid(f"the {what} needs {', '.join(f'`{k}=`' for k in missing)} (a plain number)", "seglist",
+                       hint="e.g. `format=bowtie, x=80, y=-80, height=20, wid1=10, wid2=25, wid3=30`")
+    x, y, half = got["x"], got["y"], got["height"] / 2
+    w1, w2, w3 = got["wid1"], got["wid2"], got["wid3"]
+    corner = {1: (x - w2, y + half), 2: (x - w1, y + half), 3: (x + w1, y + half), 4: (x + w2, y + half),
+              5: (x - w3, y), 6: (x + w3, y), 7: (x - w2, y - half), 8: (x - w1, y - half), 9: (x + w1, y - half),
+              10: (x + w2, y - half)}
+    quadrant = "ne"
+    if "startx" in got and "starty" in got:
+        bearing = _rel_ang(x, y, got["startx"], got["starty"])
+        quadrant = "ne" if bearing < 90 else "se" if bearing < 180 else "sw" if bearing < 270 else "nw"
+    order = {"ne": (8, 7, 5, 1, 2, 9, 10, 6, 4, 3), "nw": (9, 10, 6, 4, 3, 8, 7, 5, 1, 2),
+             "se": (2, 1, 5, 7, 8, 3, 4, 6, 10, 9), "sw": (3, 4, 6, 10, 9, 2, 1, 5, 7, 8)}[quadrant]
+    return Parsed(XYSegList(vertices=tuple(corner[i] for i in order), properties=_properties_of(fields, ())))
+
+
+def _zigzag(body: str) -> ParseResult[XYSegList]:
+    """`zigzag: x, y, angle, length, period, amplitude[, snap]`: from (x, y) along `angle`, a vertex
+    `amplitude` to port then starboard every half period, the first a quarter period in."""
+    parts = [p.strip() for p in body.split(",")]
+    hint = "write `zigzag: x, y, angle, length, period, amplitude[, snap]`, e.g. `zigzag: 0, 0, 90, 200, 40, 20`"
+    if not 6 <= len(parts) <= 7 or not all(is_number(p) for p in parts):
+        return Invalid(f"`zigzag:{body}` is not six (or seven) numbers", "seglist", hint=hint)
+    x, y, angle, length, period, amplitude = (float(p) for p in parts[:6])
+    snap = float(parts[6]) if len(parts) == 7 else 0.0001
+    if period <= 0 or amplitude <= 0 or length <= 0 or snap < 0:
+        return Invalid(f"`zigzag:{body}`: period, amplitude and length must be > 0", "seglist", hint=hint)
+    vertices: list[Vertex] = [(x, y)]
+    side, along = -90.0, period / 4
+    while along < length:
+        ax, ay = _project(x, y, angle, along)
+        vertices.append(_project(ax, ay, angle + side, amplitude))
+        side, along = -side, along + period / 2
+    return Parsed(XYSegList(vertices=_snap_all(vertices, snap) if snap > 0 else tuple(vertices)))
+
+
+def _rel_ang(xa: float, ya: float, xb: float, yb: float) -> float:
+    """The compass bearing of B from A in [0, 360); 0 when they coincide."""
+    if xa == xb and ya == yb:
+        return 0.0
+    return math.degrees(math.atan2(xb - xa, yb - ya)) % 360.0
+
+
 def _project(x: float, y: float, bearing_degs: float, dist: float) -> Vertex:
-    rad = math.radians(bearing_degs)
+    """The point `dist` from (x, y) along a compass bearing; along 0/90/180/270 degrees only one
+    coordinate moves (as today's projectPoint, so snapped patterns land on the same grid points)."""
+    bearing = bearing_degs % 360.0
+    exact = {0.0: (x, y + dist), 90.0: (x + dist, y), 180.0: (x, y - dist), 270.0: (x - dist, y)}
+    if bearing in exact:
+        return exact[bearing]
+    rad = math.radians(bearing)
     return (x + dist * math.sin(rad), y + dist * math.cos(rad))
 
 
@@ -549,16 +614,13 @@ def parse_polygon(text: str, *, require_convex: bool = True) -> ParseResult[XYPo
 
 _Shape = tuple[tuple[Vertex, ...], tuple[tuple[str, str], ...]]
 
-# Formats today's tools accept that ivpc does not generate (seed-platform.md §14.4, [SRC]).
-_UNMODELLED_POLYGON_FORMATS = frozenset({"wedge", "rangewedge", "pylon"})
-
-
 def _polygon_shape(raw: str) -> ParseResult[_Shape]:
     lowered = raw.lower()
     if lowered.startswith("format,"):
         return _legacy_polygon(raw)
     for prefix, maker in (("radial::", _radial), ("radial:", _radial), ("ellipse::", _ellipse), ("ellipse:", _ellipse),
-                          ("oval:", _oval)):
+                          ("oval:", _oval), ("wedge:", _wedge), ("piewedge:", _wedge), ("rangewedge:", _rangewedge),
+                          ("pylon:", _pylon)):
         if lowered.startswith(prefix):
             body = raw[len(prefix):]
             if "=" not in body and maker is _radial:
@@ -576,12 +638,17 @@ def _polygon_shape(raw: str) -> ParseResult[_Shape]:
             return _ellipse(fields.value)
         if kind == "oval":
             return _oval(fields.value)
-        if kind in _UNMODELLED_POLYGON_FORMATS:
-            return Invalid(f"`format={kind}` polygons are not modelled by ivpc; the vertices are not checked",
-                           "polygon", warning_only=True)
+        if kind in ("wedge", "piewedge"):
+            return _wedge(fields.value)
+        if kind == "rangewedge":
+            return _rangewedge(fields.value)
+        if kind == "pylon":
+            return Invalid("`format=pylon` is never read by today's helm (its reader does not know the `format` "
+                           "field): write `pylon: x1=.., y1=.., x2=.., y2=.., axis_pad=.., perp_pad=..`", "polygon",
+                           hint="start the value with `pylon:` instead of `format=pylon,`")
         if kind:
             return Invalid(f"`format={kind}` is not a polygon format ivpc knows", "polygon",
-                           hint="polygon formats: pts={...}, format=radial, format=ellipse")
+                           hint="polygon formats: pts={...}, format=radial, ellipse, oval, wedge, rangewedge, pylon")
         if "pts" not in fields.value:
             return Invalid(f"`{raw}` has no `pts={{...}}` field", "polygon", hint="write `pts={x,y:x,y:x,y}` or plain `x,y:x,y:x,y`")
         unknown = _unknown_field(fields.value, ("pts", "snap"), "polygon")
@@ -697,6 +764,110 @@ def _oval(fields: dict[str, str]) -> ParseResult[_Shape]:
         return Invalid(f"oval `rad={_num(rad)}, len={_num(length)}`: needs rad > 0 and len > 2 x rad", "polygon",
                        hint="e.g. `format=oval, x=0, y=-50, rad=20, len=100, ang=90`")
     return Parsed((oval_vertices(got["x"], got["y"], rad, length, got["ang"]), _properties_of(fields, ())))
+
+
+def _shape_numbers(fields: dict[str, str], what: str, required: tuple[str, ...], optional: tuple[str, ...]
+                   ) -> ParseResult[dict[str, float]]:
+    """The numeric fields of a polygon pattern: `required` ones must be plain numbers, no other field
+    than these, `format` and the object properties is allowed (today's readers refuse the rest)."""
+    fields = dict(fields)
+    if "snap_value" in fields and "snap" not in fields:
+        fields["snap"] = fields.pop("snap_value")
+    unknown = _unknown_field(fields, ("format", *required, *optional, "snap"), what)
+    if unknown:
+        return Invalid(unknown.message, "polygon", hint=unknown.hint)
+    got = _numbers(fields, (*required, *optional, "snap"))
+    missing = [k for k in required if k not in got]
+    if missing:
+        return Invalid(f"the {what} needs {', '.join(f'`{k}=`' for k in missing)} (a plain number)", "polygon",
+                       hint=f"give {', '.join(required)}")
+    return Parsed(got)
+
+
+def _arc(x: float, y: float, radius: float, start: float, end: float, count: float, *, down: bool = False) -> list[Vertex]:
+    """Vertices on an arc of compass angles from `start` to `end`, in `count` equal steps (the
+    last step shortened to land on the end), as today's wedge readers walk it."""
+    delta = (end - start) / count if end > start and count > 0 else math.inf if end > start else 0.0
+    out: list[Vertex] = []
+    angle = end if down else start
+    if down:
+        while angle > start:
+            angle = max(angle - delta, start)
+            out.append(_project(x, y, angle, radius))
+        return out
+    while angle < end:
+        angle = min(angle + delta, end)
+        out.append(_project(x, y, angle, radius))
+    return out
+
+
+def _snap_convex(vertices: list[Vertex], snap: float) -> tuple[Vertex, ...]:
+    """The vertices snapped to `snap`, unless snapping makes a convex polygon non-convex (then, as
+    today's XYPolygon::apply_snap does, they are kept as they were)."""
+    snapped = _snap_all(vertices, snap)
+    distinct = tuple(v for i, v in enumerate(snapped) if i == 0 or v != snapped[i - 1])
+    # Today's convexity test also fails a polygon with a vertex repeated (snapping can merge two).
+    repeated = len(distinct) < len(snapped) or distinct[0] == distinct[-1]
+    if is_convex(tuple(vertices)) and (repeated or not is_convex(distinct)):
+        return tuple(vertices)
+    return snapped
+
+
+def _wedge_angles(got: dict[str, float]) -> tuple[float, float]:
+    left, right = got["lang"] % 360.0, got["rang"] % 360.0
+    return left, right + 360.0 if right < left else right
+
+
+def _wedge(fields: dict[str, str]) -> ParseResult[_Shape]:
+    """`format=wedge` (or `piewedge`): the centre, then the arc of radius `range` from compass
+    angle `lang` clockwise to `rang` in `pts` steps."""
+    got = _shape_numbers(fields, "wedge polygon", ("x", "y", "lang", "rang", "range"), ("pts",))
+    if isinstance(got, Invalid):
+        return got
+    g = got.value
+    left, right = _wedge_angles(g)
+    vertices = [(g["x"], g["y"]), _project(g["x"], g["y"], left, g["range"])]
+    vertices += _arc(g["x"], g["y"], g["range"], left, right, max(float(int(g.get("pts", 0))), 0.0))
+    return Parsed((_snap_convex(vertices, g.get("snap", 0.0)), _properties_of(fields, ())))
+
+
+def _rangewedge(fields: dict[str, str]) -> ParseResult[_Shape]:
+    """`format=rangewedge`: the arc of radius `range_max` from `lang` to `rang`, then back along the
+    arc of radius `range_min` (default 0), which must be smaller."""
+    got = _shape_numbers(fields, "rangewedge polygon", ("x", "y", "lang", "rang", "range_max"), ("range_min", "pts"))
+    if isinstance(got, Invalid):
+        return got
+    g = got.value
+    low, high = g.get("range_min", 0.0), g["range_max"]
+    if low >= high:
+        return Invalid(f"rangewedge `range_min={_num(low)}` must be below `range_max={_num(high)}`", "polygon",
+                       hint="make range_min < range_max")
+    if low <= 0:
+        return Invalid("rangewedge with `range_min` 0 (the default): its inner arc is the centre, repeated, which "
+                       "today's helm finds not convex", "polygon", hint="give range_min > 0, or use format=wedge")
+    left, right = _wedge_angles(g)
+    count = max(float(int(g.get("pts", 0))), 0.0)
+    vertices = [_project(g["x"], g["y"], left, high), *_arc(g["x"], g["y"], high, left, right, count)]
+    vertices += [_project(g["x"], g["y"], right, low), *_arc(g["x"], g["y"], low, left, right, count, down=True)]
+    return Parsed((_snap_convex(vertices, g.get("snap", 0.0)), _properties_of(fields, ())))
+
+
+def _pylon(fields: dict[str, str]) -> ParseResult[_Shape]:
+    """`format=pylon, x1, y1, x2, y2, axis_pad, perp_pad`: the rectangle round the segment from
+    (x1, y1) to (x2, y2), padded `axis_pad` past each end and `perp_pad` to each side."""
+    got = _shape_numbers(fields, "pylon polygon", ("x1", "y1", "x2", "y2", "axis_pad", "perp_pad"), ("z",))
+    # (Only the `pylon:` prefix reaches here: `format=pylon` is refused above.)
+    if isinstance(got, Invalid):
+        return got
+    g = got.value
+    if g["axis_pad"] < 0 or g["perp_pad"] < 0:
+        return Invalid("pylon `axis_pad` and `perp_pad` must be >= 0", "polygon", hint="use pads >= 0")
+    angle = _rel_ang(g["x1"], g["y1"], g["x2"], g["y2"])
+    back = _project(g["x1"], g["y1"], angle - 180, g["axis_pad"])
+    ahead = _project(g["x2"], g["y2"], angle, g["axis_pad"])
+    vertices = [_project(*back, angle - 90, g["perp_pad"]), _project(*back, angle + 90, g["perp_pad"]),
+                _project(*ahead, angle + 90, g["perp_pad"]), _project(*ahead, angle - 90, g["perp_pad"])]
+    return Parsed((_snap_convex(vertices, g.get("snap", 0.0)), _properties_of(fields, ())))
 
 
 def _legacy_polygon(raw: str) -> ParseResult[_Shape]:

@@ -4,7 +4,9 @@ never raise."""
 
 from __future__ import annotations
 
+import json
 import math
+from pathlib import Path
 
 import pytest
 from hypothesis import assume, given, settings
@@ -13,6 +15,7 @@ from hypothesis import strategies as st
 from ivpc.geometry import (
     XYPoint,
     XYPolygon,
+    XYSegList,
     convexity_problem,
     lawnmower_vertices,
     parse_point,
@@ -303,11 +306,37 @@ def test_containment_agrees_with_boundary_distance(px: float, py: float, radius:
         assert poly.dist_to_boundary(px, py) >= centre_dist - radius - 1e-6
 
 
-def test_formats_of_today_that_ivpc_does_not_generate_are_warnings_not_errors() -> None:
-    wedge = parse_polygon("format=wedge, x=0, y=0, lang=0, rang=90, range=50")
-    assert isinstance(wedge, Invalid) and wedge.warning_only
-    zigzag = parse_seglist("zigzag: 0, 0, 90, 100, 20, 5")
-    assert isinstance(zigzag, Invalid) and zigzag.warning_only
+# ---------------------------------------------------------------------------------------------
+# Today's patterns, against today's parser (tests/data/geometry_formats.json: the vertices
+# string2SegList / string2Poly of today's MOOS-IvP give for each string, [] where it gives none)
+
+FORMATS = json.loads((Path(__file__).resolve().parent / "data" / "geometry_formats.json").read_text())
+
+
+def _distinct(vertices: list[list[float]] | tuple[tuple[float, float], ...]) -> list[tuple[float, float]]:
+    """Consecutive repeats dropped (ivpc keeps a polygon's vertices once)."""
+    out: list[tuple[float, float]] = []
+    for x, y in vertices:
+        if not out or max(abs(x - out[-1][0]), abs(y - out[-1][1])) > 1e-9:
+            out.append((x, y))
+    return out
+
+
+@pytest.mark.parametrize("case", FORMATS["seglists"] + FORMATS["polygons"], ids=lambda c: str(c["spec"])[:60])
+def test_patterns_give_todays_vertices(case: dict[str, object]) -> None:
+    spec, expected = str(case["spec"]), case["vertices"]
+    assert isinstance(expected, list)
+    polygon = case in FORMATS["polygons"]
+    result = parse_polygon(spec) if polygon else parse_seglist(spec)
+    if not expected:
+        assert isinstance(result, Invalid) and not result.warning_only, result
+        return
+    assert isinstance(result, Parsed), result
+    got = _distinct(result.value.vertices) if polygon else list(result.value.vertices)
+    want = _distinct(expected) if polygon else [(x, y) for x, y in expected]
+    assert len(got) == len(want)
+    for (x, y), (wx, wy) in zip(got, want, strict=True):
+        assert x == pytest.approx(wx, abs=1e-6) and y == pytest.approx(wy, abs=1e-6)
 
 
 def test_bowtie_seglist_test_vector_from_a_distribution_mission() -> None:
@@ -329,3 +358,23 @@ def test_bowtie_starts_in_the_start_points_quadrant_order(startx: int, starty: i
     assert segl.vertices[0] == first  # type: ignore[attr-defined]
     base = _ok(parse_seglist("format=bowtie, x=80, y=-80, wid1=10, wid2=25, wid3=30, height=20"))
     assert sorted(segl.vertices) == sorted(base.vertices)  # type: ignore[attr-defined]
+
+
+def test_delta_bowtie_survey_of_todays_distribution() -> None:
+    """ivp/missions/s4_delta: a bow tie with a label and, in its updates, an unknown `vname=` field."""
+    seglist = _ok(parse_seglist("vname=abe, x=80, y=-80, format=bowtie, label=delta, wid1=10, wid2=25, wid3=30, "
+                                "height=20"))
+    assert isinstance(seglist, XYSegList)
+    assert len(seglist.vertices) == 10 and seglist.label == "delta"
+    assert seglist.vertices[0] == (70.0, -90.0)  # no start point: the north-east order, from x - wid1
+
+
+@pytest.mark.parametrize(("text", "needle"), [
+    ("format=zigzag, x=0, y=0, angle=90, length=100, period=20, amplitude=5", "zigzag:"),
+    ("format=pylon, x1=0, y1=0, x2=50, y2=0, axis_pad=5, perp_pad=5", "pylon:"),
+    ("format=bowtie, x=0, y=0, height=20, wid1=10, wid2=25", "wid3"),
+    ("format=rangewedge, x=0, y=0, lang=0, rang=90, range_max=50", "range_min"),
+])
+def test_pattern_forms_todays_helm_never_reads_say_what_to_write(text: str, needle: str) -> None:
+    result = parse_polygon(text) if "wedge" in text or "pylon" in text else parse_seglist(text)
+    assert isinstance(result, Invalid) and not result.warning_only and needle in result.message + (result.hint or "")

@@ -297,7 +297,8 @@ class SegListKind(Kind):
 
     def describe(self) -> str:
         extra = "".join(f", or `{s}`" for s in self.specials)
-        return f"seglist `x,y:x,y:...`, `pts={{...}}`, `format=lawnmower,...` or a polygon string{extra}"
+        return (f"seglist `x,y:x,y:...`, `pts={{...}}`, `format=lawnmower,...`, `format=bowtie,...`, `zigzag: ...` or "
+                f"a polygon string{extra}")
 
     def helm(self) -> str:
         return "refuses a value that is neither a seglist nor a polygon with at least one vertex"
@@ -312,7 +313,7 @@ class PolygonKind(Kind):
 
     def describe(self) -> str:
         return (("convex polygon" if self.convex else "polygon") + " `x,y:x,y:...`, `pts={...}`, `format=radial,...`, "
-                "`format=ellipse,...` or `format=oval,...`")
+                "`format=ellipse,...`, `format=oval,...`, `format=wedge,...`, `format=rangewedge,...` or `pylon: ...`")
 
     def helm(self) -> str:
         return "refuses fewer than 3 vertices" + (" and a polygon that is not convex" if self.convex else "")
