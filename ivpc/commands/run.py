@@ -127,10 +127,18 @@ def prepare_plan(files: list[str], defines: dict[str, str], prog: str, options: 
     if plan is None or refusals(diagnostics):
         return Prepared(None, None, diagnostics)
     runner, build_diags = Runner.build(plan, options)
-    diagnostics.extend(build_diags)
+    diagnostics = _one_per_unknown_type([*diagnostics, *build_diags])
     if runner is None or refusals(diagnostics):
         return Prepared(None, None, diagnostics)
     return Prepared(plan, runner, diagnostics)
+
+
+def _one_per_unknown_type(diagnostics: list[Diagnostic]) -> list[Diagnostic]:
+    """A behavior type the checker could only warn about (S004: the real helm may load it from a
+    library) is the runtime's error (R001): one diagnostic for it, the error."""
+    refused = {(d.span.file, d.span.line) for d in diagnostics if d.code == "R001" and d.span is not None}
+    return [d for d in diagnostics
+            if not (d.code == "S004" and d.span is not None and (d.span.file, d.span.line) in refused)]
 
 
 def run(argv: list[str]) -> int:

@@ -88,6 +88,25 @@ BOUNDS: tuple[tuple[str, str, str], ...] = (
         "pwt_outer_dist", "heading_peakwidth", "heading_basewidth", "speed_peakwidth", "speed_basewidth")),
     *(("BHV_Trail", n, ">= 0") for n in ("trail_range", "radius", "nm_radius", "pwt_outer_dist")),
     ("BHV_Trail", "mod_trail_range_pct", "> 0"),
+    # Today's behaviors outside the manual. BHV_LegRun: setDoubleRngOnString(speed, 0, max),
+    # setDoubleStrictRngOnString for the mid percentages, setDoubleClipRngOnString(patience, 1, 99);
+    # WaypointEngineX refuses negative radii and (setNonNegDoubleOnString) lead values; LegRun refuses
+    # radii and lengths <= 0 and extensions < 0, clips biases into [-100, 100] and the point gap to 0.5.
+    *(("BHV_LegRun", n, ">= 0") for n in ("speed", "capture_radius", "slip_radius", "lead", "lead_damper",
+                                           "turn1_ext", "turn2_ext", "turn_ext")),
+    *(("BHV_LegRun", n, "> 0") for n in ("leg_len", "turn1_rad", "turn2_rad", "turn_rad", "turn_rad_min")),
+    *(("BHV_LegRun", n, "[0, 100]") for n in ("mid_leg_pct", "mid_turn_pct")),
+    ("BHV_LegRun", "patience", "clip [1, 99]"),
+    *(("BHV_LegRun", n, "clip [-100, 100]") for n in ("turn1_bias", "turn2_bias", "turn_bias")),
+    ("BHV_LegRun", "turn_pt_gap", "clip >= 0.5"),
+    # BHV_ZigZag: setNonNegDoubleOnString, setPosDoubleOnString, setUIntOnString; the angles in [1, 75],
+    # max_zig_zags >= 1. BHV_FixedTurn: setNonNegDoubleOnString, setPosDoubleOnString.
+    *(("BHV_ZigZag", n, ">= 0") for n in ("speed", "hdg_thresh", "max_zig_legs")),
+    ("BHV_ZigZag", "max_stem_odo", "> 0"),
+    *(("BHV_ZigZag", n, "[1, 75]") for n in ("zig_angle", "delta_heading")),
+    ("BHV_ZigZag", "max_zig_zags", ">= 1"),
+    *(("BHV_FixedTurn", n, ">= 0") for n in ("fix_turn", "speed")),
+    ("BHV_FixedTurn", "stale_nav_thresh", "> 0"),
 )
 
 
