@@ -69,3 +69,24 @@ def test_it_returns_home_and_stops(lima: CommunityRecord) -> None:
     last = lima.trajectory[-1]
     assert math.hypot(last[1] - 0.0, last[2] + 20.0) < 8.0 and abs(last[4]) < 0.05
     assert "false" in [v for _, v in helm_posts(lima, "DEPLOY")]
+
+
+def test_the_run_follows_the_real_helms_within_3_m(lima: CommunityRecord) -> None:
+    """tests/data/legs_oracle_track.csv is this mission run by today's MOOS-IvP (pHelmIvP with its
+    LegRun, ZigZag and Waypoint, uSimMarine, pMarinePID): at every second of it the ivpc run is
+    within 3 m (the ref-runs tolerance), and the mission completes within 2% of its time."""
+    rows = [line.split(",") for line in (ROOT / "tests" / "data" / "legs_oracle_track.csv").read_text().splitlines()
+            if line and not line.startswith(("#", "t,"))]
+    track = lima.trajectory
+    times = [row[0] for row in track]
+    worst = 0.0
+    for t_text, x_text, y_text, *_ in rows:
+        t = float(t_text)
+        i = next((k for k, tk in enumerate(times) if tk >= t), len(times) - 1)
+        a, b = track[max(i - 1, 0)], track[i]
+        share = 0.0 if b[0] == a[0] else min(max((t - a[0]) / (b[0] - a[0]), 0.0), 1.0)
+        x, y = a[1] + share * (b[1] - a[1]), a[2] + share * (b[2] - a[2])
+        worst = max(worst, math.hypot(x - float(x_text), y - float(y_text)))
+    assert worst <= 3.0
+    complete = [t for t, v in helm_posts(lima, "MISSION") if v == "complete"][0]
+    assert complete == pytest.approx(542.37, rel=0.02)
