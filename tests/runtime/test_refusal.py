@@ -106,9 +106,9 @@ Behavior = BHV_Waypoint
 
 def test_a_kind_the_runtime_lacks_is_refused_by_compile_and_run_alike(tmp_path: Path,
                                                                        capsys: pytest.CaptureFixture[str]) -> None:
-    # BHV_HSLine is a behavior of today's helm (check: info S002) that ivpc's runtime does not have.
+    # BHV_RubberBand is a behavior of today's helm (check: info S002) that ivpc's runtime does not have.
     moos = _mission(tmp_path, WAYPOINT.format(line="points = 0,0:20,0")
-                    + "\nBehavior = BHV_HSLine\n{\n  name = hs\n  condition = DEPLOY = true\n}\n")
+                    + "\nBehavior = BHV_RubberBand\n{\n  name = band\n  condition = DEPLOY = true\n}\n")
     compiled, compile_text = _compile(moos, tmp_path, capsys)
     ran, run_text = _run(moos, tmp_path, capsys)
     assert (compiled, ran) == (1, 1)
@@ -168,8 +168,10 @@ def test_a_reachable_all_stop_runs_and_the_summary_shows_it(tmp_path: Path, caps
            "  duration = no-time-limit\n}\n" + WAYPOINT.format(line="points = 0,0:20,0").replace(
                "DEPLOY = true", "RETURN = true"))
     moos = _mission(tmp_path, bhv)
-    assert main(["check", str(moos)]) == 1
-    assert "[M105]" in capsys.readouterr().out
+    # A warning (docs/check.md#severities): the helm runs it, and RETURN may still be poked true,
+    # when survey decides course; M105 is an error only where no behavior can ever decide it.
+    assert main(["check", str(moos)]) == 0
+    assert re.search(r"warning: when DEPLOY = true, .*'const_speed' runs .*\[M105\]", capsys.readouterr().out)
     compiled, _ = _compile(moos, tmp_path, capsys)
     ran, text = _run(moos, tmp_path, capsys)
     assert (compiled, ran) == (0, 0), text
