@@ -12,12 +12,19 @@ T:VAR=VALUE` (or `T:COMMUNITY/VAR=VALUE`) adds or replaces pokes; `--until CONDI
 condition, true in any community) and `--duration SECONDS` end the run; by default it ends when
 every vehicle is idle and stopped after deploying, or after `--limit` seconds (3600).
 
+A mission that grades itself (pMissionEval) stops once it is evaluated (uMayFinish's rule;
+`--keep-running` runs on to --duration/--until/--limit); the summary shows the grade and the
+condition that decided it, summary.json its `evaluation`, and the evaluator's report file is
+written in the run's folder (`--append-report` also appends the line where the mission says, as
+pMissionEval does). `--expect pass|fail` makes the exit code 1 when the grade differs.
+
 Outputs go to `--out DIR` (default `run_<mission>`): run.alog, <vehicle>.csv, summary.json,
 track.png, track.svg (docs/run.md); `--view` then writes the browser replay view.html and opens
 it (docs/view.md). A summary is printed. Ctrl-C stops the run early and still writes what was
 recorded (exit 130).
 
-Exit codes: 0 ran, 1 errors in the mission, 2 usage or I/O, 130 interrupted.
+Exit codes: 0 ran (and, with --expect, graded as expected), 1 errors in the mission or (with
+--expect) another grade, 2 usage or I/O, 130 interrupted.
 """
 
 from __future__ import annotations
@@ -59,6 +66,13 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--quiet", "-q", action="store_true", help="no progress bar and no summary")
     p.add_argument("--view", action="store_true", help="then write the run's view.html (ivpc view) and open it")
     p.add_argument("--no-open", action="store_true", help="with --view: write view.html but open no browser")
+    p.add_argument("--expect", choices=("pass", "fail"),
+                   help="exit 1 unless the mission's evaluator (pMissionEval) grades it so (for CI)")
+    p.add_argument("--keep-running", action="store_true",
+                   help="do not stop once the mission is evaluated (run to --duration, --until or --limit)")
+    p.add_argument("--append-report", action="store_true",
+                   help="also append the evaluator's report line to its report_file, relative to the mission's "
+                   ".moos file, as pMissionEval does (by default it is written only in the output folder)")
     return p
 
 
@@ -194,7 +208,8 @@ def run(argv: list[str]) -> int:
             return EXIT_INPUT_ERRORS
         args.files = launched.paths
     options = RunOptions(duration=args.duration, until=until, pokes=tuple(pokes), default_pokes=not args.no_deploy,
-                         seed=args.seed, limit=args.limit, post_ipf=args.ipf)
+                         seed=args.seed, limit=args.limit, post_ipf=args.ipf,
+                         finish_on_evaluation=not args.keep_running)
     prepared = prepare_plan(args.files, defines, "ivpc run", options)
     if isinstance(prepared, int):
         return prepared
@@ -233,10 +248,28 @@ def run(argv: list[str]) -> int:
     except OSError as exc:
         print(f"ivpc run: cannot write to '{out}': {exc.strerror or exc}", file=sys.stderr)
         return EXIT_USAGE
+    if args.append_report:
+        from ivpc.runtime.outputs import append_reports
+
+        try:
+            appended = append_reports(result, plan)
+        except OSError as exc:
+            print(f"ivpc run: cannot append the report: {exc.strerror or exc}", file=sys.stderr)
+            return EXIT_USAGE
+        written.extend(appended)
     if not args.quiet:
         sys.stdout.write(summary_text(result))
         sys.stdout.write(f"wrote {len(written)} files to {out}/\n")
     code = EXIT_INTERRUPTED if result.interrupted else EXIT_OK
+    if code == EXIT_OK and args.expect is not None:
+        from ivpc.runtime.evaluation import overall_grade
+
+        grade = overall_grade(result.evaluations)
+        if grade != args.expect:
+            why = ("the mission has no evaluator (pMissionEval)" if grade is None
+                   else f"the mission graded {grade}")
+            print(f"ivpc run: expected {args.expect}, but {why}", file=sys.stderr)
+            code = EXIT_INPUT_ERRORS
     if args.view:
         from ivpc.commands.view import make_view, open_page
 

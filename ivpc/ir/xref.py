@@ -15,7 +15,7 @@ from __future__ import annotations
 
 import os
 import re
-from collections.abc import Iterable
+from collections.abc import Callable, Iterable
 from dataclasses import dataclass
 from typing import Literal
 
@@ -304,7 +304,64 @@ def app_accesses(block: ProcessConfig) -> list[Access]:
     elif app.startswith("uprocesswatch"):
         write("PROC_WATCH_SUMMARY")
         write("PROC_WATCH_EVENT")
+    else:
+        _test_app_accesses(block, app, write, read)
     return out
+
+
+def _flag_pair(text: str) -> tuple[str, str | None]:
+    var, _, value = text.split("[if]", 1)[0].partition("=")
+    return var.strip(), _constant(value)
+
+
+def _test_app_accesses(block: ProcessConfig, app: str, write: Callable[..., None], read: Callable[..., None]) -> None:
+    """The apps of self-grading missions (pMissionEval, pMissionHash, pAutoPoke, pEchoVar,
+    uFldCollisionDetect, pSpoofNode): what they post, from their blocks."""
+    if app.startswith("pmissioneval"):
+        for var in ("MISSION_RESULT", "MISSION_EVALUATED", "MISSION_LCHECK_STAT"):
+            write(var)
+        for p in block.params:
+            if p.key in ("result_flag", "pass_flag", "fail_flag"):
+                var, value = _flag_pair(p.value)
+                write(var, p.value_span, value)
+            elif p.key == "mailflag" and "#" in p.value:
+                var, value = _flag_pair(p.value.split("#", 1)[1])
+                write(var, p.value_span, value)
+    elif app.startswith("pmissionhash"):
+        for key, default in (("mission_hash_var", "MISSION_HASH"), ("mhash_short_var", "MHASH")):
+            found = [p.value for p in block.get(key) if p.value]
+            name = found[0] if found else default
+            if name.lower() != "off":
+                write(name)
+    elif app.startswith("pautopoke"):
+        for p in block.get("flag"):
+            var, value = _flag_pair(p.value)
+            write(var, p.value_span, value)
+        read("UFSB_NODE_COUNT")
+    elif app.startswith("pechovar"):
+        for p in block.params:
+            if p.key == "echo":
+                source, _, target = p.value.replace("!->", "->").partition("->")
+                read(source.strip(), p.value_span)
+                write(target.strip(), p.value_span)
+            elif p.key.startswith("flip") and p.value.startswith("dest_variable"):
+                write(p.value.partition("=")[2].strip(), p.value_span)
+            elif p.key.startswith("flip") and p.value.startswith("source_variable"):
+                read(p.value.partition("=")[2].strip(), p.value_span)
+    elif app.startswith("ufldcollisiondetect"):
+        for var in ("ENCOUNTER_TOTAL", "NEAR_MISS_TOTAL", "COLLISION_TOTAL", "UCD_REPORT", "COLLISION_DETECT_PARAMS",
+                    "VIEW_CIRCLE", "VIEW_RANGE_PULSE", "UCD_CLOSEST_RANGE", "UCD_CLOSEST_RANGE_EVER"):
+            write(var)
+        for p in block.params:
+            if p.key in ("collision_flag", "near_miss_flag", "encounter_flag"):
+                var, _ = _flag_pair(p.value)
+                if "$" not in var:
+                    write(var, p.value_span)
+        read("NODE_REPORT")
+    elif app.startswith("pspoofnode"):
+        write("NODE_REPORT")
+        read("SPOOF")
+        read("SPOOF_CANCEL")
 
 
 # Apps whose writes app_accesses models, and apps known to write no mission variable. Any other app
@@ -312,8 +369,9 @@ def app_accesses(block: ProcessConfig) -> list[Access]:
 _MODELLED_APPS = (
     "usimmarine", "pmarinepid", "pnodereporter", "pmarineviewer", "utimerscript", "pbasiccontactmgr",
     "pcontactmgr", "ufldnodebroker", "ufldshorebroker", "pshare", "uprocesswatch", "phelmivp",
+    "pmissioneval", "pmissionhash", "pautopoke", "pechovar", "ufldcollisiondetect", "pspoofnode",
 )
-_SILENT_APPS = ("moosdb", "plogger", "pantler", "uxms", "ums", "ufldnodecomms", "ufldmessagehandler")
+_SILENT_APPS = ("moosdb", "plogger", "pantler", "uxms", "ums", "ufldnodecomms", "ufldmessagehandler", "umayfinish")
 
 
 def unmodelled_apps(moos: MoosFile) -> list[str]:

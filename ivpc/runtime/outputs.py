@@ -5,7 +5,10 @@
   file's sources `app@community`;
 * `<vehicle>.csv`: one row per simulator step (`TRAJECTORY_COLUMNS`);
 * `summary.json`: the run's outcome: stop reason, modes timeline, behavior state changes,
-  all-stops, waypoints reached, closest approaches, apps not simulated, pokes;
+  all-stops, waypoints reached, closest approaches, apps not simulated, pokes, and with an
+  evaluator (pMissionEval) its `evaluation` per community and the run's `grade`;
+* the evaluator's report file (`report_file`, e.g. `results.txt`): what pMissionEval appends to
+  it, written fresh in the run's folder (`report_files`);
 * `track.png` / `track.svg`: the tracks (segments coloured by mode), waypoints and polygons
   drawn by the behaviors (their last VIEW_SEGLIST / VIEW_POLYGON / VIEW_POINT posts).
 """
@@ -20,6 +23,8 @@ from collections.abc import Sequence
 
 from ivpc.ioutil import write_atomic
 from ivpc.runtime.alog import AlogHeader, message_row, render_alog
+from ivpc.runtime.evaluation import Evaluation, overall_grade
+from ivpc.runtime.plan import CompiledPlan
 from ivpc.runtime.runner import TRAJECTORY_COLUMNS, CommunityRecord, RunResult, closest_approaches
 
 SUMMARY_VERSION = 1
@@ -75,7 +80,7 @@ def summary_data(result: RunResult) -> dict[str, object]:
             "not_simulated": record.not_simulated,
             "messages": len(record.messages),
         }
-    return {
+    data: dict[str, object] = {
         "summary_version": SUMMARY_VERSION,
         "end_time": round(result.end_time, 3),
         "stop_reason": result.stop_reason,
@@ -85,6 +90,60 @@ def summary_data(result: RunResult) -> dict[str, object]:
         "closest_approaches": [{"a": a, "b": b, "distance": round(d, 3), "t": round(t, 3)}
                                for a, b, d, t in closest_approaches(result.communities)],
     }
+    evaluations = result.evaluations
+    if evaluations:
+        data["grade"] = overall_grade(evaluations)
+        data["evaluation"] = evaluation_data(evaluations)
+    return data
+
+
+def evaluation_data(evaluations: Sequence[Evaluation]) -> dict[str, object]:
+    """`evaluation` of summary.json: per community (`community/app` for a second evaluator of one
+    community) the evaluator's grade, deciding condition, report columns and line."""
+    out: dict[str, object] = {}
+    for evaluation in evaluations:
+        key = evaluation.community if evaluation.community not in out else f"{evaluation.community}/{evaluation.app}"
+        out[key] = evaluation.as_json()
+    return out
+
+
+def report_files(evaluations: Sequence[Evaluation]) -> dict[str, str]:
+    """The report files the evaluators write, by their configured name: every write, in the order
+    of mission time (evaluators sharing a file append to it in turn, as in one working folder)."""
+    writes = sorted(((w.time, index, w) for index, e in enumerate(evaluations) for w in e.writes),
+                    key=lambda item: (item[0], item[1]))
+    files: dict[str, str] = {}
+    for _time, _index, write in writes:
+        files[write.file] = files.get(write.file, "") + write.text
+    return files
+
+
+def append_reports(result: RunResult, plan: CompiledPlan) -> list[str]:
+    """Append each evaluator's report writes to its report_file where the mission says: relative
+    to the folder of its community's .moos file, as pMissionEval appends in its working folder.
+    The paths written. Raises OSError."""
+    folders = {c.name: os.path.dirname(os.path.abspath(c.source)) for c in plan.communities}
+    written: list[str] = []
+    for evaluation in result.evaluations:
+        folder = folders.get(evaluation.community)
+        if folder is None:
+            continue
+        for name, text in report_files([evaluation]).items():
+            path = name if os.path.isabs(name) else os.path.join(folder, name)
+            with open(path, "a", encoding="utf-8") as handle:
+                handle.write(text)
+            if path not in written:
+                written.append(path)
+    return written
+
+
+def report_path(directory: str, name: str) -> str:
+    """Where a report file goes in the run's folder: its configured path when it stays inside,
+    else its base name."""
+    relative = os.path.normpath(name)
+    if os.path.isabs(relative) or relative.startswith(".."):
+        relative = os.path.basename(relative)
+    return os.path.join(directory, relative)
 
 
 def _round(value: float) -> float | None:
@@ -94,6 +153,15 @@ def _round(value: float) -> float | None:
 def summary_text(result: RunResult) -> str:
     """The readable summary printed on the terminal."""
     lines = [f"ran {result.end_time:.1f} s of mission time; stopped: {result.stop_reason}"]
+    evaluations = result.evaluations
+    if evaluations:
+        lines.append(f"grade: {overall_grade(evaluations)}")
+        several = len(evaluations) > 1
+        for evaluation in evaluations:
+            who = f"{evaluation.community} {evaluation.app}: " if several else ""
+            lines.append(f"  {who}{evaluation.describe()}")
+            if evaluation.report_line is not None:
+                lines.append(f"  report: {evaluation.report_line}")
     if result.pokes:
         several = len(result.communities) > 1
         shown = [f"{p.time:g}s {f'{p.community}/' if several and p.community else ''}{p.var}={p.value!s}"
@@ -250,6 +318,11 @@ def write_outputs(result: RunResult, directory: str, mission: str, *, logstart: 
         if record.has_trajectory:
             put(f"{record.name}.csv", trajectory_csv(record))
     put("summary.json", json.dumps(summary_data(result), indent=1) + "\n")
+    for name, text in report_files(result.evaluations).items():
+        path = report_path(directory, name)
+        os.makedirs(os.path.dirname(path), exist_ok=True)
+        write_atomic(path, text)
+        written.append(path)
     if plots:
         names = [c.name for c in result.communities if c.trajectory]
         title = mission if len(names) <= 1 else f"{mission}: {', '.join(names)}"

@@ -103,14 +103,28 @@ Fix: run the mission's .moos file, or add `Run = uSimMarine @ NewConsole = false
 AppStatus = Literal["simulated", "helm", "bridge", "not-simulated", "database"]
 
 # Apps whose absence changes nothing the helm sees: skipped and listed once as "not simulated".
+# (uMayFinish's rule, stop once MISSION_EVALUATED is true, is the run's default stop.)
 SKIPPED_APPS = frozenset(
     name.lower()
     for name in (
         "pMarineViewer", "pLogger", "uProcessWatch", "uMS", "uXMS", "uHelmScope", "pAntler", "uMAC",
         "uMACView", "uTermCommand", "iRemote", "uPokeDB", "pRealm", "uFldScope", "pMOOSBridge",
-        "pHostInfo", "uFldHazardMgr", "uPlotViewer", "pMissionEval", "uQueryDB", "uLoadWatch",
+        "pHostInfo", "uFldHazardMgr", "uPlotViewer", "uQueryDB", "uLoadWatch", "uMemWatch", "uMayFinish",
+        "alogview", "uPlayBack",
     )
 )
+# What the watch-only apps post themselves (prefixes): an evaluator that reads one of these reads
+# something the run does not have (warning R155).
+WATCHER_POSTS: dict[str, tuple[str, ...]] = {
+    "uprocesswatch": ("PROC_WATCH_",),
+    "phostinfo": ("PHI_",),
+    "uloadwatch": ("ULW_", "LOAD_WARNING"),
+    "umemwatch": ("UMW_", "MEM_WATCH"),
+    "prealm": ("REALMCAST", "WATCHCAST"),
+    "pmarineviewer": ("MVIEWER_", "MISSION_HASH", "MHASH", "HELM_MAP_CLEAR"),
+    "plogger": ("PLOGGER_", "LOGGER_DIRECTORY"),
+    "moosdb": ("DB_",),
+}
 # Apps the runner implements itself as routes between communities.
 BRIDGE_APPS = frozenset(n.lower() for n in ("pShare", "uFldNodeBroker", "uFldShoreBroker", "uFldNodeComms"))
 

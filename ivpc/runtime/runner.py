@@ -43,9 +43,10 @@ from ivpc.ir.span import Span
 from ivpc.ir.values import is_number_literal
 from ivpc.runtime.apps import APPS, factory_for, mission_origin
 from ivpc.runtime.apps.base import AppFactory, SimApp
+from ivpc.runtime.evaluation import Evaluation, Evaluator
 from ivpc.runtime.helm import Helm, helm_config_from_moos
 from ivpc.runtime.moosdb import Message, MoosApp, MoosDB, Scheduler, Value, VarRecord
-from ivpc.runtime.plan import AppPlan, CommunityPlan, CompiledPlan, RoutePlan, compile_plan
+from ivpc.runtime.plan import WATCHER_POSTS, AppPlan, CommunityPlan, CompiledPlan, RoutePlan, compile_plan
 
 R160 = Code(
     "R160",
@@ -89,6 +90,23 @@ is not poked.
 Example: `BUTTON_ONE = DEPLOY # DEPLOY:true`.
 
 Fix: write each posting as `VAR=value`, separated by `#`.""",
+)
+
+R155 = Code(
+    "R155",
+    Severity.WARNING,
+    "grade reads what an app the run does not simulate posts",
+    """What it detects: a pMissionEval condition or report macro that reads a variable posted by an
+app the runtime does not simulate: a watcher such as uProcessWatch (PROC_WATCH_*), pHostInfo
+(PHI_*), uLoadWatch (ULW_*), pRealm, a viewer or logger, or the MOOSDB itself (DB_UPTIME,
+DB_CLIENTS, ...).
+
+Why it matters: the run has no such post, so the condition reads an unset variable (false for
+every relation) and the grade can differ from the one MOOS-IvP gives.
+
+Example: `pass_condition = PROC_WATCH_ALL_OK = true` with uProcessWatch in the ANTLER block.
+
+Fix: grade on what the mission itself does, or poke the variable with `--poke T:VAR=VALUE`.""",
 )
 
 BRIDGE_PERIOD = 0.25
@@ -298,6 +316,8 @@ class CommunityRecord:
     has_trajectory: bool = False
     # A behavior of the helm has been active: the vehicle was deployed and had work to do.
     ever_active: bool = False
+    # What each evaluator (pMissionEval) of the community concluded (ivpc.runtime.evaluation).
+    evaluations: list[Evaluation] = field(default_factory=list)
 
 
 class TrajectoryRecorder(MoosApp):
@@ -355,6 +375,42 @@ class HelmWatcher(MoosApp):
         self._states = current
 
 
+class NodeCounter(MoosApp):
+    """uFldShoreBroker's UFSB_NODE_COUNT: the vehicles connected to the shoreside (in a run: those
+    whose node reports have reached it through their uFldNodeBroker), posted when the count changes
+    and at least every 30 s, from the broker's first iteration."""
+
+    def __init__(self, name: str, app_tick: float) -> None:
+        super().__init__(name, app_tick)
+        self.nodes: set[str] = set()
+        self._posted: tuple[int, float] | None = None
+
+    def iterate(self) -> None:
+        now, count = self.now(), len(self.nodes)
+        if self._posted is None or self._posted[0] != count or now - self._posted[1] > 30.0:
+            self.notify("UFSB_NODE_COUNT", float(count))
+            self._posted = (count, now)
+
+
+def _unsimulated_reads(cplan: CommunityPlan, evaluators: Sequence[Evaluator]) -> list[Diagnostic]:
+    """R155 for every variable an evaluator reads that only an app the run skips would post."""
+    if not evaluators:
+        return []
+    skipped = {a.program.lower(): a.program for a in cplan.apps if a.status in ("not-simulated", "database")}
+    found: list[Diagnostic] = []
+    for evaluator in evaluators:
+        block = cplan.mission.moos.block(getattr(evaluator, "name", "")) or cplan.mission.moos.block("pMissionEval")
+        where = block.span if block is not None else Span(file=cplan.source, line=1)
+        for var in sorted(evaluator.reads()):
+            for program, prefixes in WATCHER_POSTS.items():
+                if program in skipped and var.startswith(prefixes):
+                    found.append(R155(f"the grade of {cplan.name} reads {var}, which {skipped[program]} posts; the run "
+                                      f"does not simulate {skipped[program]}, so {var} is never set", where,
+                                      hint=f"grade on what the mission does, or poke it: --poke T:{var}=VALUE"))
+                    break
+    return found
+
+
 def _geometry_label(text: str) -> str:
     for part in text.split(","):
         key, _, value = part.partition("=")
@@ -381,6 +437,8 @@ class _Community:
     idle_since: float | None = None
     wpt_index: int | None = None
     routes: dict[str, list[RoutePlan]] = field(default_factory=dict)
+    evaluators: list[Evaluator] = field(default_factory=list)
+    node_counter: NodeCounter | None = None
 
 
 @dataclass(frozen=True)
@@ -393,6 +451,9 @@ class RunOptions:
     limit: float = DEFAULT_LIMIT
     post_ipf: bool = False
     bridge_period: float = BRIDGE_PERIOD
+    # With an evaluator, stop once every evaluator's community has MISSION_EVALUATED = true
+    # (uMayFinish's rule); --duration, --until and --limit still end the run earlier.
+    finish_on_evaluation: bool = True
 
 
 @dataclass
@@ -405,6 +466,11 @@ class RunResult:
 
     def community(self, name: str) -> CommunityRecord:
         return next(c for c in self.communities if c.name == name)
+
+    @property
+    def evaluations(self) -> list[Evaluation]:
+        """Every evaluator's outcome, community by community (ivpc.runtime.evaluation)."""
+        return [e for c in self.communities for e in c.evaluations]
 
 
 class Runner:
@@ -488,9 +554,16 @@ class Runner:
             if any(a.name == built.name for a in scheduler.apps):
                 continue
             scheduler.add(built)
+            if isinstance(built, Evaluator):
+                community.evaluators.append(built)
             if app.program.lower().startswith("usimmarine") and not record.has_trajectory:
                 record.has_trajectory = True
                 scheduler.add(TrajectoryRecorder(record, built.app_tick))
+        broker = next((a for a in cplan.apps if a.program.lower() == "ufldshorebroker"), None)
+        if broker is not None:
+            community.node_counter = NodeCounter(broker.name, broker.app_tick)
+            scheduler.add(community.node_counter)
+        diags.extend(_unsimulated_reads(cplan, community.evaluators))
         return diags
 
     def _add_helm(self, community: _Community, app: AppPlan) -> list[Diagnostic]:
@@ -573,6 +646,8 @@ class Runner:
                 community = by_name.get(target)
                 if community is not None:
                     community.db.publish(Message(route.dest_var, message.value, source, now, message.community))
+                    if route.kind == "node-broker" and community.node_counter is not None:
+                        community.node_counter.nodes.add(route.source)
         comms = self.plan.node_comms
         if comms is None or not self._node_reports:
             return
@@ -615,6 +690,10 @@ class Runner:
                 settled = False
         return settled
 
+    def _all_evaluated(self) -> bool:
+        """uMayFinish's rule, in every community that runs an evaluator: MISSION_EVALUATED = true."""
+        return all(c.db.value("MISSION_EVALUATED") == "true" for c in self.communities if c.evaluators)
+
     def _until_holds(self) -> str | None:
         condition = self.options.until
         if condition is None:
@@ -632,6 +711,9 @@ class Runner:
         now = 0.0
         reason = "limit" if options.duration is None else "duration"
         interrupted = False
+        # With an evaluator the idle rule gives way to uMayFinish's (a grade may come later).
+        evaluating = any(c.evaluators for c in self.communities)
+        evaluated_stop = evaluating and options.finish_on_evaluation
         # A run keeps every message it records (about 90,000 for Alpha), so with the default
         # thresholds the cycle collector keeps re-walking a young generation full of records that
         # will live to the end: about 8% of a run. Collections are rarer, not off, while it runs.
@@ -650,7 +732,10 @@ class Runner:
                 if where is not None:
                     reason = f"until condition held in {where}"
                     break
-                if options.duration is None and self._all_idle(now):
+                if evaluated_stop and self._all_evaluated():
+                    reason = "mission evaluated (MISSION_EVALUATED = true: uMayFinish's rule)"
+                    break
+                if options.duration is None and not evaluating and self._all_idle(now):
                     reason = "every vehicle idle and stopped"
                     break
                 if now >= end:
@@ -662,6 +747,8 @@ class Runner:
             gc.set_threshold(*thresholds)
         if progress is not None:
             progress(now, end)
+        for community in self.communities:
+            community.record.evaluations = [e.evaluation() for e in community.evaluators]
         return RunResult(now, reason, interrupted, [c.record for c in self.communities], list(self.pokes))
 
 

@@ -156,7 +156,13 @@ class Schema:
                 self._spelling.setdefault(name.lower(), name)
 
     def lookup(self, name: str) -> ParamSpec | None:
-        return self._index.get(name.lower())
+        """The parameter named `name`; a spec whose name ends with `:` (pEchoVar's `flip:`) is a
+        family: it matches every name that starts with it (`flip:1`, `flip:home`)."""
+        lowered = name.lower()
+        spec = self._index.get(lowered)
+        if spec is None and ":" in lowered:
+            spec = self._index.get(lowered[:lowered.index(":") + 1])
+        return spec
 
     def retired_hint(self, name: str) -> str | None:
         """What to write instead of `name` when it is a parameter name of the 2009 manual that

@@ -11,7 +11,7 @@ they are only required.
 from __future__ import annotations
 
 import re
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 from typing import Literal
 
@@ -24,6 +24,7 @@ from ivpc.schemas.kinds import (
     Custom,
     Enum,
     FileRef,
+    HelmFlag,
     Integer,
     Kind,
     MoosBool,
@@ -561,7 +562,211 @@ ANTLER = _app(
     aliases=("pAntler",),
 )
 
-APPS: tuple[Schema, ...] = (HELM, SIM, PID, NODE_REPORTER, TIMER_SCRIPT, CONTACT_MGR, LOGGER, ANTLER)
+# ------------------------------------------------------------------------------------ test apps
+# The apps self-grading missions use (issue 14): today's sources in moos-ivp `ivp/src/<app>/`.
+# They skip a line they cannot read ("Unhandled config line") and run: a value problem is a
+# warning (`_lenient`), except pEchoVar's `echo`, which stops the app.
+
+
+def _lenient(kind: Kind) -> Kind:
+    """`kind`, but a value it refuses is a warning: the app ignores the line and runs."""
+
+    def parse(text: str) -> ParseResult[object]:
+        result = kind.parse(text)
+        if isinstance(result, Invalid) and not result.warning_only:
+            return Invalid(f"{result.message}; the app ignores the line", result.reason, hint=result.hint,
+                           warning_only=True)
+        return result
+
+    return Custom(parse, kind.describe())
+
+
+def _parse_mailflag(text: str) -> ParseResult[object]:
+    """pMissionEval `mailflag = @KEY # VAR=value` (MailFlagSet::addFlag; MOOS removes the blanks)."""
+    key, _, rest = text.strip().partition("#")
+    var, eq, value = rest.partition("=")
+    if not key.startswith("@") or not key[1:] or not eq or not var.strip() or not value.strip():
+        return Invalid(f"`{text.strip()}` is not `@KEY # VAR=value`", "flag",
+                       hint="write e.g. `mailflag = @BHV_ERROR # BHV_ERROR_SEEN = true`")
+    return Parsed((key[1:], var.strip(), value.strip()))
+
+
+def _parse_echo(text: str) -> ParseResult[object]:
+    """pEchoVar `echo = SRC -> DEST` (or `!->`): anything else stops the app at start-up."""
+    pieces = text.replace("!->", ">").replace("->", ">").split(">")
+    if len(pieces) != 2:
+        return Invalid(f"`{text.strip()}` is not `SOURCE -> DEST`: pEchoVar exits at start-up", "list",
+                       hint="write e.g. `echo = NAV_X -> X_POS` (`!->` also swaps true and false)")
+    if not pieces[0].strip() or not pieces[1].strip():
+        return Invalid(f"`{text.strip()}` has an empty side; the app ignores the line", "list",
+                       hint="write e.g. `echo = NAV_X -> X_POS`", warning_only=True)
+    return Parsed((pieces[0].strip(), pieces[1].strip()))
+
+
+def _parse_flip(text: str) -> ParseResult[object]:
+    """The value of a pEchoVar `flip:KEY` line (EchoVar::handleFlipEntry)."""
+    raw = text.strip()
+    for what in ("source_variable", "dest_variable", "source_separator", "dest_separator"):
+        if raw.startswith(what):
+            return Parsed((what, raw.partition("=")[2].strip()))
+    if raw.startswith(("filter", "component")) or "==" in raw or "->" in raw:
+        sep = "==" if (raw.startswith("filter") or "==" in raw) else "->"
+        body = raw.partition("=")[2] if raw.startswith(("filter", "component")) else raw
+        if len(body.split(sep)) == 2:
+            return Parsed(("filter" if sep == "==" else "component", body))
+    return Invalid(f"`{raw}` is not a flip rule: `source_variable = V`, `dest_variable = V`, "
+                   "`source_separator = ,`, `dest_separator = ,`, `FIELD == VALUE` or `OLD -> NEW`; the app ignores it",
+                   "list", hint="write e.g. `flip:1 = x -> xpos`", warning_only=True)
+
+
+def _echo_conditions(_v: Values, configured: frozenset[str]) -> str | None:
+    if "condition" not in configured:
+        return None
+    return ("today's pEchoVar parses its conditions but never evaluates them (the line that would is commented "
+            "out): echoing never pauses")
+
+
+def _may_finish_ignores(name: str) -> Callable[[Values, frozenset[str]], str | None]:
+    def check(_v: Values, configured: frozenset[str]) -> str | None:
+        if name not in configured:
+            return None
+        return (f"today's uMayFinish never reads its configuration block (the call is commented out): `{name}` has "
+                "no effect; it exits once MISSION_EVALUATED = true")
+
+    return check
+
+
+MISSION_EVAL = _app(
+    "pMissionEval",
+    (
+        P("lead_condition", ConditionText(), "When to evaluate: once all hold. After pass/fail lines it starts a new "
+          "aspect (a chained test).", "", repeatable=True, mandatory="warning",
+          missing_why="the app evaluates at its first iteration"),
+        P("pass_condition", ConditionText(), "Must all hold when the lead conditions first hold, else the mission "
+          "fails.", "", repeatable=True),
+        P("fail_condition", ConditionText(), "If any holds when the lead conditions first hold, the mission fails.",
+          "", repeatable=True),
+        P("result_flag", _lenient(HelmFlag()), "`VAR=value` posted once at the evaluation, pass or fail (`clearall` "
+          "empties the list).", "", repeatable=True),
+        P("pass_flag", _lenient(HelmFlag()), "`VAR=value` posted when the mission passes.", "", repeatable=True),
+        P("fail_flag", _lenient(HelmFlag()), "`VAR=value` posted when the mission fails.", "", repeatable=True),
+        P("mailflag", _lenient(Custom(_parse_mailflag, "`@KEY # VAR=value`")), "Post VAR=value whenever KEY is "
+          "received (`@ANY`: any mail); `$[CNT]`, `$[MCNT]`, `$[UTC]` expand.", "", repeatable=True),
+        P("report_file", Text("file"), "File the report line is appended to (in the app's working folder).", ""),
+        P("report_column", Text(), "One column of the report line; `$[GRADE]`, `$[MMOD]`, `$[MHASH_SHORT]`, "
+          "`$[VAR]` ... expand.", "", repeatable=True),
+        P("prereport_column", Text(), "One column written before the evaluation (when the mission hash arrives).",
+          "", repeatable=True),
+        P("report_line_format", _lenient(Enum(("white", "csp"))), "Columns joined by two blanks (white) or `, `.",
+          "", default="white"),
+        P("mission_form", Text(), "The `$[MISSION_FORM]` macro.", "", default="mission"),
+        P("mission_mod", Text(), "The `$[MMOD]` macro (launch scripts pass `--mmod`).", ""),
+    ),
+    "Grades the mission: lead, pass and fail conditions, result flags, a report line.", "",
+)
+
+MISSION_HASH = _app(
+    "pMissionHash",
+    (
+        P("mission_hash_var", _lenient(VarName()), "Variable of the full hash (`off`: none).", "",
+          default="MISSION_HASH"),
+        P("mhash_short_var", _lenient(VarName()), "Variable of the short hash (`off`: none).", "", default="MHASH"),
+    ),
+    "Posts MISSION_HASH (mhash=...,utc=...) and its short form every 30 s.", "",
+)
+
+AUTO_POKE = _app(
+    "pAutoPoke",
+    (
+        P("flag", _lenient(HelmFlag()), "`VAR=value` posted once the node count is reached.", "", repeatable=True),
+        P("required_nodes", _lenient(nonneg()), "UFSB_NODE_COUNT needed before poking (0: at once).", "", default="0"),
+    ),
+    "Pokes the mission once enough vehicles are connected (UFSB_NODE_COUNT).", "",
+)
+
+ECHO_VAR = _app(
+    "pEchoVar",
+    (
+        P("echo", Custom(_parse_echo, "`SRC -> DEST` or `SRC !-> DEST`"), "Republish SRC as DEST (`!->`: swap "
+          "true/false).", "", repeatable=True),
+        P("flip:", Custom(_parse_flip, "a flip rule"), "`flip:KEY = ...`: pick and rename fields of a `k=v,...` post.",
+          "", repeatable=True),
+        P("condition", ConditionText(), "Parsed, but no effect in today's app.", "", repeatable=True),
+        P("echo_latest_only", _lenient(Bool()), "Echo only the latest post between iterations.", "", default="false"),
+        P("hold_messages", _lenient(Bool()), "Hold mail while the conditions do not hold.", "", default="true"),
+    ),
+    "Republishes variables under other names (echo) or fields of them (flip).", "",
+    constraints=(Constraint("no-effect", _echo_conditions, anchor="condition", hint="delete the condition lines",
+                            doc="pEchoVar's conditions are never evaluated by today's app."),),
+)
+
+COLLISION_DETECT = _app(
+    "uFldCollisionDetect",
+    (
+        P("collision_range", _lenient(nonneg("m")), "CPA at or below which an encounter is a collision.", "",
+          default="3"),
+        P("near_miss_range", _lenient(nonneg("m")), "CPA at or below which an encounter is a near miss.", "",
+          default="6"),
+        P("encounter_range", _lenient(nonneg("m")), "CPA at or below which two vehicles had an encounter.", "",
+          default="20"),
+        P("collision_flag", _lenient(HelmFlag()), "Posted per collision ($V1, $V2, $CPA, $IDX expand).", "",
+          repeatable=True),
+        P("near_miss_flag", _lenient(HelmFlag()), "Posted per near miss.", "", repeatable=True),
+        P("encounter_flag", _lenient(HelmFlag()), "Posted per encounter.", "", repeatable=True),
+        P("condition", ConditionText(), "All must hold for events to be posted.", "", repeatable=True),
+        P("pulse_render", _lenient(Bool()), "Post VIEW_RANGE_PULSE at near misses and collisions.", "",
+          default="true"),
+        P("pulse_range", _lenient(nonneg("m")), "Radius of the range pulse.", "", default="20"),
+        P("pulse_duration", _lenient(nonneg("s")), "Duration of the range pulse.", "", default="10"),
+        P("encounter_rings", _lenient(Bool()), "Post a VIEW_CIRCLE of the encounter range per vehicle.", "",
+          default="true"),
+        P("post_closest_range", _lenient(Bool()), "Post UCD_CLOSEST_RANGE.", "", default="false"),
+        P("post_closest_range_ever", _lenient(Bool()), "Post UCD_CLOSEST_RANGE_EVER.", "", default="false"),
+        P("report_all_encounters", _lenient(Bool()), "Post UCD_REPORT for every encounter.", "", default="false"),
+        P("ignore_group", Text(), "No event between two vehicles of this group.", "", repeatable=True),
+        P("reject_group", Text(), "Drop the node reports of this group.", "", repeatable=True),
+        P("verbose", _lenient(Bool()), "Console output.", ""),
+    ),
+    "Detects encounters, near misses and collisions from the node reports.", "",
+)
+
+SPOOF_NODE = _app(
+    "pSpoofNode",
+    (
+        P("spoof", Text("`x=.., y=..[, name=.., hdg=.., spd=.., dur=..]`"), "A spoofed contact.", "",
+          repeatable=True),
+        P("refresh_interval", _lenient(nonneg("s")), "Seconds between reports.", "", default="0.5"),
+        P("default_hdg", _lenient(Number()), "Heading of a spoof without `hdg=`.", "", default="45"),
+        P("default_spd", _lenient(positive("m/s")), "Speed of a spoof without `spd=`.", ""),
+        P("default_length", _lenient(positive("m")), "Length in the reports.", "", default="5"),
+        P("default_vtype", Text(), "Type of a spoof without `type=`.", "", default="kayak"),
+        P("default_color", Text(), "Color of a spoof without `color=`.", "", default="purple"),
+        P("default_group", Text(), "Group of a spoof.", ""),
+        P("default_vsource", Text(), "Vsource of a spoof.", ""),
+        P("default_duration", _lenient(nonneg("s")), "Lifetime of a spoof without `dur=` (0: forever).", "",
+          default="0"),
+    ),
+    "Posts NODE_REPORTs of contacts that do not exist.", "",
+)
+
+MAY_FINISH = _app(
+    "uMayFinish",
+    (
+        P("finish_var", Text(), "Ignored by today's app (its configuration is never read): it watches "
+          "MISSION_EVALUATED.", ""),
+        P("finish_val", Text(), "Ignored by today's app: it waits for `true`.", ""),
+        P("max_db_uptime", Text(), "Ignored by today's app: give `--max_time=` on its command line.", ""),
+    ),
+    "Exits once MISSION_EVALUATED = true (a launch script's end of mission); not simulated: its rule is the "
+    "run's default stop.", "",
+    constraints=tuple(Constraint("no-effect", _may_finish_ignores(name), anchor=name,
+                                 hint="delete the line; give `--max_time=SECONDS` on uMayFinish's command line",
+                                 doc="Today's uMayFinish never reads its configuration block.")
+                      for name in ("finish_var", "finish_val", "max_db_uptime")),
+)
+
+APPS: tuple[Schema, ...] = (HELM, SIM, PID, NODE_REPORTER, TIMER_SCRIPT, CONTACT_MGR, LOGGER, ANTLER, MISSION_EVAL,
+                            MISSION_HASH, AUTO_POKE, ECHO_VAR, COLLISION_DETECT, SPOOF_NODE, MAY_FINISH)
 APP_SCHEMAS: dict[str, Schema] = {}
 for _schema in APPS:
     for _name in (_schema.name, *_schema.aliases):

@@ -1,7 +1,8 @@
 """The simulated MOOS apps a mission launches, by name: the registry the mission runner uses.
 
-One module per app (`sim_marine`, `marine_pid`, `node_reporter`, `timer_script`, `contact_mgr`),
-each exporting a factory (`ivpc.runtime.apps.base.AppFactory`); what they share (codes, the
+One module per app (`sim_marine`, `marine_pid`, `node_reporter`, `timer_script`, `contact_mgr`,
+and the apps test missions use: `mission_eval`, `mission_hash`, `auto_poke`, `echo_var`,
+`collision_detect`, `spoof_node`; their shared postings and macros in `postings`), each exporting a factory (`ivpc.runtime.apps.base.AppFactory`); what they share (codes, the
 problem value, the `SimApp` base class, the block reader) is in `ivpc.runtime.apps.base`. The app
 modules never import this registry, so importing it has no cycle.
 
@@ -33,11 +34,17 @@ from ivpc.geometry import GeoOrigin
 from ivpc.ir.models import MoosFile, ProcessConfig
 from ivpc.ir.span import Span
 from ivpc.ir.values import is_number_literal, strip_quotes
+from ivpc.runtime.apps.auto_poke import build_auto_poke
 from ivpc.runtime.apps.base import R103, AppFactory, SimApp
+from ivpc.runtime.apps.collision_detect import build_collision_detect
 from ivpc.runtime.apps.contact_mgr import build_contact_mgr
+from ivpc.runtime.apps.echo_var import build_echo_var
 from ivpc.runtime.apps.marine_pid import build_marine_pid
+from ivpc.runtime.apps.mission_eval import build_mission_eval
+from ivpc.runtime.apps.mission_hash import build_mission_hash
 from ivpc.runtime.apps.node_reporter import build_node_reporter
 from ivpc.runtime.apps.sim_marine import build_sim_marine
+from ivpc.runtime.apps.spoof_node import build_spoof_node
 from ivpc.runtime.apps.timer_script import build_timer_script
 from ivpc.runtime.moosdb import MoosApp
 
@@ -65,6 +72,12 @@ APPS: tuple[AppEntry, ...] = (
     AppEntry("pNodeReporter", (), build_node_reporter, "NODE_REPORT_LOCAL publisher"),
     AppEntry("uTimerScript", (), build_timer_script, "timed event script"),
     AppEntry("pBasicContactMgr", (), build_contact_mgr, "contact manager and alerts"),
+    AppEntry("pMissionEval", (), build_mission_eval, "mission evaluation: the run's grade"),
+    AppEntry("pMissionHash", (), build_mission_hash, "MISSION_HASH publisher"),
+    AppEntry("pAutoPoke", (), build_auto_poke, "pokes once enough vehicles are connected"),
+    AppEntry("pEchoVar", (), build_echo_var, "echo and flip of variables"),
+    AppEntry("uFldCollisionDetect", (), build_collision_detect, "encounters, near misses, collisions"),
+    AppEntry("pSpoofNode", (), build_spoof_node, "node reports of spoofed contacts"),
 )
 
 

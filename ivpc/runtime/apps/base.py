@@ -87,6 +87,20 @@ Example: `Run = uSimMarine @ NewConsole = false ~ sim_alpha` with only `ProcessC
 
 Fix: add the block, named as the `~` alias if the Run line has one.""",
 )
+R104 = Code(
+    "R104",
+    Severity.ERROR,
+    "app exits on its configuration",
+    """What it detects: a configuration line that makes today's app stop at start-up, for example a
+pEchoVar `echo` line that is not `SOURCE -> DEST`.
+
+Why it matters: the app does not run, so nothing it would post (the echoed variables) reaches the
+mission.
+
+Example: `echo = NAV_X NAV_XPOS` (no arrow) in the pEchoVar block.
+
+Fix: write the line in the form the message names.""",
+)
 
 
 class ConfigProblem(NamedTuple):

@@ -48,12 +48,13 @@ class NodeRecord:
     mode: str = ""
     allstop: str = ""
     length: float = 0.0
+    group: str = ""
 
 
 _ALIASES = {"utc_time": "time", "time": "time", "spd": "speed", "speed": "speed", "hdg": "heading",
             "heading": "heading", "dep": "depth", "depth": "depth", "length": "length", "len": "length",
             "lat": "lat", "lon": "lon", "x": "x", "y": "y", "name": "name", "type": "type", "mode": "mode",
-            "allstop": "allstop"}
+            "allstop": "allstop", "group": "group"}
 
 
 def parse_node_report(text: str) -> NodeRecord | None:
@@ -77,7 +78,7 @@ def parse_node_report(text: str) -> NodeRecord | None:
     return NodeRecord(
         name=name, x=x, y=y, lat=lat, lon=lon, speed=number("speed") or 0.0, heading=(number("heading") or 0.0) % 360.0,
         depth=number("depth") or 0.0, time=number("time"), type=fields.get("type", ""), mode=fields.get("mode", ""),
-        allstop=fields.get("allstop", ""), length=number("length") or 0.0,
+        allstop=fields.get("allstop", ""), length=number("length") or 0.0, group=fields.get("group", ""),
     )
 
 
