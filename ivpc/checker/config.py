@@ -15,6 +15,11 @@ the same folder). Keys (all optional; `-` and `_` are interchangeable):
 
     [vehicles.henry]                 # each vehicle's defines; each vehicle is checked
     VNAME = "henry"
+
+    [[test.cases]]                   # `ivpc test`: the cases of a self-grading suite (docs/test.md)
+    mission = "alpha.moos"           # a .moos or a launch script, relative to this file
+    patches = ["fast.xmoos"]         # .xmoos / .xbhv overlays applied to the stem (nspatch)
+    expect = "fail"                  # the grade the case must get (default pass)
 """
 
 from __future__ import annotations
@@ -22,7 +27,7 @@ from __future__ import annotations
 import os
 import tomllib
 from pathlib import Path
-from typing import Any
+from typing import Any, Literal
 
 from pydantic import BaseModel, ConfigDict, Field, ValidationError
 
@@ -50,9 +55,33 @@ disabel = ["M007"]
 
 ## Fix
 Use the keys documented in `docs/check.md` (`include-paths`, `defines`, `external`, `disable`,
-`enable`, `severity`, `fail-on`, `z3-rlimit`, `z3-timeout-ms`, `vehicles`).
+`enable`, `severity`, `fail-on`, `z3-rlimit`, `z3-timeout-ms`, `vehicles`, and `test` of
+`ivpc test`, docs/test.md).
 """,
 )
+
+
+class SuiteCase(BaseModel):
+    """One case of `ivpc test` (`[[test.cases]]`): a stem mission, its patches, its expected grade."""
+
+    model_config = ConfigDict(frozen=True, extra="forbid")
+
+    mission: str
+    name: str | None = None
+    patches: tuple[str, ...] = ()
+    defines: dict[str, str] = {}
+    pokes: tuple[str, ...] = ()
+    args: tuple[str, ...] = ()  # a launch script's arguments
+    expect: Literal["pass", "fail"] = "pass"
+    seed: int = 0
+    duration: float | None = Field(default=None, gt=0)
+    limit: float | None = Field(default=None, gt=0)
+
+
+class SuiteConfig(BaseModel):
+    model_config = ConfigDict(frozen=True, extra="forbid")
+
+    cases: tuple[SuiteCase, ...] = ()
 
 
 class CheckConfig(BaseModel):
@@ -72,6 +101,7 @@ class CheckConfig(BaseModel):
     z3_rlimit: int = Field(default=10_000_000, alias="z3-rlimit", gt=0)
     z3_timeout_ms: int = Field(default=600_000, alias="z3-timeout-ms", gt=0)
     vehicles: dict[str, dict[str, str]] = {}
+    test: SuiteConfig = SuiteConfig()
     # Where the configuration came from (set by `find_config`; not a key users write).
     source: str | None = Field(default=None, exclude=True)
 
