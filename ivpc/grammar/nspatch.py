@@ -185,12 +185,12 @@ def apply_patch(stem_text: str, patches: list[Patch]) -> str:
         for line in patch.top:
             _apply_top(stem, line.strip())
         for target, line in patch.lines:
-            body = stem.block(target)
-            if body is None:
+            found = stem.block(target)
+            if found is None:
                 header = "ProcessConfig" if kind == "moos" else "Behavior"
-                body = ["{"]
-                stem.items += ["", (target, f"{header} = {target.split('@', 1)[0]}", body)]
-            _apply_line(body, line, antler=kind == "moos" and target.upper() == "ANTLER")
+                found = ["{"]
+                stem.items += ["", (target, f"{header} = {target.split('@', 1)[0]}", found)]
+            _apply_line(found, line, antler=kind == "moos" and target.upper() == "ANTLER")
     out: list[str] = []
     for item in stem.items:
         if isinstance(item, str):
