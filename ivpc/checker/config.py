@@ -152,10 +152,13 @@ def load_config_file(path: Path) -> tuple[CheckConfig | None, list[Diagnostic]]:
         for err in exc.errors():
             key = ".".join(str(p) for p in err["loc"])
             first = str(err["loc"][0]) if err["loc"] else ""
+            # a nested key (`test.cases.0.mision`) is found by its own name when it is written
+            names = [str(p) for p in err["loc"] if isinstance(p, str)]
+            line = _key_line(path, names[-1]) if len(names) > 1 else 1
             diags.append(
                 BAD_CONFIG(
                     f"'{key}': {err['msg']}",
-                    Span(file=str(path), line=_key_line(path, first)),
+                    Span(file=str(path), line=line if line > 1 else _key_line(path, first)),
                     hint="see docs/check.md for the configuration keys",
                 )
             )

@@ -11,7 +11,10 @@ ivpc reads the outcome through, the same in `ivpc run`, `ivpc test` and anything
   the app writes to its report file;
 * `Evaluator`: what the runner asks of an app that evaluates (`evaluation()`, `evaluated`);
 * `overall_grade(evaluations)`: one grade for a run: `fail` if any evaluator failed, `pass` if
-  every one passed, else `pending`; None when the run has no evaluator.
+  every one passed, else `pending`; None when the run has no evaluator;
+* `run_evaluation(evaluations)`: the run's outcome as one plain value (`RunEvaluation`: grade,
+  evaluations, numeric metrics): what `ivpc run`, `ivpc test` and a sweep read
+  (`run_evaluation(result.evaluations)` for a `RunResult`).
 
 Everything here is plain data (frozen dataclasses of str/float/tuples), so an outcome crosses a
 process boundary (`ivpc test` runs missions in worker processes) and serialises with `as_json()`.
@@ -135,3 +138,49 @@ def overall_grade(evaluations: Sequence[Evaluation]) -> Grade | None:
     if grades == {"pass"}:
         return "pass"
     return "pending"
+
+
+@dataclass(frozen=True)
+class RunEvaluation:
+    """A run's outcome as one plain value (`run_evaluation`): the overall grade (None without an
+    evaluator), each evaluator's `Evaluation`, and `metrics`, numbers a sweep can tabulate:
+    `passed` (1.0 when the grade is pass, else 0.0), `evaluated_at` (the mission time of the
+    last evaluation) and every report column of the form `key=number`, as `<community>.<key>`."""
+
+    grade: Grade | None
+    evaluations: tuple[Evaluation, ...]
+    metrics: dict[str, float]
+
+    @property
+    def passed(self) -> bool:
+        return self.grade == "pass"
+
+    def as_json(self) -> dict[str, object]:
+        return {"grade": self.grade, "metrics": dict(self.metrics),
+                "evaluations": [e.as_json() | {"community": e.community} for e in self.evaluations]}
+
+
+def _number(text: str) -> float | None:
+    try:
+        value = float(text)
+    except ValueError:
+        return None
+    return value if value == value and abs(value) != float("inf") else None
+
+
+def run_evaluation(evaluations: Sequence[Evaluation]) -> RunEvaluation:
+    """The run's evaluation (see `RunEvaluation`); give it `RunResult.evaluations`."""
+    grade = overall_grade(evaluations)
+    metrics: dict[str, float] = {}
+    if grade is not None:
+        metrics["passed"] = 1.0 if grade == "pass" else 0.0
+        times = [e.time for e in evaluations if e.time is not None]
+        if times:
+            metrics["evaluated_at"] = max(times)
+    for evaluation in evaluations:
+        for column in evaluation.report_columns:
+            key, eq, text = column.partition("=")
+            value = _number(text.strip()) if eq else None
+            if value is not None and key.strip():
+                metrics.setdefault(f"{evaluation.community}.{key.strip()}", value)
+    return RunEvaluation(grade, tuple(evaluations), metrics)
