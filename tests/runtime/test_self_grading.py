@@ -124,3 +124,14 @@ def test_discovery(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     found = discover([str(GRADED)])
     assert isinstance(found, list)
     assert sorted(c.variation for c in found if "waypoint" in c.mission) == ["-", "slow.xbhv", "too_soon.xmoos"]
+
+
+def test_duration_still_bounds_a_graded_run(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(["run", str(WAYPOINT / "waypoint.moos"), "--no-plot", "--duration", "20", "--out", str(tmp_path)]) == 0
+    assert "grade: pending" in capsys.readouterr().out
+    summary = json.loads((tmp_path / "summary.json").read_text())
+    assert summary["stop_reason"] == "duration" and summary["end_time"] == 20.0
+    decided = summary["evaluation"]["waypoint"]["deciding_condition"]
+    assert (decided["kind"], decided["condition"]) == ("waiting", "MISSION=complete")
+    # the pre-report part went out when the mission hash arrived; no report line without a grade
+    assert (tmp_path / "results.txt").read_text() == "  "
