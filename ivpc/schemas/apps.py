@@ -663,6 +663,7 @@ MISSION_EVAL = _app(
         P("mission_mod", Text(), "The `$[MMOD]` macro (launch scripts pass `--mmod`).", ""),
     ),
     "Grades the mission: lead, pass and fail conditions, result flags, a report line.", "",
+    winner="last",  # it walks its block from the end of MOOS's reversed list: file order
 )
 
 MISSION_HASH = _app(
@@ -696,6 +697,7 @@ ECHO_VAR = _app(
         P("hold_messages", _lenient(Bool()), "Hold mail while the conditions do not hold.", "", default="true"),
     ),
     "Republishes variables under other names (echo) or fields of them (flip).", "",
+    winner="last",  # it walks its block from the end of MOOS's reversed list: file order
     constraints=(Constraint("no-effect", _echo_conditions, anchor="condition", hint="delete the condition lines",
                             doc="pEchoVar's conditions are never evaluated by today's app."),),
 )

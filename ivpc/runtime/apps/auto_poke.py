@@ -17,10 +17,11 @@ import random
 
 from ivpc.geometry import GeoOrigin
 from ivpc.ir.models import ProcessConfig
-from ivpc.ir.values import is_number, strip_quotes
+from ivpc.ir.values import is_number_literal, strip_quotes
 from ivpc.runtime.apps.base import R102, ConfigProblem, ConfigReader, SimApp
 from ivpc.runtime.apps.postings import Posting, parse_var_data_pair, post
 from ivpc.runtime.moosdb import Message
+from ivpc.schemas.apps import AUTO_POKE
 
 
 class AutoPoke(SimApp):
@@ -30,6 +31,7 @@ class AutoPoke(SimApp):
         super().__init__(name, app_tick)
         self.flags = flags
         self.required_nodes = required_nodes
+        self.config = (flags, required_nodes, app_tick)  # what the block configured
         self.total_nodes = 0
         self.posted_at: float | None = None
 
@@ -50,7 +52,7 @@ class AutoPoke(SimApp):
 
 def build_auto_poke(block: ProcessConfig, community: str, rng: random.Random, *,
                     origin: GeoOrigin | None = None) -> AutoPoke | list[ConfigProblem]:
-    r = ConfigReader(block)
+    r = ConfigReader(block, AUTO_POKE)
     flags: list[Posting] = []
     for p in reversed(r.all("flag")):  # processed last line first
         if not p.value:
@@ -68,7 +70,7 @@ def build_auto_poke(block: ProcessConfig, community: str, rng: random.Random, *,
     nodes = r.param("required_nodes")
     if nodes is not None:
         text = strip_quotes(nodes.value)
-        if is_number(text) and float(text) >= 0:
+        if is_number_literal(text) and float(text) >= 0:
             required = int(float(text))  # setUIntOnString truncates
         else:
             r.problem(nodes, f"`{nodes.name} = {nodes.value}` is not a number >= 0; 0 is used (poke at once)",

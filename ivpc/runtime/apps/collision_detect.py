@@ -44,14 +44,14 @@ from dataclasses import dataclass, field
 from ivpc.geometry import GeoOrigin, latlon_to_local
 from ivpc.grammar.logic import parse_condition
 from ivpc.ir.condition import Condition, variables
-from ivpc.ir.condition import is_number as helm_is_number
 from ivpc.ir.evaluate import holds
 from ivpc.ir.models import ProcessConfig
-from ivpc.ir.values import is_number, strip_quotes
+from ivpc.ir.values import helm_is_number, is_number_literal, strip_quotes
 from ivpc.runtime.apps.base import R100, R102, ConfigProblem, ConfigReader, SimApp
 from ivpc.runtime.apps.node_reporter import parse_node_report
 from ivpc.runtime.apps.postings import Posting, double_to_string_x, parse_var_data_pair
 from ivpc.runtime.moosdb import Message, Value
+from ivpc.schemas.apps import COLLISION_DETECT
 
 SWING_RANGE = 1.0
 
@@ -364,7 +364,7 @@ def _range(r: ConfigReader, name: str, default: float) -> float:
     if p is None:
         return default
     text = strip_quotes(p.value)
-    if is_number(text) and float(text) >= 0:
+    if is_number_literal(text) and float(text) >= 0:
         return float(text)
     r.problem(p, f"`{p.name} = {p.value}` is not a number >= 0; {default:g} is used", hint=f"write e.g. `{p.name} = {default:g}`")
     return default
@@ -372,7 +372,7 @@ def _range(r: ConfigReader, name: str, default: float) -> float:
 
 def build_collision_detect(block: ProcessConfig, community: str, rng: random.Random, *,
                            origin: GeoOrigin | None = None) -> CollisionDetect | list[ConfigProblem]:
-    r = ConfigReader(block)
+    r = ConfigReader(block, COLLISION_DETECT)
     collision = _range(r, "collision_range", 3.0)
     near_miss = _range(r, "near_miss_range", 6.0)
     encounter = _range(r, "encounter_range", 20.0)
@@ -410,11 +410,11 @@ def build_collision_detect(block: ProcessConfig, community: str, rng: random.Ran
                 conditions.append(condition)
     config = CollisionConfig(
         collision_range=collision, near_miss_range=near_miss, encounter_range=encounter,
-        pulse_render=r.flag("pulse_render", default=True), pulse_range=_range(r, "pulse_range", 20.0),
-        pulse_duration=_range(r, "pulse_duration", 10.0), encounter_rings=r.flag("encounter_rings", default=True),
-        post_closest_range=r.flag("post_closest_range", default=False),
-        post_closest_range_ever=r.flag("post_closest_range_ever", default=False),
-        report_all_encounters=r.flag("report_all_encounters", default=False),
+        pulse_render=r.flag("pulse_render"), pulse_range=_range(r, "pulse_range", 20.0),
+        pulse_duration=_range(r, "pulse_duration", 10.0), encounter_rings=r.flag("encounter_rings"),
+        post_closest_range=r.flag("post_closest_range"),
+        post_closest_range_ever=r.flag("post_closest_range_ever"),
+        report_all_encounters=r.flag("report_all_encounters"),
         encounter_flags=tuple(flags["encounter_flag"]), near_miss_flags=tuple(flags["near_miss_flag"]),
         collision_flags=tuple(flags["collision_flag"]), ignore_groups=tuple(groups["ignore_group"]),
         reject_groups=tuple(groups["reject_group"]), conditions=tuple(conditions), app_tick=r.app_tick(),

@@ -36,6 +36,7 @@ from ivpc.ir.condition import variables
 from ivpc.ir.models import ProcessConfig
 from ivpc.runtime.apps.base import R100, R102, R104, ConfigProblem, ConfigReader, SimApp
 from ivpc.runtime.moosdb import Message
+from ivpc.schemas.apps import ECHO_VAR
 
 
 @dataclass(frozen=True)
@@ -109,6 +110,7 @@ class EchoVar(SimApp):
         self.latest_only = latest_only
         self.condition_vars = condition_vars
         self.active = active  # False after an echo cycle: the app does nothing
+        self.config = (echoes, flippers, latest_only, condition_vars, app_tick, active)  # what the block configured
         self._held: list[Message] = []
 
     def on_startup(self) -> None:
@@ -202,7 +204,7 @@ def _flip_line(flippers: dict[str, Flipper], key_text: str, value: str) -> bool:
 
 def build_echo_var(block: ProcessConfig, community: str, rng: random.Random, *,
                    origin: GeoOrigin | None = None) -> EchoVar | list[ConfigProblem]:
-    r = ConfigReader(block, last_line_wins=True)
+    r = ConfigReader(block, ECHO_VAR)
     echoes: list[Echo] = []
     flippers: dict[str, Flipper] = {}
     condition_vars: dict[str, None] = {}
@@ -234,7 +236,7 @@ def build_echo_var(block: ProcessConfig, community: str, rng: random.Random, *,
             else:
                 for var in variables(condition.root):
                     condition_vars.setdefault(var)
-    latest_only = r.flag("echo_latest_only", default=False)
+    latest_only = r.flag("echo_latest_only")
     active = not _has_cycle(echoes)
     if not active:
         r.problem(None, "an echo cycle (a chain of echoes that comes back to its source): pEchoVar echoes nothing",

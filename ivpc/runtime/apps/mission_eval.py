@@ -52,9 +52,10 @@ from dataclasses import dataclass, field
 
 from ivpc.geometry import GeoOrigin
 from ivpc.grammar.logic import parse_condition
-from ivpc.ir.condition import Condition, atof, variables
+from ivpc.ir.condition import Condition, variables
 from ivpc.ir.evaluate import holds
 from ivpc.ir.models import Param, ProcessConfig
+from ivpc.ir.values import atof
 from ivpc.runtime.apps.base import R102, ConfigProblem, ConfigReader, SimApp
 from ivpc.runtime.apps.mission_hash import hash_lshort, hash_short, hash_utc_text
 from ivpc.runtime.apps.postings import (
@@ -68,6 +69,7 @@ from ivpc.runtime.apps.postings import (
 )
 from ivpc.runtime.evaluation import Decision, Evaluation, Grade, ReportWrite
 from ivpc.runtime.moosdb import Message, Value
+from ivpc.schemas.apps import MISSION_EVAL
 
 # Macros the app answers itself: never registered as MOOS variables.
 _INTERNAL = frozenset({"MHASH_SHORT", "MHASH_UTC", "MISSION_FORM", "WALL_TIME"})
@@ -389,7 +391,7 @@ def _mail_flag(r: ConfigReader, p: Param) -> MailFlag | None:
 
 
 def mission_eval_config(block: ProcessConfig) -> tuple[EvalConfig, list[ConfigProblem]]:
-    r = ConfigReader(block, last_line_wins=True)
+    r = ConfigReader(block, MISSION_EVAL)
     aspects: list[Aspect] = [Aspect()]
     flags: dict[str, list[Posting]] = {"result_flag": [], "pass_flag": [], "fail_flag": []}
     mail_flags: list[MailFlag] = []
@@ -447,7 +449,7 @@ def mission_eval_config(block: ProcessConfig) -> tuple[EvalConfig, list[ConfigPr
         mail_flags=tuple(mail_flags),
         report_columns=tuple(columns["report_column"]),
         prereport_columns=tuple(columns["prereport_column"]),
-        report_file=r.text("report_file", default=""),
+        report_file=r.text("report_file"),
         line_format=line_format,
         mission_form=words["mission_form"],
         mission_mod=words["mission_mod"],

@@ -26,6 +26,7 @@ from ivpc.ir.models import ProcessConfig
 from ivpc.runtime.apps.base import ConfigProblem, ConfigReader, SimApp
 from ivpc.runtime.apps.postings import double_to_string
 from ivpc.runtime.moosdb import Message
+from ivpc.schemas.apps import MISSION_HASH
 
 POST_INTERVAL = 30.0
 _LETTERS = "ABCDEFGHIJKLMNPQRSTUVWXYZ"  # no O, as today's hashAlphaUpper
@@ -102,6 +103,8 @@ class MissionHash(SimApp):
         self.hash_var = hash_var
         self.short_var = short_var
         self.rng = rng
+        # what the block configured (the schema test compares it with the defaults spelled out)
+        self.config = (hash_var, short_var, app_tick)
         self.mission_hash = ""
         self.short = ""
         self._last_post: float | None = None
@@ -131,7 +134,7 @@ class MissionHash(SimApp):
 
 def build_mission_hash(block: ProcessConfig, community: str, rng: random.Random, *,
                        origin: GeoOrigin | None = None) -> MissionHash | list[ConfigProblem]:
-    r = ConfigReader(block)
+    r = ConfigReader(block, MISSION_HASH)
     variables: dict[str, str] = {}
     for name, default in (("MISSION_HASH_VAR", "MISSION_HASH"), ("MHASH_SHORT_VAR", "MHASH")):
         p = r.param(name)

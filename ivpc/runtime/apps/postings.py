@@ -16,8 +16,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from ivpc.ir.condition import atof, unquote
-from ivpc.ir.condition import is_number as helm_is_number
+from ivpc.ir.condition import unquote
+from ivpc.ir.values import atof, helm_is_number
 from ivpc.runtime.moosdb import MoosApp, Value
 
 

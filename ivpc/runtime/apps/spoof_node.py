@@ -25,10 +25,11 @@ from dataclasses import dataclass, replace
 
 from ivpc.geometry import GeoOrigin
 from ivpc.ir.models import ProcessConfig
-from ivpc.ir.values import is_number, strip_quotes
+from ivpc.ir.values import is_number_literal, strip_quotes
 from ivpc.runtime.apps.base import R102, ConfigProblem, ConfigReader, SimApp
 from ivpc.runtime.apps.postings import double_to_string_x
 from ivpc.runtime.moosdb import Message
+from ivpc.schemas.apps import SPOOF_NODE
 
 KNOWN_TYPES = frozenset((
     "auv", "kayak", "uuv", "usv", "glider", "asv", "ship", "mokai", "longship", "buoy", "heron", "swimmer",
@@ -98,6 +99,7 @@ class SpoofNode(SimApp):
     def __init__(self, name: str, defaults: SpoofDefaults, requests: tuple[str, ...]) -> None:
         super().__init__(name, defaults.app_tick)
         self.defaults = defaults
+        self.config = (defaults, requests)  # what the block configured
         self.spoofs: dict[str, Spoof] = {}
         self.requests_made = 0
         self._initial = requests
@@ -109,13 +111,13 @@ class SpoofNode(SimApp):
         if fields is None:
             return False
         x, y = fields.get("x", ""), fields.get("y", "")
-        if not (is_number(x) and is_number(y)):
+        if not (is_number_literal(x) and is_number_literal(y)):
             return False
         for key in ("name", "group", "type", "vsource"):
             if fields.get(key) and not _alnum(fields[key]):
                 return False
         for key in ("hdg", "spd", "len", "dur"):
-            if fields.get(key) and not is_number(fields[key]):
+            if fields.get(key) and not is_number_literal(fields[key]):
                 return False
         d = self.defaults
         name = fields.get("name") or f"c{self.requests_made:04d}"
@@ -172,7 +174,7 @@ class SpoofNode(SimApp):
 
 def build_spoof_node(block: ProcessConfig, community: str, rng: random.Random, *,
                      origin: GeoOrigin | None = None) -> SpoofNode | list[ConfigProblem]:
-    r = ConfigReader(block)
+    r = ConfigReader(block, SPOOF_NODE)
 
     def number(name: str, default: float, *, rule: str = ">= 0") -> float:
         """setDoubleOnString (rule "any"), setNonNegDoubleOnString (">= 0"), setPosDoubleOnString ("> 0")."""
@@ -180,7 +182,7 @@ def build_spoof_node(block: ProcessConfig, community: str, rng: random.Random, *
         if p is None:
             return default
         text = strip_quotes(p.value)
-        if is_number(text):
+        if is_number_literal(text):
             value = float(text)
             if rule == "any" or (rule == ">= 0" and value >= 0) or (rule == "> 0" and value > 0):
                 return value

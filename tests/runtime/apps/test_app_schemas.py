@@ -18,7 +18,9 @@ SPAN = Span(file="t.moos", line=1)
 # The parameters an app needs before it starts at all (pMarinePID refuses to start without gains).
 REQUIRED = {"pMarinePID": {"YAW_PID_KP": "0.9", "YAW_PID_KD": "0.3", "YAW_PID_KI": "0.3", "MAXRUDDER": "100",
                            "SPEED_PID_KP": "1", "SPEED_PID_KD": "0", "SPEED_PID_KI": "0", "MAXTHRUST": "100",
-                           "DEPTH_CONTROL": "false"}}
+                           "DEPTH_CONTROL": "false"},
+            # pMissionEval runs without one, but evaluates at once (a problem the app reports)
+            "pMissionEval": {"lead_condition": "DONE = true"}}
 
 
 def block(app: str, params: dict[str, str]) -> ProcessConfig:
