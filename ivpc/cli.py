@@ -39,6 +39,7 @@ COMMANDS: tuple[Command, ...] = (
     Command("helm", "ivpc.commands.helm:run", "run the helm alone against a scripted stream of mail"),
     Command("compile", "ivpc.commands.compile:run", "compile a mission into a plan (JSON)"),
     Command("run", "ivpc.commands.run:run", "run a mission in simulated time"),
+    Command("sweep", "ivpc.commands.sweep:run", "many runs of a mission: factors, designs, repeats, metrics"),
     Command("test", "ivpc.commands.test:run", "run self-grading missions (pMissionEval) and check their grades"),
     Command("view", "ivpc.commands.view:run", "replay a run or a MOOS-IvP log in the browser"),
     Command("rules", "ivpc.commands.rules:run_rules", "list the diagnostic codes"),

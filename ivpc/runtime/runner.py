@@ -789,6 +789,25 @@ def _build_app(cplan: CommunityPlan, app: AppPlan, lookup: AppFactoryLookup, rng
     return None, diags
 
 
+def pair_distances(first: CommunityRecord, second: CommunityRecord) -> list[tuple[float, float]]:
+    """(t, distance) between two vehicles at each trajectory row of `first`, against the latest
+    row at or before it of `second` (rows of `first` before `second` has any are skipped)."""
+    found: list[tuple[float, float]] = []
+    j = 0
+    rows_b = second.trajectory
+    if not rows_b:
+        return found
+    for row in first.trajectory:
+        t = row[0]
+        while j + 1 < len(rows_b) and rows_b[j + 1][0] <= t + 1e-9:
+            j += 1
+        other = rows_b[j]
+        if other[0] > t + 1e-9:
+            continue
+        found.append((t, math.hypot(row[1] - other[1], row[2] - other[2])))
+    return found
+
+
 def closest_approaches(records: Sequence[CommunityRecord]) -> list[tuple[str, str, float, float]]:
     """(a, b, distance, time) of the closest approach of every pair of vehicles with a trajectory,
     comparing each row of one with the latest row at or before it of the other."""
@@ -797,16 +816,7 @@ def closest_approaches(records: Sequence[CommunityRecord]) -> list[tuple[str, st
     for i, first in enumerate(tracks):
         for second in tracks[i + 1:]:
             best = (math.inf, math.nan)
-            j = 0
-            rows_b = second.trajectory
-            for row in first.trajectory:
-                t = row[0]
-                while j + 1 < len(rows_b) and rows_b[j + 1][0] <= t + 1e-9:
-                    j += 1
-                other = rows_b[j]
-                if other[0] > t + 1e-9:
-                    continue
-                d = math.hypot(row[1] - other[1], row[2] - other[2])
+            for t, d in pair_distances(first, second):
                 if d < best[0]:
                     best = (d, t)
             if math.isfinite(best[0]):
