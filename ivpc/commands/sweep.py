@@ -48,6 +48,8 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--seed", type=int, help="the master seed (default 0)")
     p.add_argument("--out", help="results folder (default sweep_<mission>)")
     p.add_argument("-j", "--jobs", type=int, default=0, help="local worker processes (default: every core)")
+    p.add_argument("--scheduler", metavar="tcp://HOST:PORT",
+                   help="run on this Dask distributed scheduler instead of local workers (pip install 'ivpc[dask]')")
     p.add_argument("--resume", action="store_true", help="keep the finished runs of --out and run only the rest")
     add_define_option(p, help="a fixed nsplug macro (repeatable)")
     p.add_argument("--duration", type=float, help="run exactly this many seconds of mission time")
@@ -321,7 +323,16 @@ def _execute(out: str, plans: dict[str, CompiledPlan], settings: RunSettings, ta
             progress_update(failures)
 
     try:
-        run_local(plans, settings, todo, jobs, on_result)
+        if args.scheduler:
+            from ivpc.sweep.cluster import ClusterUnavailable, run_dask
+
+            try:
+                run_dask(args.scheduler, plans, settings, todo, on_result)
+            except ClusterUnavailable as exc:
+                print(f"{PROG}: {exc}", file=sys.stderr)
+                return EXIT_USAGE
+        else:
+            run_local(plans, settings, todo, jobs, on_result)
     except KeyboardInterrupt:
         interrupted = True
     finally:

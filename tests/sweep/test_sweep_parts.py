@@ -9,12 +9,20 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from ivpc.runtime.runner import CommunityRecord, RunResult, TimedValue, closest_approaches
 from ivpc.runtime.moosdb import Message
+from ivpc.runtime.runner import CommunityRecord, RunResult, TimedValue, closest_approaches
 from ivpc.sweep.design import design_points, runs_of
 from ivpc.sweep.metrics import encounters, measure, user_metric
 from ivpc.sweep.results import wilson
-from ivpc.sweep.spec import FactorSpec, FactorValues, MetricsSection, SweepError, UserMetric, parse_vary, read_sweep_file
+from ivpc.sweep.spec import (
+    FactorSpec,
+    FactorValues,
+    MetricsSection,
+    SweepError,
+    UserMetric,
+    parse_vary,
+    read_sweep_file,
+)
 
 ROOT = Path(__file__).resolve().parents[2]
 ALPHA = ROOT / "missions" / "alpha" / "alpha.moos"
