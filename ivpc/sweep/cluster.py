@@ -35,7 +35,7 @@ def run_dask(address: str, plans: dict[str, CompiledPlan], settings: RunSettings
     except ImportError as exc:
         raise ClusterUnavailable("Dask is not installed: pip install 'ivpc[dask]'") from exc
     try:
-        client: Any = Client(address, timeout=timeout, set_as_default=False)
+        client: Any = Client(address, timeout=timeout, set_as_default=False)  # type: ignore[no-untyped-call]
     except (OSError, TimeoutError, ValueError) as exc:
         raise ClusterUnavailable(f"cannot reach the Dask scheduler at {address}: {exc}") from exc
     try:
