@@ -17,6 +17,8 @@ A mission that grades itself (pMissionEval) stops once it is evaluated (uMayFini
 condition that decided it, summary.json its `evaluation`, and the evaluator's report file is
 written in the run's folder (`--append-report` also appends the line where the mission says, as
 pMissionEval does). `--expect pass|fail` makes the exit code 1 when the grade differs.
+`--require [NAME=]STL` prints the robustness of a Signal Temporal Logic requirement over the run
+(as `ivpc sweep` computes it; docs/sweep.md).
 
 Outputs go to `--out DIR` (default `run_<mission>`): run.alog, <vehicle>.csv, summary.json,
 track.png, track.svg (docs/run.md); `--view` then writes the browser replay view.html and opens
@@ -64,6 +66,8 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--logstart", type=float, default=0.0, help="the alog's LOGSTART (UTC seconds; default 0)")
     p.add_argument("--no-plot", action="store_true", help="do not write track.png / track.svg")
     p.add_argument("--quiet", "-q", action="store_true", help="no progress bar and no summary")
+    p.add_argument("--require", action="append", default=[], metavar="[NAME=]STL",
+                   help="a requirement in Signal Temporal Logic (docs/sweep.md): its robustness is printed")
     p.add_argument("--view", action="store_true", help="then write the run's view.html (ivpc view) and open it")
     p.add_argument("--no-open", action="store_true", help="with --view: write view.html but open no browser")
     p.add_argument("--expect", choices=("pass", "fail"),
@@ -190,6 +194,17 @@ def run(argv: list[str]) -> int:
             print(f"ivpc run: --until '{args.until}': {why}", file=sys.stderr)
             return EXIT_USAGE
 
+    from ivpc.sweep.requirements import Requirement, check_formula, parse_require
+
+    requirements: list[Requirement] = []
+    for number, text in enumerate(args.require, 1):
+        name, formula = parse_require(text, number)
+        problem = check_formula(formula)
+        if problem is not None:
+            print(f"ivpc run: --require '{formula}' does not parse: {problem}", file=sys.stderr)
+            return EXIT_USAGE
+        requirements.append(Requirement(name, formula))
+
     from ivpc.report import make_console, print_diagnostics, summary_line
 
     console = make_console(sys.stderr)
@@ -260,6 +275,13 @@ def run(argv: list[str]) -> int:
     if not args.quiet:
         sys.stdout.write(summary_text(result))
         sys.stdout.write(f"wrote {len(written)} files to {out}/\n")
+    if requirements:
+        from ivpc.sweep.requirements import robustness
+
+        for requirement in requirements:
+            value, missing = robustness(result, requirement)
+            verdict = missing or ("satisfied" if value >= 0 else "violated")
+            sys.stdout.write(f"requirement {requirement.name}: robustness {value!r} ({verdict})\n")
     code = EXIT_INTERRUPTED if result.interrupted else EXIT_OK
     if code == EXIT_OK and args.expect is not None:
         from ivpc.runtime.evaluation import overall_grade

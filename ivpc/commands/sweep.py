@@ -19,6 +19,7 @@ import argparse
 import json
 import os
 import sys
+from collections.abc import Callable
 from typing import TYPE_CHECKING
 
 from ivpc.cli import EXIT_INPUT_ERRORS, EXIT_INTERRUPTED, EXIT_OK, EXIT_USAGE
@@ -27,8 +28,10 @@ from ivpc.commands._options import add_define_option, parse_args
 if TYPE_CHECKING:
     from ivpc.ir.condition import Condition
     from ivpc.runtime.plan import CompiledPlan
+    from ivpc.sweep.cluster import DaskExecutor
     from ivpc.sweep.design import RunKey
-    from ivpc.sweep.execute import RunSettings, Task
+    from ivpc.sweep.execute import LocalExecutor, RunSettings, Task, TaskMaker
+    from ivpc.sweep.metrics import Row
     from ivpc.sweep.spec import SweepError, SweepSpec
 
 PROG = "ivpc sweep"
@@ -50,6 +53,12 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("-j", "--jobs", type=int, default=0, help="local worker processes (default: every core)")
     p.add_argument("--scheduler", metavar="tcp://HOST:PORT",
                    help="run on this Dask distributed scheduler instead of local workers (pip install 'ivpc[dask]')")
+    p.add_argument("--search", choices=("falsify",),
+                   help="instead of a design, search the factors for runs that violate a requirement")
+    p.add_argument("--method", choices=("ce", "anneal", "tpe", "cmaes", "random"), default="ce",
+                   help="the search: cross-entropy (default), simulated annealing, Optuna's TPE or CMA-ES, random")
+    p.add_argument("--budget", type=int, default=50, help="runs a search may spend (default 50)")
+    p.add_argument("--batch", type=int, default=0, help="runs a search sends at once (default: twice the workers)")
     p.add_argument("--resume", action="store_true", help="keep the finished runs of --out and run only the rest")
     add_define_option(p, help="a fixed nsplug macro (repeatable)")
     p.add_argument("--duration", type=float, help="run exactly this many seconds of mission time")
@@ -60,6 +69,9 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--no-deploy", action="store_true", help="do not press the viewer's DEPLOY button at t=0")
     p.add_argument("--metric", action="append", default=[], metavar="STAT:VAR",
                    help="a user metric: last|min|max|mean of a variable (STAT:COMMUNITY/VAR for one community)")
+    p.add_argument("--require", action="append", default=[], metavar="[NAME=]STL",
+                   help="a requirement in Signal Temporal Logic, e.g. 'safe=always (min_range >= 10)' (repeatable)")
+    p.add_argument("--no-plots", action="store_true", help="do not write plots/")
     p.add_argument("--quiet", "-q", action="store_true", help="no progress bar and no summary")
     return p
 
@@ -112,6 +124,11 @@ def _spec(args: argparse.Namespace) -> SweepSpec | int:
             print(f"{PROG}: --metric {metric}", file=sys.stderr)
             return EXIT_USAGE
         spec.user_metrics.append(metric)
+    from ivpc.sweep.requirements import parse_require
+
+    for text in args.require:
+        name, formula = parse_require(text, len(spec.requirements) + 1)
+        spec.requirements[name] = formula
     spec.defines.update(dict(args.define))
     if args.design:
         spec.design = spec.design.model_copy(update={"kind": args.design})
@@ -174,7 +191,11 @@ def run(argv: list[str]) -> int:
     from ivpc.sweep.factors import Target, check_values, macro_name, resolve, value_text
     from ivpc.sweep.spec import SweepError
 
-    if spec.design.kind == "grid":
+    if args.search:
+        problem = _search_problem(spec, args)
+        if problem is not None:
+            return _errors([problem])
+    elif spec.design.kind == "grid":
         for factor in grid_problems(spec.factors):
             where = factor.where
             return _errors([SweepError(where.file, where.line, where.col,
@@ -195,6 +216,15 @@ def run(argv: list[str]) -> int:
             errors.append(found)
         else:
             conditions.append((name, found))
+    from ivpc.sweep.requirements import Requirement, check_formula
+
+    requirements: list[Requirement] = []
+    for name, formula in spec.requirements.items():
+        why = check_formula(formula)
+        if why is not None:
+            errors.append(SweepError(spec.source, 1, 1, f"requirement {name} '{formula}' does not parse: {why}",
+                                     "write STL such as: always (min_range >= 10)"))
+        requirements.append(Requirement(name, formula))
     from ivpc.runtime.runner import Poke, parse_poke
 
     pokes: list[Poke] = []
@@ -207,7 +237,7 @@ def run(argv: list[str]) -> int:
     if errors:
         return _errors(errors)
 
-    points = design_points(spec.factors, spec.design.kind, spec.design.samples, spec.seed)
+    points = [()] if args.search else design_points(spec.factors, spec.design.kind, spec.design.samples, spec.seed)
     keys = runs_of(points, spec.repeats, spec.seed)
     macros = {f.name: m for f in spec.factors if (m := macro_name(f.name)) is not None}
 
@@ -237,16 +267,37 @@ def run(argv: list[str]) -> int:
     if errors:
         return _errors(errors)
 
-    from ivpc.sweep.execute import RunSettings, make_tasks
+    from ivpc.sweep.execute import RunSettings, TaskMaker
 
     settings = RunSettings(targets=tuple(targets), duration=spec.run.duration, until=until, limit=spec.run.limit,
                            deploy=spec.run.deploy, pokes=tuple(pokes), wall_limit=spec.run.wall_limit,
                            metrics=spec.metrics, user_metrics=tuple(spec.user_metrics), conditions=tuple(conditions),
-                           source=spec.source or "command line")
-    tasks = make_tasks(plans, settings, keys, plan_id)
+                           requirements=tuple(requirements), source=spec.source or "command line")
+    maker = TaskMaker(plans, settings)
+    tasks = [] if args.search else [maker.task(key, plan_id(key)) for key in keys]
     mission = os.path.splitext(os.path.basename(spec.missions[0]))[0]
     out = args.out or f"sweep_{mission}"
-    return _execute(out, plans, settings, tasks, [f.name for f in spec.factors], args)
+    return _execute(out, plans, settings, tasks, spec, args, maker)
+
+
+def _search_problem(spec: SweepSpec, args: argparse.Namespace) -> SweepError | None:
+    from ivpc.sweep.factors import macro_name
+    from ivpc.sweep.spec import SweepError
+
+    where = (spec.source, 1, 1) if spec.source else ("", 0, 0)
+    if not spec.requirements:
+        return SweepError(*where, "--search falsify needs a requirement to falsify",
+                          "add --require 'always (min_range >= 10)' or a [requirements] table")
+    if not spec.factors:
+        return SweepError(*where, "--search falsify needs a factor to search", "add --vary NAME=uniform(lo,hi)")
+    for factor in spec.factors:
+        if macro_name(factor.name) is not None:
+            return SweepError(factor.where.file, factor.where.line, factor.where.col,
+                              f"factor `{factor.name}`: a macro cannot be searched (each value is another mission)",
+                              "sweep the macro with a design, or search each macro value separately")
+    if args.budget < 1 or args.batch < 0:
+        return SweepError(*where, "--budget must be >= 1 and --batch >= 0")
+    return None
 
 
 def _compile(missions: list[str], defines: dict[str, str]) -> CompiledPlan | int:
@@ -266,12 +317,14 @@ def _compile(missions: list[str], defines: dict[str, str]) -> CompiledPlan | int
     return prepared.plan
 
 
-def _execute(out: str, plans: dict[str, CompiledPlan], settings: RunSettings, tasks: list[Task], factors: list[str],
-             args: argparse.Namespace) -> int:
-    from ivpc.sweep.execute import run_local
-    from ivpc.sweep.metrics import Row
-    from ivpc.sweep.results import Journal, full_row, write_results
+def _execute(out: str, plans: dict[str, CompiledPlan], settings: RunSettings, tasks: list[Task], spec: SweepSpec,
+             args: argparse.Namespace, maker: TaskMaker) -> int:
+    from ivpc.sweep.cluster import ClusterUnavailable, DaskExecutor
+    from ivpc.sweep.execute import LocalExecutor
+    from ivpc.sweep.falsify import SearchUnavailable
+    from ivpc.sweep.results import Journal, full_row, write_counterexamples, write_results
 
+    factors = [f.name for f in spec.factors]
     try:
         os.makedirs(out, exist_ok=True)
     except OSError as exc:
@@ -281,7 +334,7 @@ def _execute(out: str, plans: dict[str, CompiledPlan], settings: RunSettings, ta
     wanted = {t.hash for t in tasks}
     done: dict[str, dict[str, float | str | int]] = {}
     if args.resume:
-        done = {h: r for h, r in journal.read().items() if h in wanted and r.get("status") == "ok"}
+        done = {h: r for h, r in journal.read().items() if (h in wanted or args.search) and r.get("status") == "ok"}
     elif os.path.exists(journal.path):
         os.unlink(journal.path)
     todo: list[Task] = []
@@ -292,11 +345,12 @@ def _execute(out: str, plans: dict[str, CompiledPlan], settings: RunSettings, ta
             rows.append({**previous, "run": task.key.index, "point": task.key.point, "repeat": task.key.repeat})
         else:
             todo.append(task)
+    kept = len(rows)
     failures = 0
     jobs = args.jobs if args.jobs > 0 else (os.cpu_count() or 1)
+    total = args.budget if args.search else len(todo)
     show = sys.stderr.isatty() and not args.quiet
     interrupted = False
-    progress_update = None
     bar = None
     if show:
         from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeRemainingColumn
@@ -305,34 +359,37 @@ def _execute(out: str, plans: dict[str, CompiledPlan], settings: RunSettings, ta
 
         bar = Progress(TextColumn("runs"), BarColumn(), MofNCompleteColumn(), TextColumn("{task.fields[failed]} failed"),
                        TextColumn("ETA"), TimeRemainingColumn(), console=make_console(sys.stderr), transient=True)
-        progress_task = bar.add_task("sweep", total=len(todo), failed=0)
+        progress_task = bar.add_task("sweep", total=total, failed=0)
         bar.start()
-
-        def progress_update(failed: int) -> None:
-            assert bar is not None
-            bar.update(progress_task, advance=1, failed=failed)
+    by_index: dict[int, Task] = {t.key.index: t for t in tasks}
 
     def on_result(task: Task, row: Row) -> None:
         nonlocal failures
         full = full_row(task, row)
         journal.append(full)
         rows.append(full)
+        by_index[task.key.index] = task
         if full["status"] != "ok":
             failures += 1
-        if progress_update is not None:
-            progress_update(failures)
+        if bar is not None:
+            bar.update(progress_task, advance=1, failed=failures)
 
+    executor: LocalExecutor | DaskExecutor
     try:
-        if args.scheduler:
-            from ivpc.sweep.cluster import ClusterUnavailable, run_dask
-
-            try:
-                run_dask(args.scheduler, plans, settings, todo, on_result)
-            except ClusterUnavailable as exc:
-                print(f"{PROG}: {exc}", file=sys.stderr)
-                return EXIT_USAGE
-        else:
-            run_local(plans, settings, todo, jobs, on_result)
+        try:
+            executor = (DaskExecutor(args.scheduler, plans, settings) if args.scheduler
+                        else LocalExecutor(plans, settings, jobs))
+        except ClusterUnavailable as exc:
+            print(f"{PROG}: {exc}", file=sys.stderr)
+            return EXIT_USAGE
+        with executor:
+            if args.search:
+                _falsify(spec, args, maker, executor, on_result, rows, done, jobs)
+            else:
+                executor.run(todo, on_result)
+    except SearchUnavailable as exc:
+        print(f"{PROG}: {exc}", file=sys.stderr)
+        return EXIT_USAGE
     except KeyboardInterrupt:
         interrupted = True
     finally:
@@ -341,15 +398,83 @@ def _execute(out: str, plans: dict[str, CompiledPlan], settings: RunSettings, ta
         journal.close()
     try:
         written = write_results(out, rows, factors)
+        examples = write_counterexamples(out, rows, by_index, plans, settings, spec.requirements)
+        if not args.no_plots and rows:
+            written += _plots(out, rows, factors, by_index, plans, settings)
     except OSError as exc:
         print(f"{PROG}: cannot write to '{out}': {exc.strerror or exc}", file=sys.stderr)
         return EXIT_USAGE
     if not args.quiet:
         failed = sum(1 for r in rows if r.get("status") != "ok")
-        kept = len(tasks) - len(todo)
         resumed = f" ({kept} kept from an earlier sweep)" if kept else ""
-        print(f"{len(rows)} of {len(tasks)} runs{resumed}, {failed} failed; wrote {len(written)} files to {out}/")
+        planned = args.budget if args.search else len(tasks)
+        print(f"{len(rows)} of {planned} runs{resumed}, {failed} failed; wrote {len(written)} files to {out}/")
+        if spec.requirements:
+            violated = sum(1 for r in rows if r.get("satisfied") == 0.0)
+            where = f"; counterexamples in {out}/counterexamples/" if examples else ""
+            print(f"{violated} runs violate a requirement{where}")
     if interrupted:
-        print(f"{PROG}: interrupted; `--resume` finishes the {len(tasks) - len(rows)} runs left", file=sys.stderr)
+        print(f"{PROG}: interrupted; `--resume` finishes the runs left", file=sys.stderr)
         return EXIT_INTERRUPTED
     return EXIT_OK
+
+
+def _plots(out: str, rows: list[dict[str, float | str | int]], factors: list[str], by_index: dict[int, Task],
+           plans: dict[str, CompiledPlan], settings: RunSettings) -> list[str]:
+    from ivpc.runtime.runner import RunResult
+    from ivpc.sweep.execute import replay
+    from ivpc.sweep.plots import write_plots
+    from ivpc.sweep.results import columns_of, metric_columns, summary_rows
+
+    ordered = sorted(rows, key=lambda r: int(r["run"]))
+    columns = columns_of(ordered, factors)
+    summary, _ = summary_rows(ordered, columns, factors)
+
+    def again(index: int) -> RunResult | None:
+        task = by_index.get(index)
+        return None if task is None else replay(plans[task.plan_id], settings, task.key)
+
+    score = "robustness" if settings.requirements else "mission_time"
+    return write_plots(out, ordered, factors, metric_columns(ordered, columns, factors), summary, again, score)
+
+
+def _falsify(spec: SweepSpec, args: argparse.Namespace, maker: TaskMaker, executor: LocalExecutor | DaskExecutor,
+             on_result: Callable[[Task, Row], None], rows: list[dict[str, float | str | int]],
+             done: dict[str, dict[str, float | str | int]], jobs: int) -> None:
+    """The active search: each batch of points becomes runs on the executor; the objective of a
+    run is its least robustness (inf when it failed)."""
+    from ivpc.sweep.design import RunKey, run_seed
+    from ivpc.sweep.falsify import Point, search
+
+    def evaluate(points: list[Point]) -> list[float]:
+        start = len(rows)
+        batch: list[Task] = []
+        scores: dict[int, float] = {}
+        for offset, point in enumerate(points):
+            index = start + offset
+            task = maker.task(RunKey(index, index, 0, run_seed(spec.seed, index, 0), point), "[]")
+            previous = done.get(task.hash)
+            if previous is not None:
+                rows.append({**previous, "run": index, "point": index, "repeat": 0})
+                scores[index] = _objective(previous, spec)
+            else:
+                batch.append(task)
+
+        def collect(task: Task, row: Row) -> None:
+            on_result(task, row)
+            scores[task.key.index] = _objective(rows[-1], spec)
+
+        executor.run(batch, collect)
+        return [scores[start + i] for i in range(len(points))]
+
+    search(spec.factors, evaluate, method=args.method, budget=args.budget, batch=args.batch or 2 * jobs,
+           seed=spec.seed)
+
+
+def _objective(row: dict[str, float | str | int], spec: SweepSpec) -> float:
+    import math
+
+    value = row.get("robustness")
+    if row.get("status") != "ok" or not isinstance(value, float) or math.isnan(value):
+        return math.inf
+    return value

@@ -27,41 +27,47 @@ def _run_task(plans: dict[str, CompiledPlan], settings: RunSettings, key: RunKey
     return run_one(plans[plan_id], settings, key)
 
 
-def run_dask(address: str, plans: dict[str, CompiledPlan], settings: RunSettings, tasks: Sequence[Task],
-             on_result: OnResult, *, timeout: float = 30.0) -> None:
-    """Every task on the cluster at `address`; `on_result` is called here as each one finishes."""
-    try:
-        from distributed import Client, as_completed
-    except ImportError as exc:
-        raise ClusterUnavailable("Dask is not installed: pip install 'ivpc[dask]'") from exc
-    try:
-        client: Any = Client(address, timeout=timeout, set_as_default=False)  # type: ignore[no-untyped-call]
-    except (OSError, TimeoutError, ValueError) as exc:
-        raise ClusterUnavailable(f"cannot reach the Dask scheduler at {address}: {exc}") from exc
-    try:
-        _submit_and_collect(client, as_completed, plans, settings, tasks, on_result)
-    finally:
-        client.close()
+class DaskExecutor:
+    """A client of the scheduler at `address`, with the plans and settings scattered once; `run`
+    may be called for several batches. Use as a context manager."""
 
+    def __init__(self, address: str, plans: dict[str, CompiledPlan], settings: RunSettings, *,
+                 timeout: float = 30.0) -> None:
+        try:
+            from distributed import Client
+        except ImportError as exc:
+            raise ClusterUnavailable("Dask is not installed: pip install 'ivpc[dask]'") from exc
+        try:
+            self.client: Any = Client(address, timeout=timeout, set_as_default=False)
+        except (OSError, TimeoutError, ValueError) as exc:
+            raise ClusterUnavailable(f"cannot reach the Dask scheduler at {address}: {exc}") from exc
+        with self.client.as_current():
+            # A list of one: scattered as one object each (a bare dict would be scattered value by value).
+            self._plans = self.client.scatter([plans], broadcast=True, hash=False)[0]
+            self._settings = self.client.scatter([settings], broadcast=True, hash=False)[0]
 
-def _submit_and_collect(client: Any, as_completed: Any, plans: dict[str, CompiledPlan], settings: RunSettings,
-                        tasks: Sequence[Task], on_result: OnResult) -> None:
-    with client.as_current():
-        # A list of one: scattered as one object each (a bare dict would be scattered value by value).
-        shared_plans = client.scatter([plans], broadcast=True, hash=False)[0]
-        shared_settings = client.scatter([settings], broadcast=True, hash=False)[0]
-        by_key: dict[str, Task] = {}
-        futures = []
-        for task in tasks:
-            future = client.submit(_run_task, shared_plans, shared_settings, task.key, task.plan_id,
-                                   key=f"ivpc-run-{task.hash}-{task.key.index}", pure=False)
-            by_key[future.key] = task
-            futures.append(future)
-        for future in as_completed(futures):
-            task = by_key[future.key]
-            try:
-                row: Row = future.result()
-            except Exception as exc:  # KilledWorker after too many deaths, or a task that could not run
-                row = {"status": "failed", "error": f"{type(exc).__name__}: {exc}"}
-            on_result(task, row)
-            future.release()
+    def __enter__(self) -> DaskExecutor:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.client.close()
+
+    def run(self, tasks: Sequence[Task], on_result: OnResult) -> None:
+        from distributed import as_completed
+
+        with self.client.as_current():
+            by_key: dict[str, Task] = {}
+            futures = []
+            for task in tasks:
+                future = self.client.submit(_run_task, self._plans, self._settings, task.key, task.plan_id,
+                                            key=f"ivpc-run-{task.hash}-{task.key.index}", pure=False)
+                by_key[future.key] = task
+                futures.append(future)
+            for future in as_completed(futures):
+                task = by_key[future.key]
+                try:
+                    row: Row = future.result()
+                except Exception as exc:  # KilledWorker after too many deaths, or a task that could not run
+                    row = {"status": "failed", "error": f"{type(exc).__name__}: {exc}"}
+                on_result(task, row)
+                future.release()

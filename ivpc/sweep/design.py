@@ -43,14 +43,14 @@ def run_seed(master: int, point: int, repeat: int) -> int:
     return int.from_bytes(digest[:4], "big") & 0x7FFFFFFF
 
 
-def _from_unit(values: FactorValues, u: float) -> Value:
+def from_unit(values: FactorValues, u: float) -> Value:
     """The value at quantile u in [0, 1) of one factor."""
     levels = values.levels()
     if levels is not None:
         return levels[min(int(u * len(levels)), len(levels) - 1)]
     if values.uniform is not None:
         low, high = values.uniform
-        return low + (high - low) * u
+        return float(low + (high - low) * u)
     assert values.normal is not None
     from scipy.stats import truncnorm
 
@@ -98,7 +98,7 @@ def design_points(factors: Sequence[FactorSpec], kind: str, samples: int | None,
     for row in unit:
         point = []
         for factor, u in zip(factors, row, strict=True):
-            point.append((factor.name, _from_unit(factor.values, float(u))))
+            point.append((factor.name, from_unit(factor.values, float(u))))
         points.append(tuple(point))
     return points
 

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import hashlib
 import json
+import math
 import time
 from collections.abc import Callable, Mapping, Sequence
 from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
@@ -20,10 +21,11 @@ from dataclasses import asdict, dataclass
 from ivpc.ir.condition import Condition
 from ivpc.ir.span import Span
 from ivpc.runtime.plan import CompiledPlan, plan_to_json
-from ivpc.runtime.runner import Poke, Runner, RunOptions
+from ivpc.runtime.runner import Poke, Runner, RunOptions, RunResult
 from ivpc.sweep.design import RunKey
 from ivpc.sweep.factors import Target, apply
 from ivpc.sweep.metrics import Row, measure
+from ivpc.sweep.requirements import Requirement, robustness
 from ivpc.sweep.spec import MetricsSection, UserMetric
 
 ATTEMPTS = 3
@@ -43,6 +45,7 @@ class RunSettings:
     metrics: MetricsSection = MetricsSection()
     user_metrics: tuple[UserMetric, ...] = ()
     conditions: tuple[tuple[str, Condition], ...] = ()
+    requirements: tuple[Requirement, ...] = ()
     source: str = "sweep"
 
     def fingerprint(self) -> str:
@@ -53,6 +56,7 @@ class RunSettings:
             "metrics": self.metrics.model_dump(mode="json"), "user": [asdict(m) for m in self.user_metrics],
             "conditions": [(n, c.model_dump(mode="json")) for n, c in self.conditions],
             "targets": [asdict(t) for t in self.targets],
+            "requirements": [asdict(r) for r in self.requirements],
         }
         return json.dumps(data, sort_keys=True, default=str)
 
@@ -75,30 +79,52 @@ def run_hash(plan_text: str, settings_text: str, key: RunKey) -> str:
     return digest.hexdigest()[:16]
 
 
+class TaskMaker:
+    """Tasks of runs, with their hashes (the plans' text is made once)."""
+
+    def __init__(self, plans: Mapping[str, CompiledPlan], settings: RunSettings) -> None:
+        self._texts = {pid: plan_to_json(plan) for pid, plan in plans.items()}
+        self._fingerprint = settings.fingerprint()
+
+    def task(self, key: RunKey, plan_id: str) -> Task:
+        return Task(key, plan_id, run_hash(self._texts[plan_id], self._fingerprint, key))
+
+
 def make_tasks(plans: Mapping[str, CompiledPlan], settings: RunSettings, keys: Sequence[RunKey],
                plan_of: Callable[[RunKey], str]) -> list[Task]:
-    texts = {pid: plan_to_json(plan) for pid, plan in plans.items()}
-    fingerprint = settings.fingerprint()
-    return [Task(key, plan_of(key), run_hash(texts[plan_of(key)], fingerprint, key)) for key in keys]
+    maker = TaskMaker(plans, settings)
+    return [maker.task(key, plan_of(key)) for key in keys]
 
 
 class WallLimit(Exception):
     pass
 
 
+def build_runner(plan: CompiledPlan, settings: RunSettings, key: RunKey) -> Runner | str:
+    """The runner of one run (the factors applied to the plan, the key's seed), or why it is refused."""
+    applied, pokes = apply(plan, settings.targets, key.value_map(), Span(file=settings.source, line=1))
+    options = RunOptions(duration=settings.duration, until=settings.until, pokes=(*settings.pokes, *pokes),
+                         default_pokes=settings.deploy, seed=key.seed, limit=settings.limit)
+    runner, diags = Runner.build(applied, options)
+    if runner is None:
+        first = next((d for d in diags if d.severity.value == "error"), None)
+        return f"{first.span}: {first.code} {first.message}" if first is not None else "the runner refused the plan"
+    return runner
+
+
+def replay(plan: CompiledPlan, settings: RunSettings, key: RunKey) -> RunResult | None:
+    """One run again, in this process (for its trajectories)."""
+    runner = build_runner(plan, settings, key)
+    return None if isinstance(runner, str) else runner.run()
+
+
 def run_one(plan: CompiledPlan, settings: RunSettings, key: RunKey) -> Row:
     """One run: the factors applied to the plan, run with the key's seed, measured."""
     started = time.monotonic()
     try:
-        applied, pokes = apply(plan, settings.targets, key.value_map(), Span(file=settings.source, line=1))
-        options = RunOptions(duration=settings.duration, until=settings.until,
-                             pokes=(*settings.pokes, *pokes), default_pokes=settings.deploy,
-                             seed=key.seed, limit=settings.limit)
-        runner, diags = Runner.build(applied, options)
-        if runner is None:
-            first = next((d for d in diags if d.severity.value == "error"), None)
-            why = f"{first.span}: {first.code} {first.message}" if first is not None else "the runner refused the plan"
-            return {"status": "refused", "error": why}
+        runner = build_runner(plan, settings, key)
+        if isinstance(runner, str):
+            return {"status": "refused", "error": runner}
 
         def watch(_now: float, _end: float) -> None:
             if time.monotonic() - started > settings.wall_limit:
@@ -108,11 +134,22 @@ def run_one(plan: CompiledPlan, settings: RunSettings, key: RunKey) -> Row:
         if result.interrupted:
             raise KeyboardInterrupt
         row = measure(result, settings.metrics, settings.user_metrics, dict(settings.conditions))
+        notes = []
+        scores: list[float] = []
+        for requirement in settings.requirements:
+            value, why = robustness(result, requirement)
+            row[requirement.column] = value
+            scores.append(value)
+            if why:
+                notes.append(why)
+        if settings.requirements:
+            row["robustness"] = math.nan if any(math.isnan(v) for v in scores) else min(scores)
+            row["satisfied"] = float(all(v >= 0 for v in scores))
     except WallLimit as exc:
         return {"status": "failed", "error": str(exc)}
     except Exception as exc:  # a crash of one run is a result, not the end of the sweep
         return {"status": "failed", "error": f"{type(exc).__name__}: {exc}"}
-    return {"status": "ok", "error": "", **row}
+    return {"status": "ok", "error": "; ".join(notes), **row}
 
 
 # ------------------------------------------------------------------------------------ local pool
@@ -136,22 +173,44 @@ def _work(key: RunKey, plan_id: str) -> Row:
 OnResult = Callable[[Task, Row], None]
 
 
-def run_local(plans: dict[str, CompiledPlan], settings: RunSettings, tasks: Sequence[Task], jobs: int,
-              on_result: OnResult) -> None:
-    """Every task in `jobs` worker processes; `on_result` is called in this process as each finishes."""
-    import multiprocessing
+class LocalExecutor:
+    """`jobs` worker processes, started on the first batch and kept for the next ones (an active
+    search sends many small batches). Use as a context manager."""
 
-    context = multiprocessing.get_context("spawn")
-    attempts: dict[int, int] = {}
-    pending = list(tasks)
-    while pending:
-        pool = ProcessPoolExecutor(max_workers=max(1, jobs), mp_context=context, initializer=_init_worker,
-                                   initargs=(plans, settings))
-        futures: dict[Future[Row], Task] = {}
-        try:
-            for task in pending:
-                futures[pool.submit(_work, task.key, task.plan_id)] = task
+    def __init__(self, plans: dict[str, CompiledPlan], settings: RunSettings, jobs: int) -> None:
+        self.plans = plans
+        self.settings = settings
+        self.jobs = max(1, jobs)
+        self._pool: ProcessPoolExecutor | None = None
+
+    def __enter__(self) -> LocalExecutor:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close(wait=exc[0] is None)
+
+    def close(self, wait: bool = True) -> None:
+        if self._pool is not None:
+            self._pool.shutdown(wait=wait, cancel_futures=True)
+            self._pool = None
+
+    def _fresh_pool(self) -> ProcessPoolExecutor:
+        import multiprocessing
+
+        self.close(wait=False)
+        self._pool = ProcessPoolExecutor(max_workers=self.jobs, mp_context=multiprocessing.get_context("spawn"),
+                                         initializer=_init_worker, initargs=(self.plans, self.settings))
+        return self._pool
+
+    def run(self, tasks: Sequence[Task], on_result: OnResult) -> None:
+        """Every task; `on_result` is called in this process as each one finishes."""
+        attempts: dict[int, int] = {}
+        pending = list(tasks)
+        while pending:
+            pool = self._pool or self._fresh_pool()
+            futures: dict[Future[Row], Task] = {pool.submit(_work, t.key, t.plan_id): t for t in pending}
             pending = []
+            broken = False
             remaining = set(futures)
             while remaining:
                 done, remaining = wait(remaining, return_when=FIRST_COMPLETED)
@@ -160,17 +219,22 @@ def run_local(plans: dict[str, CompiledPlan], settings: RunSettings, tasks: Sequ
                     try:
                         row = future.result()
                     except BrokenProcessPool:
+                        broken = True
                         count = attempts.get(task.key.index, 0) + 1
                         attempts[task.key.index] = count
                         if count >= ATTEMPTS:
-                            on_result(task, {"status": "failed",
-                                             "error": f"its worker process died {count} times"})
+                            on_result(task, {"status": "failed", "error": f"its worker process died {count} times"})
                         else:
                             pending.append(task)
                         continue
                     on_result(task, row)
-        except BaseException:
-            pool.shutdown(wait=False, cancel_futures=True)
-            raise
-        pool.shutdown(wait=True)
-        pending.sort(key=lambda t: t.key.index)
+            if broken:
+                self.close(wait=False)
+            pending.sort(key=lambda t: t.key.index)
+
+
+def run_local(plans: dict[str, CompiledPlan], settings: RunSettings, tasks: Sequence[Task], jobs: int,
+              on_result: OnResult) -> None:
+    """Every task in `jobs` worker processes (one batch)."""
+    with LocalExecutor(plans, settings, jobs) as executor:
+        executor.run(tasks, on_result)

@@ -1,12 +1,15 @@
 """What a sweep writes to its `--out` folder.
 
+* `counterexamples/run_N/`: for each run that violates a requirement (the worst 20), the plan
+  with its factors applied, `reproduce.sh` (the `ivpc run` that replays it) and its facts.
 * `runs.jsonl`: the journal, one line per finished run (its hash and its row), appended as runs
   finish; `--resume` keeps the rows of runs whose hash is still in the sweep and whose status is ok.
 * `results.csv` and `results.parquet`: one row per run in run order, with `run`, `point`,
-  `repeat`, `seed`, `hash`, `status`, `error`, every factor and every metric. In the CSV a
+  `repeat`, `seed`, `hash`, `status`, `error`, every factor, every metric and the robustness of
+  every requirement (`req:NAME`, with `satisfied` 1/0). In the CSV a
   number is written as Python's shortest round-trip text, a missing value as an empty field.
 * `summary.csv`: one row per design point: its factors, `runs`, `ok` (runs that completed),
-  `success_rate` with its 95% Wilson interval (`success_low`, `success_high`), then the mean,
+  `success_rate` (runs that completed and satisfied every requirement) with its 95% Wilson interval (`success_low`, `success_high`), then the mean,
   std (sample), min and max of each numeric metric over the completed runs.
 """
 
@@ -17,11 +20,16 @@ import io
 import json
 import math
 import os
-from collections.abc import Iterable, Sequence
+import shlex
+from collections.abc import Iterable, Mapping, Sequence
 from typing import IO
 
 from ivpc.ioutil import write_atomic
-from ivpc.sweep.execute import Task
+from ivpc.ir.span import Span
+from ivpc.runtime.plan import CompiledPlan, plan_to_json
+from ivpc.runtime.runner import Poke
+from ivpc.sweep.execute import RunSettings, Task
+from ivpc.sweep.factors import apply, value_text
 from ivpc.sweep.metrics import Row
 
 LEADING = ("run", "point", "repeat", "seed", "hash", "status", "error")
@@ -135,9 +143,12 @@ def wilson(successes: int, n: int, z: float = 1.959963984540054) -> tuple[float,
     return max(0.0, centre - half), min(1.0, centre + half)
 
 
-def _numeric_columns(rows: Iterable[dict[str, float | str | int]], columns: Sequence[str], skip: set[str]) -> list[str]:
+def metric_columns(rows: Iterable[dict[str, float | str | int]], columns: Sequence[str], factors: Sequence[str]
+                   ) -> list[str]:
+    """The columns of numeric metrics (every value a float)."""
     found: list[str] = []
     row_list = list(rows)
+    skip = {*LEADING, *factors}
     for name in columns:
         if name in skip:
             continue
@@ -149,7 +160,7 @@ def _numeric_columns(rows: Iterable[dict[str, float | str | int]], columns: Sequ
 
 def summary_rows(rows: Sequence[dict[str, float | str | int]], columns: Sequence[str], factors: Sequence[str]
                  ) -> tuple[list[dict[str, float | str | int]], list[str]]:
-    metrics = _numeric_columns(rows, columns, {*LEADING, *factors})
+    metrics = metric_columns(rows, columns, factors)
     by_point: dict[int, list[dict[str, float | str | int]]] = {}
     for row in rows:
         point = row["point"]
@@ -158,11 +169,12 @@ def summary_rows(rows: Sequence[dict[str, float | str | int]], columns: Sequence
     out: list[dict[str, float | str | int]] = []
     for point, group in sorted(by_point.items()):
         ok = [r for r in group if r.get("status") == "ok"]
-        low, high = wilson(len(ok), len(group))
+        passed = [r for r in ok if r.get("satisfied", 1.0) == 1.0]
+        low, high = wilson(len(passed), len(group))
         summary: dict[str, float | str | int] = {"point": point}
         for name in factors:
             summary[name] = group[0].get(name, "")
-        summary.update({"runs": len(group), "ok": len(ok), "success_rate": len(ok) / len(group),
+        summary.update({"runs": len(group), "ok": len(ok), "success_rate": len(passed) / len(group),
                         "success_low": low, "success_high": high})
         for name in metrics:
             values = [v for r in ok if isinstance(v := r.get(name), float) and not math.isnan(v)]
@@ -193,4 +205,66 @@ def write_results(directory: str, rows: Sequence[dict[str, float | str | int]], 
     path = os.path.join(directory, "summary.csv")
     write_atomic(path, csv_text(summary, summary_columns))
     written.append(path)
+    return written
+
+
+# ------------------------------------------------------------------------------------ counterexamples
+
+MAX_COUNTEREXAMPLES = 20
+
+
+def _poke_text(poke: Poke) -> str:
+    where = f"{poke.community}/" if poke.community else ""
+    value = poke.value if isinstance(poke.value, str) else value_text(poke.value)
+    return f"{poke.time:g}:{where}{poke.var}={value}"
+
+
+def run_command(settings: RunSettings, seed: int, pokes: Sequence[Poke], requirements: Mapping[str, str]) -> list[str]:
+    """The `ivpc run` arguments that replay a run from its plan.json."""
+    command = ["ivpc", "run", "plan.json", "--seed", str(seed)]
+    if settings.duration is not None:
+        command += ["--duration", repr(settings.duration)]
+    else:
+        command += ["--limit", repr(settings.limit)]
+    if settings.until is not None:
+        command += ["--until", settings.until.text]
+    if not settings.deploy:
+        command.append("--no-deploy")
+    for poke in [*settings.pokes, *pokes]:
+        command += ["--poke", _poke_text(poke)]
+    for name, formula in requirements.items():
+        command += ["--require", f"{name}={formula}"]
+    return [*command, "--out", "run", "--no-plot"]
+
+
+def write_counterexamples(directory: str, rows: Sequence[dict[str, float | str | int]], tasks: Mapping[int, Task],
+                          plans: Mapping[str, CompiledPlan], settings: RunSettings, requirements: Mapping[str, str]
+                          ) -> list[str]:
+    """For the runs that violate a requirement (the worst first, at most MAX_COUNTEREXAMPLES):
+    `counterexamples/run_N/` with plan.json (the mission with the run's factors applied),
+    reproduce.sh (the `ivpc run` that replays it, printing each requirement's robustness) and
+    counterexample.json (factors, seed, robustness). The folders written."""
+    violating = [r for r in rows if r.get("status") == "ok" and r.get("satisfied") == 0.0]
+    violating.sort(key=lambda r: (min((float(r[c]) for c in r if c.startswith("req:")
+                                       and isinstance(r[c], float) and not math.isnan(float(r[c]))),
+                                      default=math.inf), int(r["run"])))
+    written: list[str] = []
+    for row in violating[:MAX_COUNTEREXAMPLES]:
+        task = tasks.get(int(row["run"]))
+        if task is None:
+            continue
+        folder = os.path.join(directory, "counterexamples", f"run_{task.key.index}")
+        os.makedirs(folder, exist_ok=True)
+        applied, pokes = apply(plans[task.plan_id], settings.targets, task.key.value_map(),
+                               Span(file=settings.source, line=1))
+        write_atomic(os.path.join(folder, "plan.json"), plan_to_json(applied))
+        command = run_command(settings, task.key.seed, pokes, requirements)
+        write_atomic(os.path.join(folder, "reproduce.sh"),
+                     f"#!/bin/sh\n# Replays run {task.key.index} of the sweep: prints each requirement's robustness.\n"
+                     f'cd "$(dirname "$0")" && exec {shlex.join(command)}\n', mode=0o755)
+        facts = {"run": task.key.index, "seed": task.key.seed, "hash": task.hash,
+                 "factors": {name: value for name, value in task.key.values},
+                 "robustness": {name: row.get(f"req:{name}") for name in requirements}, "command": command}
+        write_atomic(os.path.join(folder, "counterexample.json"), json.dumps(facts, indent=1) + "\n")
+        written.append(folder)
     return written

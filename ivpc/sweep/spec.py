@@ -29,6 +29,9 @@ A sweep file (every key but `mission` optional; docs/sweep.md has the full schem
     variables = ["max:NAV_SPEED", "last:alpha/WPT_INDEX"]
     conditions = { returned = "RETURN = true" }
 
+    [requirements]                    # Signal Temporal Logic (ivpc.sweep.requirements)
+    safe = "always (min_range >= 10)"
+
 Problems are `SweepError`s with the file's line and column (TOML's own position for a syntax
 error; the key's line for a value the schema refuses).
 """
@@ -186,6 +189,7 @@ class SweepFile(_Strict):
     design: DesignSection = DesignSection()
     factors: dict[str, list[Value] | FactorValues] = {}
     metrics: MetricsSection = MetricsSection()
+    requirements: dict[str, str] = {}
 
 
 # ------------------------------------------------------------------------------------ the spec
@@ -226,6 +230,7 @@ class SweepSpec:
     factors: list[FactorSpec] = field(default_factory=list)
     metrics: MetricsSection = field(default_factory=MetricsSection)
     user_metrics: list[UserMetric] = field(default_factory=list)
+    requirements: dict[str, str] = field(default_factory=dict)
 
 
 def parse_user_metric(text: str) -> UserMetric | str:
@@ -341,7 +346,8 @@ def read_sweep_file(path: str) -> tuple[SweepSpec | None, list[SweepError]]:
             user.append(parsed)
     spec = SweepSpec(missions=[m if os.path.isabs(m) else os.path.join(base, m) for m in missions], source=path,
                      seed=model.seed, repeats=model.repeats, defines=dict(model.defines), run=model.run,
-                     design=model.design, factors=factors, metrics=model.metrics, user_metrics=user)
+                     design=model.design, factors=factors, metrics=model.metrics, user_metrics=user,
+                     requirements=dict(model.requirements))
     return (None if problems else spec), problems
 
 
