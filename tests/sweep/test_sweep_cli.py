@@ -23,7 +23,7 @@ def _rows(path: Path) -> list[dict[str, str]]:
 
 
 def _sweep(*args: str) -> int:
-    return main(["sweep", *args, "--quiet"])
+    return main(["sweep", *args, "--quiet", "--no-plots"])
 
 
 def test_behavior_and_app_factors_and_identical_results_for_any_worker_count(tmp_path: Path) -> None:
@@ -82,7 +82,7 @@ def test_resume_runs_only_what_is_missing(tmp_path: Path, capsys: pytest.Capture
     kept = [json.loads(line) for line in journal[:1]]
     (out / "runs.jsonl").write_text(journal[0] + "\n" + journal[1][:20])  # one run lost, one torn by a kill
     (out / "results.csv").unlink()
-    assert main(["sweep", *args, "--resume"]) == 0
+    assert main(["sweep", *args, "--resume", "--no-plots"]) == 0
     assert "1 kept from an earlier sweep" in capsys.readouterr().out
     assert (out / "results.csv").read_text() == before
     assert kept[0]["hash"] in before

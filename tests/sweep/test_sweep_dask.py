@@ -71,7 +71,7 @@ def cluster(tmp_path_factory: pytest.TempPathFactory) -> Iterator[Cluster]:
 
 def test_the_cluster_gives_the_results_of_local_workers(cluster: Cluster, tmp_path: Path) -> None:
     common = [str(ALPHA), "--vary", "waypt_survey.speed=1,2.5", "--vary", "uSimMarine.start_x=0,30", "--repeats", "2",
-              "--duration", "30", "--metric", "max:NAV_SPEED", "--seed", "5", "--quiet"]
+              "--duration", "30", "--metric", "max:NAV_SPEED", "--seed", "5", "--quiet", "--no-plots"]
     assert main(["sweep", *common, "-j", "1", "--out", str(tmp_path / "local")]) == 0
     assert main(["sweep", *common, "--scheduler", cluster.address, "--out", str(tmp_path / "dask")]) == 0
     local = (tmp_path / "local" / "results.csv").read_text()
@@ -91,7 +91,7 @@ def test_a_worker_killed_mid_sweep_loses_no_run(cluster: Cluster, tmp_path: Path
     """Runs last in this module: it kills one of the two workers."""
     out = tmp_path / "out"
     sweep = subprocess.Popen([sys.executable, "-m", "ivpc", "sweep", str(ALPHA), "--vary",
-                              "waypt_survey.speed=1,1.5,2", "--repeats", "2", "--duration", "150", "--quiet",
+                              "waypt_survey.speed=1,1.5,2", "--repeats", "2", "--duration", "150", "--quiet", "--no-plots",
                               "--scheduler", cluster.address, "--out", str(out)],
                              stdout=subprocess.PIPE, stderr=subprocess.PIPE)
     journal = out / "runs.jsonl"
