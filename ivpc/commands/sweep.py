@@ -160,14 +160,13 @@ def _spec(args: argparse.Namespace) -> SweepSpec | int:
     return spec
 
 
-def _condition(text: str, what: str, spec: SweepSpec) -> Condition | SweepError:
+def _condition(text: str, what: str, spec: SweepSpec, key: tuple[str, ...]) -> Condition | SweepError:
     from ivpc.grammar.logic import parse_behavior_condition
-    from ivpc.sweep.spec import SweepError
 
     condition, problems = parse_behavior_condition(text)
     if condition.root is None:
         why = problems[0].message if problems else "it does not parse"
-        return SweepError(spec.source, 1, 1, f"{what} '{text}': {why}", "write a logic condition, e.g. RETURN = true")
+        return spec.error(key, f"{what} '{text}': {why}", "write a logic condition, e.g. RETURN = true")
     return condition
 
 
@@ -204,14 +203,14 @@ def run(argv: list[str]) -> int:
     errors: list[SweepError] = []
     until = None
     if spec.run.until:
-        found = _condition(spec.run.until, "until", spec)
+        found = _condition(spec.run.until, "until", spec, ("run", "until"))
         if isinstance(found, SweepError):
             errors.append(found)
         else:
             until = found
     conditions: list[tuple[str, Condition]] = []
     for name, text in spec.metrics.conditions.items():
-        found = _condition(text, f"metric condition {name}", spec)
+        found = _condition(text, f"metric condition {name}", spec, ("metrics", "conditions", name))
         if isinstance(found, SweepError):
             errors.append(found)
         else:
@@ -222,7 +221,7 @@ def run(argv: list[str]) -> int:
     for name, formula in spec.requirements.items():
         why = check_formula(formula)
         if why is not None:
-            errors.append(SweepError(spec.source, 1, 1, f"requirement {name} '{formula}' does not parse: {why}",
+            errors.append(spec.error(("requirements", name), f"requirement {name} '{formula}' does not parse: {why}",
                                      "write STL such as: always (min_range >= 10)"))
         requirements.append(Requirement(name, formula))
     from ivpc.runtime.runner import Poke, parse_poke
@@ -231,7 +230,7 @@ def run(argv: list[str]) -> int:
     for text in spec.run.pokes:
         parsed = parse_poke(text)
         if isinstance(parsed, str):
-            errors.append(SweepError(spec.source, 1, 1, f"poke {parsed}"))
+            errors.append(spec.error(("run", "pokes"), f"poke {parsed}", "write T:VAR=VALUE"))
         else:
             pokes.append(parsed)
     if errors:
@@ -284,19 +283,18 @@ def _search_problem(spec: SweepSpec, args: argparse.Namespace) -> SweepError | N
     from ivpc.sweep.factors import macro_name
     from ivpc.sweep.spec import SweepError
 
-    where = (spec.source, 1, 1) if spec.source else ("", 0, 0)
     if not spec.requirements:
-        return SweepError(*where, "--search falsify needs a requirement to falsify",
+        return spec.error((), "--search falsify needs a requirement to falsify",
                           "add --require 'always (min_range >= 10)' or a [requirements] table")
     if not spec.factors:
-        return SweepError(*where, "--search falsify needs a factor to search", "add --vary NAME=uniform(lo,hi)")
+        return spec.error((), "--search falsify needs a factor to search", "add --vary NAME=uniform(lo,hi)")
     for factor in spec.factors:
         if macro_name(factor.name) is not None:
             return SweepError(factor.where.file, factor.where.line, factor.where.col,
                               f"factor `{factor.name}`: a macro cannot be searched (each value is another mission)",
                               "sweep the macro with a design, or search each macro value separately")
     if args.budget < 1 or args.batch < 0:
-        return SweepError(*where, "--budget must be >= 1 and --batch >= 0")
+        return SweepError("", 0, 0, "--budget must be >= 1 and --batch >= 0")
     return None
 
 
@@ -384,7 +382,7 @@ def _execute(out: str, plans: dict[str, CompiledPlan], settings: RunSettings, ta
             return EXIT_USAGE
         with executor:
             if args.search:
-                _falsify(spec, args, maker, executor, on_result, rows, done, jobs)
+                _falsify(spec, args, maker, executor, on_result, rows, done, jobs, by_index)
             else:
                 executor.run(todo, on_result)
     except SearchUnavailable as exc:
@@ -440,7 +438,7 @@ def _plots(out: str, rows: list[dict[str, float | str | int]], factors: list[str
 
 def _falsify(spec: SweepSpec, args: argparse.Namespace, maker: TaskMaker, executor: LocalExecutor | DaskExecutor,
              on_result: Callable[[Task, Row], None], rows: list[dict[str, float | str | int]],
-             done: dict[str, dict[str, float | str | int]], jobs: int) -> None:
+             done: dict[str, dict[str, float | str | int]], jobs: int, by_index: dict[int, Task]) -> None:
     """The active search: each batch of points becomes runs on the executor; the objective of a
     run is its least robustness (inf when it failed)."""
     from ivpc.sweep.design import RunKey, run_seed
@@ -456,6 +454,7 @@ def _falsify(spec: SweepSpec, args: argparse.Namespace, maker: TaskMaker, execut
             previous = done.get(task.hash)
             if previous is not None:
                 rows.append({**previous, "run": index, "point": index, "repeat": 0})
+                by_index[index] = task
                 scores[index] = _objective(previous, spec)
             else:
                 batch.append(task)

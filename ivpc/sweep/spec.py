@@ -231,6 +231,15 @@ class SweepSpec:
     metrics: MetricsSection = field(default_factory=MetricsSection)
     user_metrics: list[UserMetric] = field(default_factory=list)
     requirements: dict[str, str] = field(default_factory=dict)
+    # Where a key of the sweep file is (its line and column), for problems found later.
+    positions: dict[tuple[str, ...], tuple[int, int]] = field(default_factory=dict)
+
+    def error(self, key: tuple[str, ...], message: str, hint: str = "") -> SweepError:
+        """A problem at a key of the sweep file (the command line when it came from there)."""
+        if not self.source:
+            return SweepError("", 0, 0, message, hint)
+        line, col = self.positions.get(key, (1, 1))
+        return SweepError(self.source, line, col, message, hint)
 
 
 def parse_user_metric(text: str) -> UserMetric | str:
@@ -348,6 +357,10 @@ def read_sweep_file(path: str) -> tuple[SweepSpec | None, list[SweepError]]:
                      seed=model.seed, repeats=model.repeats, defines=dict(model.defines), run=model.run,
                      design=model.design, factors=factors, metrics=model.metrics, user_metrics=user,
                      requirements=dict(model.requirements))
+    keys: list[tuple[str, ...]] = [("run", "until"), ("run", "pokes")]
+    keys += [("requirements", name) for name in model.requirements]
+    keys += [("metrics", "conditions", name) for name in model.metrics.conditions]
+    spec.positions = {key: locate(text, key) for key in keys}
     return (None if problems else spec), problems
 
 

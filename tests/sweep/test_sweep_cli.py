@@ -118,3 +118,13 @@ def test_usage_errors(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> Non
     assert "cannot read the mission" in capsys.readouterr().err
     assert _sweep(str(ALPHA), "--vary", "x.y") == 2
     assert _sweep(str(tmp_path / "none.toml")) == 2
+
+
+def test_problems_found_after_reading_point_at_their_key(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    sweep = tmp_path / "sweep.toml"
+    sweep.write_text(f'mission = "{ALPHA}"\n[run]\nuntil = "RETURN = = true"\n[requirements]\nok = "always (NAV_X > 0)"\n'
+                     'bad = "always (NAV_X >"\n[factors]\n"waypt_survey.sped" = [1]\n')
+    assert _sweep(str(sweep)) == 1
+    err = capsys.readouterr().err.splitlines()
+    assert any(line.startswith(f"ivpc sweep: {sweep}:3:1: until 'RETURN = = true'") for line in err), err
+    assert any(line.startswith(f"ivpc sweep: {sweep}:6:1: requirement bad") for line in err), err
