@@ -165,14 +165,21 @@ def parse_poke(text: str) -> Poke | str:
     name = name.strip()
     if not eq or not name:
         return f"'{text}': expected VAR=VALUE after the time"
+    community, name = community_and_var(name)
+    if not name or any(c.isspace() for c in name):
+        return f"'{text}': '{name}' is not a variable name"
+    return Poke(time, name, typed_value(value), community)
+
+
+def community_and_var(text: str) -> tuple[str | None, str]:
+    """`COMMUNITY/VAR` -> (COMMUNITY, VAR); `VAR` -> (None, VAR) (both trimmed)."""
     community: str | None = None
+    name = text.strip()
     if "/" in name:
         community, _, name = name.partition("/")
         community = community.strip() or None
         name = name.strip()
-    if not name or any(c.isspace() for c in name):
-        return f"'{text}': '{name}' is not a variable name"
-    return Poke(time, name, typed_value(value), community)
+    return community, name
 
 
 def _split_components(text: str) -> list[str]:

@@ -23,7 +23,7 @@ from typing import Literal
 from ivpc.ir.models import Behavior, BehaviorFile, Mission, Param, ProcessConfig
 from ivpc.ir.span import Span
 from ivpc.runtime.plan import CommunityPlan, CompiledPlan
-from ivpc.runtime.runner import Poke, typed_value
+from ivpc.runtime.runner import Poke, community_and_var, typed_value
 from ivpc.schemas.apps import APP_SCHEMAS
 from ivpc.schemas.behaviors import parse_behavior_param
 from ivpc.sweep.spec import FactorSpec, SweepError, Value
@@ -83,13 +83,11 @@ def resolve(factor: FactorSpec, plan: CompiledPlan) -> Target | SweepError:
             time = -1.0
         if not colon or not time >= 0 or not var.strip():
             return _error(where, f"factor `{name}` is not poke:T:VAR", "write e.g. poke:30:RETURN")
-        community: str | None = None
-        if "/" in var:
-            community, _, var = var.partition("/")
+        community, var = community_and_var(var)
         names = tuple(c.name for c in plan.communities)
         if community is not None and community not in names:
             return _error(where, f"factor `{name}`: no community '{community}'", f"the mission has {', '.join(names)}")
-        return Target(name, "poke", var.strip(), time=time, communities=(community,) if community else ())
+        return Target(name, "poke", var, time=time, communities=(community,) if community else ())
     scope: str | None = None
     path = name
     if "/" in path:

@@ -47,6 +47,8 @@ from typing import Annotated, Literal
 
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
 
+from ivpc.runtime.runner import community_and_var
+
 Value = float | str
 DesignKind = Literal["grid", "random", "lhs", "sobol", "halton"]
 STATS = ("last", "min", "max", "mean")
@@ -247,12 +249,7 @@ def parse_user_metric(text: str) -> UserMetric | str:
     stat = stat.strip().lower()
     if not colon or stat not in STATS:
         return f"'{text}' is not STAT:VAR (STAT one of {', '.join(STATS)})"
-    community: str | None = None
-    var = rest.strip()
-    if "/" in var:
-        community, _, var = var.partition("/")
-        community = community.strip() or None
-        var = var.strip()
+    community, var = community_and_var(rest)
     if not var or any(c.isspace() for c in var):
         return f"'{text}': '{var}' is not a variable name"
     return UserMetric(stat, var, community)
