@@ -9,7 +9,8 @@ without a collision in the same encounter); `closest` / `collisions` / `near_mis
 minimum and the totals over every pair. User metrics: `STAT:VAR` (`last`, `min`, `max`, or the
 time-weighted `mean` from its first post to the end; every community's posts, or one's with
 `STAT:COMMUNITY/VAR`), and `when:NAME`, the first time a condition held in some community (NaN if
-never).
+never). With a mission evaluator (pMissionEval, ivpc.runtime.evaluation): `grade` (pass/fail),
+`passed` (1/0), `evaluated_at`, and each report column `key=number` as `COMMUNITY.key`.
 """
 
 from __future__ import annotations
@@ -19,6 +20,7 @@ from collections.abc import Mapping, Sequence
 
 from ivpc.ir.condition import Condition
 from ivpc.ir.evaluate import holds
+from ivpc.runtime.evaluation import run_evaluation
 from ivpc.runtime.moosdb import Value
 from ivpc.runtime.runner import CommunityRecord, RunResult, pair_distances
 from ivpc.sweep.spec import MetricsSection, UserMetric
@@ -155,6 +157,10 @@ def measure(result: RunResult, settings: MetricsSection, user: Sequence[UserMetr
         row["closest"] = closest if math.isfinite(closest) else math.nan
         row["collisions"] = float(collisions)
         row["near_misses"] = float(near_misses)
+    evaluation = run_evaluation(result.evaluations)
+    if evaluation.grade is not None:
+        row["grade"] = evaluation.grade
+        row.update(evaluation.metrics)
     for metric in user:
         row[metric.column] = user_metric(result, metric)
     for name, condition in conditions.items():

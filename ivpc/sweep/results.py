@@ -9,7 +9,8 @@
   every requirement (`req:NAME`, with `satisfied` 1/0). In the CSV a
   number is written as Python's shortest round-trip text, a missing value as an empty field.
 * `summary.csv`: one row per design point: its factors, `runs`, `ok` (runs that completed),
-  `success_rate` (runs that completed and satisfied every requirement) with its 95% Wilson interval (`success_low`, `success_high`), then the mean,
+  `success_rate` (runs that completed, satisfied every requirement and, with an evaluator, were
+  graded pass) with its 95% Wilson interval (`success_low`, `success_high`), then the mean,
   std (sample), min and max of each numeric metric over the completed runs.
 """
 
@@ -169,7 +170,7 @@ def summary_rows(rows: Sequence[dict[str, float | str | int]], columns: Sequence
     out: list[dict[str, float | str | int]] = []
     for point, group in sorted(by_point.items()):
         ok = [r for r in group if r.get("status") == "ok"]
-        passed = [r for r in ok if r.get("satisfied", 1.0) == 1.0]
+        passed = [r for r in ok if r.get("satisfied", 1.0) == 1.0 and r.get("passed", 1.0) == 1.0]
         low, high = wilson(len(passed), len(group))
         summary: dict[str, float | str | int] = {"point": point}
         for name in factors:

@@ -128,3 +128,16 @@ def test_problems_found_after_reading_point_at_their_key(tmp_path: Path, capsys:
     err = capsys.readouterr().err.splitlines()
     assert any(line.startswith(f"ivpc sweep: {sweep}:3:1: until 'RETURN = = true'") for line in err), err
     assert any(line.startswith(f"ivpc sweep: {sweep}:6:1: requirement bad") for line in err), err
+
+
+def test_the_grade_of_a_self_grading_mission_is_a_metric(tmp_path: Path) -> None:
+    graded = ROOT / "missions" / "graded" / "waypoint" / "waypoint.moos"
+    sweep = tmp_path / "sweep.toml"
+    # pMissionEval passes when the vehicle ends near (30,-90): a survey that stops at (80,-90) fails
+    sweep.write_text(f'mission = "{graded}"\n[factors]\n"waypt_survey.points" = ["30,-40:80,-40:80,-90:30,-90", '
+                     '"30,-40:80,-40:80,-90"]\n')
+    assert _sweep(str(sweep), "-j", "2", "--out", str(tmp_path / "out")) == 0
+    rows = _rows(tmp_path / "out" / "results.csv")
+    assert [(r["grade"], r["passed"]) for r in rows] == [("pass", "1.0"), ("fail", "0.0")]
+    assert float(rows[0]["waypoint.x"]) < 45 < float(rows[1]["waypoint.x"])
+    assert [r["success_rate"] for r in _rows(tmp_path / "out" / "summary.csv")] == ["1.0", "0.0"]
