@@ -117,6 +117,8 @@ def test_usage_errors(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> Non
     assert _sweep(str(tmp_path / "none.moos")) == 2
     assert "cannot read the mission" in capsys.readouterr().err
     assert _sweep(str(ALPHA), "--vary", "x.y") == 2
+    assert _sweep(str(ALPHA), "--vary", "-D:X") == 2  # read as a factor, not as the -D option
+    assert "--vary '-D:X': expected NAME=VALUES" in capsys.readouterr().err
     assert _sweep(str(tmp_path / "none.toml")) == 2
 
 
