@@ -246,6 +246,12 @@ def _domain_bound_params(b: Behavior, domain: tuple[Domain, ...]) -> list[Diagno
                     f"{spec.name} = {p.value.strip()} is beyond the end of the helm's {var.name} domain "
                     f"({var.high:g}): today's helm refuses it (MALCONFIG)", p.span,
                     hint=f"use a value up to {var.high:g}, or widen the {var.name} domain"))
+            elif "summit" in rules and not var.low <= parsed.value <= var.high:
+                out.append(PARAMETER_WITHOUT_EFFECT(
+                    f"{spec.name} = {p.value.strip()} is outside the helm's {var.name} domain ({var.low:g} to "
+                    f"{var.high:g}): today's helm warns \"given summit value out of domain range (suspicious)\" "
+                    f"and the limit cuts nothing off", p.span, severity=Severity.WARNING,
+                    hint=f"use a value between {var.low:g} and {var.high:g}, or widen the {var.name} domain"))
             elif "clip-high" in rules and parsed.value > var.high:
                 out.append(PARAMETER_WITHOUT_EFFECT(
                     f"{spec.name} = {p.value.strip()} is beyond the end of the helm's {var.name} domain ({var.high:g}): "

@@ -16,7 +16,7 @@ from ivpc.diagnostics import Code, Diagnostic, Related, Severity
 from ivpc.grammar.nsplug_macros import has_macro_syntax
 from ivpc.ir.models import BehaviorFile, MoosFile, Param
 from ivpc.ir.span import Span
-from ivpc.ir.values import closest
+from ivpc.ir.values import Parsed, closest
 from ivpc.schemas import Line, ParamSpec, Problem, Schema
 from ivpc.schemas.apps import APP_SCHEMAS, GLOBALS
 from ivpc.schemas.behaviors import (
@@ -26,6 +26,7 @@ from ivpc.schemas.behaviors import (
     installed_plugins,
     parse_behavior_param,
 )
+from ivpc.schemas.bhv.avoid_obstacle import DEPRECATED_KINDS, DEPRECATION_FLAG, deprecation_lines
 from ivpc.schemas.kinds import FileRef, Templating
 
 __all__ = [
@@ -89,6 +90,15 @@ S007 = Code("S007", Severity.ERROR, "behavior plugin not usable", _doc(
     "ivpc cannot check the block's parameters nor run the behavior; the message says what went wrong.",
     "Behavior = BHV_Pulse   // S007: the plugin `pulse:PLUGIN` for BHV_Pulse failed to load: ImportError: ...",
     "Fix the plugin package (docs/plugins.md), or uninstall it."))
+S008 = Code("S008", Severity.ERROR, "behavior type no longer supported", _doc(
+    "A behavior type that today's helm still contains but refuses unless the block says "
+    "`i_understand_this_behavior_is_deprecated = true`: BHV_AvoidObstacle, BHV_AvoidObstacleV21 and "
+    "BHV_AvoidObstacleX.",
+    "The helm lists \"<type> is no longer supported\" among its configuration warnings and goes MALCONFIG: it "
+    "does not drive. With the flag it runs the old behavior at your own risk.",
+    "Behavior = BHV_AvoidObstacle   // S008: no longer supported\n{\n  buffer_dist = 5\n}",
+    "Move to BHV_AvoidObstacleV24 (its buffer is min_util_cpa_dist / max_util_cpa_dist), or add "
+    "`i_understand_this_behavior_is_deprecated = true` to keep the old behavior."))
 S005 = Code("S005", Severity.WARNING, "deprecated parameter name", _doc(
     "An old spelling of a parameter that today's helm still accepts but its source marks deprecated, such as "
     "`zaic_peakwidth` for `peakwidth`. (Old names today's helm refuses, such as `period_length`, are S001.)",
@@ -380,7 +390,7 @@ def check_behavior_params(
     def on_unknown(param: ParamT, raw_name: str) -> Diagnostic:
         retired = schema.retired_hint(raw_name.removeprefix("_"))
         if retired is not None:
-            return S001(f"`{raw_name}` is a parameter name of the 2009 manual that today's helm refuses for "
+            return S001(f"`{raw_name}` is a parameter name of {schema.retired_from} that today's helm refuses for "
                         f"{type_name}", param.span, hint=retired, data={"parameter": raw_name, "suggestion": None})
         suggestion = _suggest(raw_name.removeprefix("_"), schema)
         elsewhere = _other_behavior_with(raw_name.removeprefix("_"), type_name)
@@ -389,7 +399,28 @@ def check_behavior_params(
         return S001(f"unknown parameter `{raw_name}` for {type_name}{extra}", param.span, hint=hint,
                     data={"parameter": raw_name, "suggestion": suggestion})
 
-    return _check_block(schema, params, span=span, where=where, unknown_values=unknown_values, on_unknown=on_unknown)
+    out = _check_block(schema, params, span=span, where=where, unknown_values=unknown_values, on_unknown=on_unknown)
+    if type_name in DEPRECATED_KINDS:
+        out += _deprecated_type(type_name, schema, params, span, unknown_values)
+    return out
+
+
+def _deprecated_type(type_name: str, schema: Schema, params: Sequence[ParamT], span: Span | None,
+                     unknown_values: Callable[[ParamT], bool]) -> list[Diagnostic]:
+    """S008 unless the block's last `i_understand_this_behavior_is_deprecated` line reads true
+    (the helm's isDeprecated; an unknowable value is given the benefit of the doubt)."""
+    spec = schema.lookup(DEPRECATION_FLAG)
+    lines = [p for p in params if spec is not None and schema.lookup(p.name.strip().removeprefix("_")) is spec]
+    if lines:
+        if unknown_values(lines[-1]):
+            return []
+        parsed = spec.kind.parse(lines[-1].value) if spec is not None else None
+        if isinstance(parsed, Parsed) and parsed.value is True:
+            return []
+    text = " ".join(deprecation_lines(type_name)[:2])
+    return [S008(f"{text} Today's helm refuses the behavior (MALCONFIG) unless the block sets "
+                 f"`{DEPRECATION_FLAG} = true`", span,
+                 hint=f"move to BHV_AvoidObstacleV24, or add `{DEPRECATION_FLAG} = true` to run it at your own risk")]
 
 
 _PLUGINS = "an ivpc plugin (entry-point group `ivpc.behaviors`, docs/plugins.md)"

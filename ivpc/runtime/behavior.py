@@ -111,6 +111,11 @@ class Behavior:
         # Made from a `templating = spawn|clone` template by an update (set by the engine before
         # any parameter is applied), not configured in the .bhv file.
         self.spawned: bool = False
+        # The block's `templating` (disallow, spawn, clone) and `updates` variable ("" if none), set
+        # by the engine once the configuration is applied (today's isDynamicallySpawnable and
+        # m_update_var).
+        self.templating: str = "disallow"
+        self.updates_var: str = ""
 
     # --- configuration -------------------------------------------------------------------------
 
@@ -136,6 +141,10 @@ class Behavior:
     def on_helm_start(self) -> None:
         """Called once, on the helm's first iteration with this behavior."""
 
+    def on_every_state(self, state: str) -> None:
+        """Called on every iteration before the state's own hook, with the state the behavior is
+        in this iteration ("idle", "running" or "complete"; today's onEveryState)."""
+
     def on_idle_state(self) -> None:
         """Called on every iteration spent idle."""
 
@@ -157,6 +166,11 @@ class Behavior:
     def now(self) -> float:
         """Helm time: simulated seconds since the helm started, the same for every behavior."""
         return self.helm.now()
+
+    def helm_iteration(self) -> int:
+        """The helm's iteration counter (today's m_helm_iter); 0 from a services object without one."""
+        counter = getattr(self.helm, "iteration", 0)
+        return counter if isinstance(counter, int) else 0
 
     def vehicle_name(self) -> str:
         """The vehicle's name: the helm's community (today's `m_us_name`); "" when it has none.

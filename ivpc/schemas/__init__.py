@@ -31,7 +31,7 @@ class ParamSpec:
     `missing_why` explains. `helm` records what today's helm does with values beyond what the kind
     says (`kind.helm()`), e.g. a clip to the helm's domain. `domain_var` with `domain_rule` ties the
     value to a helm decision variable: "needs" (the helm refuses the line when its domain lacks the
-    variable), "clip-high" (it clips the value to the variable's upper end) or "ignore-high" (it
+    variable), "clip-high" (it clips the value to the variable's upper end), "summit" (a ZAIC summit: outside the domain it warns and cuts nothing off) or "ignore-high" (it
     ignores a value at or above the upper end), several joined by `+`; ivpc check reports them
     (M102) when the mission's helm domain is known.
     """
@@ -114,7 +114,8 @@ class Constraint:
     `check` returns None when satisfied, else the message. `kind` picks the diagnostic code
     ("order": a min/max pair is reversed; "no-effect": a setting that does nothing;
     "missing": a parameter whose absence makes the block useless). `anchor` is the parameter the
-    diagnostic points at when it is configured.
+    diagnostic points at when it is configured; with `later_of`, it points at whichever of those
+    parameters is set last in the block (the line a tool that reads top-down refuses).
     """
 
     kind: str
@@ -123,6 +124,7 @@ class Constraint:
     hint: str
     severity: str = "warning"
     doc: str = ""
+    later_of: tuple[str, ...] = ()
 
 
 @dataclass(frozen=True)
@@ -137,7 +139,8 @@ class Schema:
     aliases: tuple[str, ...] = ()
     # Why an unknown parameter stops this app (None: the app ignores it with a warning).
     unknown_is_fatal: str | None = None
-    # Names of the 2009 manual that today's tool refuses, each with what to write instead.
+    # Names of the 2009 manual (or of `retired_from`) that today's tool refuses, each with what to
+    # write instead.
     retired: tuple[tuple[str, str], ...] = ()
     # Which line of a parameter set twice the tool uses: behaviors and uTimerScript end with the
     # last line of the file, the apps that walk their block from the end with the first.
@@ -146,6 +149,7 @@ class Schema:
     # app keeps its default; the helm reads its .bhv lines itself and sees them.
     drops_empty: bool = False
     combine: Mapping[str, Combine] = field(default_factory=dict)
+    retired_from: str = "the 2009 manual"
     _index: dict[str, ParamSpec] = field(default_factory=dict, compare=False, repr=False)
     _spelling: dict[str, str] = field(default_factory=dict, compare=False, repr=False)
 
@@ -239,8 +243,12 @@ class Schema:
         for constraint in self.constraints:
             message = constraint.check(reading.values, reading.configured)
             if message is not None:
-                reading.problems.append(Problem(reading.line(constraint.anchor, self.winner), None, message,
-                                                constraint.kind,
+                anchor = reading.line(constraint.anchor, self.winner)
+                # `later_of`: the line read last among them, the one a top-down reader refuses.
+                later = [found[-1] for name in constraint.later_of if (found := reading.lines.get(name))]
+                if later:
+                    anchor = max(later, key=lambda line: (line.span.line, line.span.col))
+                reading.problems.append(Problem(anchor, None, message, constraint.kind,
                                                 hint=constraint.hint, severity=constraint.severity))
         return reading
 

@@ -767,8 +767,99 @@ MAY_FINISH = _app(
                       for name in ("finish_var", "finish_val", "max_db_uptime")),
 )
 
+def _parse_general_alert(text: str) -> ParseResult[object]:
+    """pObstacleMgr `general_alert = [name=N,] update_var=VAR, alert_range=R` (R > 0; no other key)."""
+    fields: dict[str, str] = {}
+    for part in values.split_list(text):
+        key, _, value = (p.strip() for p in part.partition("="))
+        if key.lower() not in ("name", "update_var", "alert_range"):
+            return Invalid(f"`{part.strip()}` is not name=, update_var= or alert_range=", "list",
+                           hint="write `general_alert = update_var=GEN_ALERT, alert_range=400`")
+        fields[key.lower()] = value
+    if not fields.get("update_var") or not values.helm_is_number(fields.get("alert_range", "")) \
+            or float(fields["alert_range"]) <= 0:
+        return Invalid(f"`{text.strip()}` needs update_var= and alert_range= > 0", "list",
+                       hint="write `general_alert = update_var=GEN_ALERT, alert_range=400`")
+    return Parsed(fields)
+
+
+def _given_max_duration(text: str) -> ParseResult[object]:
+    raw = values.strip_quotes(text)
+    if raw.lower() == "off":
+        return Parsed(-1.0)
+    return positive("s").parse(raw)
+
+
+OBSTACLE_MGR = _app(
+    "pObstacleMgr",
+    (
+        P("point_var", VarName(), "Variable of the sensed obstacle points (`x=..,y=..,label=KEY`).", "",
+          default="TRACKED_FEATURE"),
+        P("given_obstacle", PolygonKind(), "An obstacle known from the start (`label=` is its key).", "",
+          aliases=("given_obstable",), repeatable=True),
+        P("alert_range", positive("m"), "Obstacles within this range are sent to the helm; an OBM_ALERT_REQUEST "
+          "replaces it.", "", default="20"),
+        P("ignore_range", positive("m"), "Points farther than this from ownship are ignored; off by default.", ""),
+        P("max_pts_per_cluster", Integer(NumberRange(low=0.0)), "Points kept per obstacle.", "", default="20"),
+        P("max_age_per_point", positive("s"), "Points older than this are dropped.", "", default="20"),
+        P("post_dist_to_polys", Enum(("true", "false", "close")), "Post OBM_DIST_TO_OBJ always, never, or within "
+          "the alert range.", "", default="close"),
+        P("post_view_polys", Bool(), "Post the obstacle hulls as VIEW_POLYGON.", "", default="true"),
+        P("obstacles_color", Text("colour"), "Colour of the posted hulls.", "", default="blue"),
+        *(P(f"poly_{what}_thresh", Integer(NumberRange(low=0.0)), f"Above this many obstacles the {what}s of the "
+            f"posted hulls are hidden.", "", default=default)
+          for what, default in (("label", "25"), ("shade", "100"), ("vertex", "150"))),
+        P("given_max_duration", Custom(_given_max_duration, "seconds > 0, or `off`"), "A GIVEN_OBSTACLE post needs "
+          "a `duration=` at most this; `off` accepts any.", "", default="60"),
+        P("general_alert", Custom(_parse_general_alert, "`update_var=VAR, alert_range=R`"),
+          "A second alert, to another variable and range.", ""),
+        P("new_obs_flag", Text("`VAR=value`"), "Posted for each new given obstacle.", "", repeatable=True),
+        P("mailflag", Text("`MAILVAR:VAR=value`"), "Posted when a variable is received.", "", repeatable=True),
+        *(P(f"{what}_var", VarName(), f"Variable whose posts {what} an obstacle (BHV_ABLE_FILTER).", "")
+          for what in ("disable", "enable", "expunge")),
+        P("lasso", Bool(), "Replace each point cluster's hull by a circle-like polygon round its centre.", "",
+          default="false"),
+        P("lasso_points", Integer(NumberRange(low=3.0)), "Vertices of a lasso polygon (at least 3).", "",
+          default="6"),
+        P("lasso_radius", positive("m"), "Radius of a lasso polygon.", "", default="5"),
+    ),
+    "Obstacle manager: turns given obstacles and sensed points into convex obstacles and alerts the helm, "
+    "which spawns one obstacle-avoidance behavior per obstacle (today's source, ivp/src/pObstacleMgr).", "",
+)
+
+OBSTACLE_SIM = _app(
+    "uFldObstacleSim",
+    (
+        P("obstacle_file", FileRef(), "File of `poly = ...` obstacles (and `region`, `min_range`, `min_size`, "
+          "`max_size` for resets).", "", mandatory="warning", missing_why="the simulator has no obstacles"),
+        *(P(f"poly_{what}_color", Text("colour"), f"Colour of the obstacles' {what}s.", "", default=default)
+          for what, default in (("vert", "gray50"), ("fill", "white"), ("edge", "gray50"), ("label", "invisible"))),
+        P("poly_vert_size", nonneg(), "Vertex size of the obstacles.", "", default="1"),
+        P("poly_edge_size", nonneg(), "Edge size of the obstacles.", "", default="1"),
+        P("poly_transparency", nonneg(), "Fill transparency of the obstacles.", "", default="0.15"),
+        P("draw_region", Bool(), "Post the region as VIEW_POLYGON.", "", default="true"),
+        P("region_edge_color", Text("colour"), "Edge colour of the region.", "", default="gray50"),
+        P("region_vert_color", Text("colour"), "Vertex colour of the region.", "", default="white"),
+        P("post_points", Bool(), "Post sensed points (TRACKED_FEATURE_<VNAME>) instead of GIVEN_OBSTACLE.", "",
+          default="false"),
+        P("rate_points", nonneg(), "Points per obstacle and vehicle each iteration.", "", default="5"),
+        P("point_size", nonneg(), "Size of the posted points.", "", default="2"),
+        P("sensor_range", nonneg("m"), "Obstacles within this range of a vehicle give it points.", "", default="50"),
+        P("min_duration", Number(unit="s"), "Least random duration of the obstacles (with max_duration).", ""),
+        P("max_duration", Number(unit="s"), "Greatest random duration; > 0 gives every obstacle a `duration=`.", ""),
+        P("refresh_interval", nonneg("s"), "Seconds between re-posts of the obstacles.", ""),
+        P("reset_interval", nonneg("s"), "Seconds between field regenerations (not simulated by ivpc).", ""),
+        P("reset_range", nonneg("m"), "Range from the region that allows a reset.", "", default="10"),
+        P("reuse_ids", Bool(), "Keep the obstacle labels across resets.", "", default="true"),
+        P("post_visuals", Bool(), "Post VIEW_POLYGON / VIEW_POINT.", "", default="true"),
+    ),
+    "Obstacle simulator (shoreside): posts the obstacles of a file as GIVEN_OBSTACLE and KNOWN_OBSTACLE, or "
+    "sensed points near each vehicle (today's source, ivp/src/uFldObstacleSim).", "",
+)
+
 APPS: tuple[Schema, ...] = (HELM, SIM, PID, NODE_REPORTER, TIMER_SCRIPT, CONTACT_MGR, LOGGER, ANTLER, MISSION_EVAL,
-                            MISSION_HASH, AUTO_POKE, ECHO_VAR, COLLISION_DETECT, SPOOF_NODE, MAY_FINISH)
+                            MISSION_HASH, AUTO_POKE, ECHO_VAR, COLLISION_DETECT, SPOOF_NODE, MAY_FINISH, OBSTACLE_MGR,
+                            OBSTACLE_SIM)
 APP_SCHEMAS: dict[str, Schema] = {}
 for _schema in APPS:
     for _name in (_schema.name, *_schema.aliases):

@@ -21,6 +21,7 @@ from ivpc.ir import values
 from ivpc.ir.condition import atof, is_number
 from ivpc.ir.values import Invalid, NumberRange, Parsed, ParseResult
 from ivpc.schemas import Constraint, ParamSpec, Schema, Values, plugins
+from ivpc.schemas.bhv import avoid_obstacle, limits, op_region_recover, op_region_v24
 from ivpc.schemas.bhv.fixed_turn import FIXED_TURN
 from ivpc.schemas.bhv.hs_line import HS_LINE
 from ivpc.schemas.bhv.leg_run import LEG_RUN
@@ -777,6 +778,10 @@ TODAYS: tuple[Schema, ...] = (
     ZIG_ZAG,
     FIXED_TURN,
     HS_LINE,
+    *avoid_obstacle.SCHEMAS,
+    *op_region_v24.SCHEMAS,
+    *op_region_recover.SCHEMAS,
+    *limits.SCHEMAS,
 )
 CONTACT_BEHAVIORS = frozenset({"BHV_AvoidCollision", "BHV_CutRange", "BHV_Shadow", "BHV_Trail"})
 
@@ -786,7 +791,7 @@ def with_general(schema: Schema) -> Schema:
     own = {spec.name for spec in schema.params}
     general = tuple(spec for spec in GENERAL if spec.name not in own)
     return Schema(schema.name, (*general, *schema.params), doc=schema.doc, seed=schema.seed,
-                  constraints=schema.constraints, retired=schema.retired)
+                  constraints=schema.constraints, retired=schema.retired, retired_from=schema.retired_from)
 
 
 BEHAVIOR_SCHEMAS: dict[str, Schema] = {schema.name: with_general(schema) for schema in (*MODELLED, *TODAYS)}
@@ -797,11 +802,11 @@ GENERAL_SCHEMA = Schema("IvPBehavior", GENERAL, doc="The parameters every behavi
 # found in the corpus; upstream-parsing.md §3.5, §8.4) whose parameters are not modelled yet.
 KNOWN_UNMODELLED: frozenset[str] = frozenset(
     "BHV_" + n for n in (
-        "OpRegionRecover", "OpRegionV24", "LegRun", "ZigZag", "FullStop", "FixTurn", "FixedTurn", "Convoy",
-        "MaxDepth", "MaxSpeed", "MaintainHeading", "RStationKeep", "TestFailure", "HSLine", "HeadingChange",
-        "AvoidObstacle", "AvoidObstacleX", "AvoidObstacleV21", "Hysteresis", "Attractor", "RubberBand",
-        "HeadingBias", "MinAltitudeX", "AvdColregsV17", "AvdColregsV19", "AvdColregsV22", "AvdColregsV26",
-        "AvoidObstacleV24", "PModelView",
+        "LegRun", "ZigZag", "FullStop", "FixTurn", "FixedTurn", "Convoy",
+        "MaintainHeading", "RStationKeep", "TestFailure", "HSLine", "HeadingChange",
+        "Hysteresis", "Attractor", "RubberBand",
+        "HeadingBias", "AvdColregsV17", "AvdColregsV19", "AvdColregsV22", "AvdColregsV26",
+        "PModelView",
         # Built from source but only loadable dynamically (IVP_BEHAVIOR_DIRS).
         "HeadingHysteresis", "AbortToPoint", "RangePulse", "TimeOut", "HAttractor",
     )

@@ -62,7 +62,7 @@ def _schema_section(schema: Schema, skip: set[str], level: str = "###", *, helm:
         out += [schema.doc + (f" (seed {schema.seed})" if schema.seed else ""), ""]
     out += _table((spec for spec in schema.params if spec.name not in skip), helm=helm)
     if schema.retired:
-        out += ["", "Names of the 2009 manual that today's helm refuses (S001, an error):", ""]
+        out += ["", f"Names of {schema.retired_from} that today's helm refuses (S001, an error):", ""]
         out += [f"- `{old}`: {instead}" for old, instead in schema.retired]
     rules = [c.doc for c in schema.constraints if c.doc]
     if rules:
@@ -115,7 +115,7 @@ def render() -> str:
         "",
     ]
     for schema in TODAYS:
-        out += _schema_section(schema, general, helm=True)
+        out += _schema_section(schema, general | (contact if schema.name in CONTACT_BEHAVIORS else set()), helm=True)
     out += [
         "## Behaviors of today's MOOS-IvP not modelled yet",
         "",

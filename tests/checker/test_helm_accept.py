@@ -28,8 +28,7 @@ from ivpc.runtime.helm_script import load_helm
 CASES_FILE = SHARED / "helm-accept" / "cases.jsonl"
 
 NOT_MODELLED = frozenset("BHV_" + name for name in (
-    "Convoy", "MaxDepth", "MinAltitudeX", "MaxSpeed", "OpRegionV24", "AvoidObstacleV24", "AvdColregsV22",
-    "TestFailure"))
+    "Convoy", "AvdColregsV22", "TestFailure"))
 
 # Cases the real helm accepts at start but that break the run: errors all the same (the README of
 # shared/helm-accept). BHV_Timer `status_suffix =` (the helm aborts at start) is not among the

@@ -477,7 +477,7 @@ def test_spawn_templates_need_no_contact() -> None:
 
 
 def test_behavior_types_of_today_that_the_manual_lacks_are_info() -> None:
-    [diag] = check("BHV_AvoidObstacleV21", "whatever = 1")
+    [diag] = check("BHV_HeadingChange", "whatever = 1")
     assert diag.code == "S002" and diag.severity is Severity.INFO
 
 
@@ -674,7 +674,7 @@ _NAMES = sorted({n for s in BEHAVIOR_SCHEMAS.values() for n in s.known_names()})
 
 @settings(max_examples=300, deadline=None)
 @given(
-    st.sampled_from([*BEHAVIOR_SCHEMAS, "BHV_AvoidObstacleV21", "BHV_Nope"]),
+    st.sampled_from([*BEHAVIOR_SCHEMAS, "BHV_HeadingChange", "BHV_Nope"]),
     st.lists(st.tuples(st.one_of(st.sampled_from(_NAMES), st.text(min_size=1, max_size=8)),
                        st.text(max_size=25)), max_size=8),
 )

@@ -37,7 +37,9 @@ def _check_file(path: Path) -> list[Diagnostic]:
 
 def test_no_diagnostics_on_the_real_missions() -> None:
     """Minicourse and monte-carlo missions are real, working missions: nothing but the info that a
-    behavior type of today's helm is not modelled may appear."""
+    behavior type of today's helm is not modelled may appear, and the refusal of the monte-carlo
+    missions' BHV_AvoidObstacleV21 (S008: written for a helm before V21 was deprecated; today's
+    helm goes MALCONFIG on it, checked with the real helm)."""
     corpus = shared_path("corpus")
     files = sorted([*corpus.glob("moos-ivp-*/**/*.bhv"), *corpus.glob("moos-ivp-*/**/*.moos")])
     assert len(files) > 50
@@ -45,7 +47,8 @@ def test_no_diagnostics_on_the_real_missions() -> None:
     found: list[str] = []
     for path in files:
         for diag in _check_file(path):
-            if diag.code != "S002":
+            deprecated = diag.code == "S008" and "BHV_AvoidObstacleV21" in diag.message and "monte-carlo" in str(path)
+            if diag.code != "S002" and not deprecated:
                 found.append(str(diag))
         loaded, _ = load_file(str(path))
         if isinstance(loaded, BehaviorFile):
@@ -61,7 +64,11 @@ def test_todays_parameter_inventory_is_known() -> None:
     capture_delta and memory_time, once errors, are accepted by today's helm)."""
     path = shared_path("corpus", "language-server-examples", "all_behaviors.bhv")
     diags = _check_file(path)
-    assert not [d for d in diags if d.code == "S001"]
+    # BHV_AvoidObstacleV24's turn-model names are commented out of today's setParam: the real helm
+    # refuses each of them (checked with the oracle), and says what to use instead.
+    refused = sorted(str(d.data.get("parameter")) for d in diags if d.code == "S001")
+    assert refused == ["radius", "spoke_degs", "turn_model_degs", "turn_radius"]
+    assert all("pmgen" in (d.hint or "") for d in diags if d.code == "S001")
     findings = collections.Counter((d.code, str(d.data.get("parameter", "")), d.severity.value)
                                    for d in diags if d.code != "S002")
     assert findings == {
@@ -81,6 +88,12 @@ def test_todays_parameter_inventory_is_known() -> None:
         ("S012", "greedy_tour", "warning"): 2,
         ("S018", "bearing_lines", "warning"): 8,
         ("S019", "center_assign", "warning"): 1,
+        ("S001", "radius", "error"): 1,
+        ("S001", "spoke_degs", "error"): 1,
+        ("S001", "turn_model_degs", "error"): 1,
+        ("S001", "turn_radius", "error"): 1,
+        # AvoidObstacleV24 `allowable_ttc = true`: read with atof, so 0.
+        ("S010", "allowable_ttc", "warning"): 1,
         ("S010", "xcenter_assign", "warning"): 1,
         ("S010", "ycenter_assign", "warning"): 1,
         # PeriodicSpeed's zaic_*/period_* names, accepted but marked deprecated in today's source.

@@ -96,7 +96,9 @@ def test_behaviors_know_the_vehicle_name_and_whether_they_were_spawned() -> None
             "Behavior = BHV_Recorder\n{\n  name = tmpl_\n  templating = spawn\n  updates = MAKE\n}\n")
     script = NAV + ENGAGE + [{"t": 2.0, "var": "MAKE", "value": "name=one # note=x"}]
     run(text, script, 3.0, community="henry")
-    assert SEEN == [("fixed", "henry", False), ("tmpl_one", "henry", True)]
+    # The spawn template itself gets onHelmStart at startup too (BehaviorSet builds it to check it,
+    # calls onHelmStart, then drops it), so its startup posts (an OBM_ALERT_REQUEST) are made.
+    assert SEEN == [("fixed", "henry", False), ("tmpl_", "henry", False), ("tmpl_one", "henry", True)]
 
 
 def test_clearall_empties_a_behavior_flag_list() -> None:

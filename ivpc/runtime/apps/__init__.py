@@ -1,9 +1,10 @@
 """The simulated MOOS apps a mission launches, by name: the registry the mission runner uses.
 
 One module per app (`sim_marine`, `marine_pid`, `node_reporter`, `timer_script`, `contact_mgr`,
-and the apps test missions use: `mission_eval`, `mission_hash`, `auto_poke`, `echo_var`,
-`collision_detect`, `spoof_node`; their shared postings and macros in `postings`), each exporting a factory (`ivpc.runtime.apps.base.AppFactory`); what they share (codes, the
-problem value, the `SimApp` base class, the block reader) is in `ivpc.runtime.apps.base`. The app
+`obstacle_mgr`, `obstacle_sim`, and the apps test missions use: `mission_eval`, `mission_hash`,
+`auto_poke`, `echo_var`, `collision_detect`, `spoof_node`; their shared postings and macros in
+`postings`), each exporting a factory (`ivpc.runtime.apps.base.AppFactory`); what they share
+(codes, the problem value, the `SimApp` base class, the block reader) is in `ivpc.runtime.apps.base`. The app
 modules never import this registry, so importing it has no cycle.
 
 `factory_for(app_name)` returns a factory for an app name as written in the ANTLER block or a
@@ -43,6 +44,8 @@ from ivpc.runtime.apps.marine_pid import build_marine_pid
 from ivpc.runtime.apps.mission_eval import build_mission_eval
 from ivpc.runtime.apps.mission_hash import build_mission_hash
 from ivpc.runtime.apps.node_reporter import build_node_reporter
+from ivpc.runtime.apps.obstacle_mgr import build_obstacle_mgr
+from ivpc.runtime.apps.obstacle_sim import build_obstacle_sim
 from ivpc.runtime.apps.sim_marine import build_sim_marine
 from ivpc.runtime.apps.spoof_node import build_spoof_node
 from ivpc.runtime.apps.timer_script import build_timer_script
@@ -78,6 +81,8 @@ APPS: tuple[AppEntry, ...] = (
     AppEntry("pEchoVar", (), build_echo_var, "echo and flip of variables"),
     AppEntry("uFldCollisionDetect", (), build_collision_detect, "encounters, near misses, collisions"),
     AppEntry("pSpoofNode", (), build_spoof_node, "node reports of spoofed contacts"),
+    AppEntry("pObstacleMgr", (), build_obstacle_mgr, "obstacle manager and obstacle alerts"),
+    AppEntry("uFldObstacleSim", (), build_obstacle_sim, "obstacle field simulator"),
 )
 
 

@@ -8,6 +8,7 @@ from __future__ import annotations
 
 from ivpc.runtime.behavior import Behavior
 from ivpc.runtime.behaviors.avoid_collision import AvoidCollision
+from ivpc.runtime.behaviors.avoid_obstacle import AvoidObstacleV24
 from ivpc.runtime.behaviors.bearing_line import BearingLine
 from ivpc.runtime.behaviors.constant import ConstantDepth, ConstantHeading, ConstantSpeed
 from ivpc.runtime.behaviors.cut_range import CutRange
@@ -15,9 +16,12 @@ from ivpc.runtime.behaviors.fixed_turn import FixedTurn
 from ivpc.runtime.behaviors.goto_depth import GoToDepth
 from ivpc.runtime.behaviors.hs_line import HSLine
 from ivpc.runtime.behaviors.leg_run import LegRun
+from ivpc.runtime.behaviors.limits import MaxDepth, MaxSpeed, MinAltitudeX
 from ivpc.runtime.behaviors.loiter import Loiter
 from ivpc.runtime.behaviors.memory_turn_limit import MemoryTurnLimit
 from ivpc.runtime.behaviors.op_region import OpRegion
+from ivpc.runtime.behaviors.op_region_recover import OpRegionRecover
+from ivpc.runtime.behaviors.op_region_v24 import OpRegionV24
 from ivpc.runtime.behaviors.periodic_speed import PeriodicSpeed
 from ivpc.runtime.behaviors.periodic_surface import PeriodicSurface
 from ivpc.runtime.behaviors.shadow import Shadow
@@ -37,6 +41,12 @@ _CLASSES: tuple[type[Behavior], ...] = (
     ZigZag,
     FixedTurn,
     HSLine,
+    AvoidObstacleV24,
+    OpRegionV24,
+    OpRegionRecover,
+    MaxDepth,
+    MaxSpeed,
+    MinAltitudeX,
 )
 
 BEHAVIORS: dict[str, type[Behavior]] = {cls.KIND: cls for cls in _CLASSES}

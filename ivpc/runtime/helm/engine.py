@@ -31,6 +31,7 @@ from ivpc.runtime.helm.settings import (
     R002,
     R003,
     R004,
+    R007,
     Slot,
     Template,
     add_condition,
@@ -45,6 +46,8 @@ from ivpc.runtime.ivpfunction import DomainVar, IvPDomain, IvPFunction
 from ivpc.runtime.moosdb import Message, MoosApp, Value
 from ivpc.runtime.solver import Solver
 from ivpc.runtime.zaic import BuildError
+from ivpc.schemas.behaviors import parse_behavior_param
+from ivpc.schemas.bhv.avoid_obstacle import DEPRECATED_KINDS, DEPRECATION_FLAG, deprecation_lines
 
 Registry = Mapping[str, type[Behavior]]
 NAV_VARS = ("NAV_X", "NAV_Y", "NAV_HEADING", "NAV_SPEED")
@@ -98,6 +101,7 @@ class Helm(MoosApp):
         self._registered: set[str] = set()
         self._pending_registrations: list[str] = []
         self._template_spawns: dict[str, int] = {}
+        self._template_starts: list[Slot] = []
         self._helm_names = frozenset(self.domain.names)
         self._sub_domains: dict[frozenset[str], IvPDomain] = {}
         # Columns of lo/hi and of coef (the intercept last) per (function domain, problem domain).
@@ -138,6 +142,9 @@ class Helm(MoosApp):
             seen.append((name, span))
 
     def _configure_spec(self, spec: BehaviorSpec, prefix: str, names: list[tuple[str, Span]]) -> None:
+        if spec.type in DEPRECATED_KINDS:
+            self._refuse_deprecated(spec)
+            return
         cls = self.registry.get(spec.type)
         if cls is None:
             problem = plugin_classes()[1].get(spec.type)
@@ -162,8 +169,26 @@ class Helm(MoosApp):
                     max_spawn = int(number.value)
             self.templates.append(Template(spec.type, spec, slot.updates_var, slot.name or prefix, max_spawn))
         if templating == "spawn":
-            return  # built only to validate the configuration, then dropped (BehaviorSet.cpp:284-285)
+            # Built only to validate the configuration, then dropped (BehaviorSet.cpp:284-285); its
+            # onHelmStart posts are made all the same (an obstacle template's OBM_ALERT_REQUEST).
+            self._template_starts.append(slot)
+            return
         self._add_slot(slot)
+
+    def _refuse_deprecated(self, spec: BehaviorSpec) -> None:
+        """BHV_AvoidObstacle/V21/X: today's helm refuses them unless the block sets the way out
+        (isDeprecated); with it, the helm runs the old behavior, which ivpc does not simulate."""
+        flag = [p for p in spec.params if normalize_behavior_key(p.name) == DEPRECATION_FLAG]
+        typed, _problem = parse_behavior_param(spec.type, DEPRECATION_FLAG, flag[-1].value) if flag else (None, None)
+        if typed is True:
+            self.diagnostics.append(R007(
+                f"{spec.type} with `{DEPRECATION_FLAG} = true`: today's helm runs the deprecated behavior, which "
+                f"the ivpc runtime does not simulate", spec.span,
+                hint="move to BHV_AvoidObstacleV24 (its margin is min_util_cpa_dist to max_util_cpa_dist)"))
+            return
+        self.diagnostics.append(R007(" ".join(deprecation_lines(spec.type)), spec.span,
+                                     hint="move to BHV_AvoidObstacleV24, or set "
+                                          f"`{DEPRECATION_FLAG} = true` (ivpc run does not simulate it)"))
 
     def _add_slot(self, slot: Slot) -> None:
         self.slots.append(slot)
@@ -199,6 +224,8 @@ class Helm(MoosApp):
             problem = set_param(slot, name, value, self._register_later)
             if problem is not None:
                 errors.append((f"{name}={value}", None))
+        behavior.templating = spec.templating or "disallow"
+        behavior.updates_var = slot.updates_var or ""
         if not errors:
             collective = behavior.check_params()
             if collective is not None:
@@ -425,6 +452,11 @@ class Helm(MoosApp):
             self._by_id[id(slot.behavior)] = slot
             slot.behavior.on_set_param_complete()
             slot.behavior.on_helm_start()
+        for slot in self._template_starts:
+            self._by_id[id(slot.behavior)] = slot
+            slot.behavior.on_helm_start()
+            self._by_id.pop(id(slot.behavior), None)
+        self._template_starts.clear()
         self.posts.flush()
 
     # --- one helm iteration ----------------------------------------------------------------------
@@ -523,6 +555,7 @@ class Helm(MoosApp):
         bhv = slot.behavior
         previous = slot.state
         state = self._run_state(slot, now)
+        bhv.on_every_state("complete" if slot.completed else state)
         if slot.completed:
             self._finish_complete(slot, now, previous)
             return

@@ -85,6 +85,23 @@ Example: two blocks both named `waypt`.
 Fix: give every behavior a name that is not a prefix of another.""",
 )
 
+R007 = Code(
+    "R007",
+    Severity.ERROR,
+    "behavior type no longer supported",
+    """What it detects: a BHV_AvoidObstacle, BHV_AvoidObstacleV21 or BHV_AvoidObstacleX block, which
+today's helm refuses ("... is no longer supported", MALCONFIG) unless it sets
+`i_understand_this_behavior_is_deprecated = true`; with that flag the helm runs the old behavior,
+which the ivpc runtime does not simulate.
+
+Why it matters: the real helm does not drive (without the flag), and ivpc cannot run the mission
+(with it).
+
+Example: `Behavior = BHV_AvoidObstacle { ... buffer_dist = 5 }`.
+
+Fix: move to BHV_AvoidObstacleV24 (its margin is `min_util_cpa_dist` to `max_util_cpa_dist`).""",
+)
+
 FLAG_POST_KINDS = frozenset(FLAG_KINDS)
 
 # Subscribes the helm to variables a setting reads (conditions, updates, nostarve, ...).
