@@ -1,4 +1,5 @@
-"""Helm iterations per second: the Alpha behavior file (2 behaviors) and a 10-behavior file.
+"""Helm iterations per second: the Alpha behavior file (2 behaviors), a 10-behavior file, and a file
+with three BHV_AvoidObstacleV24 behaviors and a waypoint.
 
 Usage: .venv/bin/python benchmarks/helm.py [--seconds SIM_SECONDS] [--repeat N]
 
@@ -8,7 +9,8 @@ behaviors see a changing pose as in a real run, without the simulator's cost). P
 and with/without BHV_IPF serialization: helm iterations per wall-clock second and per CPU second
 (only the helm's iterations, scheduler and kinematics included in the time), and the share of
 helm loop time spent building functions (the behaviors' `on_run_state`, flags and posts) vs
-solving (sub-domain alignment, packing, C solver). Target: Alpha >= 2,000 iterations/s. The
+solving (sub-domain alignment, packing, C solver). Target: Alpha >= 2,000 iterations/s, and the
+obstacle file within 2x of Alpha per behavior (behavior-iterations per CPU second). The
 "engine only" case runs two behaviors that return one precomputed function (one active, one
 idle): what the helm itself costs per iteration, without any function building. Each case runs
 `--repeat` times on a fresh helm and the best CPU rate is printed (the first run in a process
@@ -116,6 +118,37 @@ Behavior = BHV_Timer
 """
 
 
+# BHV_AvoidObstacleV24 (three obstacles near the route, so the behaviors build functions most of the
+# time) with one waypoint behavior; allstop_on_breach off so a toy-kinematics pass through an
+# obstacle does not stop the run.
+OBSTACLES = """
+initialize DEPLOY = true
+Behavior = BHV_Waypoint
+{
+  name = wpt
+  pwt = 100
+  speed = 2.0
+  radius = 4
+  points = 60,-40:60,-160:150,-160:180,-100:150,-40
+  repeat = 100
+}
+""" + "".join(f"""
+Behavior = BHV_AvoidObstacleV24
+{{
+  name = avd_{key}
+  pwt = 300
+  poly = format=radial, x={x}, y={y}, radius=6, pts=8, label={key}
+  min_util_cpa_dist = 3
+  max_util_cpa_dist = 10
+  allowable_ttc = 5
+  pwt_outer_dist = 40
+  completed_dist = 400
+  holonomic_ok = true
+  allstop_on_breach = false
+}}
+""" for key, x, y in (("a", 40, -60), ("b", 70, -120), ("c", 120, -150)))
+
+
 class Fixed(Behavior):
     """The engine-overhead case: a behavior returning one precomputed course x speed function."""
 
@@ -204,11 +237,16 @@ def build(case: str, post_ipf: bool) -> Helm:
         config = replace(HelmConfig(domain=DEFAULT_DOMAIN), post_ipf=post_ipf)
         if case == "fixed":
             helm, diags = helm_from_bhv_text(FIXED, config, {"BHV_Fixed": Fixed}, path="<fixed>.bhv")
+        elif case == "obstacles":
+            helm, diags = helm_from_bhv_text(OBSTACLES, config, path="<obstacles>.bhv")
         else:
             helm, diags = helm_from_bhv_text(TEN, config, path="<ten>.bhv")
     if helm is None or any(d.severity.value == "error" for d in diags):
         raise SystemExit(f"cannot build the {case} helm: " + "; ".join(str(d) for d in diags))
     return helm
+
+
+BEHAVIORS_IN = {"alpha": 2, "ten": 10, "fixed": 2, "obstacles": 4}
 
 
 def main() -> int:
@@ -218,14 +256,21 @@ def main() -> int:
     args = parser.parse_args()
     print(f"helm benchmark: {args.seconds:.0f} simulated seconds per case, AppTick 4, best of {args.repeat}")
     print(f"{'case':<22}{'iters':>7}{'iter/s wall':>13}{'iter/s cpu':>12}{'loop ms':>9}{'build':>8}{'solve':>8}")
-    for case, label in (("alpha", "alpha (2 bhv)"), ("ten", "ten (10 bhv)"), ("fixed", "engine only")):
+    per_behavior: dict[str, float] = {}
+    for case, label in (("alpha", "alpha (2 bhv)"), ("ten", "ten (10 bhv)"), ("fixed", "engine only"),
+                        ("obstacles", "obstacles (4 bhv)")):
         for post_ipf in (True, False):
             runs = [measure(build(case, post_ipf), args.seconds) for _ in range(max(1, args.repeat))]
             result = max(runs, key=lambda r: r["per_cpu_s"])
             name = f"{label}{'' if post_ipf else ' no-IPF'}"
             print(f"{name:<22}{result['iterations']:>7.0f}{result['per_wall_s']:>13.0f}{result['per_cpu_s']:>12.0f}"
                   f"{result['loop_ms']:>9.3f}{100 * result['create_share']:>7.0f}%{100 * result['solve_share']:>7.0f}%")
+            if post_ipf:
+                per_behavior[case] = result["per_cpu_s"] * BEHAVIORS_IN[case]
     print("target: alpha >= 2000 iterations/s")
+    ratio = per_behavior["obstacles"] / per_behavior["alpha"]
+    print(f"behavior-iterations per cpu second: alpha {per_behavior['alpha']:.0f}, obstacles "
+          f"{per_behavior['obstacles']:.0f} ({ratio:.2f} of alpha's; target: at least 0.5)")
     return 0
 
 

@@ -15,6 +15,7 @@ the last bit; `exact_numbers=True` reads them correctly rounded instead.
 from __future__ import annotations
 
 import math
+import operator
 import re
 from collections.abc import Iterable
 from dataclasses import dataclass, field
@@ -244,8 +245,21 @@ _VECTOR_LIMIT = 1e14
 def format_coefficients(values: npt.NDArray[np.float64]) -> list[str]:
     """`format_coefficient` of every value (flattened, C order), computed for the whole array at
     once: the helm encodes a function every iteration and most of a BHV_IPF string is numbers.
-    The rounding is the same float arithmetic, so the texts are the scalar function's."""
+    The rounding is the same float arithmetic, so the texts are the scalar function's. When most
+    values repeat (an obstacle function's pieces share their course fits along the speed), each
+    distinct value is formatted once."""
     flat = np.asarray(values, dtype=np.float64).ravel()
+    if flat.size >= 64:
+        numbers = flat.tolist()
+        distinct = dict.fromkeys(numbers)  # NaN never repeats as a key: at worst formatted again
+        if 2 * len(distinct) <= len(numbers):
+            keys = list(distinct)
+            text_of = dict(zip(keys, _format_each(np.asarray(keys, dtype=np.float64)), strict=True))
+            return [text_of[v] for v in numbers]
+    return _format_each(flat)
+
+
+def _format_each(flat: npt.NDArray[np.float64]) -> list[str]:
     magnitude = np.abs(flat)
     if flat.size == 0 or not bool(np.all(magnitude < _VECTOR_LIMIT)):  # also false for NaN
         return [format_coefficient(v) for v in flat.tolist()]
@@ -260,6 +274,20 @@ def format_coefficients(values: npt.NDArray[np.float64]) -> list[str]:
     for k in np.flatnonzero(scaled == 0).tolist():
         texts[k] = "0" if flat[k] == 0 else ("-0.0000" if flat[k] < 0 else "0.0000")
     return texts
+
+
+_INTS: list[str] = [str(i) for i in range(1024)]
+
+
+def _int_texts(numbers: npt.NDArray[np.int64]) -> list[str]:
+    """`str` of every (grid index) number, from a table of the small ones."""
+    flat = numbers.ravel()
+    if flat.size < 2 or int(flat.min()) < 0:
+        return list(map(str, flat.tolist()))
+    top = int(flat.max())
+    if top >= len(_INTS):
+        _INTS.extend(str(i) for i in range(len(_INTS), top + 1))
+    return list(operator.itemgetter(*flat.tolist())(_INTS))
 
 
 def encode_ipf(function: IvPFunction, *, context: str | None = None) -> str:
@@ -293,7 +321,7 @@ def encode_ipf(function: IvPFunction, *, context: str | None = None) -> str:
     bounds[:, 1::2] = function.hi
     width = 2 * dim + per_piece
     fields: list[str] = [""] * (pieces * width)
-    bound_texts = list(map(str, bounds.ravel().tolist()))
+    bound_texts = _int_texts(bounds)
     coefficient_texts = format_coefficients(coefficients)
     for j in range(2 * dim):
         fields[j::width] = bound_texts[j :: 2 * dim]

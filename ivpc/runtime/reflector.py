@@ -100,6 +100,10 @@ class ReflectorSpec:
     known_max: float | None = None
     known_min: float | None = None
     notes: tuple[str, ...] = ()
+    # Variables the underlying function does not depend on (AvoidObstacleV24's speed): the fit of
+    # the pieces that share their ranges of the other variables is computed once (it is the same:
+    # a zero slope along these and the same samples otherwise), so the result is unchanged.
+    constant_in: tuple[str, ...] = ()
 
 
 # ---------------------------------------------------------------------------------------------
@@ -272,6 +276,24 @@ def fit_pieces(
     else:
         error = _exhaustive_errors(lo, hi, coef, sampler)
     return Fit(coef=coef, error=error)
+
+
+def _fit(lo: IntArray, hi: IntArray, sampler: GridSampler, spec: ReflectorSpec) -> Fit:
+    """`fit_pieces`, once per distinct piece when the function is constant along some variables."""
+    varying = [d for d, v in enumerate(sampler.domain.vars) if v.name not in spec.constant_in]
+    if len(varying) == lo.shape[1] or spec.error_mode == "exhaustive":
+        return fit_pieces(lo, hi, sampler, strict_range=spec.strict_range, error_mode=spec.error_mode)
+    # What a piece's fit depends on: its ranges of the varying variables, and whether its centre
+    # is a sample (a side longer than one step, in any variable).
+    radix = [sampler.shape[d] for d in varying]
+    if math.prod(p * p for p in radix) * 2 >= 2**62:
+        return fit_pieces(lo, hi, sampler, strict_range=spec.strict_range, error_mode=spec.error_mode)
+    key = np.any(hi - lo > 1, axis=1).astype(np.int64)
+    for d, points in zip(varying, radix, strict=True):
+        key = (key * points + lo[:, d]) * points + hi[:, d]
+    _, first, inverse = np.unique(key, return_index=True, return_inverse=True)
+    fit = fit_pieces(lo[first], hi[first], sampler, strict_range=spec.strict_range, error_mode=spec.error_mode)
+    return Fit(coef=fit.coef[inverse], error=fit.error[inverse])
 
 
 def fit_box_scalar(lo: list[int], hi: list[int], dense: FloatArray, *, strict_range: bool) -> tuple[list[float], float]:
@@ -554,7 +576,7 @@ def reflect(domain: IvPDomain, fn: UnderlyingFunction, spec: ReflectorSpec | Non
     sampler = GridSampler(domain, fn)
     if spec.error_mode == "exhaustive":
         sampler.densify()
-    fit = fit_pieces(lo, hi, sampler, strict_range=spec.strict_range, error_mode=spec.error_mode)
+    fit = _fit(lo, hi, sampler, spec)
     first_flat = lo.shape[0] - len(flats)
     for k, known in enumerate([spec.known_max] * len(spec.plateaus) + [spec.known_min] * len(spec.basins)):
         if known is not None:

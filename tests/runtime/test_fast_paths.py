@@ -175,3 +175,12 @@ def test_coupling_cached_functions_gives_the_same_function_as_fresh_ones(heading
         assert fast.coef.tobytes() == plain.coef.tobytes()
         assert fast.lo.tobytes() == plain.lo.tobytes() and fast.hi.tobytes() == plain.hi.tobytes()
         assert fast.extra == plain.extra
+
+
+@settings(max_examples=200, deadline=None)
+@given(st.lists(COEFFICIENTS, min_size=1, max_size=8), st.integers(min_value=64, max_value=400),
+       st.integers(min_value=0, max_value=2**31))
+def test_repeated_coefficients_read_like_the_scalar_format(distinct: list[float], size: int, seed: int) -> None:
+    """Few distinct values (an obstacle function's coefficients): each is formatted once."""
+    values = np.random.default_rng(seed).choice(np.asarray(distinct, dtype=np.float64), size=size)
+    assert format_coefficients(values) == [format_coefficient(float(v)) for v in values]

@@ -330,3 +330,31 @@ def test_reflector_output_solves_to_its_best_grid_point() -> None:
     values = evaluate_on_grid(f)[0] * 100
     assert result.found and result.value == pytest.approx(float(values.max()))
     assert values[result.index] == pytest.approx(float(values.max()))
+
+
+@settings(max_examples=60, deadline=None)
+@given(
+    course_points=st.integers(min_value=3, max_value=60),
+    speed_points=st.integers(min_value=1, max_value=12),
+    piece=st.tuples(st.integers(min_value=1, max_value=5), st.integers(min_value=1, max_value=5)),
+    seed=st.integers(min_value=0, max_value=2**31),
+    smart=st.integers(min_value=0, max_value=5),
+)
+def test_a_function_constant_along_a_variable_is_fitted_the_same_once_per_stripe(
+        course_points: int, speed_points: int, piece: tuple[int, int], seed: int, smart: int) -> None:
+    """`constant_in`: the fit of pieces sharing their course ranges is computed once; the result
+    must be exactly the function the full fit builds (AvoidObstacleV24's speed-free utility)."""
+    domain = IvPDomain((DomainVar("course", 0, course_points - 1, course_points),
+                        DomainVar("speed", 0, 4, speed_points)))
+    table = np.random.default_rng(seed).uniform(0, 100, size=course_points)
+
+    def fn(x: np.ndarray) -> np.ndarray:
+        return np.asarray(table[np.rint(x[:, 0]).astype(int)], dtype=np.float64)
+
+    spec = ReflectorSpec(uniform_piece=piece, smart_amount=smart, smart_thresh=1.0)
+    full = built(reflect(domain, fn, spec))
+    fast = built(reflect(domain, fn, ReflectorSpec(uniform_piece=piece, smart_amount=smart, smart_thresh=1.0,
+                                                   constant_in=("speed",))))
+    assert np.array_equal(full.lo, fast.lo) and np.array_equal(full.hi, fast.hi)
+    assert np.array_equal(full.coef, fast.coef)
+    assert np.array_equal(full.extra["fit_errors"], fast.extra["fit_errors"])

@@ -527,13 +527,15 @@ def _bearing_color(spec: str, relevance: float) -> str:
 
 
 def reflected(behavior: Behavior, fn: UnderlyingFunction, piece: dict[str, int], grid: dict[str, int],
-              pwt: float) -> IvPFunction | None:
+              pwt: float, *, constant_in: tuple[str, ...] = ()) -> IvPFunction | None:
     """An IvP function approximating `fn` over the behavior's domain with uniform pieces of
-    `piece` grid points per variable (build_info `uniform_piece`), `grid` the solver's cell hint."""
+    `piece` grid points per variable (build_info `uniform_piece`), `grid` the solver's cell hint;
+    `constant_in` names variables `fn` does not depend on (the same function, fitted faster)."""
     domain = behavior.domain
     spec = ReflectorSpec(
         uniform_piece=tuple(piece.get(v.name, v.points) for v in domain.vars),
         uniform_grid=tuple(grid.get(v.name, v.points) for v in domain.vars),
+        constant_in=constant_in,
     )
     built = reflect(domain, fn, spec)
     if isinstance(built, BuildError):

@@ -38,6 +38,7 @@ model, `build_info`.
 
 from __future__ import annotations
 
+import functools
 import math
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -48,7 +49,7 @@ import numpy as np
 from ivpc import geometry
 from ivpc.ir.values import Flag
 from ivpc.runtime import polyops
-from ivpc.runtime.behavior import HelmServices
+from ivpc.runtime.behavior import HelmServices, Pose
 from ivpc.runtime.behaviors._common import (
     ParamTableMixin,
     bool_setter,
@@ -79,15 +80,36 @@ def solo_macro(text: str) -> bool:
 
 @dataclass
 class ObstacleModel:
-    """What one iteration knows about ownship and the obstacle (ObShipModelV24's derived state)."""
+    """What one iteration knows about ownship and the obstacle (ObShipModelV24's derived state).
+    The buffer polygons (the obstacle grown by `mid_dist` and `rim_dist`) are only drawn, so they
+    are made when first asked for (and kept: the distances only change close to the obstacle)."""
 
+    gut: polyops.Vertices
     range: float
-    mid: polyops.Vertices
-    rim: polyops.Vertices
+    mid_dist: float
+    rim_dist: float
     center: polyops.Vertex
     center_bearing: float
     center_relative: float
     passing_side: str
+
+    @property
+    def mid(self) -> polyops.Vertices:
+        return _grown(self.gut, self.mid_dist)
+
+    @property
+    def rim(self) -> polyops.Vertices:
+        return _grown(self.gut, self.rim_dist)
+
+
+@functools.lru_cache(maxsize=256)
+def _grown(gut: polyops.Vertices, distance: float) -> polyops.Vertices:
+    return polyops.buffer_polygon(gut, distance, BUFFER_STEP_DEGREES)
+
+
+@functools.lru_cache(maxsize=256)
+def _center(gut: polyops.Vertices) -> polyops.Vertex:
+    return polyops.center(gut)
 
 
 class AvoidObstacleV24(ParamTableMixin):
@@ -110,8 +132,10 @@ class AvoidObstacleV24(ParamTableMixin):
         self.obstacle_id = ""
         self.resolved_pending = False
         self.model: ObstacleModel | None = None
+        self.pose: Pose | None = None  # this iteration's, read once in on_every_state
         self.relevance = 0.0
         self.best_utility = 100.0
+        self._specs: dict[tuple[polyops.Vertices, str, str], str] = {}
         self.side_lock = ""
         self.closing = False
         self.cpa_so_far = -1.0
@@ -273,7 +297,7 @@ class AvoidObstacleV24(ParamTableMixin):
             self.set_complete()
             return None
         model = self.model
-        pose = self.ownship()
+        pose = self.pose if self.pose is not None else self.ownship()
         if model is None or self.gut is None:
             return None
         if polyops.is_aft(pose.x, pose.y, pose.heading, self.gut, AFT_MARGIN_DEGREES):
@@ -296,7 +320,7 @@ class AvoidObstacleV24(ParamTableMixin):
     # --- the model ------------------------------------------------------------------------------
 
     def _update_model(self) -> ObstacleModel | None:
-        pose = self.ownship()
+        pose = self.pose = self.ownship()
         d = self.dist
         if self.gut is None or not pose.has_position or d["completed_dist"] < d["pwt_outer_dist"] \
                 or d["max_util_cpa_dist"] < d["min_util_cpa_dist"]:
@@ -308,12 +332,10 @@ class AvoidObstacleV24(ParamTableMixin):
             low = max(distance - 1, 0.0)
         if distance < high + 1:
             high = max(distance - 1, 0.0)
-        cx, cy = polyops.center(self.gut)
+        cx, cy = _center(self.gut)
         relative = polyops.relative_bearing(x, y, heading, cx, cy)
         side = "star" if 0 < relative < 180 else "port" if relative > 180 else "n/a"
-        return ObstacleModel(distance, polyops.buffer_polygon(self.gut, low, BUFFER_STEP_DEGREES),
-                             polyops.buffer_polygon(self.gut, high, BUFFER_STEP_DEGREES), (cx, cy),
-                             polyops.bearing(x, y, cx, cy), relative, side)
+        return ObstacleModel(self.gut, distance, low, high, (cx, cy), polyops.bearing(x, y, cx, cy), relative, side)
 
     def _relevance(self, model: ObstacleModel, x: float, y: float, heading: float) -> float:
         assert self.gut is not None
@@ -360,7 +382,7 @@ class AvoidObstacleV24(ParamTableMixin):
             return picked
 
         function = reflected(self, underlying, {"course": 3, "speed": 3}, {"course": 9, "speed": 9},
-                             self.relevance * self.pwt)
+                             self.relevance * self.pwt, constant_in=("speed",))
         if function is not None:
             self._post_viewable(model)
         return function
@@ -423,10 +445,18 @@ class AvoidObstacleV24(ParamTableMixin):
         return text
 
     def _spec(self, vertices: polyops.Vertices, label: str, fill: str) -> str:
+        cache_key = (vertices, label, fill)
+        cached = self._specs.get(cache_key)
+        if cached is not None:
+            return cached
         shape = ":".join(f"{fmt(vx, 5)},{fmt(vy, 5)}" for vx, vy in vertices)
         fill_part = f",fill_color={fill}" if fill != "off" else ""
-        return (f"pts={{{shape}}},label={label},label_color=white,edge_color=gray50,vertex_color=gray50"
+        spec = (f"pts={{{shape}}},label={label},label_color=white,edge_color=gray50,vertex_color=gray50"
                 f"{fill_part},vertex_size=0,edge_size=1")
+        if len(self._specs) > 16:  # the polygons change while ownship is close: keep the last few
+            self._specs.clear()
+        self._specs[cache_key] = spec
+        return spec
 
     def _post_viewable(self, model: ObstacleModel) -> None:
         assert self.gut is not None

@@ -116,6 +116,7 @@ class FakeHelm:
             behavior.on_helm_start()
             self.started = True
         function = None
+        behavior.on_every_state("running" if runnable else "idle")
         if runnable:
             if self.was_running is not True:
                 behavior.on_idle_to_run_state()
