@@ -806,9 +806,10 @@ OBSTACLE_MGR = _app(
           "the alert range.", "", default="close"),
         P("post_view_polys", Bool(), "Post the obstacle hulls as VIEW_POLYGON.", "", default="true"),
         P("obstacles_color", Text("colour"), "Colour of the posted hulls.", "", default="blue"),
-        *(P(f"poly_{what}_thresh", Integer(NumberRange(low=0.0)), f"Above this many obstacles the {what}s of the "
+        *(P(f"poly_{what}_thresh", Integer(NumberRange(low=0.0)), f"Above this many obstacles the {shown} of the "
             f"posted hulls are hidden.", "", default=default)
-          for what, default in (("label", "25"), ("shade", "100"), ("vertex", "150"))),
+          for what, shown, default in (("label", "labels", "25"), ("shade", "shades", "100"),
+                                       ("vertex", "vertices", "150"))),
         P("given_max_duration", Custom(_given_max_duration, "seconds > 0, or `off`"), "A GIVEN_OBSTACLE post needs "
           "a `duration=` at most this; `off` accepts any.", "", default="60"),
         P("general_alert", Custom(_parse_general_alert, "`update_var=VAR, alert_range=R`"),
@@ -832,8 +833,9 @@ OBSTACLE_SIM = _app(
     (
         P("obstacle_file", FileRef(), "File of `poly = ...` obstacles (and `region`, `min_range`, `min_size`, "
           "`max_size` for resets).", "", mandatory="warning", missing_why="the simulator has no obstacles"),
-        *(P(f"poly_{what}_color", Text("colour"), f"Colour of the obstacles' {what}s.", "", default=default)
-          for what, default in (("vert", "gray50"), ("fill", "white"), ("edge", "gray50"), ("label", "invisible"))),
+        *(P(f"poly_{what}_color", Text("colour"), f"Colour of the obstacles' {shown}.", "", default=default)
+          for what, shown, default in (("vert", "vertices", "gray50"), ("fill", "fill", "white"),
+                                       ("edge", "edges", "gray50"), ("label", "labels", "invisible"))),
         P("poly_vert_size", nonneg(), "Vertex size of the obstacles.", "", default="1"),
         P("poly_edge_size", nonneg(), "Edge size of the obstacles.", "", default="1"),
         P("poly_transparency", nonneg(), "Fill transparency of the obstacles.", "", default="0.15"),

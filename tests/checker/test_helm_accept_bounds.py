@@ -107,6 +107,48 @@ BOUNDS: tuple[tuple[str, str, str], ...] = (
     ("BHV_ZigZag", "max_zig_zags", ">= 1"),
     *(("BHV_FixedTurn", n, ">= 0") for n in ("fix_turn", "speed")),
     ("BHV_FixedTurn", "stale_nav_thresh", "> 0"),
+    # Issue 13, obstacles and limits (BHV_AvoidObstacleV24 / lib_dep_behaviors: non_neg_number and
+    # ObShipModel's "cannot be a negative number"; MaxDepth/MaxSpeed vclip_min; OpRegionV24
+    # setNonNegDouble/setPosDouble; MinAltitudeX and OpRegionRecover's own `dval < 0` refusals).
+    ("BHV_AvoidObstacleV24", "allowable_ttc", ">= 0"),
+    ("BHV_AvoidObstacleV24", "min_util_cpa_dist", ">= 0"),
+    ("BHV_AvoidObstacleV24", "max_util_cpa_dist", ">= 0"),
+    ("BHV_AvoidObstacleV24", "pwt_inner_dist", ">= 0"),
+    ("BHV_AvoidObstacleV24", "pwt_outer_dist", ">= 0"),
+    ("BHV_AvoidObstacleV24", "completed_dist", ">= 0"),
+    ("BHV_AvoidObstacleV21", "allowable_ttc", ">= 0"),
+    ("BHV_AvoidObstacleV21", "min_util_cpa_dist", ">= 0"),
+    ("BHV_AvoidObstacleV21", "max_util_cpa_dist", ">= 0"),
+    ("BHV_AvoidObstacleV21", "pwt_inner_dist", ">= 0"),
+    ("BHV_AvoidObstacleV21", "pwt_outer_dist", ">= 0"),
+    ("BHV_AvoidObstacleV21", "completed_dist", ">= 0"),
+    ("BHV_AvoidObstacleX", "allowable_ttc", ">= 0"),
+    ("BHV_AvoidObstacleX", "min_util_cpa_dist", ">= 0"),
+    ("BHV_AvoidObstacleX", "max_util_cpa_dist", ">= 0"),
+    ("BHV_AvoidObstacleX", "pwt_inner_dist", ">= 0"),
+    ("BHV_AvoidObstacleX", "pwt_outer_dist", ">= 0"),
+    ("BHV_AvoidObstacleX", "completed_dist", ">= 0"),
+    ("BHV_AvoidObstacle", "allowable_ttc", ">= 0"),
+    ("BHV_AvoidObstacle", "buffer_dist", ">= 0"),
+    ("BHV_AvoidObstacle", "pwt_inner_dist", ">= 0"),
+    ("BHV_AvoidObstacle", "pwt_outer_dist", ">= 0"),
+    ("BHV_AvoidObstacle", "completed_dist", ">= 0"),
+    ("BHV_MaxDepth", "max_depth", "clip >= 0"),
+    ("BHV_MaxDepth", "basewidth", "clip >= 0"),
+    ("BHV_MaxSpeed", "max_speed", "clip >= 0"),
+    ("BHV_MaxSpeed", "basewidth", "clip >= 0"),
+    ("BHV_MinAltitudeX", "min_altitude", ">= 0"),
+    ("BHV_OpRegionRecover", "buffer_dist", ">= 0"),
+    ("BHV_OpRegionRecover", "trigger_entry_time", ">= 0"),
+    ("BHV_OpRegionRecover", "trigger_exit_time", ">= 0"),
+    ("BHV_OpRegionV24", "save_dist", ">= 0"),
+    ("BHV_OpRegionV24", "halt_dist", ">= 0"),
+    ("BHV_OpRegionV24", "max_depth", ">= 0"),
+    ("BHV_OpRegionV24", "min_altitude", ">= 0"),
+    ("BHV_OpRegionV24", "max_time", ">= 0"),
+    ("BHV_OpRegionV24", "trigger_entry_time", ">= 0"),
+    ("BHV_OpRegionV24", "trigger_exit_time", ">= 0"),
+    ("BHV_OpRegionV24", "recover_spd", "> 0"),
 )
 
 
@@ -217,6 +259,15 @@ def test_value_at_inside_and_outside_the_boundary(owner: str, param: str, rule_t
             assert problem is None and typed == value, shown
 
 
+def _cross_parameter(behavior: str, param: str, case: dict[str, object]) -> bool:
+    """A probe whose baseline sets the other parameter of an order rule with `param` (AvoidObstacleV24's
+    pwt_inner_dist above pwt_outer_dist): a verdict on the pair, which test_helm_accept compares."""
+    baseline = case.get("baseline")
+    names = set(baseline) if isinstance(baseline, dict) else set()
+    return any(param in c.later_of and names & (set(c.later_of) - {param})
+               for c in BEHAVIOR_SCHEMAS[behavior].constraints)
+
+
 def test_the_boundaries_agree_with_the_real_helm() -> None:
     """Every plain-number probe of shared/helm-accept on a bounded parameter: the table's verdict
     (refused or not) is the real helm's."""
@@ -235,7 +286,7 @@ def test_the_boundaries_agree_with_the_real_helm() -> None:
             number = float(value)
         except ValueError:
             continue
-        if rule is None or "e" in value.lower():
+        if rule is None or "e" in value.lower() or _cross_parameter(behavior, spec.name if spec else "", case):
             continue
         refused = not rule.clip and not rule.allowed.contains(number)
         assert refused == (case["verdict"] == "malconfig"), (case["id"], behavior, case["param"], value)
