@@ -80,7 +80,7 @@ class HelmServices(Protocol):
 
     def behavior_complete(self, behavior: Behavior) -> None: ...
 
-    def behavior_post_flags(self, behavior: Behavior, kind: str) -> None: ...
+    def behavior_post_flags(self, behavior: Behavior, kind: str, repeatable: bool = False) -> None: ...
 
     def register_info_vars(self, behavior: Behavior, names: tuple[str, ...]) -> None: ...
 
@@ -222,11 +222,14 @@ class Behavior:
         behavior after this iteration."""
         self.helm.behavior_complete(self)
 
-    def post_flags(self, kind: str) -> None:
+    def post_flags(self, kind: str, repeatable: bool = False) -> None:
         """Post the flags of a behavior-specific kind configured on this behavior (e.g.
         "cycleflags", "wptflags"); the engine stores every `<kind> = VAR=value` line it did not
-        recognise as generic when the behavior accepted it."""
-        self.helm.behavior_post_flags(self, kind)
+        recognise as generic when the behavior accepted it. As today's IvPBehavior::postFlags, they
+        go through the helm's duplication filter (a flag whose value did not change since this
+        behavior last posted it is not posted again) unless `repeatable` (Waypoint's cycleflags,
+        LegRun's leg and turn flags)."""
+        self.helm.behavior_post_flags(self, kind, repeatable)
 
     def add_info_vars(self, *names: str) -> None:
         """Register more variables to read at any time (registered at the end of the iteration)."""

@@ -914,7 +914,7 @@ class Cycler(Steer):
 
     def on_run_state(self) -> IvPFunction | None:
         if self.get_string("CYCLE") == "now":
-            self.post_flags("cycleflags")
+            self.post_flags("cycleflags", repeatable=True)  # as BHV_Waypoint posts its cycle flags
             self.post_flags("wpt_flag")
         return super().on_run_state()
 
@@ -937,8 +937,10 @@ Behavior = BHV_Cycler
     script, _ = parse_script(NAV + ENGAGE + [{"t": 1.5, "var": "CYCLE", "value": "now"}])
     assert script is not None
     result = run_helm(helm, script, 1.75)
-    assert posts_of(result, "CYCLED") == [(1.5, "yes"), (1.75, "yes")]  # repeatable, like all flags
-    assert posts_of(result, "WPT_HIT") == [(1.5, "true"), (1.75, "true")]
+    assert posts_of(result, "CYCLED") == [(1.5, "yes"), (1.75, "yes")]  # repeatable
+    # Not repeatable (today's IvPBehavior::postFlags default): the helm's duplication filter drops
+    # the second, unchanged post.
+    assert posts_of(result, "WPT_HIT") == [(1.5, "true")]
     assert posts_of(result, "CYCLE_COUNT") == []
 
 

@@ -221,7 +221,8 @@ def point_setter(name: str, assign: Callable[[tuple[float, float]], None]) -> Se
 def flag_setter(name: str) -> Setter:
     """A behavior-specific `VAR=value` flag (`cycleflag`, `breached_poly_flag`): the schema checks
     it; the engine keeps every accepted `<kind>flag = VAR=value` line and posts them (macros
-    expanded, repeatable, as today's postFlags) when the behavior calls `post_flags(kind)`."""
+    expanded, through the helm's duplication filter unless repeatable, as today's postFlags) when
+    the behavior calls `post_flags(kind)`."""
 
     def setter(_text: str, _typed: object) -> str | None:
         return None

@@ -409,15 +409,17 @@ class AvoidObstacleV24(ParamTableMixin):
     # --- posts ----------------------------------------------------------------------------------
 
     def _post_flag_list(self, flags: list[Flag]) -> None:
+        """Today's postFlags(flags): through the helm's duplication filter (a range flag posted every
+        iteration in range reaches the MOOSDB when its value changes)."""
         for flag in flags:
             expanded = self.expand_macros(flag.value)
             if solo_macro(flag.value):
                 try:
-                    self.post(flag.var, float(expanded), repeatable=True)
+                    self.post(flag.var, float(expanded))
                     continue
                 except ValueError:
                     pass
-            self.post(flag.var, expanded, repeatable=True)
+            self.post(flag.var, expanded)
 
     def expand_macros(self, text: str) -> str:
         if "$[" not in text:

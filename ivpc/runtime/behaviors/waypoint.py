@@ -214,7 +214,7 @@ class Waypoint(ParamTableMixin):
         if arrival is not Arrival.NONE:
             self.post_flags("wptflag")
         if arrival in (Arrival.CYCLED, Arrival.COMPLETED):
-            self.post_flags("cycleflag")
+            self.post_flags("cycleflag", repeatable=True)  # today's BHV_Waypoint: "Cycle flags repeatble"
             if self.cycle_var:
                 self.post(self.suffixed(self.cycle_var, self.post_suffix), float(self.engine.cycles))
         if arrival is Arrival.COMPLETED:

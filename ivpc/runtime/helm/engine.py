@@ -285,10 +285,10 @@ class Helm(MoosApp):
         if slot is not None:
             self._set_complete(slot)
 
-    def behavior_post_flags(self, behavior: Behavior, kind: str) -> None:
+    def behavior_post_flags(self, behavior: Behavior, kind: str, repeatable: bool = False) -> None:
         slot = self._by_id.get(id(behavior))
         if slot is not None:
-            self._post_flags(slot, flag_key(kind))
+            self._post_flags(slot, flag_key(kind), repeatable)
 
     def behavior_perpetual(self, behavior: Behavior) -> bool:
         slot = self._by_id.get(id(behavior))
@@ -313,15 +313,16 @@ class Helm(MoosApp):
     def _queue_post(self, slot: Slot | None, var: str, value: Value, key: str, repeatable: bool) -> None:
         self.posts.queue(slot, var, value, key, repeatable)
 
-    def _post_flags(self, slot: Slot, kind: str) -> None:
+    def _post_flags(self, slot: Slot, kind: str, repeatable: bool = True) -> None:
         for flag in slot.flags.get(kind, ()):
             if flag.condition is not None and not holds(flag.condition, self.buffer.values):
                 continue
             value = flag.value
             if isinstance(value, str):
                 value = self._expand_macros(slot, value)
-            # Flags are posted repeatable by today's helm (IvPBehavior::postFlags).
-            self._queue_post(slot, flag.var, value, "", True)
+            # The general flags are posted repeatable by today's helm (BehaviorSet, setComplete:
+            # postFlags(kind, true)); a behavior's own flags only when it says so.
+            self._queue_post(slot, flag.var, value, "", repeatable)
 
     @staticmethod
     def _expand_macros(slot: Slot, text: str) -> str:

@@ -88,7 +88,7 @@ class FakeHelm:
     def behavior_complete(self, behavior: Behavior) -> None:
         self.completions += 1
 
-    def behavior_post_flags(self, behavior: Behavior, kind: str) -> None:
+    def behavior_post_flags(self, behavior: Behavior, kind: str, repeatable: bool = False) -> None:
         self.flag_posts.append(kind)
 
     def register_info_vars(self, behavior: Behavior, names: tuple[str, ...]) -> None:

@@ -3,12 +3,18 @@ region after leaving it (today's lib_behaviors-marine), driven by scripted navig
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import pytest
 
 from ivpc.runtime.behaviors.op_region_recover import OpRegionRecover
 from ivpc.runtime.behaviors.op_region_v24 import OpRegionV24
+from ivpc.runtime.runner import Poke, RunOptions, run_missions
+
+from .test_avoid_obstacle import WORLD
 
 CORE = "pts={0,0:100,0:100,-100:0,-100}"
+SQUARE40 = "pts={-20,20:20,20:20,-20:-20,-20}"
 
 
 def test_the_halt_region_counts_after_entry_and_a_breach_is_an_error_with_its_flag(make) -> None:
@@ -107,3 +113,31 @@ def test_op_region_recover_reset_needs_exactly_true(make) -> None:
     helm.set(RESET_OPR="true")
     helm.step(bhv, runnable=False)
     assert not bhv.entry_made
+
+
+def test_a_halt_breach_against_the_real_helm(tmp_path: Path) -> None:
+    """Heading north at 2 m/s out of a 40 m square with halt_dist 5, in oracle-helm-check's world.
+    The real pHelmIvP 24.8 crossed y = 25 12.85 s after the override, posted BHV_ERROR "opr:
+    OpRegion HaltPoly Failure" and IVPHELM_ALLSTOP = BehaviorError 0.64 s later (13.49 s), the error
+    every iteration after, and its breached_poly_flag HALTED = true once (the helm's duplication
+    filter) with DESIRED_SPEED 0 from then on."""
+    (tmp_path / "test.bhv").write_text(
+        "initialize DEPLOY = true\n"
+        "Behavior = BHV_ConstantHeading\n{\n  name = hdg\n  heading = 0\n  duration = no-time-limit\n}\n"
+        "Behavior = BHV_ConstantSpeed\n{\n  name = spd\n  speed = 2\n  duration = no-time-limit\n}\n"
+        f"Behavior = BHV_OpRegionV24\n{{\n  name = opr\n  core_poly = {SQUARE40}\n  halt_dist = 5\n"
+        "  breached_poly_flag = HALTED = true\n}\n")
+    (tmp_path / "test.moos").write_text(WORLD)
+    options = RunOptions(duration=20.0, pokes=(Poke(0.0, "MOOS_MANUAL_OVERRIDE", "false"),))
+    result, diags = run_missions([str(tmp_path / "test.moos")], options)
+    assert result is not None, [d.message for d in diags]
+    record = result.community("alpha")
+    crossed = next(row[0] for row in record.trajectory if row[2] > 25)
+    errors = [m.time for m in record.messages if m.var == "BHV_ERROR" and m.value == "opr: OpRegion HaltPoly Failure"]
+    assert errors and errors[0] - crossed == pytest.approx(0.64, abs=0.4)
+    assert errors[0] == pytest.approx(13.49, abs=1.5)
+    assert len(errors) >= 0.9 * (20.0 - errors[0]) * 4  # every iteration (4 Hz) after
+    assert [m.time for m in record.messages if m.var == "HALTED"] == [errors[0]]
+    assert [m.value for m in record.messages if m.var == "IVPHELM_ALLSTOP"][-1] == "BehaviorError"
+    speeds = [m.value for m in record.messages if m.var == "DESIRED_SPEED" and m.time >= errors[0]]
+    assert speeds and set(speeds) == {0.0}
