@@ -454,8 +454,8 @@ class LegRun(ParamTableMixin):
             return False
         legs.step(self.x, self.y)
         if legs.advanced:
-            self.post_flags("leg_endflag")
-            self.post_flags(f"{self.mode}_endflag")
+            self.post_flags("leg_endflag", repeatable=True)
+            self.post_flags(f"{self.mode}_endflag", repeatable=True)
             self.pending = NEXT_MODE[self.mode]
             self.odometer.paused = True
         if legs.completed:
@@ -468,8 +468,8 @@ class LegRun(ParamTableMixin):
         self._post_steer_points(active=True)
         self._post_leg_points()
         if 100 * legs.pct_to_next(self.x, self.y) > self.mid_leg_pct and not self.mid_leg_done:
-            self.post_flags("midlegflag")
-            self.post_flags("mid_legflag")
+            self.post_flags("midlegflag", repeatable=True)
+            self.post_flags("mid_legflag", repeatable=True)
             self.mid_leg_done = True
         return True
 
@@ -478,8 +478,8 @@ class LegRun(ParamTableMixin):
         turns.step(self.x, self.y)
         self.track, self.next = turns.track, turns.next_point
         if turns.completed:
-            self.post_flags("turn_endflag")
-            self.post_flags(f"{self.mode}_endflag")
+            self.post_flags("turn_endflag", repeatable=True)
+            self.post_flags(f"{self.mode}_endflag", repeatable=True)
             self.pending = NEXT_MODE[self.mode]
             self._post_turn_seglist(active=False)
             self._post_steer_points(active=False)
@@ -491,8 +491,8 @@ class LegRun(ParamTableMixin):
         self._post_steer_points(active=True)
         self._post_leg_points()
         if 100 * turns.pct_to_end(self.x, self.y) > self.mid_turn_pct and not self.mid_turn_done:
-            self.post_flags("midturnflag")
-            self.post_flags("mid_turnflag")
+            self.post_flags("midturnflag", repeatable=True)
+            self.post_flags("mid_turnflag", repeatable=True)
             self.mid_turn_done = True
         return True
 
