@@ -5,6 +5,7 @@ every schema default build the same app)."""
 from __future__ import annotations
 
 import random
+from pathlib import Path
 
 import pytest
 
@@ -20,7 +21,10 @@ REQUIRED = {"pMarinePID": {"YAW_PID_KP": "0.9", "YAW_PID_KD": "0.3", "YAW_PID_KI
                            "SPEED_PID_KP": "1", "SPEED_PID_KD": "0", "SPEED_PID_KI": "0", "MAXTHRUST": "100",
                            "DEPTH_CONTROL": "false"},
             # pMissionEval runs without one, but evaluates at once (a problem the app reports)
-            "pMissionEval": {"lead_condition": "DONE = true"}}
+            "pMissionEval": {"lead_condition": "DONE = true"},
+            # uFldObstacleSim has no obstacles (a config warning) without its file.
+            "uFldObstacleSim": {"obstacle_file": str(Path(__file__).resolve().parents[3] / "missions" / "obstacle_field"
+                                                     / "obstacles.txt")}}
 
 
 def block(app: str, params: dict[str, str]) -> ProcessConfig:
