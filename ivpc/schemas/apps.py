@@ -795,7 +795,7 @@ OBSTACLE_MGR = _app(
     (
         P("point_var", VarName(), "Variable of the sensed obstacle points (`x=..,y=..,label=KEY`).", "",
           default="TRACKED_FEATURE"),
-        P("given_obstacle", PolygonKind(), "An obstacle known from the start (`label=` is its key).", "",
+        P("given_obstacle", _lenient(PolygonKind()), "An obstacle known from the start (`label=` is its key).", "",
           aliases=("given_obstable",), repeatable=True),
         P("alert_range", positive("m"), "Obstacles within this range are sent to the helm; an OBM_ALERT_REQUEST "
           "replaces it.", "", default="20"),
@@ -812,7 +812,7 @@ OBSTACLE_MGR = _app(
                                        ("vertex", "vertices", "150"))),
         P("given_max_duration", Custom(_given_max_duration, "seconds > 0, or `off`"), "A GIVEN_OBSTACLE post needs "
           "a `duration=` at most this; `off` accepts any.", "", default="60"),
-        P("general_alert", Custom(_parse_general_alert, "`update_var=VAR, alert_range=R`"),
+        P("general_alert", _lenient(Custom(_parse_general_alert, "`update_var=VAR, alert_range=R`")),
           "A second alert, to another variable and range.", ""),
         P("new_obs_flag", Text("`VAR=value`"), "Posted for each new given obstacle.", "", repeatable=True),
         P("mailflag", Text("`MAILVAR:VAR=value`"), "Posted when a variable is received.", "", repeatable=True),
