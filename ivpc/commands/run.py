@@ -41,9 +41,12 @@ from ivpc.cli import EXIT_INPUT_ERRORS, EXIT_INTERRUPTED, EXIT_OK, EXIT_USAGE
 from ivpc.commands._options import add_define_option, parse_args
 
 if TYPE_CHECKING:
+    from rich.console import Console
+
     from ivpc.diagnostics import Diagnostic
+    from ivpc.runtime.outputs import OutputStream
     from ivpc.runtime.plan import CompiledPlan
-    from ivpc.runtime.runner import Runner, RunOptions
+    from ivpc.runtime.runner import Runner, RunOptions, RunResult
 
 
 def _parser() -> argparse.ArgumentParser:
@@ -159,6 +162,23 @@ def _one_per_unknown_type(diagnostics: list[Diagnostic]) -> list[Diagnostic]:
             if not (d.code == "S004" and d.span is not None and (d.span.file, d.span.line) in refused)]
 
 
+def _run_with_progress(runner: Runner, stream: OutputStream, total: float, console: Console, *, quiet: bool
+                       ) -> RunResult:
+    """Run, with a progress bar on a terminal."""
+    if not sys.stderr.isatty() or quiet:
+        return runner.run(sink=stream)
+    from rich.progress import BarColumn, Progress, TextColumn
+
+    with Progress(TextColumn("simulating"), BarColumn(), TextColumn("{task.completed:.0f}/{task.total:.0f} s"),
+                  console=console, transient=True) as bar:
+        task = bar.add_task("run", total=total)
+
+        def progress(now: float, end: float) -> None:
+            bar.update(task, completed=now, total=end)
+
+        return runner.run(progress, sink=stream)
+
+
 def run(argv: list[str]) -> int:
     from ivpc.commands._options import split_script_args
 
@@ -224,7 +244,7 @@ def run(argv: list[str]) -> int:
         args.files = launched.paths
     options = RunOptions(duration=args.duration, until=until, pokes=tuple(pokes), default_pokes=not args.no_deploy,
                          seed=args.seed, limit=args.limit, post_ipf=args.ipf,
-                         finish_on_evaluation=not args.keep_running)
+                         finish_on_evaluation=not args.keep_running, keep_logs=False)
     prepared = prepare_plan(args.files, defines, "ivpc run", options)
     if isinstance(prepared, int):
         return prepared
@@ -242,27 +262,24 @@ def run(argv: list[str]) -> int:
     mission = os.path.basename(plan.communities[0].source) if plan.communities else os.path.basename(args.files[0])
     out = args.out or f"run_{os.path.splitext(mission)[0]}"
 
-    if sys.stderr.isatty() and not args.quiet:
-        from rich.progress import BarColumn, Progress, TextColumn
+    from ivpc.runtime.outputs import OutputStream, summary_text, write_outputs
 
-        with Progress(TextColumn("simulating"), BarColumn(), TextColumn("{task.completed:.0f}/{task.total:.0f} s"),
-                      console=console, transient=True) as bar:
-            task = bar.add_task("run", total=args.duration or args.limit)
-
-            def progress(now: float, end: float) -> None:
-                bar.update(task, completed=now, total=end)
-
-            result = runner.run(progress)
-    else:
-        result = runner.run()
-
-    from ivpc.runtime.outputs import summary_text, write_outputs
-
+    # The logs are streamed to disk as the run goes (memory does not grow with mission time).
     try:
-        written = write_outputs(result, out, mission, logstart=args.logstart, plots=not args.no_plot)
+        stream = OutputStream(out, mission, runner.records, logstart=args.logstart)
     except OSError as exc:
         print(f"ivpc run: cannot write to '{out}': {exc.strerror or exc}", file=sys.stderr)
         return EXIT_USAGE
+    try:
+        result = _run_with_progress(runner, stream, args.duration or args.limit, console, quiet=args.quiet)
+        written = write_outputs(result, out, mission, logstart=args.logstart, plots=not args.no_plot, stream=stream)
+    except OSError as exc:
+        stream.discard()
+        print(f"ivpc run: cannot write to '{out}': {exc.strerror or exc}", file=sys.stderr)
+        return EXIT_USAGE
+    except BaseException:
+        stream.discard()
+        raise
     if args.append_report:
         from ivpc.runtime.outputs import append_reports
 

@@ -11,6 +11,11 @@
   it, written fresh in the run's folder (`report_files`);
 * `track.png` / `track.svg`: the tracks (segments coloured by mode), waypoints and polygons
   drawn by the behaviors (their last VIEW_SEGLIST / VIEW_POLYGON / VIEW_POINT posts).
+
+`ivpc run` streams the alogs and the CSVs to disk as the run goes (`OutputStream`, under
+temporary names renamed when the run is done), so its memory does not grow with mission time;
+the summary and the plot come from the run's bounded state (ivpc.runtime.recording). The files
+are the same bytes as those `write_outputs` renders from a run that kept its logs.
 """
 
 from __future__ import annotations
@@ -21,11 +26,13 @@ import os
 import re
 from collections.abc import Sequence
 
-from ivpc.ioutil import write_atomic
+from ivpc.ioutil import AtomicFile, write_atomic
 from ivpc.runtime.alog import AlogHeader, message_row, render_alog
 from ivpc.runtime.evaluation import Evaluation, overall_grade
+from ivpc.runtime.moosdb import Message
 from ivpc.runtime.plan import CompiledPlan
-from ivpc.runtime.runner import TRAJECTORY_COLUMNS, CommunityRecord, RunResult, closest_approaches
+from ivpc.runtime.recording import TRAJECTORY_COLUMNS, TrajectoryRow
+from ivpc.runtime.runner import CommunityRecord, RunResult
 
 SUMMARY_VERSION = 1
 DEFAULT_LOGSTART = 0.0
@@ -35,12 +42,16 @@ def _num(value: float) -> str:
     return "" if math.isnan(value) else f"{value:.3f}"
 
 
+def trajectory_line(row: TrajectoryRow) -> str:
+    """One CSV row (no newline)."""
+    *numbers, mode = row
+    fields = [f"{numbers[0]:.3f}", *(_num(v) for v in numbers[1:])]
+    return ",".join([*fields, mode.replace(",", ";")])
+
+
 def trajectory_csv(record: CommunityRecord) -> str:
     lines = [",".join(TRAJECTORY_COLUMNS)]
-    for row in record.trajectory:
-        *numbers, mode = row
-        fields = [f"{numbers[0]:.3f}", *(_num(v) for v in numbers[1:])]
-        lines.append(",".join([*fields, mode.replace(",", ";")]))
+    lines.extend(trajectory_line(row) for row in record.trajectory)
     return "\n".join(lines) + "\n"
 
 
@@ -63,7 +74,7 @@ def community_alog_text(result: RunResult, record: CommunityRecord, mission: str
 def summary_data(result: RunResult) -> dict[str, object]:
     vehicles: dict[str, object] = {}
     for record in result.communities:
-        last = record.trajectory[-1] if record.trajectory else None
+        last = record.last_row
         vehicles[record.name] = {
             "has_helm": record.has_helm,
             "modes": [{"t": round(m.time, 3), "mode": m.value} for m in record.modes],
@@ -78,7 +89,7 @@ def summary_data(result: RunResult) -> dict[str, object]:
                                                 "heading": _round(last[3]), "speed": _round(last[4]),
                                                 "depth": _round(last[5]), "mode": last[9]},
             "not_simulated": record.not_simulated,
-            "messages": len(record.messages),
+            "messages": record.message_count,
         }
     data: dict[str, object] = {
         "summary_version": SUMMARY_VERSION,
@@ -88,7 +99,7 @@ def summary_data(result: RunResult) -> dict[str, object]:
         "pokes": [{"t": p.time, "community": p.community, "var": p.var, "value": p.value} for p in result.pokes],
         "vehicles": vehicles,
         "closest_approaches": [{"a": a, "b": b, "distance": round(d, 3), "t": round(t, 3)}
-                               for a, b, d, t in closest_approaches(result.communities)],
+                               for a, b, d, t in result.closest],
     }
     evaluations = result.evaluations
     if evaluations:
@@ -192,10 +203,10 @@ def summary_text(result: RunResult) -> str:
                 lines.append(f"    {change.time:8.1f}s {change.behavior}: {change.previous or '-'} -> {change.state}")
         if record.errors:
             lines.append(f"  BHV_ERROR: {len(record.errors)} (first: {record.errors[0].value})")
-        if record.trajectory:
-            last = record.trajectory[-1]
+        if record.last_row is not None:
+            last = record.last_row
             lines.append(f"  final:     ({last[1]:.1f},{last[2]:.1f}) heading {last[3]:.0f} speed {last[4]:.2f}")
-    for a, b, d, t in closest_approaches(result.communities):
+    for a, b, d, t in result.closest:
         lines.append(f"closest approach {a}-{b}: {d:.1f} m at {t:.1f}s")
     return "\n".join(lines) + "\n"
 
@@ -247,7 +258,8 @@ def write_plots(result: RunResult, directory: str, title: str) -> list[str]:
     # Fixed metadata so the same run gives the same files.
     matplotlib.rcParams["svg.hashsalt"] = "ivpc"
     figure, axes = plt.subplots(figsize=(8, 7), dpi=100)
-    modes = sorted({row[9] for c in result.communities for row in c.trajectory})
+    tracks = {c.name: c.track.rows() for c in result.communities}
+    modes = sorted({row[9] for rows in tracks.values() for row in rows})
     palette = plt.get_cmap("tab10")
     colour = {mode: palette(i % 10) for i, mode in enumerate(m for m in modes if m)}
     colour[""] = (0.6, 0.6, 0.6, 1.0)  # the first steps, before the helm posts a mode
@@ -265,7 +277,7 @@ def write_plots(result: RunResult, directory: str, title: str) -> list[str]:
                 axes.plot(xs, ys, style, color="0.55", linewidth=0.8, zorder=1)
                 if var == "VIEW_SEGLIST":
                     axes.scatter(xs, ys, marker="o", s=14, color="0.3", zorder=2)
-        rows = [r for r in record.trajectory if not (math.isnan(r[1]) or math.isnan(r[2]))]
+        rows = [r for r in tracks[record.name] if not (math.isnan(r[1]) or math.isnan(r[2]))]
         if len(rows) >= 2:
             # One polyline per stretch of one mode (each starts where the previous ended), so the
             # SVG holds a few paths rather than one per simulator step.
@@ -299,9 +311,88 @@ def write_plots(result: RunResult, directory: str, title: str) -> list[str]:
     return written
 
 
+class OutputStream:
+    """The alogs and trajectory CSVs of a run, written as it goes (a `RunSink` for `Runner.run`)
+    under temporary names in `directory`; `commit()` renames them onto their names, `discard()`
+    removes them. Only the merged alog's rows of the current lock step are held in memory (sorted
+    at each boundary as `alog_text` sorts the whole run: time, community, publication order).
+    Raises OSError when the directory is unusable."""
+
+    def __init__(self, directory: str, mission: str, records: Sequence[CommunityRecord], *,
+                 logstart: float = DEFAULT_LOGSTART) -> None:
+        os.makedirs(directory, exist_ok=True)
+        names = tuple(r.name for r in records)
+        self._files: list[AtomicFile] = []
+        self._several = len(records) > 1
+        self._merged = self._open(os.path.join(directory, "run.alog"))
+        self._merged.write(render_alog(AlogHeader(logstart, mission, names), ()))
+        self._alogs: list[AtomicFile] = []
+        if self._several:
+            for name in names:
+                alog = self._open(os.path.join(directory, f"{name}.alog"))
+                alog.write(render_alog(AlogHeader(logstart, mission, (name,)), ()))
+                self._alogs.append(alog)
+        self._csvs: list[AtomicFile | None] = []
+        header = ",".join(TRAJECTORY_COLUMNS) + "\n"
+        for record in records:
+            csv = self._open(os.path.join(directory, f"{record.name}.csv")) if record.has_trajectory else None
+            if csv is not None:
+                csv.write(header)
+            self._csvs.append(csv)
+        # (time, community, publication number, message) of the merged alog's pending rows
+        self._pending: list[tuple[float, int, int, Message]] = []
+        self._seq = 0
+
+    def _open(self, path: str) -> AtomicFile:
+        try:
+            file = AtomicFile(path)
+        except BaseException:
+            self.discard()
+            raise
+        self._files.append(file)
+        return file
+
+    def message(self, community: int, message: Message) -> None:
+        if not self._several:
+            self._merged.write(message_row(message) + "\n")
+            return
+        self._alogs[community].write(message_row(message) + "\n")
+        self._pending.append((message.time, community, self._seq, message))
+        self._seq += 1
+
+    def row(self, community: int, row: TrajectoryRow) -> None:
+        csv = self._csvs[community]
+        if csv is not None:
+            csv.write(trajectory_line(row) + "\n")
+
+    def boundary(self, now: float) -> None:
+        pending = self._pending
+        if pending:
+            pending.sort()  # (time, community, number) is unique: messages are never compared
+            self._merged.write("".join(message_row(item[3], with_community=True) + "\n" for item in pending))
+            pending.clear()
+
+    def commit(self) -> list[str]:
+        """Rename every file onto its name (run.alog, the community alogs, the CSVs); the paths."""
+        self.boundary(math.inf)
+        try:
+            for file in self._files:
+                file.commit()
+        except BaseException:
+            self.discard()
+            raise
+        return [file.path for file in self._files]
+
+    def discard(self) -> None:
+        for file in self._files:
+            file.discard()
+
+
 def write_outputs(result: RunResult, directory: str, mission: str, *, logstart: float = DEFAULT_LOGSTART,
-                  plots: bool = True) -> list[str]:
-    """Every output file; the paths written. Raises OSError when the directory is unusable."""
+                  plots: bool = True, stream: OutputStream | None = None) -> list[str]:
+    """Every output file; the paths written. The logs are `stream`'s when the run streamed them,
+    else rendered from the records (a run that kept its logs; none are written when it did not).
+    Raises OSError when the directory is unusable."""
     os.makedirs(directory, exist_ok=True)
     written: list[str] = []
 
@@ -310,13 +401,16 @@ def write_outputs(result: RunResult, directory: str, mission: str, *, logstart: 
         write_atomic(path, text)
         written.append(path)
 
-    put("run.alog", alog_text(result, mission, logstart))
-    if len(result.communities) > 1:
+    if stream is not None:
+        written.extend(stream.commit())
+    elif result.logs_kept:
+        put("run.alog", alog_text(result, mission, logstart))
+        if len(result.communities) > 1:
+            for record in result.communities:
+                put(f"{record.name}.alog", community_alog_text(result, record, mission, logstart))
         for record in result.communities:
-            put(f"{record.name}.alog", community_alog_text(result, record, mission, logstart))
-    for record in result.communities:
-        if record.has_trajectory:
-            put(f"{record.name}.csv", trajectory_csv(record))
+            if record.has_trajectory:
+                put(f"{record.name}.csv", trajectory_csv(record))
     put("summary.json", json.dumps(summary_data(result), indent=1) + "\n")
     for name, text in report_files(result.evaluations).items():
         path = report_path(directory, name)
@@ -324,11 +418,11 @@ def write_outputs(result: RunResult, directory: str, mission: str, *, logstart: 
         write_atomic(path, text)
         written.append(path)
     if plots:
-        names = [c.name for c in result.communities if c.trajectory]
+        names = [c.name for c in result.communities if c.last_row is not None]
         title = mission if len(names) <= 1 else f"{mission}: {', '.join(names)}"
         written.extend(write_plots(result, directory, title))
     return written
 
 
 def vehicles_with_tracks(result: RunResult) -> Sequence[CommunityRecord]:
-    return [c for c in result.communities if c.trajectory]
+    return [c for c in result.communities if c.last_row is not None]

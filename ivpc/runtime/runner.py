@@ -22,6 +22,13 @@ when `until` holds in some community, when every vehicle is idle and stopped aft
 deployed (the default), or at `limit`. A KeyboardInterrupt ends the run early: what was
 recorded so far is kept (`RunResult.interrupted`).
 
+Memory: with `RunOptions.keep_logs` (the default, for tests and scripts) a run keeps every
+message and every simulator step in its `CommunityRecord`s. Without it a run keeps only state
+that does not grow with mission time (events, counts, the last row, a down-sampled track, the
+closest approaches: ivpc.runtime.recording); a `RunSink` given to `Runner.run` sees every message
+and row as the run goes (`ivpc run` streams the alog and the CSVs to disk that way), and
+`run_metrics` is the one call for a run that only wants the metrics.
+
 Runs are pure functions of the plan, the options and the seed.
 """
 
@@ -31,7 +38,7 @@ import gc
 import math
 import random
 from collections.abc import Callable, Iterator, Mapping, Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 from ivpc.diagnostics import Code, Diagnostic, Severity
 from ivpc.geometry import GeoOrigin
@@ -47,6 +54,7 @@ from ivpc.runtime.evaluation import Evaluation, Evaluator
 from ivpc.runtime.helm import Helm, helm_config_from_moos
 from ivpc.runtime.moosdb import Message, MoosApp, MoosDB, Scheduler, Value, VarRecord
 from ivpc.runtime.plan import WATCHER_POSTS, AppPlan, CommunityPlan, CompiledPlan, RoutePlan, compile_plan
+from ivpc.runtime.recording import TRAJECTORY_COLUMNS, ClosestApproaches, RunSink, TrackSampler, TrajectoryRow
 
 R160 = Code(
     "R160",
@@ -113,8 +121,6 @@ BRIDGE_PERIOD = 0.25
 DEFAULT_LIMIT = 3600.0
 SETTLE_TIME = 5.0
 STOPPED_SPEED = 0.05
-TRAJECTORY_COLUMNS = ("t", "x", "y", "heading", "speed", "depth", "desired_heading", "desired_speed",
-                      "desired_depth", "mode")
 # The manual documents four buttons; today's viewer takes more (Charlie uses BUTTON_FIVE and SIX).
 _BUTTONS = tuple(f"button_{n}" for n in ("one", "two", "three", "four", "five", "six", "seven", "eight", "nine",
                                           "ten"))
@@ -122,8 +128,7 @@ _WATCHED = frozenset({"MODE", "IVPHELM_ALLSTOP", "IVPHELM_ENGAGED", "WPT_INDEX",
                       "VIEW_POLYGON", "VIEW_POINT", "BHV_ERROR"})
 
 AppFactoryLookup = Callable[[str], AppFactory | None]
-# One simulator step: t, x, y, heading, speed, depth, desired heading/speed/depth, mode.
-TrajectoryRow = tuple[float, float, float, float, float, float, float, float, float, str]
+__all__ = ["TRAJECTORY_COLUMNS", "TrajectoryRow"]  # re-exported: their home is ivpc.runtime.recording
 
 
 # ------------------------------------------------------------------------------------ pokes
@@ -305,11 +310,15 @@ class StateChange:
 
 @dataclass
 class CommunityRecord:
-    """What one community did: every message, its trajectory and the events of the summary."""
+    """What one community did: the events of the summary, counts, the last simulator step and a
+    down-sampled track; with `RunOptions.keep_logs`, also every message and every step."""
 
     name: str
     messages: list[Message] = field(default_factory=list)
     trajectory: list[TrajectoryRow] = field(default_factory=list)
+    message_count: int = 0
+    last_row: TrajectoryRow | None = None
+    track: TrackSampler = field(default_factory=TrackSampler)
     modes: list[TimedValue] = field(default_factory=list)
     allstops: list[TimedValue] = field(default_factory=list)
     engaged: list[TimedValue] = field(default_factory=list)
@@ -328,11 +337,14 @@ class CommunityRecord:
 
 
 class TrajectoryRecorder(MoosApp):
-    """Runs right after the simulator at its AppTick and records one row per simulator step."""
+    """Runs right after the simulator at its AppTick and records one row per simulator step
+    (`emit` gets each row; by default it is kept in the record's trajectory)."""
 
-    def __init__(self, record: CommunityRecord, app_tick: float, name: str = "ivpc_trajectory") -> None:
+    def __init__(self, record: CommunityRecord, app_tick: float, name: str = "ivpc_trajectory",
+                 emit: Callable[[TrajectoryRow], None] | None = None) -> None:
         super().__init__(name, app_tick)
         self.record = record
+        self.emit = emit or record.trajectory.append
 
     def iterate(self) -> None:
         records = self.db.records
@@ -347,7 +359,7 @@ class TrajectoryRecorder(MoosApp):
         else:
             engaged = records.get("IVPHELM_ENGAGED")
             mode = engaged.value if engaged is not None and isinstance(engaged.value, str) else ""
-        self.record.trajectory.append((
+        self.emit((
             self.now(), number("NAV_X"), number("NAV_Y"), number("NAV_HEADING"), number("NAV_SPEED"),
             number("NAV_DEPTH"), number("DESIRED_HEADING"), number("DESIRED_SPEED"), number("DESIRED_DEPTH"),
             mode,
@@ -461,6 +473,9 @@ class RunOptions:
     # With an evaluator, stop once every evaluator's community has MISSION_EVALUATED = true
     # (uMayFinish's rule); --duration, --until and --limit still end the run earlier.
     finish_on_evaluation: bool = True
+    # Keep every message and simulator step in memory (RunResult's records); False: only the
+    # bounded state of the summary and the plot (ivpc.runtime.recording).
+    keep_logs: bool = True
 
 
 @dataclass
@@ -470,6 +485,10 @@ class RunResult:
     interrupted: bool
     communities: list[CommunityRecord]
     pokes: list[Poke]
+    # (a, b, distance, time) per pair of vehicles with a track (`closest_approaches`)
+    closest: list[tuple[str, str, float, float]] = field(default_factory=list)
+    # The records hold every message and simulator step (RunOptions.keep_logs)
+    logs_kept: bool = True
 
     def community(self, name: str) -> CommunityRecord:
         return next(c for c in self.communities if c.name == name)
@@ -491,6 +510,13 @@ class Runner:
         self._outbox: list[tuple[RoutePlan, Message]] = []
         self._comms_last: dict[tuple[str, str], float] = {}
         self._node_reports: list[Message] = []
+        self._sink: RunSink | None = None
+        self._closest = ClosestApproaches([])
+
+    @property
+    def records(self) -> list[CommunityRecord]:
+        """What each community records, in community order (filled by `run`)."""
+        return [c.record for c in self.communities]
 
     # --- construction -------------------------------------------------------------------------
 
@@ -565,7 +591,7 @@ class Runner:
                 community.evaluators.append(built)
             if app.program.lower().startswith("usimmarine") and not record.has_trajectory:
                 record.has_trajectory = True
-                scheduler.add(TrajectoryRecorder(record, built.app_tick))
+                scheduler.add(TrajectoryRecorder(record, built.app_tick, emit=self._row_recorder(record, index)))
         broker = next((a for a in cplan.apps if a.program.lower() == "ufldshorebroker"), None)
         if broker is not None:
             community.node_counter = NodeCounter(broker.name, broker.app_tick)
@@ -586,9 +612,27 @@ class Runner:
 
     # --- observing and routing ----------------------------------------------------------------
 
+    def _row_recorder(self, record: CommunityRecord, index: int) -> Callable[[TrajectoryRow], None]:
+        keep = self.options.keep_logs
+        trajectory = record.trajectory
+        sample = record.track.add
+
+        def emit(row: TrajectoryRow) -> None:
+            if keep:
+                trajectory.append(row)
+            record.last_row = row
+            sample(row)
+            self._closest.add(index, row)
+            sink = self._sink
+            if sink is not None:
+                sink.row(index, row)
+
+        return emit
+
     def _observer(self, community: _Community) -> Callable[[Message], None]:
         record = community.record
-        messages = record.messages
+        index = next(i for i, c in enumerate(self.communities) if c is community)
+        keep: Callable[[Message], None] | None = record.messages.append if self.options.keep_logs else None
         routes = community.routes
         own = community.plan.name
         outbox = self._outbox
@@ -598,7 +642,12 @@ class Runner:
         noteworthy = frozenset(routes) | _WATCHED | ({"NODE_REPORT"} if is_comms_hub else set())
 
         def observe(message: Message) -> None:
-            messages.append(message)
+            record.message_count += 1
+            if keep is not None:
+                keep(message)
+            sink = self._sink
+            if sink is not None:
+                sink.message(index, message)
             var = message.var
             if var not in noteworthy:
                 return
@@ -710,8 +759,12 @@ class Runner:
                 return community.plan.name
         return None
 
-    def run(self, progress: Callable[[float, float], None] | None = None) -> RunResult:
+    def run(self, progress: Callable[[float, float], None] | None = None, sink: RunSink | None = None) -> RunResult:
+        """Run the plan once; `sink` sees every message and trajectory row as the run goes."""
         options = self.options
+        self._sink = sink
+        # Pairs of communities without a track never get a row, so never an approach.
+        self._closest = ClosestApproaches([c.plan.name for c in self.communities])
         end = options.duration if options.duration is not None else options.limit
         period = options.bridge_period
         step = 0
@@ -721,9 +774,10 @@ class Runner:
         # With an evaluator the idle rule gives way to uMayFinish's (a grade may come later).
         evaluating = any(c.evaluators for c in self.communities)
         evaluated_stop = evaluating and options.finish_on_evaluation
-        # A run keeps every message it records (about 90,000 for Alpha), so with the default
-        # thresholds the cycle collector keeps re-walking a young generation full of records that
-        # will live to the end: about 8% of a run. Collections are rarer, not off, while it runs.
+        # A run that keeps its logs keeps every message (about 90,000 for Alpha), so with the
+        # default thresholds the cycle collector keeps re-walking a young generation full of
+        # records that will live to the end: about 8% of a run. Collections are rarer, not off,
+        # while it runs.
         thresholds = gc.get_threshold()
         gc.set_threshold(max(thresholds[0], _RUN_GC_THRESHOLD), *thresholds[1:])
         try:
@@ -733,6 +787,8 @@ class Runner:
                 for community in self.communities:
                     community.scheduler.run_until(now)
                 self._deliver(now)
+                if sink is not None:
+                    sink.boundary(now)
                 if progress is not None and step % 40 == 0:
                     progress(now, end)
                 where = self._until_holds()
@@ -756,7 +812,8 @@ class Runner:
             progress(now, end)
         for community in self.communities:
             community.record.evaluations = [e.evaluation() for e in community.evaluators]
-        return RunResult(now, reason, interrupted, [c.record for c in self.communities], list(self.pokes))
+        return RunResult(now, reason, interrupted, [c.record for c in self.communities], list(self.pokes),
+                         self._closest.result(), options.keep_logs)
 
 
 # Allocations between young-generation collections during a run (Python's default is 700).
@@ -829,6 +886,20 @@ def closest_approaches(records: Sequence[CommunityRecord]) -> list[tuple[str, st
             if math.isfinite(best[0]):
                 found.append((first.name, second.name, best[0], best[1]))
     return found
+
+
+def run_metrics(plan: CompiledPlan, options: RunOptions | None = None, sink: RunSink | None = None
+                ) -> tuple[RunResult | None, list[Diagnostic]]:
+    """Run a plan for its outcome and metrics without keeping its logs: memory stays the same
+    however long the mission. The result's records hold the events (modes, all-stops, behavior
+    state changes, waypoints reached, BHV_ERROR), the message count, the last simulator step and
+    a down-sampled track, and `RunResult.closest` the closest approaches; no message and no
+    trajectory row is kept. `sink` (a RunSink), if given, sees every message and row as the run
+    goes, for metrics of one's own. None (with the diagnostics) when the runner cannot be built."""
+    runner, diags = Runner.build(plan, replace(options or RunOptions(), keep_logs=False))
+    if runner is None:
+        return None, diags
+    return runner.run(sink=sink), diags
 
 
 def run_missions(paths: Sequence[str], options: RunOptions | None = None, defines: Mapping[str, str] | None = None
