@@ -133,16 +133,23 @@ class _Pair:
 
 
 class ClosestApproaches:
-    """Closest approaches of every pair of tracks `(i, j)`, i < j in the order given."""
+    """Closest approaches of every pair of tracks `(i, j)`, i < j in the order given; `tracks`
+    says which of the names have a track (all by default): the others get no row, and pairing
+    with them would hold the other track's rows forever."""
 
-    def __init__(self, names: Sequence[str]) -> None:
+    def __init__(self, names: Sequence[str], tracks: Sequence[bool] | None = None) -> None:
         self.names = list(names)
-        self._pairs = [_Pair(i, j) for i in range(len(names)) for j in range(i + 1, len(names))]
+        has = list(tracks) if tracks is not None else [True] * len(names)
+        self._pairs = [_Pair(i, j) for i in range(len(names)) for j in range(i + 1, len(names)) if has[i] and has[j]]
         self._of: list[list[_Pair]] = [[p for p in self._pairs if i in (p.first, p.second)] for i in range(len(names))]
 
     def add(self, track: int, row: TrajectoryRow) -> None:
         for pair in self._of[track]:
             pair.add(track, row)
+
+    def held(self) -> int:
+        """Rows held back until the other track of their pair catches up (a few per pair)."""
+        return sum(len(p._pending_a) + len(p._pending_b) for p in self._pairs)
 
     def result(self) -> list[tuple[str, str, float, float]]:
         """(a, b, distance, time) of each pair with an approach (both tracks have a row)."""

@@ -763,8 +763,8 @@ class Runner:
         """Run the plan once; `sink` sees every message and trajectory row as the run goes."""
         options = self.options
         self._sink = sink
-        # Pairs of communities without a track never get a row, so never an approach.
-        self._closest = ClosestApproaches([c.plan.name for c in self.communities])
+        self._closest = ClosestApproaches([c.plan.name for c in self.communities],
+                                          [c.record.has_trajectory for c in self.communities])
         end = options.duration if options.duration is not None else options.limit
         period = options.bridge_period
         step = 0

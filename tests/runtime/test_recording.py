@@ -75,6 +75,15 @@ def test_online_closest_approach_is_the_whole_track_one(specs: list[tuple[int, i
     assert closest.result() == expected
 
 
+def test_the_closest_approach_holds_few_rows_beside_a_community_without_a_track() -> None:
+    closest = ClosestApproaches(["henry", "shoreside", "gilda"], [True, False, True])
+    for step in range(5000):
+        closest.add(0, _row(step / 10, step, 0.0))
+        closest.add(2, _row(step / 10, step, 30.0 - step / 100))
+        assert closest.held() <= 2
+    assert [(a, b) for a, b, _, _ in closest.result()] == [("henry", "gilda")]
+
+
 def test_the_track_sample_keeps_every_row_of_a_short_run() -> None:
     rows = [_row(i / 10, i, -i, "A" if i < 50 else "B") for i in range(100)]
     sampler = TrackSampler(capacity=100)
