@@ -244,7 +244,10 @@ def run(argv: list[str]) -> int:
         args.files = launched.paths
     options = RunOptions(duration=args.duration, until=until, pokes=tuple(pokes), default_pokes=not args.no_deploy,
                          seed=args.seed, limit=args.limit, post_ipf=args.ipf,
-                         finish_on_evaluation=not args.keep_running, keep_logs=False)
+                         finish_on_evaluation=not args.keep_running,
+                         # --require reads the whole run (ivpc.sweep.requirements); otherwise the logs are
+                         # streamed to disk and memory does not grow with mission time.
+                         keep_logs=bool(requirements))
     prepared = prepare_plan(args.files, defines, "ivpc run", options)
     if isinstance(prepared, int):
         return prepared
