@@ -2,7 +2,8 @@
 from typing import Any
 
 def workspace_size(
-    points: Any, counts: Any, weights: Any, lo: Any, hi: Any, coef: Any, method: int, cell_width: Any
+    points: Any, counts: Any, weights: Any, lo: Any, hi: Any, coef: Any, method: int, cell_width: Any, tie: int,
+    grids: Any,
 ) -> int: ...
 def solve(
     points: Any,
@@ -14,6 +15,8 @@ def solve(
     seed: Any,
     method: int,
     cell_width: Any,
+    tie: int,
+    grids: Any,
     workspace: bytearray,
     reps: int,
 ) -> tuple[int, tuple[int, ...], float, int, int, int, int, int, tuple[int, ...]]: ...

@@ -5,15 +5,16 @@
  * no numpy headers), points an ivp_problem at them without copying, and calls ivp_solve.
  * The Python side (ivpc/runtime/solver.py) packs the arrays and owns the workspace.
  *
- *   workspace_size(points, counts, weights, lo, hi, coef, method, cell_width) -> int
+ *   workspace_size(points, counts, weights, lo, hi, coef, method, cell_width, tie, grids) -> int
  *   function_range(lo, hi, coef, dim) -> (min, max)   (one unweighted function, degree 1)
- *   solve(points, counts, weights, lo, hi, coef, seed, method, cell_width, workspace, reps)
+ *   solve(points, counts, weights, lo, hi, coef, seed, method, cell_width, tie, grids, workspace, reps)
  *       -> (found, index, value, method, nodes, leaves, cells, cells_searched, times_ns)
  *
  * points int32[dim]; counts int32[k]; weights float64[k]; lo/hi int32[pieces*dim];
  * coef float64[pieces*(dim+1)] (degree 1 layout); seed None or int32[dim]; cell_width None or
- * int32[dim]; workspace a writable buffer of at least workspace_size() bytes; reps >= 1 solves
- * are run back to back and each is timed (CLOCK_MONOTONIC), the last result is returned.
+ * int32[dim]; tie an ivp_tie; grids None or int32[k*dim] (each function's gel box high index
+ * per dimension); workspace a writable buffer of at least workspace_size() bytes; reps >= 1
+ * solves are run back to back and each is timed (CLOCK_MONOTONIC), the last result is returned.
  */
 #define PY_SSIZE_T_CLEAN
 #include <Python.h>
@@ -24,7 +25,7 @@
 #include "ivp_solver.h"
 
 typedef struct {
-    Py_buffer points, counts, weights, lo, hi, coef, seed, cell_width;
+    Py_buffer points, counts, weights, lo, hi, coef, seed, cell_width, grids;
     int have_seed, have_width;
     ivp_var vars[IVP_MAX_DIM];
     ivp_function *funcs;
@@ -50,7 +51,8 @@ static int get_buffer(PyObject *obj, Py_buffer *view, Py_ssize_t itemsize, char 
 }
 
 static void release_call(call_t *c) {
-    Py_buffer *views[] = {&c->points, &c->counts, &c->weights, &c->lo, &c->hi, &c->coef, &c->seed, &c->cell_width};
+    Py_buffer *views[] = {&c->points,     &c->counts, &c->weights, &c->lo,   &c->hi,
+                          &c->coef,       &c->seed,   &c->cell_width, &c->grids};
     for (size_t i = 0; i < sizeof views / sizeof views[0]; i++)
         if (views[i]->obj) PyBuffer_Release(views[i]);
     PyMem_Free(c->funcs);
@@ -58,7 +60,7 @@ static void release_call(call_t *c) {
 }
 
 static int build_call(call_t *c, PyObject *points, PyObject *counts, PyObject *weights, PyObject *lo, PyObject *hi,
-                      PyObject *coef, PyObject *seed, int method, PyObject *cell_width) {
+                      PyObject *coef, PyObject *seed, int method, PyObject *cell_width, int tie, PyObject *grids) {
     memset(c, 0, sizeof *c);
     if (get_buffer(points, &c->points, 4, 'i', "points") || get_buffer(counts, &c->counts, 4, 'i', "counts") ||
         get_buffer(weights, &c->weights, 8, 'd', "weights") || get_buffer(lo, &c->lo, 4, 'i', "lo") ||
@@ -88,6 +90,15 @@ static int build_call(call_t *c, PyObject *points, PyObject *counts, PyObject *w
             return -1;
         }
         c->have_width = 1;
+    }
+    const int32_t *grid = NULL;
+    if (grids != Py_None) {
+        if (get_buffer(grids, &c->grids, 4, 'i', "grids")) return -1;
+        if (c->grids.len / 4 != k * dim) {
+            PyErr_SetString(PyExc_ValueError, "grids must have one entry per function and domain variable");
+            return -1;
+        }
+        grid = (const int32_t *)c->grids.buf;
     }
     const int32_t *pts = (const int32_t *)c->points.buf;
     const int32_t *cnt = (const int32_t *)c->counts.buf;
@@ -119,6 +130,7 @@ static int build_call(call_t *c, PyObject *points, PyObject *counts, PyObject *w
         c->funcs[f].lo = plo + at * dim;
         c->funcs[f].hi = phi + at * dim;
         c->funcs[f].coef = pcoef + at * (dim + 1);
+        c->funcs[f].grid = grid ? grid + f * dim : NULL;
         at += cnt[f];
     }
     for (Py_ssize_t d = 0; d < dim; d++) {
@@ -132,6 +144,7 @@ static int build_call(call_t *c, PyObject *points, PyObject *counts, PyObject *w
     c->problem.nfuncs = (int32_t)k;
     c->problem.funcs = c->funcs;
     c->options.method = (ivp_method)method;
+    c->options.tie = (ivp_tie)tie;
     if (c->have_width)
         for (Py_ssize_t d = 0; d < dim; d++) c->options.cell_width[d] = ((const int32_t *)c->cell_width.buf)[d];
     return 0;
@@ -144,12 +157,13 @@ static PyObject *solver_error(int rc) {
 
 static PyObject *py_workspace_size(PyObject *self, PyObject *args) {
     (void)self;
-    PyObject *points, *counts, *weights, *lo, *hi, *coef, *cell_width;
-    int method;
-    if (!PyArg_ParseTuple(args, "OOOOOOiO", &points, &counts, &weights, &lo, &hi, &coef, &method, &cell_width))
+    PyObject *points, *counts, *weights, *lo, *hi, *coef, *cell_width, *grids;
+    int method, tie;
+    if (!PyArg_ParseTuple(args, "OOOOOOiOiO", &points, &counts, &weights, &lo, &hi, &coef, &method, &cell_width,
+                          &tie, &grids))
         return NULL;
     call_t c;
-    if (build_call(&c, points, counts, weights, lo, hi, coef, Py_None, method, cell_width)) {
+    if (build_call(&c, points, counts, weights, lo, hi, coef, Py_None, method, cell_width, tie, grids)) {
         release_call(&c);
         return NULL;
     }
@@ -163,17 +177,17 @@ static PyObject *py_workspace_size(PyObject *self, PyObject *args) {
 
 static PyObject *py_solve(PyObject *self, PyObject *args) {
     (void)self;
-    PyObject *points, *counts, *weights, *lo, *hi, *coef, *seed, *cell_width, *workspace;
-    int method, reps;
-    if (!PyArg_ParseTuple(args, "OOOOOOOiOOi", &points, &counts, &weights, &lo, &hi, &coef, &seed, &method,
-                          &cell_width, &workspace, &reps))
+    PyObject *points, *counts, *weights, *lo, *hi, *coef, *seed, *cell_width, *grids, *workspace;
+    int method, tie, reps;
+    if (!PyArg_ParseTuple(args, "OOOOOOOiOiOOi", &points, &counts, &weights, &lo, &hi, &coef, &seed, &method,
+                          &cell_width, &tie, &grids, &workspace, &reps))
         return NULL;
     if (reps < 1) {
         PyErr_SetString(PyExc_ValueError, "reps must be at least 1");
         return NULL;
     }
     call_t c;
-    if (build_call(&c, points, counts, weights, lo, hi, coef, seed, method, cell_width)) {
+    if (build_call(&c, points, counts, weights, lo, hi, coef, seed, method, cell_width, tie, grids)) {
         release_call(&c);
         return NULL;
     }
@@ -249,7 +263,7 @@ static PyObject *py_function_range(PyObject *self, PyObject *args) {
         PyErr_SetString(PyExc_ValueError, "lo/hi/coef sizes do not describe one function");
         goto done;
     }
-    ivp_function fn = {(int32_t)pieces, 1, 1.0, vlo.buf, vhi.buf, vcoef.buf};
+    ivp_function fn = {(int32_t)pieces, 1, 1.0, vlo.buf, vhi.buf, vcoef.buf, NULL};
     double mn, mx;
     int rc = ivp_function_range(&fn, dim, &mn, &mx);
     if (rc != IVP_OK) {

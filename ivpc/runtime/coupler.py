@@ -29,15 +29,21 @@ def _notes_of(f: IvPFunction) -> list[str]:
 
 
 def _extremes(lo: npt.NDArray[np.int32], hi: npt.NDArray[np.int32], coef: FloatArray) -> tuple[FloatArray, FloatArray]:
-    """Per-piece min and max: intercept plus, per variable, the slope times the end it favours."""
+    """Per-piece min and max: intercept plus, per variable, the slope times the end it favours.
+
+    Summed in upstream's order (IvPBox::minVal/maxVal): the intercept, then variable 0, 1, ...
+    A different order can round the normalization range one ulp apart, which scales every
+    coefficient of a coupled function by a different last bit and can flip a tie the helm's
+    solver decides by those bits (speed 1.2 or 1.4 for a summit of 1.3)."""
     slopes = coef[:, :-1]
     negative = slopes < 0
     at_lo = slopes * lo
     at_hi = slopes * hi
-    intercept = coef[:, -1]
-    # np.add.reduce is what ndarray.sum runs, without the Python wrapper around it.
-    highest: FloatArray = np.add.reduce(np.where(negative, at_lo, at_hi), axis=1) + intercept
-    lowest: FloatArray = np.add.reduce(np.where(negative, at_hi, at_lo), axis=1) + intercept
+    highest: FloatArray = coef[:, -1].copy()
+    lowest: FloatArray = coef[:, -1].copy()
+    for d in range(slopes.shape[1]):
+        highest += np.where(negative[:, d], at_lo[:, d], at_hi[:, d])
+        lowest += np.where(negative[:, d], at_hi[:, d], at_lo[:, d])
     return lowest, highest
 
 

@@ -6,8 +6,11 @@ priority weights, normalize a function whose range exceeds 100 to [0, 100];
 shared/notes/upstream-runtime.md §2.1), packs the arrays once, and keeps a reusable workspace so
 repeated solves of one problem (with a new seed each helm iteration) allocate nothing in C.
 
-Answer: the grid point maximising the sum of weight * function; among equal maxima the
-lexicographically greatest index tuple (docs/solver.md, "Tie rule").
+Answer: the grid point maximising the sum of weight * function. Equal maxima are decided by
+the tie rule (docs/solver.md, "Tie rule"): by default today's helm's (`tie="upstream"`: the leaf
+its IvPProblem search meets first, values compared with its arithmetic), which is what decides
+e.g. speed 1.2 or 1.4 for a summit of 1.3 on a 0.2 grid; `tie="lex"` takes the lexicographically
+greatest index tuple (the only rule dense evaluation can follow).
 """
 
 from __future__ import annotations
@@ -23,7 +26,9 @@ from ivpc.runtime import _solver
 from ivpc.runtime.ivpfunction import IvPDomain, IvPFunction
 
 Method = Literal["auto", "bnb", "dense"]
+Tie = Literal["upstream", "lex"]
 _METHOD_CODES: dict[str, int] = {"auto": 0, "bnb": 1, "dense": 2}
+_TIE_CODES: dict[str, int] = {"lex": 0, "upstream": 1}
 _METHOD_NAMES = {1: "bnb", 2: "dense"}
 NORMALIZE_RANGE = 100.0
 
@@ -95,7 +100,10 @@ def align_function(function: IvPFunction, domain: IvPDomain) -> IvPFunction:
         lo[:, target] = function.lo[:, source]
         hi[:, target] = function.hi[:, source]
         coef[:, target] = function.coef[:, source]
-    return replace(function, domain=domain, lo=lo, hi=hi, coef=coef, grid=None, extra={})
+    # The gel box follows (upstream's transDomain): a new variable spans its whole range.
+    own = dict(zip(function.domain.names, function.grid, strict=True)) if function.grid is not None else {}
+    grid = tuple(own.get(v.name, v.points - 1) for v in domain.vars)
+    return replace(function, domain=domain, lo=lo, hi=hi, coef=coef, grid=grid, extra={})
 
 
 class Solver:
@@ -127,6 +135,9 @@ class Solver:
         self._points = np.array(grid, dtype=np.int32)
         self._counts = np.array([f.pieces for f in self.functions], dtype=np.int32)
         self._weights = np.array([f.pwt for f in self.functions], dtype=np.float64)
+        # Each function's gel box (upstream's IvPGrid cells; only the upstream tie rule reads it).
+        self._grids = np.array([g for f in self.functions for g in (f.grid or [v.points - 1 for v in domain.vars])],
+                               dtype=np.int32)
         if len(self.functions) == 1:
             # One function (the usual helm problem): its arrays as they are, nothing to join.
             only = self.functions[0]
@@ -143,7 +154,7 @@ class Solver:
             self._hi = np.zeros((0, dim), dtype=np.int32)
             self._coef = np.zeros((0, dim + 1), dtype=np.float64)
         self._workspace = bytearray() if workspace is None else workspace
-        self._needed: dict[tuple[int, tuple[int, ...] | None], int] = {}  # bytes per (method, widths)
+        self._needed: dict[tuple[int, int, tuple[int, ...] | None], int] = {}  # bytes per (method, tie, widths)
 
     @staticmethod
     def _degree_one(f: IvPFunction) -> npt.NDArray[np.float64]:
@@ -164,24 +175,30 @@ class Solver:
         method: Method = "auto",
         cell_width: Sequence[int] | None = None,
         reps: int = 1,
+        tie: Tie = "upstream",
     ) -> SolveResult:
         """Solve (reps times, each timed in C). `seed`: grid indices of a point believed good,
-        e.g. the previous decision; it speeds up the search and never changes the answer."""
+        e.g. the previous decision; it speeds up the search and never changes the answer.
+        `tie`: the tie rule; dense evaluation (`method="dense"`) needs `tie="lex"`."""
+        if method == "dense" and tie == "upstream":
+            raise ValueError("dense evaluation cannot follow the upstream tie rule: use tie='lex' or method 'bnb'")
         code = _METHOD_CODES[method]
+        tie_code = _TIE_CODES[tie]
         widths = None if cell_width is None else np.array(cell_width, dtype=np.int32)
         seed_arr = None if seed is None else np.array(seed, dtype=np.int32)
-        key = (code, None if cell_width is None else tuple(cell_width))
+        key = (code, tie_code, None if cell_width is None else tuple(cell_width))
         needed = self._needed.get(key)
         if needed is None:
             needed = self._needed[key] = _solver.workspace_size(
-                self._points, self._counts, self._weights, self._lo, self._hi, self._coef, code, widths
+                self._points, self._counts, self._weights, self._lo, self._hi, self._coef, code, widths, tie_code,
+                self._grids,
             )
         missing = needed - len(self._workspace)
         if missing > 0:
             self._workspace.extend(bytes(missing))
         found, index, value, used, nodes, leaves, cells, searched, times = _solver.solve(
             self._points, self._counts, self._weights, self._lo, self._hi, self._coef, seed_arr, code, widths,
-            self._workspace, reps,
+            tie_code, self._grids, self._workspace, reps,
         )
         point = tuple([v.value(i) for v, i in zip(self.domain.vars, index, strict=True)]) if found else ()
         return SolveResult(
@@ -204,6 +221,7 @@ def solve(
     seed: Sequence[int] | None = None,
     *,
     method: Method = "auto",
+    tie: Tie = "upstream",
 ) -> SolveResult:
     """Solve once, with the helm's problem setup: `addOF`, then `alignOFs` onto `domain`."""
-    return Solver(domain, functions, align=True).solve(seed, method=method)
+    return Solver(domain, functions, align=True).solve(seed, method=method, tie=tie)

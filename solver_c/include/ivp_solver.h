@@ -8,11 +8,22 @@
  * function's value at a point is the best value of the pieces that contain the point
  * (normally exactly one piece does) and a point not covered by every function is infeasible.
  *
- * Tie rule: among the maximisers, the solver returns the one that is greatest in
- * lexicographic index order (dimension 0 most significant). Inside a piece intersection this
- * is the upstream helm's rule (zero summed slope -> high end). Values are compared as
- * computed in double precision; bounds are pruned with a relative slack of 1e-12 of the
- * problem's value scale, so two optima closer than that are treated as tied.
+ * Tie rule (ivp_options.tie):
+ *  - IVP_TIE_LEX (the default): among the maximisers, the one that is greatest in
+ *    lexicographic index order (dimension 0 most significant). Values are compared as
+ *    computed in double precision; bounds are pruned with a relative slack of 1e-12 of the
+ *    problem's value scale, so two optima closer than that are treated as tied.
+ *  - IVP_TIE_UPSTREAM: the answer of the MOOS-IvP helm's IvPProblem::solve. A leaf is a
+ *    choice of one piece per function whose boxes meet; its value is computed as upstream
+ *    computes it (the weighted coefficients summed in function order, then the maximum of
+ *    that linear function on the intersection box: intercept first, then d = 0..) and its
+ *    point is that maximum's corner (zero summed slope -> high end). The greatest value wins,
+ *    compared exactly; equal values go to the leaf upstream's depth-first search meets first:
+ *    function 0's pieces in order, then, for each next function, the pieces its grid lists
+ *    for the node box (grid cells from the highest down, dimension dim-1 fastest; pieces in
+ *    order inside a cell; a piece in the first such cell it overlaps). The grid is the
+ *    function's gel box (ivp_function.grid); NULL is one cell, every piece in order.
+ * Inside a piece intersection both rules take upstream's corner (zero summed slope -> high end).
  *
  * Memory: the library has no global state and never allocates. The caller owns the problem
  * arrays (read-only to the solver) and a workspace buffer of ivp_workspace_size() bytes,
@@ -41,12 +52,17 @@ enum {
     IVP_ERR_WORKSPACE = 6,    /* workspace smaller than ivp_workspace_size() */
     IVP_ERR_ARGUMENT = 7,     /* a NULL pointer or negative count */
     IVP_ERR_SEED = 8,         /* a seed index outside the domain */
-    IVP_ERR_TOO_LARGE = 9     /* sizes overflow the solver's index types */
+    IVP_ERR_TOO_LARGE = 9,    /* sizes overflow the solver's index types */
+    IVP_ERR_OPTIONS = 10      /* an unknown tie rule, or dense evaluation with IVP_TIE_UPSTREAM */
 };
 
 /* Method selection. AUTO picks dense evaluation when the grid is small compared with the
- * pieces, otherwise branch and bound; both return the same optimum under the tie rule. */
+ * pieces, otherwise branch and bound; both return the same optimum under the tie rule.
+ * Dense evaluation works on points, not on leaves, so IVP_TIE_UPSTREAM always branches and
+ * bounds (AUTO picks it; DENSE with IVP_TIE_UPSTREAM is IVP_ERR_OPTIONS). */
 typedef enum { IVP_AUTO = 0, IVP_BNB = 1, IVP_DENSE = 2 } ivp_method;
+
+typedef enum { IVP_TIE_LEX = 0, IVP_TIE_UPSTREAM = 1 } ivp_tie;
 
 /* One domain variable: value(j) = low + j * (high - low) / (points - 1). Only `points` is
  * used by the solver; name/low/high are carried for callers (see ivp_var_value). */
@@ -61,8 +77,11 @@ typedef struct {
  * lo/hi: npieces * dim inclusive index bounds, piece-major.
  * coef:  npieces * (degree * dim + 1) doubles, piece-major: for degree 1 the dim slopes (per
  *        index step) then the intercept; for degree 0 the constant.
- * weight multiplies every coefficient (the priority weight). The piece order only affects
- * work, never the answer. */
+ * weight multiplies every coefficient (the priority weight). Under IVP_TIE_LEX the piece
+ * order only affects work, never the answer; under IVP_TIE_UPSTREAM it decides ties.
+ * grid: NULL, or dim entries: the high index of the function's gel box per dimension (the
+ *       `G` fields of a BHV_IPF string; a cell is grid[d] + 1 points wide, at least 2, at
+ *       most the points). Read only by IVP_TIE_UPSTREAM. */
 typedef struct {
     int32_t npieces;
     int32_t degree;
@@ -70,6 +89,7 @@ typedef struct {
     const int32_t *lo;
     const int32_t *hi;
     const double *coef;
+    const int32_t *grid;
 } ivp_function;
 
 typedef struct {
@@ -85,6 +105,7 @@ typedef struct {
     /* Branch and bound partitions the grid into cells of this many points per dimension;
      * 0 = choose from the piece sizes. Any positive width gives the same optimum. */
     int32_t cell_width[IVP_MAX_DIM];
+    ivp_tie tie;
 } ivp_options;
 
 typedef struct {

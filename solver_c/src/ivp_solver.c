@@ -1,7 +1,8 @@
 /*
  * ivp_solver.c — exact maximisation of a weighted sum of piecewise-linear IvP functions.
  *
- * Two methods, one answer (see ivp_solver.h for the tie rule):
+ * Two methods, one answer (see ivp_solver.h for the two tie rules; the upstream one is
+ * decided per leaf in offer_upstream and is served by branch and bound only):
  *
  *  - Branch and bound over piece intersections, localised by a cell partition. The grid is
  *    cut into equal power-of-two cells; for every function and cell we record the pieces
@@ -54,6 +55,7 @@ typedef struct {
     int64_t npoints;
     int64_t total_pieces;
     int method;
+    int upstream; /* IVP_TIE_UPSTREAM */
     /* branch and bound */
     int32_t shift[IVP_MAX_DIM]; /* cells are 2^shift points wide: index >> shift = cell */
     int32_t width[IVP_MAX_DIM];
@@ -64,6 +66,7 @@ typedef struct {
     /* workspace layout: byte offsets */
     size_t off_scoef, off_pbase, off_ub, off_coff, off_cursor, off_cand, off_total;
     size_t off_box, off_cf, off_order, off_sub;
+    size_t off_chosen, off_key; /* upstream tie rule: the piece chosen per function; two keys */
     size_t off_acc, off_scratch;
     size_t bytes;
 } plan_t;
@@ -82,6 +85,7 @@ const char *ivp_strerror(int code) {
     case IVP_ERR_ARGUMENT: return "a required pointer is NULL or a count is negative";
     case IVP_ERR_SEED: return "the seed point is outside the domain";
     case IVP_ERR_TOO_LARGE: return "the problem is too large for the solver's index types";
+    case IVP_ERR_OPTIONS: return "unknown tie rule, or dense evaluation asked for with the upstream tie rule";
     default: return "unknown error";
     }
 }
@@ -225,6 +229,11 @@ static int plan_layout(const ivp_problem *p, const ivp_options *opt, plan_t *pl)
     for (int32_t f = 0; f < p->nfuncs; f++) pl->total_pieces += p->funcs[f].npieces;
 
     ivp_method method = opt ? opt->method : IVP_AUTO;
+    const ivp_tie tie = opt ? opt->tie : IVP_TIE_LEX;
+    if (tie != IVP_TIE_LEX && tie != IVP_TIE_UPSTREAM) return IVP_ERR_OPTIONS;
+    pl->upstream = tie == IVP_TIE_UPSTREAM;
+    if (pl->upstream && method == IVP_DENSE) return IVP_ERR_OPTIONS; /* points, not leaves */
+    if (pl->upstream && method == IVP_AUTO) method = IVP_BNB;
     if (method == IVP_AUTO) {
         double dense_work = (double)pl->k * (double)pl->npoints;
         double limit = (double)DENSE_PER_PIECE * (double)pl->total_pieces + DENSE_BASE;
@@ -312,6 +321,8 @@ static int plan_layout(const ivp_problem *p, const ivp_options *opt, plan_t *pl)
     pl->off_cf = take(&cur, ((size_t)pl->k + 1) * stride * sizeof(double));
     pl->off_order = take(&cur, ((size_t)pl->k + 1) * sizeof(int32_t));
     pl->off_sub = take(&cur, ((size_t)pl->k + 1) * sizeof(double));
+    pl->off_chosen = take(&cur, ((size_t)pl->k + 1) * sizeof(int32_t));
+    pl->off_key = take(&cur, 2 * ((size_t)pl->k + 1) * stride * sizeof(int32_t));
     pl->bytes = cur + ALIGNMENT;
     return IVP_OK;
 }
@@ -391,15 +402,21 @@ typedef struct {
     double slack;
     int32_t inc[IVP_MAX_DIM];
     int64_t nodes, leaves, cells_searched;
+    /* IVP_TIE_UPSTREAM: the incumbent leaf's search key and room for a candidate's, keylen
+     * entries each (see offer_upstream) */
+    int upstream;
+    int32_t keylen;
+    int32_t *key, *cand_key;
 } incumbent_t;
 
 /* Could a region with this upper bound and this lexicographically greatest point hold
- * something the tie rule prefers to the incumbent? */
+ * something the tie rule prefers to the incumbent? Under the upstream rule a region within
+ * the slack is always explored: its leaves' values are compared exactly, as upstream does. */
 static int worth_exploring(const incumbent_t *inc, double bound, const int32_t *region_max, int32_t dim) {
     if (!inc->have) return 1;
     if (bound > inc->best + inc->slack) return 1;
     if (bound < inc->best - inc->slack) return 0;
-    return lex_greater(region_max, inc->inc, dim);
+    return inc->upstream || lex_greater(region_max, inc->inc, dim);
 }
 
 static void offer(incumbent_t *inc, double v, const int32_t *pt, int32_t dim) {
@@ -408,6 +425,26 @@ static void offer(incumbent_t *inc, double v, const int32_t *pt, int32_t dim) {
         inc->have = 1;
         inc->best = v;
         memcpy(inc->inc, pt, (size_t)dim * sizeof(int32_t));
+    }
+}
+
+/* A candidate leaf under the upstream rule: a greater value wins; an equal value wins only
+ * with a smaller key (met earlier by upstream's depth-first search). */
+static void offer_keyed(incumbent_t *inc, double v, const int32_t *pt, int32_t dim) {
+    inc->leaves++;
+    int wins = !inc->have || v > inc->best;
+    if (!wins && v == inc->best) {
+        for (int32_t i = 0; i < inc->keylen; i++)
+            if (inc->cand_key[i] != inc->key[i]) {
+                wins = inc->cand_key[i] < inc->key[i];
+                break;
+            }
+    }
+    if (wins) {
+        inc->have = 1;
+        inc->best = v;
+        memcpy(inc->inc, pt, (size_t)dim * sizeof(int32_t));
+        memcpy(inc->key, inc->cand_key, (size_t)inc->keylen * sizeof(int32_t));
     }
 }
 
@@ -500,6 +537,7 @@ typedef struct {
     double *cf;           /* (k+1) levels of dim+1 summed coefficients */
     int32_t *order;       /* functions branched on, by level */
     double *sub;          /* sub[L] = sum of cell bounds of order[L..] */
+    int32_t *chosen;      /* upstream rule: the piece of every function in the current leaf */
     int64_t cell;
     int32_t nlev;
     incumbent_t inc;
@@ -543,6 +581,56 @@ static void sort_candidates(scored_t *a, int32_t n) {
     }
 }
 
+/* Cell width of function f's upstream grid in dimension d (IvPGrid: the gel box's high
+ * index + 1, at least 2, at most the points; no grid: one cell). */
+static int32_t gel_width(const bnb_t *s, int32_t f, int32_t d) {
+    const int32_t pts = s->pl->pts[d];
+    const int32_t *grid = s->p->funcs[f].grid;
+    int64_t w = grid ? (int64_t)grid[d] + 1 : pts;
+    if (w < 2) w = 2;
+    if (w > pts) w = pts;
+    return (int32_t)w;
+}
+
+/* The leaf of s->chosen as upstream's IvPProblem meets it: the node box grows from function
+ * 0's piece by intersecting the next function's piece, the coefficients are summed in that
+ * order (node + piece), and the leaf's value is the maximum of the sum on the box. The key
+ * orders leaves as the depth-first search does: function 0's piece index; then per function
+ * the grid cell the piece is listed in first for the node box (cells are visited from the
+ * highest down, so that is the greatest cell both overlap: the intersection's high corner's
+ * cell; stored negated, so smaller keys come first) and the piece index. */
+static void offer_upstream(bnb_t *s) {
+    const int32_t dim = s->pl->dim, k = s->pl->k;
+    int32_t lo[IVP_MAX_DIM], hi[IVP_MAX_DIM], pt[IVP_MAX_DIM];
+    double cf[IVP_MAX_DIM + 1];
+    int32_t *key = s->inc.cand_key;
+    for (int32_t f = 0; f < k; f++) {
+        const int32_t i = s->chosen[f];
+        const ivp_function *fn = &s->p->funcs[f];
+        const int32_t *plo = fn->lo + (int64_t)i * dim, *phi = fn->hi + (int64_t)i * dim;
+        const double *pc = s->scoef + (int64_t)(s->pbase[f] + i) * (dim + 1);
+        int32_t *fkey = key + (int64_t)f * (dim + 1);
+        if (f == 0) {
+            for (int32_t d = 0; d < dim; d++) {
+                lo[d] = plo[d];
+                hi[d] = phi[d];
+                fkey[d] = 0;
+            }
+            for (int32_t d = 0; d <= dim; d++) cf[d] = pc[d];
+        } else {
+            for (int32_t d = 0; d < dim; d++) {
+                if (plo[d] > lo[d]) lo[d] = plo[d];
+                if (phi[d] < hi[d]) hi[d] = phi[d];
+                if (lo[d] > hi[d]) return; /* cannot happen: the search only offers meeting pieces */
+                fkey[d] = -(hi[d] / gel_width(s, f, d));
+            }
+            for (int32_t d = 0; d <= dim; d++) cf[d] = cf[d] + pc[d];
+        }
+        fkey[dim] = i;
+    }
+    offer_keyed(&s->inc, box_max(cf, lo, hi, dim, pt), pt, dim);
+}
+
 static void dfs(bnb_t *s, int32_t level) {
     const int32_t dim = s->pl->dim;
     const int32_t stride = dim + 1;
@@ -550,7 +638,10 @@ static void dfs(bnb_t *s, int32_t level) {
     double *cf = s->cf + (int64_t)level * stride;
     int32_t pt[IVP_MAX_DIM];
     if (level == s->nlev) {
-        offer(&s->inc, box_max(cf, box, box + dim, dim, pt), pt, dim);
+        if (s->inc.upstream)
+            offer_upstream(s);
+        else
+            offer(&s->inc, box_max(cf, box, box + dim, dim, pt), pt, dim);
         return;
     }
     s->inc.nodes++;
@@ -566,8 +657,12 @@ static void dfs(bnb_t *s, int32_t level) {
     for (int32_t c = s->coff[slot]; c < s->coff[slot + 1]; c++) {
         if (s->inc.have && rest + s->cand[c].bound < s->inc.best - s->inc.slack) break;
         if (!child(s, box, cf, f, s->cand[c].cand, nbox, ncf)) continue;
+        s->chosen[f] = s->cand[c].cand;
         if (leaves) {
-            offer(&s->inc, box_max(ncf, nbox, nbox + dim, dim, pt), pt, dim);
+            if (s->inc.upstream)
+                offer_upstream(s);
+            else
+                offer(&s->inc, box_max(ncf, nbox, nbox + dim, dim, pt), pt, dim);
             continue;
         }
         const double bound = box_max(ncf, nbox, nbox + dim, dim, NULL) + s->sub[level + 1];
@@ -615,6 +710,7 @@ static void search_cell(bnb_t *s, int64_t cell) {
             continue;
         }
         const int32_t i = s->cand[s->coff[slot]].cand;
+        s->chosen[f] = i;
         const ivp_function *fn = &s->p->funcs[f];
         for (int32_t d = 0; d < dim; d++) {
             const int32_t plo = fn->lo[(int64_t)i * dim + d], phi = fn->hi[(int64_t)i * dim + d];
@@ -652,12 +748,18 @@ static void offer_seed(bnb_t *s, const int32_t *seed) {
             const double *pc = s->scoef + (int64_t)(s->pbase[f] + i) * (dim + 1);
             double v = pc[dim];
             for (int32_t d = 0; d < dim; d++) v += pc[d] * (double)seed[d];
-            if (v > fbest) fbest = v;
+            if (v > fbest) {
+                fbest = v;
+                s->chosen[f] = i;
+            }
         }
         if (fbest == -INFINITY) return;
         total += fbest;
     }
-    offer(&s->inc, total, seed, dim);
+    if (s->inc.upstream)
+        offer_upstream(s); /* the seed's leaf (its pieces all contain the seed, so they meet) */
+    else
+        offer(&s->inc, total, seed, dim);
     s->inc.leaves--; /* the seed is not a search leaf */
     (void)cell;
 }
@@ -786,7 +888,17 @@ static int solve_single(const ivp_function *fn, const plan_t *pl, ivp_result *ou
             size += fabs(slope);
         }
         if (!isfinite(size)) return IVP_ERR_NUMBER;
-        offer(&inc, v, pt, dim);
+        if (!pl->upstream)
+            offer(&inc, v, pt, dim);
+        else {
+            /* upstream: the first piece of the greatest maximum (later equal ones lose) */
+            inc.leaves++;
+            if (!inc.have || v > inc.best) {
+                inc.have = 1;
+                inc.best = v;
+                memcpy(inc.inc, pt, (size_t)dim * sizeof(int32_t));
+            }
+        }
     }
     out->method = IVP_BNB;
     out->leaves = inc.leaves;
@@ -824,7 +936,12 @@ static int solve_bnb(const ivp_problem *p, const plan_t *pl, unsigned char *ws, 
     s.cf = (double *)(ws + pl->off_cf);
     s.order = (int32_t *)(ws + pl->off_order);
     s.sub = (double *)(ws + pl->off_sub);
+    s.chosen = (int32_t *)(ws + pl->off_chosen);
     s.inc.slack = SLACK_RELATIVE * scale;
+    s.inc.upstream = pl->upstream;
+    s.inc.keylen = pl->k * (dim + 1);
+    s.inc.key = (int32_t *)(ws + pl->off_key);
+    s.inc.cand_key = s.inc.key + s.inc.keylen;
     const double *total = (const double *)(ws + pl->off_total);
     const int64_t C = pl->ncells;
 

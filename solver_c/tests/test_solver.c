@@ -53,7 +53,7 @@ static void test_worked_example(void) {
     double c1[] = {1.5, -0.25, 12, -2.1235, 0, 40, 0, 3, -7.5};
     int32_t lo2[] = {0, 0}, hi2[] = {10, 5};
     double c2[] = {-1, 2, 5};
-    ivp_function f[2] = {{3, 1, 12.5, lo1, hi1, c1}, {1, 1, 100, lo2, hi2, c2}};
+    ivp_function f[2] = {{3, 1, 12.5, lo1, hi1, c1, NULL}, {1, 1, 100, lo2, hi2, c2, NULL}};
     ivp_problem p = {2, vars, 2, f};
     for (int m = 0; m < 3; m++) {
         ivp_options opt;
@@ -70,7 +70,7 @@ static void test_worked_example(void) {
     /* A: 10.75..18, B: 18.765..29.3825, C (x 5..10, y 3..5): 1.5..7.5 */
     CHECK(ivp_function_range(&f[0], 2, &mn, &mx) == IVP_OK && fabs(mx - 29.3825) < 1e-12 && fabs(mn - 1.5) < 1e-12,
           "3-piece range %g..%g", mn, mx);
-    ivp_function none = {0, 1, 1, lo2, hi2, c2};
+    ivp_function none = {0, 1, 1, lo2, hi2, c2, NULL};
     CHECK(ivp_function_range(&none, 2, &mn, &mx) == IVP_ERR_ARGUMENT, "no pieces, no range");
 }
 
@@ -78,7 +78,7 @@ static void test_zero_slope_takes_high_end(void) {
     ivp_var vars[1] = {{"speed", 0, 4, 21}};
     int32_t lo[] = {0, 6}, hi[] = {5, 20};
     double c[] = {0, 100, 0, 100};
-    ivp_function f[1] = {{2, 1, 1, lo, hi, c}};
+    ivp_function f[1] = {{2, 1, 1, lo, hi, c, NULL}};
     ivp_problem p = {1, vars, 1, f};
     for (int m = 0; m < 3; m++) {
         ivp_options opt;
@@ -94,7 +94,7 @@ static void test_infeasible_and_empty(void) {
     ivp_var vars[1] = {{"x", 0, 9, 10}};
     int32_t lo1[] = {0}, hi1[] = {3}, lo2[] = {5}, hi2[] = {9};
     double c[] = {1, 0};
-    ivp_function f[2] = {{1, 1, 1, lo1, hi1, c}, {1, 1, 1, lo2, hi2, c}};
+    ivp_function f[2] = {{1, 1, 1, lo1, hi1, c, NULL}, {1, 1, 1, lo2, hi2, c, NULL}};
     ivp_problem p = {1, vars, 2, f};
     for (int m = 0; m < 3; m++) {
         ivp_options opt;
@@ -112,7 +112,7 @@ static void test_argument_errors(void) {
     ivp_var vars[1] = {{"x", 0, 9, 10}};
     int32_t lo[] = {0}, hi[] = {10};
     double c[] = {1, 0};
-    ivp_function f[1] = {{1, 1, 1, lo, hi, c}};
+    ivp_function f[1] = {{1, 1, 1, lo, hi, c, NULL}};
     ivp_problem p = {1, vars, 1, f};
     CHECK(ivp_validate(&p) == IVP_ERR_PIECE_BOUNDS, "hi beyond the domain");
     hi[0] = 9;
@@ -335,6 +335,179 @@ static void test_random_against_brute_force(int integer, int rounds) {
     }
 }
 
+/* ---------------------------------------------------------------- the upstream tie rule */
+
+/* A brute force of upstream's IvPProblem::solve written as upstream runs it, without pruning:
+ * depth-first over function 0's pieces in order, then for each next function the pieces its
+ * IvPGrid lists for the node box (cells of grid[d]+1 points, at least 2; cells marched from
+ * the highest down with the last dimension fastest; pieces in order within a cell, each piece
+ * listed once, in the first cell it is met), node coefficients summed node + piece; a leaf's
+ * value is its maximum on the box (intercept, then d = 0..), and a later leaf replaces the
+ * best only when strictly greater. */
+typedef struct {
+    const rproblem *rp;
+    int32_t grid[MAXF][IVP_MAX_DIM];
+    int has_grid[MAXF];
+    int found;
+    double best;
+    int32_t pt[IVP_MAX_DIM];
+} upstream_brute_t;
+
+static int32_t up_width(const upstream_brute_t *u, int f, int d) {
+    int32_t pts = u->rp->vars[d].points;
+    int64_t w = u->has_grid[f] ? (int64_t)u->grid[f][d] + 1 : pts;
+    if (w < 2) w = 2;
+    if (w > pts) w = pts;
+    return (int32_t)w;
+}
+
+static void up_weighted(const rproblem *rp, int f, int i, double *out) {
+    const ivp_function *fn = &rp->f[f];
+    const int dim = rp->dim, wtc = fn->degree * dim + 1;
+    for (int d = 0; d < dim; d++) out[d] = fn->degree == 1 ? fn->weight * fn->coef[i * wtc + d] : 0.0;
+    out[dim] = fn->weight * fn->coef[i * wtc + wtc - 1];
+}
+
+static void up_dfs(upstream_brute_t *u, int level, const int32_t *lo, const int32_t *hi, const double *cf) {
+    const rproblem *rp = u->rp;
+    const int dim = rp->dim;
+    if (level == rp->k) {
+        double v = cf[dim];
+        int32_t pt[IVP_MAX_DIM];
+        for (int d = 0; d < dim; d++) {
+            pt[d] = cf[d] < 0 ? lo[d] : hi[d];
+            v += cf[d] * (double)pt[d];
+        }
+        if (!u->found || v > u->best) {
+            u->found = 1;
+            u->best = v;
+            memcpy(u->pt, pt, sizeof(int32_t) * (size_t)dim);
+        }
+        return;
+    }
+    const ivp_function *fn = &rp->f[level];
+    int list[MAXP], n = 0;
+    if (level == 0) {
+        for (int i = 0; i < fn->npieces; i++) list[n++] = i;
+    } else {
+        /* the cells the node box overlaps, marched from the high corner */
+        int32_t clo[IVP_MAX_DIM], chi[IVP_MAX_DIM], ix[IVP_MAX_DIM];
+        for (int d = 0; d < dim; d++) {
+            clo[d] = lo[d] / up_width(u, level, d);
+            chi[d] = hi[d] / up_width(u, level, d);
+            ix[d] = chi[d];
+        }
+        for (;;) {
+            for (int i = 0; i < fn->npieces; i++) {
+                int in_cell = 1, meets = 1;
+                for (int d = 0; d < dim; d++) {
+                    int32_t w = up_width(u, level, d);
+                    int32_t a = fn->lo[i * dim + d] / w, b = fn->hi[i * dim + d] / w;
+                    in_cell = in_cell && a <= ix[d] && ix[d] <= b;
+                    meets = meets && fn->lo[i * dim + d] <= hi[d] && lo[d] <= fn->hi[i * dim + d];
+                }
+                int listed = 0;
+                for (int j = 0; j < n && !listed; j++) listed = list[j] == i;
+                if (in_cell && meets && !listed) list[n++] = i;
+            }
+            int more = 0;
+            for (int d = dim - 1; d >= 0 && !more; d--) {
+                if (ix[d] > clo[d]) {
+                    ix[d]--;
+                    more = 1;
+                } else
+                    ix[d] = chi[d];
+            }
+            if (!more) break;
+        }
+    }
+    for (int j = 0; j < n; j++) {
+        const int i = list[j];
+        int32_t nlo[IVP_MAX_DIM], nhi[IVP_MAX_DIM];
+        double w[IVP_MAX_DIM + 1], ncf[IVP_MAX_DIM + 1];
+        int meets = 1;
+        for (int d = 0; d < dim; d++) {
+            nlo[d] = level == 0 || fn->lo[i * dim + d] > lo[d] ? fn->lo[i * dim + d] : lo[d];
+            nhi[d] = level == 0 || fn->hi[i * dim + d] < hi[d] ? fn->hi[i * dim + d] : hi[d];
+            meets = meets && nlo[d] <= nhi[d];
+        }
+        if (!meets) continue;
+        up_weighted(rp, level, i, w);
+        for (int d = 0; d <= dim; d++) ncf[d] = level == 0 ? w[d] : cf[d] + w[d];
+        up_dfs(u, level + 1, nlo, nhi, ncf);
+    }
+}
+
+static void test_upstream_rule_against_brute_force(int integer, int rounds) {
+    static rproblem rp;
+    static upstream_brute_t u;
+    for (int round = 0; round < rounds; round++) {
+        int dim = rnd(1, 3), k = rnd(1, 4);
+        random_problem(&rp, integer, dim, k);
+        memset(&u, 0, sizeof u);
+        u.rp = &rp;
+        for (int f = 0; f < k; f++) {
+            u.has_grid[f] = rnd(0, 2) != 0;
+            for (int d = 0; d < dim; d++) u.grid[f][d] = rnd(-1, rp.vars[d].points);
+            rp.f[f].grid = u.has_grid[f] ? u.grid[f] : NULL;
+        }
+        int32_t none[IVP_MAX_DIM] = {0};
+        double zero[IVP_MAX_DIM + 1] = {0};
+        up_dfs(&u, 0, none, none, zero);
+        for (int variant = 0; variant < 5; variant++) {
+            ivp_options opt;
+            memset(&opt, 0, sizeof opt);
+            opt.tie = IVP_TIE_UPSTREAM;
+            opt.method = variant == 0 ? IVP_AUTO : IVP_BNB;
+            if (variant >= 3)
+                for (int d = 0; d < dim; d++) opt.cell_width[d] = rnd(1, rp.vars[d].points);
+            int32_t seed[IVP_MAX_DIM];
+            for (int d = 0; d < dim; d++) seed[d] = rnd(0, rp.vars[d].points - 1);
+            ivp_result r;
+            int rc = solve_with(&rp.p, variant % 2 ? seed : NULL, &opt, &r);
+            CHECK(rc == IVP_OK, "upstream round %d variant %d: rc %d", round, variant, rc);
+            CHECK(r.found == u.found, "upstream round %d variant %d: found %d vs %d", round, variant, r.found,
+                  u.found);
+            if (!r.found || !u.found) continue;
+            /* the same arithmetic as upstream: the very same bits, and the same point */
+            CHECK(r.value == u.best, "upstream round %d variant %d: value %.17g vs %.17g", round, variant, r.value,
+                  u.best);
+            CHECK(memcmp(r.index, u.pt, sizeof(int32_t) * (size_t)dim) == 0,
+                  "upstream round %d variant %d (dim %d k %d): got (%d,%d,%d) want (%d,%d,%d)", round, variant, dim,
+                  k, r.index[0], dim > 1 ? r.index[1] : -1, dim > 2 ? r.index[2] : -1, u.pt[0],
+                  dim > 1 ? u.pt[1] : -1, dim > 2 ? u.pt[2] : -1);
+        }
+        for (int f = 0; f < k; f++) rp.f[f].grid = NULL;
+    }
+    /* dense evaluation works on points, so it cannot follow the upstream rule */
+    ivp_options dense;
+    memset(&dense, 0, sizeof dense);
+    dense.tie = IVP_TIE_UPSTREAM;
+    dense.method = IVP_DENSE;
+    CHECK(ivp_workspace_size(&rp.p, &dense) == 0, "dense + upstream tie rule is refused");
+}
+
+static void test_upstream_tie_takes_the_first_piece(void) {
+    /* the helm's speed ZAIC around a summit between two grid points: equal maxima in two
+     * pieces; upstream keeps the first piece's corner, the lexicographic rule the higher one */
+    ivp_var vars[1] = {{"speed", 0, 4, 21}};
+    int32_t lo[] = {4, 7}, hi[] = {6, 9};
+    double c[] = {1, 94, -1, 107}; /* 100 at index 6 and at index 7 */
+    ivp_function f[1] = {{2, 1, 1, lo, hi, c, NULL}};
+    ivp_function g[2] = {{2, 1, 1, lo, hi, c, NULL}, {2, 1, 1, lo, hi, c, NULL}};
+    ivp_problem one = {1, vars, 1, f}, two = {1, vars, 2, g};
+    ivp_options opt;
+    memset(&opt, 0, sizeof opt);
+    ivp_result r;
+    CHECK(solve_with(&one, NULL, &opt, &r) == IVP_OK && r.index[0] == 7, "lex rule: index 7, got %d", r.index[0]);
+    opt.tie = IVP_TIE_UPSTREAM;
+    CHECK(solve_with(&one, NULL, &opt, &r) == IVP_OK && r.index[0] == 6, "upstream: index 6, got %d", r.index[0]);
+    CHECK(solve_with(&two, NULL, &opt, &r) == IVP_OK && r.index[0] == 6 && r.value == 200.0,
+          "upstream, two functions: index 6, got %d", r.index[0]);
+    opt.tie = (ivp_tie)7;
+    CHECK(ivp_workspace_size(&one, &opt) == 0, "an unknown tie rule is refused");
+}
+
 static void test_workspace_reuse(void) {
     /* one buffer sized for the larger problem serves a smaller one */
     static rproblem big, small;
@@ -361,6 +534,9 @@ int main(void) {
     test_workspace_reuse();
     test_random_against_brute_force(1, 1500);
     test_random_against_brute_force(0, 500);
+    test_upstream_tie_takes_the_first_piece();
+    test_upstream_rule_against_brute_force(1, 1500);
+    test_upstream_rule_against_brute_force(0, 500);
     printf("solver tests: %d checks, %d failures\n", checks, failures);
     return failures ? 1 : 0;
 }

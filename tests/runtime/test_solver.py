@@ -1,4 +1,5 @@
-"""The C solver against a brute-force oracle (hypothesis), and the helm's problem setup (addOF)."""
+"""The C solver against brute-force oracles (hypothesis) for both tie rules, and the helm's problem
+setup (addOF)."""
 
 from __future__ import annotations
 
@@ -39,6 +40,60 @@ def brute_force(domain: IvPDomain, functions: list[IvPFunction]) -> tuple[float,
     return float(best), tuple(int(i) for i in np.unravel_index(flat[-1], shape))
 
 
+def upstream_brute_force(domain: IvPDomain, functions: list[IvPFunction]) -> tuple[float, tuple[int, ...]] | None:
+    """Today's helm's IvPProblem::solve without its pruning, as it runs: depth-first over the first
+    function's pieces in order, then for each next function the pieces its grid lists for the
+    node box (cells of `grid[d] + 1` points, at least 2, walked from the highest cell down with
+    the last variable fastest; pieces in order within a cell, each listed once, in the first
+    cell met); the node's coefficients are summed node + piece, a leaf's value is the maximum of
+    that sum on its box (intercept first, then each variable) and only a strictly greater leaf
+    replaces the best. Plain Python floats, in upstream's order of operations."""
+    dims = range(domain.size)
+    points = [v.points for v in domain.vars]
+    weighted = [[[float(f.pwt * c) if (d == domain.size or f.degree == 1) else 0.0
+                  for d, c in enumerate(row)] for row in f.coef.tolist()] for f in functions]
+    best: list[tuple[float, tuple[int, ...]]] = []
+
+    def width(f: IvPFunction, d: int) -> int:
+        gel = f.grid[d] + 1 if f.grid is not None else points[d]
+        return min(max(gel, 2), points[d])
+
+    def listed(level: int, lo: list[int], hi: list[int]) -> list[int]:
+        f = functions[level]
+        if level == 0:
+            return list(range(f.pieces))
+        cells = [range(hi[d] // width(f, d), lo[d] // width(f, d) - 1, -1) for d in dims]
+        order: list[int] = []
+        for cell in itertools.product(*cells):
+            for i in range(f.pieces):
+                in_cell = all(f.lo[i, d] // width(f, d) <= cell[d] <= f.hi[i, d] // width(f, d) for d in dims)
+                meets = all(f.lo[i, d] <= hi[d] and lo[d] <= f.hi[i, d] for d in dims)
+                if in_cell and meets and i not in order:
+                    order.append(i)
+        return order
+
+    def search(level: int, lo: list[int], hi: list[int], cf: list[float]) -> None:
+        if level == len(functions):
+            corner = tuple(lo[d] if cf[d] < 0 else hi[d] for d in dims)
+            value = cf[-1]
+            for d in dims:
+                value += cf[d] * corner[d]
+            if not best or value > best[0][0]:
+                best[:] = [(value, corner)]
+            return
+        f = functions[level]
+        for i in listed(level, lo, hi):
+            nlo = [int(f.lo[i, d]) if level == 0 else max(lo[d], int(f.lo[i, d])) for d in dims]
+            nhi = [int(f.hi[i, d]) if level == 0 else min(hi[d], int(f.hi[i, d])) for d in dims]
+            if any(a > b for a, b in zip(nlo, nhi, strict=True)):
+                continue
+            w = weighted[level][i]
+            search(level + 1, nlo, nhi, list(w) if level == 0 else [a + b for a, b in zip(cf, w, strict=True)])
+
+    search(0, [], [], [])
+    return best[0] if best else None
+
+
 # ------------------------------------------------------------------ random problems
 
 
@@ -69,7 +124,9 @@ def problems(draw: st.DrawFn, *, integer: bool) -> tuple[IvPDomain, list[IvPFunc
         if degree == 0:
             coef[:, :-1] = 0.0
         weight = float(draw(st.integers(1, 4))) if integer else draw(st.floats(0.5, 100))
-        functions.append(IvPFunction(domain, lo, hi, coef, degree=degree, pwt=weight))
+        # the gel box (upstream's grid cells), read by the upstream tie rule only
+        grid = draw(st.none() | st.tuples(*[st.integers(-1, v.points) for v in domain.vars]))
+        functions.append(IvPFunction(domain, lo, hi, coef, degree=degree, pwt=weight, grid=grid))
     return domain, functions
 
 
@@ -100,7 +157,7 @@ def test_optimum_and_tie_rule_match_brute_force(problem: tuple[IvPDomain, list[I
     solver = Solver(domain, functions, add_of=False)
     seed = data.draw(st.tuples(*[st.integers(0, v.points - 1) for v in domain.vars]))
     for method, with_seed in itertools.product(("auto", "bnb", "dense"), (False, True)):
-        result = solver.solve(seed if with_seed else None, method=method)  # type: ignore[arg-type]
+        result = solver.solve(seed if with_seed else None, method=method, tie="lex")  # type: ignore[arg-type]
         if expected is None:
             assert not result.found
             continue
@@ -118,10 +175,42 @@ def test_float_problems_reach_the_brute_force_optimum(
     expected = brute_force(domain, functions)
     solver = Solver(domain, functions, add_of=False)
     for method, cell_width in (("bnb", None), ("dense", None), ("bnb", widths[: domain.size])):
-        result = solver.solve(method=method, cell_width=cell_width)  # type: ignore[arg-type]
+        result = solver.solve(method=method, cell_width=cell_width, tie="lex")  # type: ignore[arg-type]
         assert result.found == (expected is not None)
         if expected is not None:
             assert result.value == pytest.approx(expected[0], rel=1e-9, abs=1e-9)
+
+
+@SETTINGS
+@given(st.booleans().flatmap(lambda integer: problems(integer=integer)), st.data())
+def test_upstream_tie_rule_matches_upstreams_search(
+    problem: tuple[IvPDomain, list[IvPFunction]], data: st.DataObject
+) -> None:
+    """Float coefficients too: the same operations in the same order give the very same bits, so
+    the value is compared exactly and every tie, real or rounded, goes the way upstream's goes."""
+    domain, functions = problem
+    expected = upstream_brute_force(domain, functions)
+    solver = Solver(domain, functions, add_of=False)
+    seed = data.draw(st.tuples(*[st.integers(0, v.points - 1) for v in domain.vars]))
+    widths = data.draw(st.tuples(*[st.integers(1, v.points) for v in domain.vars]))
+    for method, with_seed, cell_width in (("auto", False, None), ("bnb", True, None), ("bnb", False, widths)):
+        result = solver.solve(seed if with_seed else None, method=method, cell_width=cell_width)  # type: ignore[arg-type]
+        if expected is None:
+            assert not result.found
+            continue
+        assert result.found and (result.value, result.index) == expected, (method, with_seed, cell_width)
+
+
+def test_the_upstream_tie_rule_keeps_the_first_of_equal_pieces() -> None:
+    """A speed ZAIC whose summit (1.3) falls between two grid points: 1.2 and 1.4 are equally good,
+    and today's helm keeps the first piece's point (1.2); the lexicographic rule takes 1.4."""
+    speed = IvPDomain((DomainVar("speed", 0, 4, 21),))
+    two = IvPFunction(speed, np.array([[4], [7]], dtype=np.int32), np.array([[6], [9]], dtype=np.int32),
+                      np.array([[1.0, 94.0], [-1.0, 107.0]]), pwt=1.0)
+    assert Solver(speed, [two]).solve().point == (1.2000000000000002,)
+    assert Solver(speed, [two]).solve(tie="lex").point == (1.4000000000000001,)
+    with pytest.raises(ValueError, match="dense"):
+        Solver(speed, [two]).solve(method="dense")
 
 
 def test_point_values_follow_the_domain() -> None:
