@@ -175,11 +175,14 @@ class Solver:
         method: Method = "auto",
         cell_width: Sequence[int] | None = None,
         reps: int = 1,
-        tie: Tie = "upstream",
+        tie: Tie | None = None,
     ) -> SolveResult:
         """Solve (reps times, each timed in C). `seed`: grid indices of a point believed good,
         e.g. the previous decision; it speeds up the search and never changes the answer.
-        `tie`: the tie rule; dense evaluation (`method="dense"`) needs `tie="lex"`."""
+        `tie`: the tie rule; by default "upstream", except for dense evaluation (`method="dense"`),
+        which can only follow "lex"."""
+        if tie is None:
+            tie = "lex" if method == "dense" else "upstream"
         if method == "dense" and tie == "upstream":
             raise ValueError("dense evaluation cannot follow the upstream tie rule: use tie='lex' or method 'bnb'")
         code = _METHOD_CODES[method]
@@ -221,7 +224,7 @@ def solve(
     seed: Sequence[int] | None = None,
     *,
     method: Method = "auto",
-    tie: Tie = "upstream",
+    tie: Tie | None = None,
 ) -> SolveResult:
     """Solve once, with the helm's problem setup: `addOF`, then `alignOFs` onto `domain`."""
     return Solver(domain, functions, align=True).solve(seed, method=method, tie=tie)

@@ -209,8 +209,9 @@ def test_the_upstream_tie_rule_keeps_the_first_of_equal_pieces() -> None:
                       np.array([[1.0, 94.0], [-1.0, 107.0]]), pwt=1.0)
     assert Solver(speed, [two]).solve().point == (1.2000000000000002,)
     assert Solver(speed, [two]).solve(tie="lex").point == (1.4000000000000001,)
+    assert Solver(speed, [two]).solve(method="dense").point == (1.4000000000000001,)  # dense: lex only
     with pytest.raises(ValueError, match="dense"):
-        Solver(speed, [two]).solve(method="dense")
+        Solver(speed, [two]).solve(method="dense", tie="upstream")
 
 
 def test_point_values_follow_the_domain() -> None:
