@@ -300,6 +300,18 @@ static brute_t brute(const rproblem *rp) {
     return b;
 }
 
+/* The options of one variant of a random round (variants from 3 on: random cell widths) and a
+ * random seed point. */
+static void variant_setup(const rproblem *rp, int variant, ivp_method method, ivp_tie tie, ivp_options *opt,
+                          int32_t *seed) {
+    memset(opt, 0, sizeof *opt);
+    opt->method = method;
+    opt->tie = tie;
+    if (variant >= 3)
+        for (int d = 0; d < rp->dim; d++) opt->cell_width[d] = rnd(1, rp->vars[d].points);
+    for (int d = 0; d < rp->dim; d++) seed[d] = rnd(0, rp->vars[d].points - 1);
+}
+
 static void test_random_against_brute_force(int integer, int rounds) {
     static rproblem rp;
     for (int round = 0; round < rounds; round++) {
@@ -308,12 +320,9 @@ static void test_random_against_brute_force(int integer, int rounds) {
         brute_t b = brute(&rp);
         for (int variant = 0; variant < 6; variant++) {
             ivp_options opt;
-            memset(&opt, 0, sizeof opt);
-            opt.method = variant == 0 ? IVP_AUTO : variant == 1 ? IVP_DENSE : IVP_BNB;
-            if (variant >= 3)
-                for (int d = 0; d < dim; d++) opt.cell_width[d] = rnd(1, rp.vars[d].points);
             int32_t seed[IVP_MAX_DIM];
-            for (int d = 0; d < dim; d++) seed[d] = rnd(0, rp.vars[d].points - 1);
+            variant_setup(&rp, variant, variant == 0 ? IVP_AUTO : variant == 1 ? IVP_DENSE : IVP_BNB, IVP_TIE_LEX, &opt,
+                          seed);
             ivp_result r;
             int rc = solve_with(&rp.p, variant % 2 ? seed : NULL, &opt, &r);
             CHECK(rc == IVP_OK, "round %d variant %d: rc %d", round, variant, rc);
@@ -456,13 +465,8 @@ static void test_upstream_rule_against_brute_force(int integer, int rounds) {
         up_dfs(&u, 0, none, none, zero);
         for (int variant = 0; variant < 5; variant++) {
             ivp_options opt;
-            memset(&opt, 0, sizeof opt);
-            opt.tie = IVP_TIE_UPSTREAM;
-            opt.method = variant == 0 ? IVP_AUTO : IVP_BNB;
-            if (variant >= 3)
-                for (int d = 0; d < dim; d++) opt.cell_width[d] = rnd(1, rp.vars[d].points);
             int32_t seed[IVP_MAX_DIM];
-            for (int d = 0; d < dim; d++) seed[d] = rnd(0, rp.vars[d].points - 1);
+            variant_setup(&rp, variant, variant == 0 ? IVP_AUTO : IVP_BNB, IVP_TIE_UPSTREAM, &opt, seed);
             ivp_result r;
             int rc = solve_with(&rp.p, variant % 2 ? seed : NULL, &opt, &r);
             CHECK(rc == IVP_OK, "upstream round %d variant %d: rc %d", round, variant, rc);

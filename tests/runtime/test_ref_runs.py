@@ -2,12 +2,15 @@
 (../shared/ref-runs: the mission files as the distribution has them, the pokes and the stop of
 each run in its run.md, the real vehicle's trajectory and events).
 
-Each mission is run with the pokes of its run.md table at their mission times (t = 0 at DEPLOY)
-for as long as the reference lasts; our position is interpolated at every reference instant and
-the distance taken, and the time of the end event named in run.md is compared. The tolerance is
-ref-runs/README.md's: 3 m at every instant, 2% on the end event's time. The measured numbers are
-recorded as test properties (`--junitxml`) and printed:
-`pytest -s tests/runtime/test_ref_runs.py` gives the numbers of docs/run.md.
+Each mission is run as its reference was made: the pokes of its run.md table at their mission
+times (t = 0 at DEPLOY), after the helm has been running for as long as the real one had (its
+HELM_VAR_INIT posts in events.csv) and so that its first iteration after DEPLOY comes as late as
+the real one's did (events.csv: 0.42 s in Alpha, 0.25 s in Charlie); for as long as the reference
+lasts. Our position is interpolated at every reference instant and the distance taken, and the
+time of the end event named in run.md is compared. The tolerance is ref-runs/README.md's: 3 m at
+every instant, 2% on the end event's time. The measured numbers are recorded as test properties
+(`--junitxml`) and printed: `pytest -s tests/runtime/test_ref_runs.py` gives the numbers of
+docs/run.md.
 """
 
 from __future__ import annotations
@@ -24,7 +27,7 @@ from pathlib import Path
 import pytest
 from conftest import shared_path
 
-from ivpc.runtime.runner import CommunityRecord, Poke, RunOptions, run_missions, typed_value
+from ivpc.runtime.runner import Poke, RunOptions, run_missions, typed_value
 
 TOLERANCE_M = 3.0
 TOLERANCE_END = 0.02
@@ -84,10 +87,28 @@ def ref_event_time(path: Path, var: str, value: str) -> float:
                     and r["source"].startswith("pHelmIvP"))
 
 
-def compare(ref: list[tuple[float, float, float]], record: CommunityRecord, end_ref: float, end_var: str,
-            end_value: str, until: float | None = None) -> Comparison:
+def ref_helm_times(path: Path) -> tuple[float, float]:
+    """(the helm's first post, before DEPLOY; its first post after DEPLOY) in events.csv."""
+    with open(path, newline="") as f:
+        helm = [float(r["t"]) for r in csv.DictReader(f) if r["source"].startswith("pHelmIvP")]
+    return helm[0], next(t for t in helm if t > 0)
+
+
+def helm_period(moos: Path) -> float:
+    block = re.search(r"ProcessConfig\s*=\s*pHelmIvP\s*\{(.*?)\}", moos.read_text(), flags=re.DOTALL)
+    tick = re.search(r"^\s*AppTick\s*=\s*([0-9.]+)", block.group(1) if block else "", flags=re.MULTILINE)
+    return 1.0 / float(tick.group(1)) if tick else 0.25
+
+
+def start_lead(helm_start: float, first_iteration: float, period: float) -> float:
+    """When to post DEPLOY in our run: at least as long after the helm's start (our t = 0) as in
+    the reference, and `first_iteration` before one of our helm's iterations (every `period`)."""
+    return period * math.ceil((first_iteration - helm_start) / period - 1e-9) - first_iteration
+
+
+def compare(ref: list[tuple[float, float, float]], run: list[tuple[float, float, float]], end_ref: float,
+            end_run: float | None, until: float | None = None) -> Comparison:
     """Our position interpolated at every reference instant 0 <= t <= until (default: both end)."""
-    run = [(r[0], r[1], r[2]) for r in record.trajectory]
     times = [r[0] for r in run]
     last = min(ref[-1][0], run[-1][0]) if until is None else until
     distances: list[tuple[float, float]] = []
@@ -102,25 +123,32 @@ def compare(ref: list[tuple[float, float, float]], record: CommunityRecord, end_
         distances.append((math.hypot(x - (x1 + f * (x2 - x1)), y - (y1 + f * (y2 - y1))), t))
     ordered = sorted(d for d, _ in distances)
     worst = max(distances)
-    end_run = next((m.time for m in record.messages if m.var == end_var and str(m.value) == end_value
-                    and m.source == "pHelmIvP"), None)
     return Comparison(len(distances), worst[0], worst[1], ordered[int(0.95 * (len(ordered) - 1))],
                       sum(ordered) / len(ordered), end_ref, end_run)
 
 
-@cache
-def measured(name: str) -> tuple[Comparison, Comparison]:
-    """(the whole reference run, the reference run up to its end event) for one mission."""
+def run_like_the_reference(name: str, lead: float | None = None) -> tuple[Comparison, Comparison]:
+    """(the whole reference run, the reference run up to its end event) for one mission; `lead`:
+    post DEPLOY this long after our helm's start (default: `start_lead` of the reference)."""
     spec = RUNS[name]
     folder = shared_path("ref-runs", spec.folder)
+    moos = folder / "mission" / spec.moos
     ref = ref_rows(folder / "trajectory.csv")
     end_ref = ref_event_time(folder / "events.csv", spec.end_var, spec.end_value)
-    options = RunOptions(duration=ref[-1][0], pokes=ref_pokes(folder / "run.md"), default_pokes=False)
-    result, diags = run_missions([str(folder / "mission" / spec.moos)], options)
+    if lead is None:
+        lead = start_lead(*ref_helm_times(folder / "events.csv"), helm_period(moos))
+    pokes = tuple(Poke(lead + p.time, p.var, p.value) for p in ref_pokes(folder / "run.md"))
+    options = RunOptions(duration=lead + ref[-1][0], pokes=pokes, default_pokes=False)
+    result, diags = run_missions([str(moos)], options)
     assert result is not None, [d.message for d in diags]
     record = result.community(spec.community)
-    args = (ref, record, end_ref, spec.end_var, spec.end_value)
-    return compare(*args), compare(*args, until=end_ref)
+    run = [(r[0] - lead, r[1], r[2]) for r in record.trajectory]
+    end_run = next((m.time - lead for m in record.messages if m.var == spec.end_var
+                    and str(m.value) == spec.end_value and m.source == "pHelmIvP"), None)
+    return compare(ref, run, end_ref, end_run), compare(ref, run, end_ref, end_run, until=end_ref)
+
+
+measured = cache(run_like_the_reference)
 
 
 def _report(record_property: Callable[[str, object], None], name: str, comparison: Comparison) -> None:
@@ -150,13 +178,7 @@ def test_the_end_event_comes_within_2_percent_and_the_track_within_3_m_until_the
     assert until_end.max_m <= TOLERANCE_M, until_end.line(name)
 
 
-@pytest.mark.parametrize("name", [
-    "alpha",
-    pytest.param("charlie", marks=pytest.mark.xfail(strict=True, reason=(
-        "station keeping: the real vehicle's heading froze 0.12 deg above the return leg's 348 deg, "
-        "ours 0.41 deg below it, so when the behavior commands 168 deg (right behind) the PIDs turn "
-        "opposite ways and the two stop ~10 m apart (docs/run.md, 'Against the real helm')"))),
-])
+@pytest.mark.parametrize("name", sorted(RUNS))
 def test_the_whole_run_stays_within_3_m(name: str, record_property: Callable[[str, object], None]) -> None:
     whole, _ = measured(name)
     _report(record_property, name, whole)
