@@ -16,7 +16,15 @@ from hypothesis import strategies as st
 from ivpc.runtime.outputs import OutputStream, summary_data, write_outputs
 from ivpc.runtime.plan import compile_plan
 from ivpc.runtime.recording import ClosestApproaches, TrackSampler, TrajectoryRow
-from ivpc.runtime.runner import Runner, RunOptions, RunResult, run_metrics, simulated_app_names
+from ivpc.runtime.runner import (
+    CommunityRecord,
+    Runner,
+    RunOptions,
+    RunResult,
+    closest_approaches,
+    run_metrics,
+    simulated_app_names,
+)
 
 ROOT = Path(__file__).resolve().parents[2]
 ALPHA = ROOT / "missions" / "alpha" / "alpha.moos"
@@ -28,29 +36,10 @@ def _row(t: float, x: float, y: float, mode: str = "") -> TrajectoryRow:
     return (t, x, y, NAN, NAN, NAN, NAN, NAN, NAN, mode)
 
 
-def _whole_track_closest(tracks: list[list[TrajectoryRow]]) -> list[tuple[int, int, float, float]]:
-    """The closest approach as the runner computed it from whole tracks before it streamed."""
-    found = []
-    for i, rows_a in enumerate(tracks):
-        for k in range(i + 1, len(tracks)):
-            rows_b = tracks[k]
-            if not rows_a or not rows_b:
-                continue
-            best = (math.inf, math.nan)
-            j = 0
-            for row in rows_a:
-                t = row[0]
-                while j + 1 < len(rows_b) and rows_b[j + 1][0] <= t + 1e-9:
-                    j += 1
-                other = rows_b[j]
-                if other[0] > t + 1e-9:
-                    continue
-                d = math.hypot(row[1] - other[1], row[2] - other[2])
-                if d < best[0]:
-                    best = (d, t)
-            if math.isfinite(best[0]):
-                found.append((i, k, best[0], best[1]))
-    return found
+def _whole_track_closest(tracks: list[list[TrajectoryRow]]) -> list[tuple[str, str, float, float]]:
+    """The closest approaches from whole kept tracks (the runner's `closest_approaches`)."""
+    records = [CommunityRecord(f"v{i}", trajectory=rows) for i, rows in enumerate(tracks)]
+    return closest_approaches(records)
 
 
 coords = st.floats(-300, 300)
@@ -71,8 +60,7 @@ def test_online_closest_approach_is_the_whole_track_one(specs: list[tuple[int, i
     closest = ClosestApproaches([f"v{i}" for i in range(len(tracks))])
     for i, _ in feed:
         closest.add(i, order[i].pop(0))
-    expected = [(f"v{i}", f"v{k}", d, t) for i, k, d, t in _whole_track_closest(tracks)]
-    assert closest.result() == expected
+    assert closest.result() == _whole_track_closest(tracks)
 
 
 def test_the_closest_approach_holds_few_rows_beside_a_community_without_a_track() -> None:
@@ -184,8 +172,6 @@ def test_run_metrics_keeps_no_log_and_reports_what_a_full_run_does(tmp_path: Pat
 
 
 def test_kept_logs_and_the_online_measures_agree(tmp_path: Path) -> None:
-    from ivpc.runtime.runner import closest_approaches
-
     result: RunResult = _runner(_berta_files(tmp_path), RunOptions(duration=60.0)).run()
     assert result.closest == closest_approaches(result.communities)
     for record in result.communities:
