@@ -91,7 +91,8 @@ class Behavior:
     Subclasses set `KIND` (the registry key, case-sensitive like the helm: "BHV_Waypoint") and
     `DOMAIN_NEEDS` (the decision variables its functions range over; the engine checks they are in
     the helm domain and gives the behavior the sub-domain, seed-behaviors.md §1.2 step 3d; `()`
-    keeps the full helm domain).
+    keeps the full helm domain) and, when its functions carry their own weight,
+    `WEIGHTS_ITS_FUNCTION`.
     """
 
     KIND: ClassVar[str] = ""
@@ -101,6 +102,9 @@ class Behavior:
     # Behavior-specific flag parameters whose names do not end in `flag` (ZigZag's `portflagx`):
     # the engine keeps their `VAR=value` lines for `post_flags(kind)` like the `...flag` ones.
     FLAG_PARAMS: ClassVar[frozenset[str]] = frozenset()
+    # True when the behavior weights its own function (today's ipf->setPWT, e.g. priority x
+    # relevance): the engine keeps that weight instead of setting the priority.
+    WEIGHTS_ITS_FUNCTION: ClassVar[bool] = False
 
     def __init__(self, helm: HelmServices, domain: IvPDomain) -> None:
         self.helm = helm

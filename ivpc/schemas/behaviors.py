@@ -15,17 +15,29 @@ setParam`). Values are checked by kind; `condition` values are left to the logic
 
 from __future__ import annotations
 
-from collections.abc import Callable
-
 from ivpc.ir import values
 from ivpc.ir.condition import atof, is_number
 from ivpc.ir.values import Invalid, NumberRange, Parsed, ParseResult
 from ivpc.schemas import Constraint, ParamSpec, Schema, Values, plugins
-from ivpc.schemas.bhv import avoid_obstacle, limits, op_region_recover, op_region_v24
+from ivpc.schemas.bhv import (
+    abort_to_point,
+    avd_colregs,
+    avoid_obstacle,
+    convoy,
+    limits,
+    op_region_recover,
+    op_region_v24,
+    pmodel_view,
+    test_failure,
+)
 from ivpc.schemas.bhv.fixed_turn import FIXED_TURN
 from ivpc.schemas.bhv.hs_line import HS_LINE
 from ivpc.schemas.bhv.leg_run import LEG_RUN
 from ivpc.schemas.bhv.zig_zag import ZIG_ZAG
+from ivpc.schemas.constraints import at_most, contact_needed, needs, pair_adjusts
+from ivpc.schemas.constraints import fmt_number as _fmt
+from ivpc.schemas.constraints import num_value as _num
+from ivpc.schemas.contact import CONTACT as CONTACT
 from ivpc.schemas.kinds import (
     ConditionText,
     Duration,
@@ -45,9 +57,7 @@ from ivpc.schemas.kinds import (
     condition_problem,
     loose_hints,
     parse_acomms_mark,
-    parse_bearing_lines,
     parse_center_assign,
-    parse_decay,
     parse_duration_reset,
     parse_end_speed,
     parse_hint_list,
@@ -158,70 +168,8 @@ GENERAL: tuple[ParamSpec, ...] = (
     P("us", anytext("vehicle name"), "Ownship name; the helm sets it itself (today's helm).", ""),
 )
 
-# Shared by the contact behaviors (IvPContactBehavior::setParam; seed-behaviors.md §11.1, Table 16).
-_NAME_LIST = HelmText(what="comma-separated names (any case)", empty="ok", white="ok")
-CONTACT: tuple[ParamSpec, ...] = (
-    P("contact", HelmText(what="contact name", empty="warn", white="ok", warn_why="the behavior has no contact"),
-      "Name of the contact, as in NODE_REPORT NAME.", "L5570-5588"),
-    P("extrapolate", SETBOOL, "Extrapolate the contact's position from its last report.", "L5589-5592",
-      default="true"),
-    P("decay", HelmCustom(parse_decay, "`start,end` (0 <= start <= end)",
-                          "refuses anything but two plain numbers with 0 <= start <= end (one number is refused)"),
-      "Seconds after the last report at which extrapolation speed starts to fall, and reaches 0.",
-      "L5593-5606", default="0,0"),
-    P("decay_end", anynum("s"), "End of the extrapolation decay (today's helm; its source marks it deprecated).", ""),
-    P("on_no_contact_ok", SETBOOL, "If false, a missing contact is an error (all-stop).", "L5607-5615",
-      default="true"),
-    P("time_on_leg", nonneg("s"), "Leg length of the CPA calculation.", "L5616-5625", default="60"),
-    P("bearing_lines", HelmCustom(parse_bearing_lines, "`colour:threshold, ...` or `info:range|relevance`",
-                                  "always accepted; ignores components that are not `colour:number` (a warning)"),
-      "Turns on the rendered bearing line and its colours.", "L5722, L11445",
-      aliases=("bearing_line_config",), repeatable=True),
-    P("bearing_line_show", SETBOOL, "Show the bearing line (today's helm).", ""),
-    P("bearing_line_label_show", SETBOOL, "Show the bearing-line label (today's helm).", ""),
-    P("match_region", PolygonKind(), "Only contacts inside this convex region count (today's helm).", "",
-      repeatable=True),
-    P("ignore_region", PolygonKind(), "Contacts inside this convex region are ignored (today's helm).", "",
-      repeatable=True),
-    *(P(f"{side}_{what}", _NAME_LIST, f"Contact filter on the {what} (today's helm).", "", repeatable=True,
-        helm=f"refuses a name already given to `{'ignore' if side == 'match' else 'match'}_{what}` (not checked by "
-             f"ivpc)")
-      for side in ("match", "ignore") for what in ("name", "group", "type")),
-    P("strict_ignore", SETBOOL, "Contact filter strictness (today's helm).", ""),
-    *(P(f"exit_on_filter_{what}", SETBOOL, f"Complete when the contact's {what} filter fails (today's helm).", "")
-      for what in ("group", "region", "vtype")),
-    P("post_per_contact_info", SETBOOL, "Post per-contact status (today's helm).", ""),
-    P("cnflag", HelmFlag(contact=True), "Flag posted on contact events, e.g. CPA (today's helm).", "",
-      repeatable=True),
-    P("use_plat_model", TRUEFALSE, "Use the platform-model CPA engine (today's helm).", ""),
-)
-
 # ---------------------------------------------------------------------------------------------
 # Constraints
-
-
-def _num(v: Values, name: str) -> float | None:
-    value = v.get(name)
-    if isinstance(value, bool) or not isinstance(value, int | float):
-        return None
-    return float(value)
-
-
-def _fmt(x: float) -> str:
-    return str(int(x)) if x.is_integer() else str(x)
-
-
-def at_most(low: str, high: str, why: str, *, severity: str = "error", kind: str = "order") -> Constraint:
-    def check(v: Values, configured: frozenset[str]) -> str | None:
-        a, b = _num(v, low), _num(v, high)
-        if a is None or b is None or a <= b:
-            return None
-        a_note = "" if low in configured else ", the default"
-        b_note = "" if high in configured else ", the default"
-        return f"`{low}` ({_fmt(a)}{a_note}) is larger than `{high}` ({_fmt(b)}{b_note}): {why}"
-
-    return Constraint(kind, check, anchor=low, hint=f"make {low} <= {high}", severity=severity,
-                      doc=f"`{low}` <= `{high}`: {why}")
 
 
 def slip_vs_capture() -> Constraint:
@@ -251,16 +199,6 @@ def completes_before_weight() -> Constraint:
                       doc="`completed_dist` >= `pwt_outer_dist` (seed L5701-5841, L7440-7456).")
 
 
-def needs(name: str, why: str, *, unless: Callable[[Values, frozenset[str]], bool] | None = None,
-          anchor: str = "name") -> Constraint:
-    def check(v: Values, configured: frozenset[str]) -> str | None:
-        if name in configured or (unless is not None and unless(v, configured)):
-            return None
-        return f"no `{name}` is set: {why}"
-
-    return Constraint("missing", check, anchor=anchor, hint=f"set `{name}`", doc=f"`{name}` should be set: {why}")
-
-
 def needs_any(names: tuple[str, ...], why: str) -> Constraint:
     def check(v: Values, configured: frozenset[str]) -> str | None:
         if any(n in configured for n in names) or "updates" in configured:
@@ -282,15 +220,6 @@ def constant_duration() -> Constraint:
 
     return Constraint("missing", check, anchor="duration", hint="set `duration` in seconds, or `duration = no-time-limit`",
                       doc="Constant* behaviors need `duration` (default 0: completes at once; seed L5095-5099).")
-
-
-def _spawned(v: Values, _configured: frozenset[str]) -> bool:
-    return v.get("templating") in ("spawn", "clone") or "updates" in _configured
-
-
-def contact_needed() -> Constraint:
-    return needs("contact", "the behavior has no contact to act on and is neither a spawn template nor updatable",
-                 unless=_spawned)
 
 
 def station_point() -> Constraint:
@@ -330,12 +259,6 @@ def station_point_ignored() -> Constraint:
 def rep_repeat() -> Kind:
     """Waypoint `repeat`: `forever` (any case), or `atoi` of a plain number >= 0."""
     return HelmNumber(allowed=NONNEG, integer=True, words=("forever",))
-
-
-def pair_adjusts(low: str, high: str) -> Constraint:
-    """`setMinPartOfPairOnString` / `setMaxPartOfPairOnString`: each of the pair moves the other so
-    that low <= high, the line read last winning."""
-    return at_most(low, high, "today's helm moves the one set first to match the one set last", severity="warning")
 
 
 _SPEED_CLIP = "clipped to the upper end of the helm's `speed` domain (a warning when the mission's domain is known)"
@@ -782,8 +705,14 @@ TODAYS: tuple[Schema, ...] = (
     *op_region_v24.SCHEMAS,
     *op_region_recover.SCHEMAS,
     *limits.SCHEMAS,
+    *avd_colregs.SCHEMAS,
+    *convoy.SCHEMAS,
+    *pmodel_view.SCHEMAS,
+    *abort_to_point.SCHEMAS,
+    *test_failure.SCHEMAS,
 )
-CONTACT_BEHAVIORS = frozenset({"BHV_AvoidCollision", "BHV_CutRange", "BHV_Shadow", "BHV_Trail"})
+CONTACT_BEHAVIORS = frozenset({"BHV_AvoidCollision", "BHV_CutRange", "BHV_Shadow", "BHV_Trail",
+                               *(s.name for s in (*avd_colregs.SCHEMAS, *convoy.SCHEMAS))})
 
 
 def with_general(schema: Schema) -> Schema:
@@ -802,13 +731,11 @@ GENERAL_SCHEMA = Schema("IvPBehavior", GENERAL, doc="The parameters every behavi
 # found in the corpus; upstream-parsing.md §3.5, §8.4) whose parameters are not modelled yet.
 KNOWN_UNMODELLED: frozenset[str] = frozenset(
     "BHV_" + n for n in (
-        "LegRun", "ZigZag", "FullStop", "FixTurn", "FixedTurn", "Convoy",
-        "MaintainHeading", "RStationKeep", "TestFailure", "HSLine", "HeadingChange",
-        "Hysteresis", "Attractor", "RubberBand",
-        "HeadingBias", "AvdColregsV17", "AvdColregsV19", "AvdColregsV22", "AvdColregsV26",
-        "PModelView",
+        "LegRun", "ZigZag", "FullStop", "FixTurn", "FixedTurn",
+        "MaintainHeading", "RStationKeep", "HSLine", "HeadingChange",
+        "Hysteresis", "Attractor", "RubberBand", "HeadingBias", "AvdColregsV26",
         # Built from source but only loadable dynamically (IVP_BEHAVIOR_DIRS).
-        "HeadingHysteresis", "AbortToPoint", "RangePulse", "TimeOut", "HAttractor",
+        "HeadingHysteresis", "RangePulse", "TimeOut", "HAttractor",
     )
 ) - BEHAVIOR_SCHEMAS.keys()
 

@@ -110,8 +110,8 @@ def render() -> str:
     out += [
         "## Behaviors of today's MOOS-IvP not in the manual",
         "",
-        "Modelled from today's source (`ivp/src/lib_behaviors-marine/`, `lib_bhvutil/`), one module each in",
-        "`ivpc/schemas/bhv/`; what they do at run time is in docs/behaviors-runtime.md.",
+        "Modelled from today's source (`ivp/src/lib_behaviors-marine/`, `lib_behaviors-colregs/`, `lib_bhvutil/`),",
+        "one module each in `ivpc/schemas/bhv/`; what they do at run time is in docs/behaviors-runtime.md.",
         "",
     ]
     for schema in TODAYS:

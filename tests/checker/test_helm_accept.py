@@ -27,8 +27,8 @@ from ivpc.runtime.helm_script import load_helm
 
 CASES_FILE = SHARED / "helm-accept" / "cases.jsonl"
 
-NOT_MODELLED = frozenset("BHV_" + name for name in (
-    "Convoy", "AvdColregsV22", "TestFailure"))
+# Behaviors of the cases whose schemas ivpc does not have yet (none: all 29 are modelled).
+NOT_MODELLED: frozenset[str] = frozenset()
 
 # Cases the real helm accepts at start but that break the run: errors all the same (the README of
 # shared/helm-accept). BHV_Timer `status_suffix =` (the helm aborts at start) is not among the

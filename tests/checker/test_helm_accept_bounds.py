@@ -24,7 +24,7 @@ from ivpc.ir.values import NumberRange
 from ivpc.schemas.behaviors import BEHAVIOR_SCHEMAS, CONTACT, CONTACT_BEHAVIORS, GENERAL, parse_behavior_param
 from ivpc.schemas.kinds import HelmNumber
 
-# (behavior, parameter, rule): `>= 0`, `> 0`, `[1, 99]` are refused outside; `clip ...` clipped.
+# (behavior, parameter, rule): `>= 0`, `> 0`, `[1, 99]`, `(0, 1]` are refused outside; `clip ...` clipped.
 # "general" and "contact" rows hold for every behavior / every contact behavior.
 BOUNDS: tuple[tuple[str, str, str], ...] = (
     ("general", "priority", ">= 0"),
@@ -149,6 +149,18 @@ BOUNDS: tuple[tuple[str, str, str], ...] = (
     ("BHV_OpRegionV24", "trigger_entry_time", ">= 0"),
     ("BHV_OpRegionV24", "trigger_exit_time", ">= 0"),
     ("BHV_OpRegionV24", "recover_spd", "> 0"),
+    *((f"BHV_AvdColregs{v}", n, ">= 0") for v in ("V17", "V19", "V22") for n in (
+        "pwt_outer_dist", "pwt_inner_dist", "min_util_cpa_dist", "max_util_cpa_dist", "completed_dist",
+        "turn_radius")),
+    *((f"BHV_AvdColregs{v}", n, ">= 0") for v in ("V19", "V22") for n in ("giveway_bow_dist", "pcheck_thresh")),
+    ("BHV_AvdColregsV22", "eval_tol", "[5, 300]"),
+    *(("BHV_Convoy", n, ">= 0") for n in ("radius", "nm_radius")),
+    *(("BHV_Convoy", n, "> 0") for n in ("max_mark_range", "inter_mark_range", "cruise_speed", "spd_max",
+                                         "rng_estop", "rng_tgating", "rng_lagging")),
+    ("BHV_Convoy", "spd_slower", "(0, 1]"),  # setPosDoubleOnString, then refused above 1
+    ("BHV_Convoy", "spd_faster", "[1, 3]"),
+    *(("BHV_AbortToPoint", n, "> 0") for n in ("speed", "radius", "nm_radius")),
+    ("BHV_PModelView", "vertex_size", ">= 0"),
 )
 
 
@@ -161,9 +173,9 @@ class Rule:
     def of(text: str) -> Rule:
         clip = text.startswith("clip ")
         body = text.removeprefix("clip ")
-        if body.startswith("["):
-            low, high = (float(x) for x in body.strip("[]").split(","))
-            return Rule(NumberRange(low, high), clip)
+        if body[0] in "[(":
+            low, high = (float(x) for x in body.strip("[]()").split(","))
+            return Rule(NumberRange(low, high, low_inclusive=body[0] == "[", high_inclusive=body[-1] == "]"), clip)
         op, bound = body.split()
         return Rule(NumberRange(low=float(bound), low_inclusive=op == ">="), clip)
 
@@ -200,7 +212,8 @@ def _rule_text(kind: HelmNumber) -> str:
     prefix = "clip " if kind.clip else ""
     if bound.high is not None:
         assert bound.low is not None
-        return f"{prefix}[{bound.low:g}, {bound.high:g}]"
+        opening, closing = "[" if bound.low_inclusive else "(", "]" if bound.high_inclusive else ")"
+        return f"{prefix}{opening}{bound.low:g}, {bound.high:g}{closing}"
     return f"{prefix}{'>=' if bound.low_inclusive else '>'} {bound.low:g}"
 
 

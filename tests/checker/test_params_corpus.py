@@ -75,18 +75,19 @@ def test_todays_parameter_inventory_is_known() -> None:
         # Refused by today's helm (an error; setParam returns false): `strict_ignore = example` is not a
         # boolean, `cnflag = EXAMPLE_FLAG = true` has no range/event tag, `decay = 5` is one number where
         # the helm needs `start,end`, `acomms_mark_variable = EXAMPLE_VAR` lacks the interval and max time,
-        # `end_spd = 1.2` lacks `slow_dist=`/`stop_dist=`.
-        ("S012", "strict_ignore", "error"): 4,
-        ("S015", "cnflag", "error"): 4,
-        ("S018", "decay", "error"): 4,
+        # `end_spd = 1.2` lacks `slow_dist=`/`stop_dist=`, `velocity_filter = example` has no speeds.
+        ("S012", "strict_ignore", "error"): 5,
+        ("S015", "cnflag", "error"): 5,
+        ("S018", "decay", "error"): 5,
+        ("S025", "velocity_filter", "error"): 1,
         ("S018", "acomms_mark_variable", "error"): 1,
         ("S018", "end_spd", "error"): 1,
         # Accepted, not as written (a warning): `toggle` flips a boolean; `greedy_tour = example` and
         # bearing-line components that are not `colour:number` are ignored; `center_assign = example`
         # and `x/ycenter_assign = example` leave the centre where it is.
-        ("S012", "bearing_line_label_show", "warning"): 4,
+        ("S012", "bearing_line_label_show", "warning"): 5,
         ("S012", "greedy_tour", "warning"): 2,
-        ("S018", "bearing_lines", "warning"): 8,
+        ("S018", "bearing_lines", "warning"): 10,
         ("S019", "center_assign", "warning"): 1,
         ("S001", "radius", "error"): 1,
         ("S001", "spoke_degs", "error"): 1,

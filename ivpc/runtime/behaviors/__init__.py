@@ -7,10 +7,13 @@ as the helm's factory is) to its class. docs/behaviors-runtime.md documents ever
 from __future__ import annotations
 
 from ivpc.runtime.behavior import Behavior
+from ivpc.runtime.behaviors.abort_to_point import AbortToPoint
+from ivpc.runtime.behaviors.avd_colregs import AvdColregsV17, AvdColregsV19, AvdColregsV22
 from ivpc.runtime.behaviors.avoid_collision import AvoidCollision
 from ivpc.runtime.behaviors.avoid_obstacle import AvoidObstacleV24
 from ivpc.runtime.behaviors.bearing_line import BearingLine
 from ivpc.runtime.behaviors.constant import ConstantDepth, ConstantHeading, ConstantSpeed
+from ivpc.runtime.behaviors.convoy import Convoy
 from ivpc.runtime.behaviors.cut_range import CutRange
 from ivpc.runtime.behaviors.fixed_turn import FixedTurn
 from ivpc.runtime.behaviors.goto_depth import GoToDepth
@@ -24,8 +27,10 @@ from ivpc.runtime.behaviors.op_region_recover import OpRegionRecover
 from ivpc.runtime.behaviors.op_region_v24 import OpRegionV24
 from ivpc.runtime.behaviors.periodic_speed import PeriodicSpeed
 from ivpc.runtime.behaviors.periodic_surface import PeriodicSurface
+from ivpc.runtime.behaviors.pmodel_view import PModelView
 from ivpc.runtime.behaviors.shadow import Shadow
 from ivpc.runtime.behaviors.station_keep import StationKeep
+from ivpc.runtime.behaviors.test_failure import TestFailure
 from ivpc.runtime.behaviors.timer import Timer
 from ivpc.runtime.behaviors.trail import Trail
 from ivpc.runtime.behaviors.waypoint import Waypoint
@@ -47,6 +52,13 @@ _CLASSES: tuple[type[Behavior], ...] = (
     MaxDepth,
     MaxSpeed,
     MinAltitudeX,
+    AvdColregsV17,
+    AvdColregsV19,
+    AvdColregsV22,
+    Convoy,
+    PModelView,
+    AbortToPoint,
+    TestFailure,
 )
 
 BEHAVIORS: dict[str, type[Behavior]] = {cls.KIND: cls for cls in _CLASSES}

@@ -11,6 +11,7 @@ from dataclasses import dataclass
 from ivpc.diagnostics import Code, Diagnostic, Severity
 from ivpc.ir.models import MoosFile, Param
 from ivpc.ir.span import Span
+from ivpc.ir.values import is_number_literal, strip_quotes
 from ivpc.runtime.ivpfunction import DomainVar, IvPDomain
 from ivpc.schemas.apps import HELM
 
@@ -56,6 +57,11 @@ class HelmConfig:
     report_cpu: bool = False
     # Today's helm makes no decision in the first second after startup (HelmIvP.cpp:410-411).
     startup_hold: float = 1.0
+    # The mission's MOOSTimeWarp: wall seconds of today's helm (a TestFailure hang) are this many
+    # simulated seconds.
+    time_warp: float = 1.0
+    # `ivp_behavior_dir` lines: where today's helm loads behaviors its factory does not build.
+    behavior_dirs: tuple[str, ...] = ()
     name: str = "pHelmIvP"
 
     @property
@@ -91,6 +97,10 @@ def helm_config_from_moos(moos: MoosFile, *, report_cpu: bool = False, post_ipf:
     other = values.get("OTHER_OVERRIDE_VAR")
     community = moos.global_value("community")
     tick = values.get("AppTick")
+    warp_text = strip_quotes(warp_param.value) if (warp_param := moos.global_value("MOOSTimeWarp")) else ""
+    warp = float(warp_text) if is_number_literal(warp_text) and float(warp_text) > 0 else 1.0
+    behavior_dirs = tuple(p.value.strip() for p in block.params
+                          if p.key in ("ivp_behavior_dir", "ivp_behavior_dirs") and p.value.strip())
     return HelmConfig(
         domain=IvPDomain(variables),
         start_engaged=values.get("START_ENGAGED") is True,
@@ -101,4 +111,6 @@ def helm_config_from_moos(moos: MoosFile, *, report_cpu: bool = False, post_ipf:
         app_tick=float(tick) if isinstance(tick, float) else 4.0,
         report_cpu=report_cpu,
         post_ipf=post_ipf,
+        time_warp=warp,
+        behavior_dirs=behavior_dirs,
     ), diags

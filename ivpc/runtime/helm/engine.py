@@ -32,6 +32,7 @@ from ivpc.runtime.helm.settings import (
     R003,
     R004,
     R007,
+    R008,
     Slot,
     Template,
     add_condition,
@@ -111,6 +112,9 @@ class Helm(MoosApp):
                   tuple[npt.NDArray[np.intp], npt.NDArray[np.intp], list[int]] | None],
         ] = {}
         self._solver_workspace = bytearray()
+        # A BHV_TestFailure that completed: the helm is dead (crash) or hung until this time.
+        self.failure: str | None = None
+        self._stalled_until = -1.0
 
     # --- construction -------------------------------------------------------------------------
 
@@ -152,6 +156,12 @@ class Helm(MoosApp):
                                   f"it models and those of installed plugins (entry-point group `ivpc.behaviors`)")
             self.diagnostics.append(R001(message, spec.span, hint="check the spelling (kinds are case-sensitive), or "
                                          "install the ivpc plugin that declares it (docs/plugins.md)"))
+            return
+        if getattr(cls, "FROM_BEHAVIOR_DIR", False) and not self.config.behavior_dirs:
+            self.diagnostics.append(R008(
+                f"today's helm loads {spec.type} only from a behavior directory: failed to load dynamic behavior "
+                f"{spec.type}", spec.span, hint="name the folder of its library with `ivp_behavior_dir = DIR` in the "
+                                               "pHelmIvP block, or use BHV_Waypoint with one point"))
             return
         slot, errors = self._instantiate(spec.type, cls, spec, spec.params, ())
         for message, span in errors:
@@ -413,9 +423,22 @@ class Helm(MoosApp):
             if key in fields and is_number_literal(fields[key]):
                 self.buffer.set(prefix + var, float(fields[key]), stamp)
 
+    def helm_failure(self, behavior: Behavior, kind: str, seconds: float) -> None:
+        """A BHV_TestFailure completed: today's helm aborts (crash) or spins `seconds` of wall time
+        (burn/hang), i.e. `seconds` x MOOSTimeWarp of mission time without iterating."""
+        now = self.now()
+        if kind == "crash":
+            self.failure = f"crash at t={now:.2f} ({behavior.name})"
+            self._stalled_until = float("inf")
+        else:
+            self.failure = f"hang of {seconds:g} s at t={now:.2f} ({behavior.name})"
+            self._stalled_until = max(self._stalled_until, now + seconds * self.config.time_warp)
+
     def iterate(self) -> None:
         loop_start = wallclock.perf_counter()
         now = self.now()
+        if now < self._stalled_until:
+            return
         self.buffer.now = now
         if not self._started_iterating:
             self._started_iterating = True
@@ -654,7 +677,8 @@ class Helm(MoosApp):
         if not np.isfinite(ipf.coef).all():
             self.behavior_error(slot.behavior, "NaN detected in IvP Function")
             return None
-        ipf.pwt = slot.behavior.pwt
+        if not slot.behavior.WEIGHTS_ITS_FUNCTION:
+            ipf.pwt = slot.behavior.pwt
         if not ipf.pwt > 0:
             return None
         return ipf

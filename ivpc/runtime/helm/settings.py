@@ -84,6 +84,22 @@ Example: two blocks both named `waypt`.
 
 Fix: give every behavior a name that is not a prefix of another.""",
 )
+R008 = Code(
+    "R008",
+    Severity.ERROR,
+    "behavior only loaded from a behavior directory",
+    """What it detects: a behavior type that today's MOOS-IvP builds into its behavior library but
+not into the helm's factory (BHV_AbortToPoint), in a helm whose pHelmIvP block names no
+`ivp_behavior_dir`.
+
+Why it matters: today's helm cannot load it ("failed to load dynamic behavior") and goes
+MALCONFIG.
+
+Example: `Behavior = BHV_AbortToPoint` with no `ivp_behavior_dir` line.
+
+Fix: build the behavior as a shared library and name its folder with `ivp_behavior_dir = DIR` in
+the pHelmIvP block (or use BHV_Waypoint with one point).""",
+)
 
 R007 = Code(
     "R007",
