@@ -1,5 +1,5 @@
-"""Helm iterations per second: the Alpha behavior file (2 behaviors), a 10-behavior file, and a file
-with three BHV_AvoidObstacleV24 behaviors and a waypoint.
+"""Helm iterations per second: the Alpha behavior file (2 behaviors), a 10-behavior file, a file
+with three BHV_AvoidObstacleV24 behaviors and a waypoint, and a COLREGS file.
 
 Usage: .venv/bin/python benchmarks/helm.py [--seconds SIM_SECONDS] [--repeat N]
 
@@ -10,7 +10,10 @@ and with/without BHV_IPF serialization: helm iterations per wall-clock second an
 (only the helm's iterations, scheduler and kinematics included in the time), and the share of
 helm loop time spent building functions (the behaviors' `on_run_state`, flags and posts) vs
 solving (sub-domain alignment, packing, C solver). Target: Alpha >= 2,000 iterations/s, and the
-obstacle file within 2x of Alpha per behavior (behavior-iterations per CPU second). The
+obstacle and colregs files within 2x of Alpha per behavior (behavior-iterations per CPU second). The
+"colregs" case is a Waypoint and a BHV_AvdColregsV22 whose contact circles ownship at 50 m
+(heading roughly at it), so the behavior goes through its head-on, give-way, stand-on and CPA
+modes and builds a function (Reflector) on every iteration. The
 "engine only" case runs two behaviors that return one precomputed function (one active, one
 idle): what the helm itself costs per iteration, without any function building. Each case runs
 `--repeat` times on a fresh helm and the best CPU rate is printed (the first run in a process
@@ -171,6 +174,57 @@ class Fixed(Behavior):
         return self.function
 
 
+COLREGS = """
+initialize DEPLOY = true
+Behavior = BHV_Waypoint
+{
+  name = transit
+  pwt = 100
+  speed = 2.0
+  points = 0,-400:0,400
+  repeat = 100
+}
+Behavior = BHV_AvdColregsV22
+{
+  name = avdcol_ben
+  pwt = 200
+  contact = ben
+  pwt_outer_dist = 80
+  pwt_inner_dist = 40
+  completed_dist = 400
+  min_util_cpa_dist = 10
+  max_util_cpa_dist = 25
+}
+"""
+
+
+class CirclingContact(MoosApp):
+    """Contact `ben`: 50 m from ownship, going round it at 3 degrees/s, heading 20 degrees off it."""
+
+    def __init__(self, tick: float = 4.0) -> None:
+        super().__init__("uContact", tick)
+        self.x = self.y = 0.0
+
+    def on_startup(self) -> None:
+        self.register("NAV_X")
+        self.register("NAV_Y")
+
+    def on_new_mail(self, mail: list[Message]) -> None:
+        for m in mail:
+            if m.var == "NAV_X" and isinstance(m.value, float):
+                self.x = m.value
+            elif m.var == "NAV_Y" and isinstance(m.value, float):
+                self.y = m.value
+
+    def iterate(self) -> None:
+        now = self.now()
+        theta = 3.0 * now
+        cx = self.x + 50 * math.sin(math.radians(theta))
+        cy = self.y + 50 * math.cos(math.radians(theta))
+        self.notify("NODE_REPORT", f"NAME=ben,TYPE=kayak,X={cx:.2f},Y={cy:.2f},SPD=1.5,"
+                                   f"HDG={(theta + 200) % 360:.1f},DEP=0,UTC_TIME={now:.2f}")
+
+
 FIXED = "Behavior = BHV_Fixed\n{\n  name = a\n}\nBehavior = BHV_Fixed\n{\n  name = b\n  condition = X = 1\n}\n"
 
 
@@ -205,11 +259,13 @@ class Kinematics(MoosApp):
             self.notify(var, value)
 
 
-def measure(helm: Helm, seconds: float) -> dict[str, float]:
+def measure(helm: Helm, seconds: float, contact: bool = False) -> dict[str, float]:
     scheduler = Scheduler(MoosDB())
     engage = Script((ScriptPost(0.0, "MOOS_MANUAL_OVERIDE", "false"), ScriptPost(0.0, "DEPLOY", "true")))
     scheduler.add(ScriptApp(engage))
     scheduler.add(Kinematics())
+    if contact:
+        scheduler.add(CirclingContact())
     scheduler.add(helm)
     wall, cpu = time.perf_counter(), time.process_time()
     scheduler.run_until(seconds)
@@ -239,6 +295,8 @@ def build(case: str, post_ipf: bool) -> Helm:
             helm, diags = helm_from_bhv_text(FIXED, config, {"BHV_Fixed": Fixed}, path="<fixed>.bhv")
         elif case == "obstacles":
             helm, diags = helm_from_bhv_text(OBSTACLES, config, path="<obstacles>.bhv")
+        elif case == "colregs":
+            helm, diags = helm_from_bhv_text(COLREGS, config, path="<colregs>.bhv")
         else:
             helm, diags = helm_from_bhv_text(TEN, config, path="<ten>.bhv")
     if helm is None or any(d.severity.value == "error" for d in diags):
@@ -246,7 +304,7 @@ def build(case: str, post_ipf: bool) -> Helm:
     return helm
 
 
-BEHAVIORS_IN = {"alpha": 2, "ten": 10, "fixed": 2, "obstacles": 4}
+BEHAVIORS_IN = {"alpha": 2, "ten": 10, "fixed": 2, "obstacles": 4, "colregs": 2}
 
 
 def main() -> int:
@@ -258,9 +316,10 @@ def main() -> int:
     print(f"{'case':<22}{'iters':>7}{'iter/s wall':>13}{'iter/s cpu':>12}{'loop ms':>9}{'build':>8}{'solve':>8}")
     per_behavior: dict[str, float] = {}
     for case, label in (("alpha", "alpha (2 bhv)"), ("ten", "ten (10 bhv)"), ("fixed", "engine only"),
-                        ("obstacles", "obstacles (4 bhv)")):
+                        ("obstacles", "obstacles (4 bhv)"), ("colregs", "colregs (2 bhv)")):
         for post_ipf in (True, False):
-            runs = [measure(build(case, post_ipf), args.seconds) for _ in range(max(1, args.repeat))]
+            runs = [measure(build(case, post_ipf), args.seconds, contact=case == "colregs")
+                    for _ in range(max(1, args.repeat))]
             result = max(runs, key=lambda r: r["per_cpu_s"])
             name = f"{label}{'' if post_ipf else ' no-IPF'}"
             print(f"{name:<22}{result['iterations']:>7.0f}{result['per_wall_s']:>13.0f}{result['per_cpu_s']:>12.0f}"
@@ -268,9 +327,10 @@ def main() -> int:
             if post_ipf:
                 per_behavior[case] = result["per_cpu_s"] * BEHAVIORS_IN[case]
     print("target: alpha >= 2000 iterations/s")
-    ratio = per_behavior["obstacles"] / per_behavior["alpha"]
-    print(f"behavior-iterations per cpu second: alpha {per_behavior['alpha']:.0f}, obstacles "
-          f"{per_behavior['obstacles']:.0f} ({ratio:.2f} of alpha's; target: at least 0.5)")
+    for case in ("obstacles", "colregs"):
+        ratio = per_behavior[case] / per_behavior["alpha"]
+        print(f"behavior-iterations per cpu second: alpha {per_behavior['alpha']:.0f}, {case} "
+              f"{per_behavior[case]:.0f} ({ratio:.2f} of alpha's; target: at least 0.5)")
     return 0
 
 

@@ -525,6 +525,42 @@ CONTACT_MGR = _app(
                             doc="ALERT_CPA_RANGE <= ALERT_RANGE makes the CPA test useless (seed L10411-10464)."),),
 )
 
+# pContactMgrV20 (today's ContactMgrV20::OnStartUp, read last line first): a value it cannot use
+# is an "unhandled config" warning and the app runs on. Its `alert` lines are merged by id in
+# ivpc.runtime.apps.contact_mgr_v20 (and by the helm's BCM_ALERT_REQUEST at run time).
+CONTACT_MGR_V20_ALERT = P("alert", Text("`id=<name>, var=<VAR>, val=<content>, alert_range=R, cpa_range=R2`"),
+                          "An alert (lines with one id make one; on_flag/off_flag posts).", "", repeatable=True)
+
+CONTACT_MGR_V20 = _app(
+    "pContactMgrV20",
+    (
+        CONTACT_MGR_V20_ALERT,
+        P("decay", Pair(ordered=True, allowed=NumberRange(low=0.0), what="start,end"),
+          "Extrapolation decay of a contact's speed (s).", "", default="15,30"),
+        P("contact_max_age", positive("s"), "Seconds without a report before a contact is retired.", "",
+          default="60"),
+        P("reject_range", Text("a range > 0 or `off`"), "Contacts beyond 1.05 x this are retired.", "", default="2000"),
+        P("recap_interval", Text("seconds > 0 or `off`"), "CONTACTS_RECAP period.", "", default="1",
+          aliases=("contacts_recap_interval",)),
+        P("display_radii", Bool(), "Post the largest alert range as a circle.", "", default="false"),
+        P("post_closest_range", Bool(), "Post CONTACT_CLOSEST_RANGE.", "", default="false"),
+        P("alert_verbose", Bool(), "Post ALERT_VERBOSE on each alert transition.", "", default="false"),
+        P("hold_alerts_for_helm", Bool(), "No alert before the helm is in DRIVE.", "", default="false"),
+        *(P(n, Text(), "Parameter of today's pContactMgrV20 (accepted, not simulated).", "",
+            repeatable=n.endswith(("_name", "_group", "_type", "_region", "_flag"))) for n in (
+            "match_name", "ignore_name", "match_group", "ignore_group", "match_type", "ignore_type",
+            "match_region", "ignore_region", "strict_ignore", "max_contacts", "range_report_timeout",
+            "range_report_maxsize", "display_radii_id", "post_closest_relbng", "post_all_ranges",
+            "max_retired_history", "contact_local_coords", "alert_range_color", "cpa_range_color", "ownship_group",
+            "ownship_type", "disable_var", "enable_var", "expunge_var", "able_flag", "disable_flag", "enable_flag",
+            "early_warning_flag", "cease_warning_flag", "retire_flag", "early_warning_time", "early_warning_radii",
+            "ewarn_radii_color", "alert_range", "alert_cpa_range", "default_alert_range_color",
+            "default_cpa_range_color")),
+    ),
+    "Today's contact manager: contact records from NODE_REPORTs, alerts by id (also asked for by the "
+    "helm's behaviors with BCM_ALERT_REQUEST) that spawn contact behaviors.", "",
+)
+
 LOGGER = _app(
     "pLogger",
     (
@@ -859,7 +895,7 @@ OBSTACLE_SIM = _app(
     "sensed points near each vehicle (today's source, ivp/src/uFldObstacleSim).", "",
 )
 
-APPS: tuple[Schema, ...] = (HELM, SIM, PID, NODE_REPORTER, TIMER_SCRIPT, CONTACT_MGR, LOGGER, ANTLER, MISSION_EVAL,
+APPS: tuple[Schema, ...] = (HELM, SIM, PID, NODE_REPORTER, TIMER_SCRIPT, CONTACT_MGR, CONTACT_MGR_V20, LOGGER, ANTLER, MISSION_EVAL,
                             MISSION_HASH, AUTO_POKE, ECHO_VAR, COLLISION_DETECT, SPOOF_NODE, MAY_FINISH, OBSTACLE_MGR,
                             OBSTACLE_SIM)
 APP_SCHEMAS: dict[str, Schema] = {}

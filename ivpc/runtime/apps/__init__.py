@@ -1,7 +1,7 @@
 """The simulated MOOS apps a mission launches, by name: the registry the mission runner uses.
 
 One module per app (`sim_marine`, `marine_pid`, `node_reporter`, `timer_script`, `contact_mgr`,
-`obstacle_mgr`, `obstacle_sim`, and the apps test missions use: `mission_eval`, `mission_hash`,
+`obstacle_mgr`, `obstacle_sim`, `contact_mgr_v20`, and the apps test missions use: `mission_eval`, `mission_hash`,
 `auto_poke`, `echo_var`, `collision_detect`, `spoof_node`; their shared postings and macros in
 `postings`), each exporting a factory (`ivpc.runtime.apps.base.AppFactory`); what they share
 (codes, the problem value, the `SimApp` base class, the block reader) is in `ivpc.runtime.apps.base`. The app
@@ -39,6 +39,7 @@ from ivpc.runtime.apps.auto_poke import build_auto_poke
 from ivpc.runtime.apps.base import R103, AppFactory, SimApp
 from ivpc.runtime.apps.collision_detect import build_collision_detect
 from ivpc.runtime.apps.contact_mgr import build_contact_mgr
+from ivpc.runtime.apps.contact_mgr_v20 import build_contact_mgr_v20
 from ivpc.runtime.apps.echo_var import build_echo_var
 from ivpc.runtime.apps.marine_pid import build_marine_pid
 from ivpc.runtime.apps.mission_eval import build_mission_eval
@@ -75,6 +76,7 @@ APPS: tuple[AppEntry, ...] = (
     AppEntry("pNodeReporter", (), build_node_reporter, "NODE_REPORT_LOCAL publisher"),
     AppEntry("uTimerScript", (), build_timer_script, "timed event script"),
     AppEntry("pBasicContactMgr", (), build_contact_mgr, "contact manager and alerts"),
+    AppEntry("pContactMgrV20", (), build_contact_mgr_v20, "today's contact manager: alerts by id, helm alert requests"),
     AppEntry("pMissionEval", (), build_mission_eval, "mission evaluation: the run's grade"),
     AppEntry("pMissionHash", (), build_mission_hash, "MISSION_HASH publisher"),
     AppEntry("pAutoPoke", (), build_auto_poke, "pokes once enough vehicles are connected"),
