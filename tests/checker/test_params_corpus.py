@@ -76,18 +76,18 @@ def test_todays_parameter_inventory_is_known() -> None:
         # boolean, `cnflag = EXAMPLE_FLAG = true` has no range/event tag, `decay = 5` is one number where
         # the helm needs `start,end`, `acomms_mark_variable = EXAMPLE_VAR` lacks the interval and max time,
         # `end_spd = 1.2` lacks `slow_dist=`/`stop_dist=`, `velocity_filter = example` has no speeds.
-        ("S012", "strict_ignore", "error"): 5,
-        ("S015", "cnflag", "error"): 5,
-        ("S018", "decay", "error"): 5,
+        ("S012", "strict_ignore", "error"): 6,
+        ("S015", "cnflag", "error"): 6,
+        ("S018", "decay", "error"): 6,
         ("S025", "velocity_filter", "error"): 1,
         ("S018", "acomms_mark_variable", "error"): 1,
         ("S018", "end_spd", "error"): 1,
         # Accepted, not as written (a warning): `toggle` flips a boolean; `greedy_tour = example` and
         # bearing-line components that are not `colour:number` are ignored; `center_assign = example`
         # and `x/ycenter_assign = example` leave the centre where it is.
-        ("S012", "bearing_line_label_show", "warning"): 5,
+        ("S012", "bearing_line_label_show", "warning"): 6,
         ("S012", "greedy_tour", "warning"): 2,
-        ("S018", "bearing_lines", "warning"): 10,
+        ("S018", "bearing_lines", "warning"): 12,
         ("S019", "center_assign", "warning"): 1,
         ("S001", "radius", "error"): 1,
         ("S001", "spoke_degs", "error"): 1,
@@ -113,6 +113,10 @@ def test_todays_parameter_inventory_is_known() -> None:
         ("S025", "leg", "error"): 1,
         ("S018", "turn_spec", "error"): 1,
         ("S018", "visual_hints", "error"): 1,
+        # BHV_TestFailure `failure_type = kayak` (accepted, no effect) and, as the behavior can complete
+        # (duration), the crash it causes; BHV_Convoy's 1 m ranges, which rng_safety spreads.
+        ("S013", "failure_type", "warning"): 1,
+        ("S041", "", "warning"): 2,
     }
 
 
