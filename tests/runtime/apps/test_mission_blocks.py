@@ -57,7 +57,7 @@ def test_every_simulated_app_block_builds_without_problems(relative: str) -> Non
 def test_registry_names_are_case_insensitive_with_versioned_aliases() -> None:
     assert set(known_apps()) == {"uSimMarine", "pMarinePID", "pNodeReporter", "uTimerScript", "pBasicContactMgr",
                                  "pMissionEval", "pMissionHash", "pAutoPoke", "pEchoVar", "uFldCollisionDetect",
-                                 "pSpoofNode", "pObstacleMgr", "uFldObstacleSim"}
+                                 "pSpoofNode", "pObstacleMgr", "uFldObstacleSim", "pContactMgrV20"}
     for name in ("usimmarine", "uSimMarineV22", "/opt/moos-ivp/bin/pMarinePIDV22", "PNODEREPORTER"):
         assert entry_for(name) is not None, name
     assert factory_for("pHelmIvP") is None and factory_for("pMarineViewer") is None
