@@ -1,7 +1,7 @@
 """`ivpc test [PATH ...]`: run every self-grading mission under PATH and check its grade.
 
-A self-grading mission is a `.moos` file that launches pMissionEval (or a launch script beside a
-template that does), or a case of an `ivpc.toml` `[[test.cases]]` table: a stem mission, its
+A self-grading mission is a `.moos` file that launches pMissionEval (or a fleet file or launch
+script beside a template that does), or a case of an `ivpc.toml` `[[test.cases]]` table: a stem mission, its
 `.xmoos` / `.xbhv` patches (applied as nspatch does, ivpc.grammar.nspatch), macros, pokes and the
 grade it must get (`expect`, default pass). Each case is an `ivpc run` of its own in a worker
 process (`-j N`, default the number of cores): no ports and no shared files, so runs never
@@ -61,7 +61,7 @@ def _parser() -> argparse.ArgumentParser:
 class Case:
     """One mission to run and the grade it must get."""
 
-    mission: str  # a .moos file or a launch script
+    mission: str  # a .moos file, a launch script or a fleet file (.toml)
     expect: str = "pass"
     name: str | None = None
     patches: tuple[str, ...] = ()
@@ -144,7 +144,7 @@ def _toml_cases(path: str) -> list[Case] | str:
 
 def _folder_cases(folder: str) -> list[Case] | str:
     """The cases of one folder: its ivpc.toml's, then every .moos with an evaluator that no case
-    names (a template's evaluator is run through the folder's launch script)."""
+    names (a template's evaluator is run through the folder's fleet file, else its launch script)."""
     cases: list[Case] = []
     toml = os.path.join(folder, "ivpc.toml")
     if os.path.isfile(toml):
@@ -167,8 +167,10 @@ def _folder_cases(folder: str) -> list[Case] | str:
             templates = True
             continue
         cases.append(Case(path))
-    if templates and os.path.isfile(launch) and os.path.abspath(launch) not in named:
-        cases.append(Case(os.path.abspath(launch)))
+    fleet = os.path.join(folder, "fleet.toml")
+    runner = fleet if os.path.isfile(fleet) else launch
+    if templates and os.path.isfile(runner) and os.path.abspath(runner) not in named:
+        cases.append(Case(os.path.abspath(runner)))
     return cases
 
 
@@ -189,10 +191,10 @@ def discover(paths: list[str]) -> list[Case] | str:
                 if isinstance(found, str):
                     return found
                 cases += found
-            elif path.endswith((".moos", ".sh")):
+            elif path.endswith((".moos", ".sh", ".toml")):
                 cases.append(Case(os.path.abspath(path)))
             else:
-                return f"ivpc test: {path}:1:1: not a .moos file, a launch script or an ivpc.toml"
+                return f"ivpc test: {path}:1:1: not a .moos file, a launch script, a fleet file or an ivpc.toml"
         else:
             return f"ivpc test: cannot read '{path}': no such file or folder"
     unique: dict[Case, None] = dict.fromkeys(cases)
@@ -251,15 +253,20 @@ def run_case(case: Case, out: str | None, limit: float) -> CaseResult:
     scratch = tempfile.mkdtemp(prefix="ivpc-test-")
     try:
         target = os.path.join(out, case.slug) if out else os.path.join(scratch, "out")
-        mission = case.mission
-        if case.patches:
+        missions = [case.mission]
+        if case.mission.endswith(".toml"):  # a fleet file: its targ files, made in the scratch folder
+            made = _fleet_targets(case, os.path.join(scratch, "targ"))
+            if isinstance(made, str):
+                return CaseResult(case, None, False, made, refused=True, wall_time=time.perf_counter() - start)
+            missions = made
+        elif case.patches:
             os.makedirs(os.path.join(scratch, "mission"))
             try:
-                mission = _patched(case, os.path.join(scratch, "mission"))
+                missions = [_patched(case, os.path.join(scratch, "mission"))]
             except (OSError, UnicodeDecodeError) as exc:
                 return CaseResult(case, None, False, f"cannot apply the patches: {exc}", refused=True,
                                   wall_time=time.perf_counter() - start)
-        argv = [mission, "--quiet", "--no-plot", "--out", target, "--seed", str(case.seed),
+        argv = [*missions, "--quiet", "--no-plot", "--out", target, "--seed", str(case.seed),
                 "--limit", str(case.limit or limit)]
         if case.duration is not None:
             argv += ["--duration", str(case.duration)]
@@ -280,6 +287,23 @@ def run_case(case: Case, out: str | None, limit: float) -> CaseResult:
         return _read_result(case, os.path.join(target, "summary.json"), wall)
     finally:
         shutil.rmtree(scratch, ignore_errors=True)
+
+
+def _fleet_targets(case: Case, into: str) -> list[str] | str:
+    """`ivpc targ FLEET --out INTO` for a fleet case: the .moos files it made, or why not."""
+    from ivpc.commands.targ import run as ivpc_targ
+
+    if case.patches:
+        return "refused: patches apply to a stem .moos, not to a fleet file"
+    argv = [case.mission, "--out", into, *(f"-D{name}={value}" for name, value in case.defines)]
+    errors = io.StringIO()
+    with contextlib.redirect_stderr(errors), contextlib.redirect_stdout(io.StringIO()):
+        code = ivpc_targ(argv)
+    made = sorted(os.path.join(into, n) for n in os.listdir(into) if n.endswith(".moos")) if os.path.isdir(into) else []
+    if code != EXIT_OK or not made:
+        lines = [line for line in errors.getvalue().splitlines() if line.strip()]
+        return f"refused: ivpc targ: {lines[-1].strip() if lines else f'exit {code}, no .moos file made'}"
+    return made
 
 
 def _read_result(case: Case, summary: str, wall: float) -> CaseResult:

@@ -26,6 +26,8 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Literal, Protocol, runtime_checkable
 
+from ivpc.ir.values import is_number_literal
+
 Grade = Literal["pass", "fail", "pending"]
 GRADES: tuple[Grade, ...] = ("pass", "fail", "pending")
 # Which condition decided: the lead condition that triggered a passing evaluation, the pass
@@ -160,14 +162,6 @@ class RunEvaluation:
                 "evaluations": [e.as_json() | {"community": e.community} for e in self.evaluations]}
 
 
-def _number(text: str) -> float | None:
-    try:
-        value = float(text)
-    except ValueError:
-        return None
-    return value if value == value and abs(value) != float("inf") else None
-
-
 def run_evaluation(evaluations: Sequence[Evaluation]) -> RunEvaluation:
     """The run's evaluation (see `RunEvaluation`); give it `RunResult.evaluations`."""
     grade = overall_grade(evaluations)
@@ -180,7 +174,6 @@ def run_evaluation(evaluations: Sequence[Evaluation]) -> RunEvaluation:
     for evaluation in evaluations:
         for column in evaluation.report_columns:
             key, eq, text = column.partition("=")
-            value = _number(text.strip()) if eq else None
-            if value is not None and key.strip():
-                metrics.setdefault(f"{evaluation.community}.{key.strip()}", value)
+            if eq and key.strip() and is_number_literal(text):
+                metrics.setdefault(f"{evaluation.community}.{key.strip()}", float(text))
     return RunEvaluation(grade, tuple(evaluations), metrics)

@@ -135,3 +135,17 @@ def test_duration_still_bounds_a_graded_run(tmp_path: Path, capsys: pytest.Captu
     assert (decided["kind"], decided["condition"]) == ("waiting", "MISSION=complete")
     # the pre-report part went out when the mission hash arrived; no report line without a grade
     assert (tmp_path / "results.txt").read_text() == "  "
+
+
+def test_a_fleet_file_whose_template_has_an_evaluator_is_a_case(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    moos = (WAYPOINT / "waypoint.moos").read_text()
+    moos = moos.replace("Community    = waypoint", "Community    = $(VNAME)")
+    (tmp_path / "meta_vehicle.moos").write_text(moos.replace("Behaviors  = waypoint.bhv", "Behaviors  = targ_$(VNAME).bhv"))
+    shutil.copy(WAYPOINT / "waypoint.bhv", tmp_path / "meta_vehicle.bhv")
+    (tmp_path / "fleet.toml").write_text('version = 1\n\n[vehicle]\ntemplates = ["meta_vehicle.moos", "meta_vehicle.bhv"]\n'
+                                         '\n[[vehicles]]\nname = "abe"\n')
+    found = discover([str(tmp_path)])
+    assert isinstance(found, list) and [Path(c.mission).name for c in found] == ["fleet.toml"]
+    assert main(["test", str(tmp_path), "-j", "1"]) == 0
+    assert "fleet.toml" in capsys.readouterr().out
+    assert not (tmp_path / "targ_abe.moos").exists()  # the targ files are made in the case's scratch folder
