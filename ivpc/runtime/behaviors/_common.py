@@ -21,6 +21,7 @@ from ivpc.runtime.behavior import Behavior, ContactState
 from ivpc.runtime.behaviors.cpa import Track
 from ivpc.runtime.coupler import couple
 from ivpc.runtime.ivpfunction import IvPDomain, IvPFunction
+from ivpc.runtime.polyops import angle360 as angle360  # folded with fmod (one copy)
 from ivpc.runtime.reflector import ReflectorSpec, UnderlyingFunction, reflect
 from ivpc.runtime.zaic import BuildError, PeakComponent, zaic_peak
 from ivpc.schemas.behaviors import behavior_schema, parse_behavior_param
@@ -31,14 +32,6 @@ T = TypeVar("T")
 
 # ---------------------------------------------------------------------------------------------
 # Compass geometry (x east, y north, headings in degrees clockwise from north)
-
-
-def angle360(degrees: float) -> float:
-    """An angle folded into [0, 360)."""
-    folded = math.fmod(degrees, 360.0)
-    if folded < 0:
-        folded += 360.0
-    return 0.0 if folded >= 360.0 else folded
 
 
 def angle180(degrees: float) -> float:

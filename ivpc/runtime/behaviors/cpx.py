@@ -30,6 +30,9 @@ from dataclasses import dataclass
 import numpy as np
 import numpy.typing as npt
 
+from ivpc.runtime.behaviors._turns import angle180 as angle180  # AngleUtils' folding, one copy
+from ivpc.runtime.behaviors._turns import angle360 as angle360
+
 FloatArray = npt.NDArray[np.float64]
 BoolArray = npt.NDArray[np.bool_]
 Numbers = FloatArray | float
@@ -38,21 +41,6 @@ MPI = 3.14159265359  # today's bearing-rate constant (CPXEngine.cpp)
 _DEGREES = np.arange(360, dtype=np.float64)
 _COS = np.cos(np.radians(_DEGREES))
 _SIN = np.sin(np.radians(_DEGREES))
-
-
-def angle360(degrees: float) -> float:
-    """An angle in [0, 360) by adding or taking 360 (AngleUtils angle360)."""
-    while degrees >= 360.0:
-        degrees -= 360.0
-    while degrees < 0.0:
-        degrees += 360.0
-    return degrees
-
-
-def angle180(degrees: float) -> float:
-    """An angle in (-180, 180]."""
-    folded = angle360(degrees)
-    return folded - 360.0 if folded > 180.0 else folded
 
 
 def rel_ang(xa: float, ya: float, xb: float, yb: float) -> float:
