@@ -40,6 +40,33 @@ def angle180(degrees: float) -> float:
     return folded - 360.0 if folded > 180.0 else folded
 
 
+class CpaRangePairs:
+    """The two distance pairs of the CPA avoidance behaviors (AvoidCollision, AvdColregs): each end
+    moves the other so that low <= high, the line read last winning (today's
+    setMinPartOfPairOnString / setMaxPartOfPairOnString)."""
+
+    pwt_inner_dist: float
+    pwt_outer_dist: float
+    min_util_cpa_dist: float
+    max_util_cpa_dist: float
+
+    def _set_inner(self, value: float) -> None:
+        self.pwt_inner_dist = value
+        self.pwt_outer_dist = max(self.pwt_outer_dist, value)
+
+    def _set_outer(self, value: float) -> None:
+        self.pwt_outer_dist = value
+        self.pwt_inner_dist = min(self.pwt_inner_dist, value)
+
+    def _set_min_util(self, value: float) -> None:
+        self.min_util_cpa_dist = value
+        self.max_util_cpa_dist = max(self.max_util_cpa_dist, value)
+
+    def _set_max_util(self, value: float) -> None:
+        self.max_util_cpa_dist = value
+        self.min_util_cpa_dist = min(self.min_util_cpa_dist, value)
+
+
 def heading_gap(a: float, b: float) -> float:
     """The unsigned difference of two headings, in [0, 180]."""
     return abs(angle180(a - b))

@@ -63,6 +63,7 @@ import numpy as np
 
 from ivpc.runtime.behavior import HelmServices
 from ivpc.runtime.behaviors._common import (
+    CpaRangePairs,
     Grade,
     bool_setter,
     enum_setter,
@@ -119,7 +120,7 @@ def mode_index(mode: str, submode: str) -> int:
     return MODE_INDEX.get((mode, submode), 0)
 
 
-class AvdColregsV22(TodaysContactBehavior):
+class AvdColregsV22(CpaRangePairs, TodaysContactBehavior):
     KIND: ClassVar[str] = "BHV_AvdColregsV22"
     DOMAIN_NEEDS: ClassVar[tuple[str, ...]] = ("course", "speed")
     WEIGHTS_ITS_FUNCTION: ClassVar[bool] = True
@@ -185,24 +186,6 @@ class AvdColregsV22(TodaysContactBehavior):
                 "post_status_info_on_idle", self._set_status_on_idle, lambda: self.post_status_info_on_idle))
             self.accept("pts_port_turns_ok", bool_setter("pts_port_turns_ok", self._set_pts_port,
                                                          lambda: self.pts_port_turns_ok))
-
-    # Each of a pair moves the other so that low <= high (setMin/MaxPartOfPairOnString).
-
-    def _set_inner(self, value: float) -> None:
-        self.pwt_inner_dist = value
-        self.pwt_outer_dist = max(self.pwt_outer_dist, value)
-
-    def _set_outer(self, value: float) -> None:
-        self.pwt_outer_dist = value
-        self.pwt_inner_dist = min(self.pwt_inner_dist, value)
-
-    def _set_min_util(self, value: float) -> None:
-        self.min_util_cpa_dist = value
-        self.max_util_cpa_dist = max(self.max_util_cpa_dist, value)
-
-    def _set_max_util(self, value: float) -> None:
-        self.max_util_cpa_dist = value
-        self.min_util_cpa_dist = min(self.min_util_cpa_dist, value)
 
     def _safety(self) -> None:
         """After completed_dist, giveway_bow_dist or turn_radius: completed_dist >= pwt_outer_dist."""

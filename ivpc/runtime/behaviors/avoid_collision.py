@@ -23,6 +23,7 @@ import numpy as np
 from ivpc.runtime.behavior import HelmServices
 from ivpc.runtime.behaviors._common import (
     ContactBehavior,
+    CpaRangePairs,
     Grade,
     enum_setter,
     graded,
@@ -44,7 +45,7 @@ def cpa_utility(cpa: FloatArray, collision: float, all_clear: float) -> FloatArr
     return np.where(cpa < collision, 0.0, np.where(cpa > all_clear, 100.0, between))
 
 
-class AvoidCollision(ContactBehavior):
+class AvoidCollision(CpaRangePairs, ContactBehavior):
     KIND: ClassVar[str] = "BHV_AvoidCollision"
     DOMAIN_NEEDS: ClassVar[tuple[str, ...]] = ("course", "speed")
 
@@ -70,30 +71,11 @@ class AvoidCollision(ContactBehavior):
         self.accept_unmodelled("pcheck_thresh", "roc_max_dampen", "roc_max_heighten", "collision_depth",
                                check=ignored_number)
 
-    # Each end of a pair moves the other so that low <= high, the line read last winning (today's
-    # setMinPartOfPairOnString / setMaxPartOfPairOnString).
-
-    def _set_outer(self, value: float) -> None:
-        self.pwt_outer_dist = value
-        self.pwt_inner_dist = min(self.pwt_inner_dist, value)
-
-    def _set_inner(self, value: float) -> None:
-        self.pwt_inner_dist = value
-        self.pwt_outer_dist = max(self.pwt_outer_dist, value)
-
     def _set_grade(self, grade: str) -> None:
         self.pwt_grade = "quadratic" if grade == "quadratic" else "quasi" if grade == "quasi" else "linear"
 
     def _set_completed(self, value: float) -> None:
         self.completed_dist = value
-
-    def _set_min_util(self, value: float) -> None:
-        self.min_util_cpa_dist = value
-        self.max_util_cpa_dist = max(self.max_util_cpa_dist, value)
-
-    def _set_max_util(self, value: float) -> None:
-        self.max_util_cpa_dist = value
-        self.min_util_cpa_dist = min(self.min_util_cpa_dist, value)
 
     def relevance_at(self, distance: float) -> float:
         """The share of the priority at this range (today's: not capped at 1 inside inner)."""
